@@ -1,0 +1,93 @@
+"""A scripted squeeze-lift-release of the scenario's object with the station alone: no
+sensor, no tactile control, joint targets from IK at a few knots played by Drake's own
+TrajectorySource (so no Python runs at the plant's step rate). It is the station's smoke
+test and the benchmark's workload."""
+
+import dataclasses as dc
+
+import numpy as np
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput, TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
+
+from tactile_drake import arm_geometry as geo
+from tactile_drake.contact_summary import SUMMARY_SIZE, ContactSummary
+from tactile_drake.kinematics import joint_targets
+from tactile_drake.objects import OBJECTS
+from tactile_drake.station import AddStation
+
+
+@dc.dataclass(frozen=True)
+class SqueezePlan:
+    """Times in s, positions in mm in AG (Table 1 of seed 000)."""
+    grasp_point_mm: tuple = (220.0, 250.0, -200.0)
+    lift_mm: float = 35.0
+    open_clearance_mm: float = 5.0  # dome surface to object face, fingers open
+    squeeze_mm: float = 2.0  # targets this far inside the object's faces
+    close_s: float = 1.0
+    closed_s: float = 2.5
+    lifted_s: float = 5.0
+    hold_s: float = 6.0
+    lowered_s: float = 8.5
+    opened_s: float = 9.5
+
+
+def squeeze_trajectory(scenario, plan=SqueezePlan()):
+    """Joint-target trajectory [q (11)] through the plan's knots."""
+    half = OBJECTS[scenario.scene.object].half_width + geo.DOME_RADIUS
+    open_w = half + plan.open_clearance_mm * 1e-3
+    closed_w = half - plan.squeeze_mm * 1e-3
+    p_grasp = np.asarray(plan.grasp_point_mm) * 1e-3
+    p_lift = p_grasp - np.array([plan.lift_mm * 1e-3, 0.0, 0.0])  # up is -x_AG
+    knots = [(0.0, p_grasp, open_w), (plan.close_s, p_grasp, open_w),
+             (plan.closed_s, p_grasp, closed_w), (plan.lifted_s, p_lift, closed_w),
+             (plan.hold_s, p_lift, closed_w), (plan.lowered_s, p_grasp, closed_w),
+             (plan.opened_s, p_grasp, open_w)]
+    times = [t for t, _, _ in knots]
+    q = np.column_stack([joint_targets(p, w, w) for _, p, w in knots])
+    return PiecewisePolynomial.FirstOrderHold(times, q)
+
+
+def build_squeeze_demo(scenario, meshcat=None, log_period=0.01):
+    """Diagram, station handles, and the loggers {'object_state', 'contact'}."""
+    builder = DiagramBuilder()
+    station = AddStation(builder, scenario, meshcat)
+    plant = station.plant
+    traj = squeeze_trajectory(scenario)
+    source = builder.AddNamedSystem("joint_targets",
+                                    TrajectorySource(traj, output_derivative_order=1))
+    builder.Connect(source.get_output_port(),
+                    plant.get_desired_state_input_port(station.arm))
+    summary = builder.AddNamedSystem("contact_summary",
+                                     ContactSummary(station.dome_geometry_ids.values()))
+    builder.Connect(plant.get_contact_results_output_port(), summary.get_input_port())
+    loggers = {
+        "object_state": LogVectorOutput(plant.get_state_output_port(station.object_instance),
+                                        builder, log_period),
+        "contact": LogVectorOutput(summary.get_output_port(), builder, log_period),
+    }
+    diagram = builder.Build()
+    diagram.set_name("squeeze_demo")
+    return diagram, station, loggers, traj
+
+
+def set_initial_arm_state(diagram, station, context, q_arm):
+    """Start the arm at its first joint target, at rest."""
+    plant_context = station.plant.GetMyMutableContextFromRoot(context)
+    station.plant.SetPositions(plant_context, station.arm, q_arm)
+
+
+def summarize(station, loggers, context):
+    """Numbers measured from the logs: object lift, peak fingertip forces, contact kinds."""
+    obj = loggers["object_state"].FindLog(context)
+    contact = loggers["contact"].FindLog(context)
+    z = obj.data()[6]  # free body state: quaternion (4), position (3), velocities (6)
+    per_dome = contact.data().reshape(len(station.dome_geometry_ids), SUMMARY_SIZE, -1)
+    force = np.linalg.norm(per_dome[:, :3, :], axis=1)
+    return {
+        "object_lift_mm": float((z.max() - z[0]) * 1e3),
+        "object_final_height_change_mm": float((z[-1] - z[0]) * 1e3),
+        "peak_fingertip_force_N": [float(f) for f in force.max(axis=1)],
+        "max_hydroelastic_faces_per_fingertip": [int(n) for n in per_dome[:, 3, :].max(axis=1)],
+        "max_point_contacts_per_fingertip": [int(n) for n in per_dome[:, 4, :].max(axis=1)],
+    }
