@@ -162,7 +162,7 @@ def _add_arm_scene(parser, plant, scene, handles):
 def _object_pose(scene, handles):
     spec = OBJECTS[scene.object]
     y, z = np.asarray(scene.object_position_mm) * 1e-3
-    p_W = handles.X_W_AG @ _point_on_floor_in_AG(handles, y, z, spec.half_height)
+    p_W = handles.X_W_AG @ _point_on_floor_in_AG(handles, y, z, spec.base_depth)
     return RigidTransform(RotationMatrix.MakeZRotation(math.radians(scene.object_yaw_deg)),
                           p_W)
 
@@ -180,7 +180,7 @@ def _add_press_rig_scene(parser, plant, scene, handles):
     R = RotationMatrix.MakeYRotation(math.radians(scene.press_tilt_deg))
     n_W = R.multiply(np.array([0.0, 0.0, 1.0]))
     p_W_top = X_W_S.translation() - geo.DOME_RADIUS * n_W
-    p_W_body = p_W_top - spec.half_height * n_W
+    p_W_body = p_W_top - spec.top_height * n_W
     plant.WeldFrames(plant.world_frame(), handles.object_body.body_frame(),
                      RigidTransform(R, p_W_body))
 

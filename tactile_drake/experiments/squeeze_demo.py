@@ -12,6 +12,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from tactile_drake import arm_geometry as geo
 from tactile_drake.contact_summary import SUMMARY_SIZE, ContactSummary
+from tactile_drake.experiments.runner import simulate, timing_metrics
 from tactile_drake.kinematics import joint_targets
 from tactile_drake.objects import OBJECTS
 from tactile_drake.station import AddStation
@@ -91,3 +92,49 @@ def summarize(station, loggers, context):
         "max_hydroelastic_faces_per_fingertip": [int(n) for n in per_dome[:, 3, :].max(axis=1)],
         "max_point_contacts_per_fingertip": [int(n) for n in per_dome[:, 4, :].max(axis=1)],
     }
+
+
+def run(scenario, meshcat=None, progress=True):
+    """Simulate the demo. Returns (signals, metrics, make_figures)."""
+    diagram, station, loggers, traj = build_squeeze_demo(scenario, meshcat)
+
+    def setup(context):
+        set_initial_arm_state(diagram, station, context, traj.value(0.0)[:, 0])
+
+    if station.meshcat_visualizer is not None:
+        station.meshcat_visualizer.StartRecording()
+    simulator, wall = simulate(diagram, scenario, setup, progress)
+    if station.meshcat_visualizer is not None:
+        station.meshcat_visualizer.PublishRecording()
+    context = simulator.get_context()
+    signals = {}
+    for name, logger in loggers.items():
+        log = logger.FindLog(context)
+        signals[name] = log.data().T
+        signals[name + ".t"] = log.sample_times()
+    metrics = {"experiment": "demo", "object": scenario.scene.object,
+               **summarize(station, loggers, context), **timing_metrics(scenario, wall)}
+    return signals, metrics, lambda figures_dir: plot_demo(signals, figures_dir)
+
+
+def plot_demo(signals, figures_dir):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = signals["object_state.t"]
+    z_mm = (signals["object_state"][:, 6] - signals["object_state"][0, 6]) * 1e3
+    contact = signals["contact"]
+    fig, (ax0, ax1) = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
+    ax0.plot(t, z_mm)
+    ax0.set_ylabel("object height change [mm]")
+    for k in range(contact.shape[1] // SUMMARY_SIZE):
+        f = np.linalg.norm(contact[:, k * SUMMARY_SIZE:k * SUMMARY_SIZE + 3], axis=1)
+        ax1.plot(signals["contact.t"], f, label=f"fingertip {k + 1}")
+    ax1.set_ylabel("contact force on dome [N]")
+    ax1.set_xlabel("time [s]")
+    ax1.legend()
+    fig.suptitle("Scripted squeeze-lift-release (station only)")
+    fig.tight_layout()
+    fig.savefig(figures_dir / "squeeze_demo.png", dpi=110)
+    plt.close(fig)

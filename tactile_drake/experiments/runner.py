@@ -1,0 +1,49 @@
+"""Simulate a built experiment with progress, measure its wall time, and write its run
+directory (scenario.yaml, signals.npz, metrics.json, figures/, optional replay HTML)."""
+
+import sys
+import time
+
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+
+from tactile_drake.run_directory import staged_run_directory, write_metrics, write_signals
+from tactile_drake.scenario import dump_scenario
+
+
+def simulate(diagram, scenario, context_setup=None, progress=True, chunk_s=1.0):
+    """Run to scenario.duration_s in chunks, printing progress to stderr.
+    Returns (simulator, wall_time_s)."""
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(scenario.simulator_config, simulator)
+    if context_setup is not None:
+        context_setup(simulator.get_mutable_context())
+    simulator.Initialize()
+    start = time.perf_counter()
+    t, end = simulator.get_context().get_time(), scenario.duration_s
+    while t < end - 1e-12:
+        t = min(t + chunk_s, end)
+        simulator.AdvanceTo(t)
+        if progress:
+            # One refreshed line on a terminal; a line every 10 chunks in a log.
+            line = f"  sim {t:7.2f} / {end:.2f} s   wall {time.perf_counter() - start:6.1f} s"
+            if sys.stderr.isatty():
+                print("\r" + line, end="", file=sys.stderr, flush=True)
+            elif round(t / chunk_s) % 10 == 0 or t >= end - 1e-12:
+                print(line, file=sys.stderr, flush=True)
+    if progress and sys.stderr.isatty():
+        print(file=sys.stderr)
+    return simulator, time.perf_counter() - start
+
+
+def timing_metrics(scenario, wall_time_s):
+    return {"sim_time_s": scenario.duration_s, "wall_time_s": round(wall_time_s, 3),
+            "real_time_factor": round(scenario.duration_s / wall_time_s, 3)}
+
+
+def write_run(out_dir, scenario, signals, metrics, make_figures, overwrite=False):
+    """Stage and publish the run directory; `make_figures(figures_dir)` draws the PNGs."""
+    with staged_run_directory(out_dir, overwrite) as staging:
+        (staging / "scenario.yaml").write_text(dump_scenario(scenario))
+        write_signals(staging / "signals.npz", signals)
+        write_metrics(staging / "metrics.json", metrics)
+        make_figures(staging / "figures")

@@ -1,0 +1,66 @@
+import json
+
+import numpy as np
+import pytest
+
+from tactile_drake.cli import main
+from tactile_drake.run_directory import PARTIAL_SUFFIX, staged_run_directory
+
+
+def test_help_lists_commands(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["--help"])
+    assert e.value.code == 0
+    out = capsys.readouterr().out
+    assert "run" in out and "models" in out
+
+
+def test_models_reports_joints_and_hydroelastic_geometries(capsys):
+    assert main(["models"]) == 0
+    out = capsys.readouterr().out
+    assert "model 'arm': 12 bodies, 11 positions, 11 actuated dofs" in out
+    assert "finger2_theta3" in out
+    assert "arm::finger1_link3/dome" in out and "compliant hydroelastic" in out
+
+
+def test_demo_run_writes_a_complete_run_directory(tmp_path, capsys):
+    out = tmp_path / "demo"
+    assert main(["run", "demo", "--out", str(out), "--quiet",
+                 "--set", "scene.object=wood_block"]) == 0
+    assert {p.name for p in out.iterdir()} == {"scenario.yaml", "signals.npz",
+                                               "metrics.json", "figures"}
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["object"] == "wood_block"
+    assert metrics["object_lift_mm"] > 30  # the scripted lift is 35 mm
+    assert metrics["max_point_contacts_per_fingertip"] == [0, 0]
+    assert metrics["real_time_factor"] > 0
+    signals = np.load(out / "signals.npz")
+    assert signals["object_state"].shape[0] == signals["object_state.t"].shape[0]
+    assert (out / "figures" / "squeeze_demo.png").stat().st_size > 0
+    assert "object: wood_block" in (out / "scenario.yaml").read_text()
+    # An existing run directory is refused without --overwrite, before simulating.
+    assert main(["run", "demo", "--out", str(out), "--quiet"]) == 2
+    assert "exists; pass --overwrite" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["run", "demo", "--set", "scene.object=rubber_duck"], "'scene.object' must be one of"),
+    (["run", "demo", "--set", "plant_config.time_step=0"], "'plant_config.time_step'"),
+    (["run", "demo", "--set", "scene.objekt=x"], "unknown scenario key 'scene.objekt'"),
+    (["run", "nonsense"], "unknown experiment 'nonsense'"),
+    (["run", "demo", "--scenario", "missing.yaml"], "'missing.yaml' does not exist"),
+])
+def test_bad_input_fails_early_with_a_clear_message(tmp_path, capsys, argv, message):
+    assert main(argv + ["--out", str(tmp_path / "r")]) == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()
+
+
+def test_interrupted_run_leaves_no_directory(tmp_path):
+    out = tmp_path / "run"
+    with pytest.raises(KeyboardInterrupt):
+        with staged_run_directory(out) as staging:
+            (staging / "metrics.json").write_text("{}")
+            raise KeyboardInterrupt
+    assert not out.exists()
+    assert not out.with_name(out.name + PARTIAL_SUFFIX).exists()

@@ -1,0 +1,49 @@
+import pytest
+
+from tactile_drake.scenario import (Scenario, ScenarioError, dump_scenario, load_scenario,
+                                    parse_override, scenario_from_yaml)
+
+
+def test_yaml_round_trip(tmp_path):
+    scenario = load_scenario(overrides=["scene.object=wood_block",
+                                        "plant_config.time_step=0.01",
+                                        "scene.object_position_mm=[250, -190]"])
+    path = tmp_path / "s.yaml"
+    path.write_text(dump_scenario(scenario))
+    again = load_scenario(path)
+    assert dump_scenario(again) == dump_scenario(scenario)
+    assert again.scene.object == "wood_block"
+    assert again.plant_config.time_step == 0.01
+    assert again.scene.object_position_mm == [250.0, -190.0]
+    # Fields not overridden keep their defaults (nested merge).
+    assert again.fingertip.hydroelastic_modulus == Scenario().fingertip.hydroelastic_modulus
+
+
+def test_override_parsing():
+    assert parse_override("a.b=1.5") == {"a": {"b": 1.5}}
+    assert parse_override("a=[1, 2]") == {"a": [1, 2]}
+    with pytest.raises(ScenarioError, match="dotted.key=value"):
+        parse_override("novalue")
+
+
+@pytest.mark.parametrize("text, message", [
+    ("scene: {objekt: paper_box}", r"unknown scenario key 'scene.objekt'.*object"),
+    ("scenery: {}", r"unknown scenario key 'scenery'"),
+    ("plant_config: {time_stepp: 0.01}", r"'plant_config.time_stepp'.*time_step"),
+    ("fingertip: {friction: slippery}", r"could not convert|friction"),
+    ("random_seed: 1.5", r"random_seed"),
+    ("plant_config: {time_step: 0.0}", r"'plant_config.time_step' must be a positive"),
+    ("plant_config: {time_step: -0.001}", r"'plant_config.time_step' must be a positive"),
+    ("scene: {object: rubber_duck}", r"'scene.object' must be one of .*paper_box"),
+    ("scene: {object_position_mm: [1, 2, 3]}", r"scene.object_position_mm"),
+    ("scene: [1, 2]", r"scene: expected a mapping"),
+    ("scene: {object: [paper_box", r"not valid YAML"),
+])
+def test_bad_input_names_the_field(text, message):
+    with pytest.raises(ScenarioError, match=message):
+        scenario_from_yaml(text)
+
+
+def test_missing_scenario_file(tmp_path):
+    with pytest.raises(ScenarioError, match="does not exist"):
+        load_scenario(tmp_path / "nope.yaml")

@@ -1,0 +1,77 @@
+import numpy as np
+import pytest
+from pydrake.multibody.parsing import AddDirectives, ModelDirective
+from pydrake.systems.analysis import Simulator
+
+from tactile_drake.contact_summary import dome_contact_summary
+from tactile_drake.objects import OBJECTS
+from tactile_drake.scenario import Scenario, ScenarioError
+from tactile_drake.station import MakeStation, hydroelastic_geometry_names
+
+from conftest import press_rig_scenario
+
+MOVING_RIG_BODIES = ("rig_carriage_z", "rig_dome")  # those that ride the z joint
+
+
+def _press(object_name, force_N, duration=0.8):
+    """Press the rig's dome down on the object with a constant joint force; return the
+    contact summary on the dome and the total downward load (command + rig weight)."""
+    diagram, station = MakeStation(press_rig_scenario(object_name))
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    diagram.GetInputPort("press_rig.actuation").FixValue(context, [0, 0, -force_N, 0])
+    simulator.AdvanceTo(duration)
+    plant = station.plant
+    plant_context = plant.GetMyContextFromRoot(context)
+    results = plant.get_contact_results_output_port().Eval(plant_context)
+    weight = 9.81 * sum(plant.GetBodyByName(n).default_mass() for n in MOVING_RIG_BODIES)
+    return dome_contact_summary(results, station.dome_geometry_ids["rig_sensor"]), \
+        force_N + weight
+
+
+@pytest.mark.parametrize("object_name", sorted(OBJECTS))
+@pytest.mark.parametrize("force_N", [0.3, 1.5])
+def test_fingertip_contact_is_hydroelastic_and_matches_the_press(object_name, force_N):
+    summary, load = _press(object_name, force_N)
+    f_W, faces, point_contacts = summary[:3], summary[3], summary[4]
+    assert point_contacts == 0, "silent fallback to point contact"
+    assert faces > 0
+    assert abs(f_W[2] - load) <= 0.05 * load
+    assert np.linalg.norm(f_W[:2]) < 1e-2 * load
+
+
+def test_every_collision_geometry_is_hydroelastic():
+    _, station = MakeStation(Scenario())
+    kinds = hydroelastic_geometry_names(station.scene_graph)
+    assert set(kinds) >= {"arm::finger1_link3/dome", "arm::finger2_link3/dome",
+                          "paper_box::body/collision", "floor::body/collision"}
+    assert all("hydroelastic" in kind for kind in kinds.values())
+    assert "compliant" in kinds["arm::finger1_link3/dome"]
+
+
+def test_object_rests_on_the_floor_at_its_ag_position():
+    scenario = Scenario()
+    scenario.scene.object = "wood_block"
+    scenario.scene.object_position_mm = [240.0, -190.0]
+    diagram, station = MakeStation(scenario)
+    context = diagram.CreateDefaultContext()
+    plant = station.plant
+    X_AG_O = plant.CalcRelativeTransform(plant.GetMyContextFromRoot(context),
+                                         plant.GetFrameByName("AG"),
+                                         station.object_body.body_frame())
+    # Shoulder 240 mm above the floor, block centre 20 mm above it.
+    assert np.allclose(X_AG_O.translation(), [0.22, 0.24, -0.19], atol=1e-9)
+
+
+def test_station_exports_dotted_ports():
+    diagram, _ = MakeStation(Scenario())
+    assert diagram.HasInputPort("arm.desired_state")
+    for name in ("plant.state", "plant.contact_results", "plant.body_poses"):
+        assert diagram.HasOutputPort(name)
+
+
+def test_missing_model_file_is_named():
+    scenario = Scenario(directives=[ModelDirective(add_directives=AddDirectives(
+        file="package://tactile_drake/scenes/no_such_scene.dmd.yaml"))])
+    with pytest.raises(ScenarioError, match="no_such_scene"):
+        MakeStation(scenario)
