@@ -1,0 +1,173 @@
+"""The arm side of the grasp-move-release handshake (seed 000 §IV steps 1-6, Tables 1-2):
+a task-space planner that moves the FG origin through the Table 1 waypoints in AG at
+constant speed, waiting on the finger controller's status where the paper does.
+
+Phases (ArmPhase) and their motion, speed and command to the fingers:
+    MOVE1         initial -> A          fast   NONE
+    MOVE2         A -> grasping point   slow   NONE
+    WAIT_GRASP    hold                         START_GRASP, until GRASPING_ENDED
+    MOVE3         grasping point -> A   slow   NONE (lift)
+    MOVE4         A -> B                fast   NONE
+    MOVE5         B -> C                slow   START_RELEASE (descend to the ground)
+    WAIT_RELEASE  hold (at C, or where STAND_BY_ARM came)   START_RELEASE
+    MOVE6         -> B                  slow   RETURN, after RELEASE_ENDED
+    DONE          hold at B                    RETURN
+    HALTED        hold where the finger EMERGENCY_STOP came   NONE
+Each phase moves at most speed x period per tick and snaps to its waypoint on arrival,
+so a waypoint is reached within one period of distance / speed.
+"""
+
+import dataclasses as dc
+import enum
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from tactile_drake.control.handshake import ArmCommand, FingerStatus
+
+
+class ArmPhase(enum.IntEnum):
+    MOVE1 = 0
+    MOVE2 = 1
+    WAIT_GRASP = 2
+    MOVE3 = 3
+    MOVE4 = 4
+    MOVE5 = 5
+    WAIT_RELEASE = 6
+    MOVE6 = 7
+    DONE = 8
+    HALTED = 9
+
+
+PHASE_COMMAND = {
+    ArmPhase.MOVE1: ArmCommand.NONE,
+    ArmPhase.MOVE2: ArmCommand.NONE,
+    ArmPhase.WAIT_GRASP: ArmCommand.START_GRASP,
+    ArmPhase.MOVE3: ArmCommand.NONE,
+    ArmPhase.MOVE4: ArmCommand.NONE,
+    ArmPhase.MOVE5: ArmCommand.START_RELEASE,
+    ArmPhase.WAIT_RELEASE: ArmCommand.START_RELEASE,
+    ArmPhase.MOVE6: ArmCommand.RETURN,
+    ArmPhase.DONE: ArmCommand.RETURN,
+    ArmPhase.HALTED: ArmCommand.NONE,
+}
+
+
+@dc.dataclass(frozen=True)
+class ArmTrajectoryConfig:
+    """Waypoints of the FG origin in AG (m; seed 000 Table 1, x_AG down along gravity),
+    speeds (m/s; Table 2: MOVE1, 4 fast, MOVE2, 3, 5, 6 slow) and the period (s)."""
+    p_AG_initial: tuple = (0.180, 0.250, -0.100)
+    p_AG_A: tuple = (0.185, 0.250, -0.165)
+    p_AG_grasp: tuple = (0.220, 0.250, -0.200)
+    p_AG_B: tuple = (0.180, 0.250, -0.100)
+    p_AG_C: tuple = (0.230, 0.250, -0.100)
+    fast_speed: float = 0.0065
+    slow_speed: float = 0.002
+    period: float = 0.025
+
+    def __post_init__(self):
+        for name in ("p_AG_initial", "p_AG_A", "p_AG_grasp", "p_AG_B", "p_AG_C"):
+            p = np.asarray(getattr(self, name), dtype=float)
+            if p.shape != (3,) or not np.all(np.isfinite(p)):
+                raise ValueError(f"arm trajectory: {name} must be 3 finite numbers (m), "
+                                 f"got {getattr(self, name)}")
+        for name in ("fast_speed", "slow_speed", "period"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"arm trajectory: {name} must be > 0, got "
+                                 f"{getattr(self, name)}")
+
+    def motion(self, phase):
+        """(waypoint (3,) m, speed m/s) of a moving phase."""
+        waypoint, speed = {
+            ArmPhase.MOVE1: (self.p_AG_A, self.fast_speed),
+            ArmPhase.MOVE2: (self.p_AG_grasp, self.slow_speed),
+            ArmPhase.MOVE3: (self.p_AG_A, self.slow_speed),
+            ArmPhase.MOVE4: (self.p_AG_B, self.fast_speed),
+            ArmPhase.MOVE5: (self.p_AG_C, self.slow_speed),
+            ArmPhase.MOVE6: (self.p_AG_B, self.slow_speed),
+        }[phase]
+        return np.asarray(waypoint, dtype=float), speed
+
+
+# The phase after a move arrives at its waypoint.
+NEXT_PHASE = {
+    ArmPhase.MOVE1: ArmPhase.MOVE2,
+    ArmPhase.MOVE2: ArmPhase.WAIT_GRASP,
+    ArmPhase.MOVE3: ArmPhase.MOVE4,
+    ArmPhase.MOVE4: ArmPhase.MOVE5,
+    ArmPhase.MOVE5: ArmPhase.WAIT_RELEASE,
+    ArmPhase.MOVE6: ArmPhase.DONE,
+}
+
+
+def move_toward(p, target, max_step):
+    """Straight-line step of at most max_step (m) from p toward target: (p_new, arrived)."""
+    offset = np.asarray(target, float) - p
+    distance = np.linalg.norm(offset)
+    if distance <= max_step:
+        return np.array(target, dtype=float), True
+    return p + offset * (max_step / distance), False
+
+
+def arm_step(phase, p_AG_FG, finger_status, config):
+    """One tick of the planner: (phase, p_AG_FG (3,) m) -> the next (phase, p_AG_FG).
+
+    The status is acted on before moving, so the arm stops on the tick it reads
+    STAND_BY_ARM and starts MOVE3 / MOVE6 on the tick it reads GRASPING_ENDED /
+    RELEASE_ENDED.
+    """
+    if finger_status == FingerStatus.EMERGENCY_STOP:
+        return ArmPhase.HALTED, p_AG_FG
+    if phase == ArmPhase.WAIT_GRASP and finger_status == FingerStatus.GRASPING_ENDED:
+        phase = ArmPhase.MOVE3
+    elif phase in (ArmPhase.MOVE5, ArmPhase.WAIT_RELEASE):
+        if finger_status == FingerStatus.RELEASE_ENDED:
+            phase = ArmPhase.MOVE6
+        elif finger_status == FingerStatus.STAND_BY_ARM:
+            phase = ArmPhase.WAIT_RELEASE
+    if phase not in NEXT_PHASE:
+        return phase, p_AG_FG
+    target, speed = config.motion(phase)
+    p_new, arrived = move_toward(p_AG_FG, target, speed * config.period)
+    return (NEXT_PHASE[phase] if arrived else phase), p_new
+
+
+class ArmTrajectory(LeafSystem):
+    """Task-space arm planner, updated every config.period s (seed 000: 25 ms).
+
+    Input port:
+        finger_status (1): FingerStatus from the FingerController.
+    Output ports (from discrete state):
+        p_AG_FG_desired (3): desired FG origin in AG (m); the station's IK maps it to
+            arm joint targets, keeping the holding orientation.
+        arm_command (1): ArmCommand, to the FingerController.
+        phase (1): ArmPhase.
+    """
+
+    def __init__(self, config=None):
+        super().__init__()
+        self._config = config if config is not None else ArmTrajectoryConfig()
+        self._status_port = self.DeclareVectorInputPort(name="finger_status", size=1)
+        self._position_index = self.DeclareDiscreteState(
+            np.asarray(self._config.p_AG_initial, dtype=float))
+        self._command_index = self.DeclareDiscreteState(
+            [float(PHASE_COMMAND[ArmPhase.MOVE1])])
+        self._phase_index = self.DeclareDiscreteState([float(ArmPhase.MOVE1)])
+        self.DeclareStateOutputPort("p_AG_FG_desired", self._position_index)
+        self.DeclareStateOutputPort("arm_command", self._command_index)
+        self.DeclareStateOutputPort("phase", self._phase_index)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(
+            period_sec=self._config.period, offset_sec=0.0, update=self._update)
+
+    def _update(self, context, state):
+        discrete = context.get_discrete_state()
+        phase = ArmPhase(int(round(discrete.get_vector(self._phase_index).value()[0])))
+        status = FingerStatus.from_port_value(self._status_port.Eval(context)[0])
+        phase, p = arm_step(phase, discrete.get_vector(self._position_index).value().copy(),
+                            status, self._config)
+        groups = state.get_mutable_discrete_state()
+        groups.get_mutable_vector(self._position_index).SetFromVector(p)
+        groups.get_mutable_vector(self._command_index).SetFromVector(
+            [float(PHASE_COMMAND[phase])])
+        groups.get_mutable_vector(self._phase_index).SetFromVector([float(phase)])

@@ -1,0 +1,353 @@
+"""The finger controller of seed 000 §IV (steps 1-6) and seed 001 §IV: grasp slowly,
+classify stiffness, re-push to the grasp force, hold against slip, and release when the
+slip seen in the arm frame AG turns toward -x_AG (the object touched the ground).
+
+Modes (FingerMode) and the transitions `step` makes:
+    STANDBY       --arm START_GRASP-->                                  GRASP
+    GRASP         --contact (new sample)-->                             CLASSIFY
+    CLASSIFY      --stiffness class latched-->                          REPUSH
+    REPUSH        --every finger at its grasp force (early ones wait)-->  HOLD
+    HOLD          --slip (new sample)--> re-push one step, stays        HOLD
+    HOLD          --arm START_RELEASE-->                                RELEASE_WATCH
+    RELEASE_WATCH --selected slip toward -x_AG (new sample)-->          LOOSEN
+    RELEASE_WATCH --other slip (new sample)--> re-push one step, stays  RELEASE_WATCH
+    LOOSEN        --opened by loosen_distance (on that tick)-->          RELEASE_ENDED
+    RELEASE_ENDED --arm RETURN-->                                       STANDBY
+    GRASP, CLASSIFY, REPUSH --closing with any F_k >= F2-->             EMERGENCY_STOP
+EMERGENCY_STOP is final: the targets freeze and the arm is told to hold. In HOLD and
+RELEASE_WATCH, F2 caps the re-push instead: a step is dropped once any F_k >= F2.
+
+Motion: each finger's fingertip (dome centre) target moves along x_FG; finger 1 closes
+toward -x_FG, finger 2 toward +x_FG (seed 000 Table 2). GRASP and CLASSIFY close at v0
+(so the classifier sees the normal-force increment of a pushing finger); REPUSH and the
+hold re-push steps close at v_p x velocity ratio; LOOSEN opens at loosen_speed.
+
+Signals (per finger k, sampled by the sensor every 100 ms, read every 25 ms):
+    F_k      total measured normal force, sum of the elements' F_z (N)
+    |d_i|    element i's centroid displacement per sample, hypot(dx_i, dy_i) (m)
+Events driven by displacements (contact by displacement, slip) fire once per new sensor
+sample; force thresholds are checked on every tick. F2 acts on the measured force, so
+the true force can pass F2 by what the closing since the last sample adds (object
+stiffness x distance closed per 100 ms sample; e.g. 0.25 N at 1 N/mm for a hard object
+re-pushed at 2.5 mm/s, or for one 0.2 mm hold re-push step) before the fingers stop.
+"""
+
+import dataclasses as dc
+import enum
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from tactile_drake import arm_geometry as geo
+from tactile_drake import frames
+from tactile_drake.control.handshake import ArmCommand, FingerStatus
+from tactile_drake.control.stiffness import STIFFNESS_CLASSES, UNCLASSIFIED
+
+CLOSING_DIRECTION_FG = np.array([-1.0, 1.0])  # sign of x_FG motion closing finger 1, 2
+
+
+class FingerMode(enum.IntEnum):
+    STANDBY = 0
+    GRASP = 1
+    CLASSIFY = 2
+    REPUSH = 3
+    HOLD = 4
+    RELEASE_WATCH = 5
+    LOOSEN = 6
+    RELEASE_ENDED = 7
+    EMERGENCY_STOP = 8
+
+
+MODE_STATUS = {
+    FingerMode.STANDBY: FingerStatus.STANDBY,
+    FingerMode.GRASP: FingerStatus.GRASPING,
+    FingerMode.CLASSIFY: FingerStatus.GRASPING,
+    FingerMode.REPUSH: FingerStatus.GRASPING,
+    FingerMode.HOLD: FingerStatus.GRASPING_ENDED,
+    FingerMode.RELEASE_WATCH: FingerStatus.RELEASING,
+    FingerMode.LOOSEN: FingerStatus.STAND_BY_ARM,
+    FingerMode.RELEASE_ENDED: FingerStatus.RELEASE_ENDED,
+    FingerMode.EMERGENCY_STOP: FingerStatus.EMERGENCY_STOP,
+}
+
+
+@dc.dataclass(frozen=True)
+class FingerControllerConfig:
+    """Parameters (seed 000 Table 2, seed 001 Table I). Lengths m, speeds m/s, forces N.
+
+    Force thresholds compare against each finger's total measured normal force F_k:
+        contact_force       contact if any F_k > contact_force
+        soft_target_force   F1: a soft object's re-push stops once F_k >= F1
+        firm_target_force   medium/hard objects' re-push target (<= F2)
+        max_force           F2: closing with any F_k >= F2 is an emergency stop while
+                            grasping, and ends a hold re-push step
+    Displacement thresholds compare against each element's |d_i| per sample:
+        contact_displacement  dr: contact if any |d_i| > dr
+        slip_threshold_grasp  dr_G: slip while holding if any |d_i| > dr_G
+        slip_threshold_release dr_L: elements with |d_i| > dr_L are candidates; the one
+            with the largest F_z is taken to AG and releases if its x_AG < -dr_L.
+    """
+    period: float = 0.025
+    grasp_speed: float = 0.002
+    repush_speed: float = 0.002
+    loosen_speed: float = 0.002
+    loosen_distance: float = 0.010
+    hold_repush_distance: float = 0.0002
+    contact_force: float = 0.05
+    contact_displacement: float = 0.004e-3
+    soft_target_force: float = 0.5
+    firm_target_force: float = 1.2
+    max_force: float = 1.8
+    slip_threshold_grasp: float = 0.004e-3
+    slip_threshold_release: float = 0.004e-3
+    initial_fingertip_x_FG: tuple = (0.035, -0.035)
+    min_fingertip_separation: float = 2 * geo.DOME_RADIUS
+
+    def __post_init__(self):
+        positive = ("period", "grasp_speed", "repush_speed", "loosen_speed",
+                    "loosen_distance", "hold_repush_distance", "contact_force",
+                    "contact_displacement", "soft_target_force", "firm_target_force",
+                    "max_force", "slip_threshold_grasp", "slip_threshold_release")
+        for name in positive:
+            if not getattr(self, name) > 0:
+                raise ValueError(f"finger controller: {name} must be > 0, got "
+                                 f"{getattr(self, name)}")
+        if not self.contact_force < self.soft_target_force:
+            raise ValueError("finger controller: need contact_force < soft_target_force")
+        for name in ("soft_target_force", "firm_target_force"):
+            if getattr(self, name) > self.max_force:
+                raise ValueError(f"finger controller: {name} = {getattr(self, name)} N "
+                                 f"exceeds max_force F2 = {self.max_force} N")
+        x1, x2 = self.initial_fingertip_x_FG
+        if not (x1 >= self.min_fingertip_separation / 2
+                and x2 <= -self.min_fingertip_separation / 2):
+            raise ValueError("finger controller: initial_fingertip_x_FG must put finger 1 "
+                             "at x >= +min_fingertip_separation/2 and finger 2 at "
+                             f"x <= -min_fingertip_separation/2, got {(x1, x2)}")
+
+    def target_force(self, stiffness_class):
+        """Grasp force F_k at which REPUSH stops, for a class index (N)."""
+        soft = STIFFNESS_CLASSES.index("soft")
+        return self.soft_target_force if stiffness_class == soft else self.firm_target_force
+
+
+@dc.dataclass(frozen=True)
+class FingerControllerState:
+    """mode; fingertip_x_FG (2,) target dome-centre x_FG of fingers 1, 2 (m);
+    last_sample: the sensor sample value seen last; repush_remaining: m still to close
+    in the current hold re-push step; loosen_remaining: m still to open."""
+    mode: FingerMode
+    fingertip_x_FG: np.ndarray
+    last_sample: float = -np.inf
+    repush_remaining: float = 0.0
+    loosen_remaining: float = 0.0
+
+    @classmethod
+    def initial(cls, config):
+        return cls(FingerMode.STANDBY, np.array(config.initial_fingertip_x_FG, float))
+
+
+@dc.dataclass(frozen=True)
+class FingerControllerInputs:
+    """element_forces (2, N, 3) N; displacements (2, N, 2) m, per sample, along x_E, y_E;
+    sample: sensor sample index or time (a change means a new sample);
+    stiffness_class: UNCLASSIFIED or index into STIFFNESS_CLASSES; velocity_ratio;
+    arm_command: ArmCommand; R_AG_FG (3, 3); finger_joint_angles (2, 3) rad."""
+    element_forces: np.ndarray
+    displacements: np.ndarray
+    sample: float
+    stiffness_class: int
+    velocity_ratio: float
+    arm_command: ArmCommand
+    R_AG_FG: np.ndarray
+    finger_joint_angles: np.ndarray
+
+
+@dc.dataclass(frozen=True)
+class FingerControllerOutputs:
+    """fingertip_x_FG (2,) m; status: FingerStatus; classify_request: bool;
+    mode: FingerMode; slip_AG (2, 3) m: each finger's selected slip in AG (zero if none)."""
+    fingertip_x_FG: np.ndarray
+    status: FingerStatus
+    classify_request: bool
+    mode: FingerMode
+    slip_AG: np.ndarray
+
+
+def select_slip_AG(displacements, element_forces, theta, phi, joint_angles, mount,
+                   R_AG_FG, threshold):
+    """Seed 000 §IV: among one finger's elements with |d_i| > threshold, the one with the
+    largest measured F_z, its displacement expressed in AG (3,), m; zeros if none slip."""
+    slipping = np.flatnonzero(np.hypot(displacements[:, 0], displacements[:, 1])
+                              > threshold)
+    if slipping.size == 0:
+        return np.zeros(3)
+    i = slipping[np.argmax(element_forces[slipping, 2])]
+    return frames.element_displacements_to_AG(
+        displacements[i:i + 1], theta[i:i + 1], phi[i:i + 1], joint_angles, mount,
+        R_AG_FG)[0]
+
+
+def _remaining(distance):
+    """A distance still to travel (m), with floating-point leftovers below 1 nm zeroed."""
+    return distance if distance > 1e-9 else 0.0
+
+
+def step(state, inputs, config, element_theta, element_phi):
+    """One 25 ms tick: returns (next FingerControllerState, FingerControllerOutputs)."""
+    dt = config.period
+    forces = inputs.element_forces[:, :, 2].sum(axis=1)
+    max_displacement = np.hypot(inputs.displacements[..., 0],
+                                inputs.displacements[..., 1]).max()
+    new_sample = inputs.sample != state.last_sample
+    slip_AG = np.array([
+        select_slip_AG(inputs.displacements[k], inputs.element_forces[k], element_theta,
+                       element_phi, inputs.finger_joint_angles[k],
+                       geo.FINGER_MOUNT_ANGLES[finger], inputs.R_AG_FG,
+                       config.slip_threshold_release)
+        for k, finger in enumerate(geo.FINGER_NAMES)])
+    slipping = new_sample and max_displacement > config.slip_threshold_grasp
+    mode, repush, loosen = state.mode, state.repush_remaining, state.loosen_remaining
+    target_force = config.target_force(inputs.stiffness_class)
+
+    if mode == FingerMode.STANDBY and inputs.arm_command == ArmCommand.START_GRASP:
+        mode = FingerMode.GRASP
+    elif mode == FingerMode.GRASP and new_sample and (
+            forces.max() > config.contact_force
+            or max_displacement > config.contact_displacement):
+        mode = FingerMode.CLASSIFY
+    elif mode == FingerMode.CLASSIFY and inputs.stiffness_class != UNCLASSIFIED:
+        mode = FingerMode.REPUSH
+    elif mode == FingerMode.REPUSH and np.all(forces >= target_force):
+        mode = FingerMode.HOLD
+    elif mode == FingerMode.HOLD and inputs.arm_command == ArmCommand.START_RELEASE:
+        mode = FingerMode.RELEASE_WATCH
+    elif mode == FingerMode.RELEASE_WATCH and new_sample and np.any(
+            slip_AG[:, 0] < -config.slip_threshold_release):
+        mode, repush, loosen = FingerMode.LOOSEN, 0.0, config.loosen_distance
+    elif mode == FingerMode.RELEASE_ENDED and inputs.arm_command == ArmCommand.RETURN:
+        mode = FingerMode.STANDBY
+    if mode in (FingerMode.HOLD, FingerMode.RELEASE_WATCH) and slipping:
+        repush = config.hold_repush_distance
+
+    # Closing distance of each finger this tick (m; negative opens).
+    repush_step = config.repush_speed * inputs.velocity_ratio * dt
+    if mode in (FingerMode.GRASP, FingerMode.CLASSIFY):
+        close = np.full(2, config.grasp_speed * dt)
+    elif mode == FingerMode.REPUSH:
+        close = np.where(forces < target_force, repush_step, 0.0)
+    elif mode in (FingerMode.HOLD, FingerMode.RELEASE_WATCH) and repush > 0.0:
+        close = np.full(2, min(repush_step, repush))
+        repush = _remaining(repush - close[0])
+    elif mode == FingerMode.LOOSEN:
+        close = np.full(2, -min(config.loosen_speed * dt, loosen))
+        loosen = _remaining(loosen + close[0])
+        if loosen == 0.0:
+            mode = FingerMode.RELEASE_ENDED
+    else:
+        close = np.zeros(2)
+    if np.any(close > 0.0) and forces.max() >= config.max_force:
+        if mode in (FingerMode.HOLD, FingerMode.RELEASE_WATCH):
+            close, repush = np.zeros(2), 0.0  # F2 caps the hold re-push
+        else:
+            mode, close = FingerMode.EMERGENCY_STOP, np.zeros(2)
+
+    half_gap = config.min_fingertip_separation / 2
+    x = state.fingertip_x_FG + CLOSING_DIRECTION_FG * close
+    x = np.array([max(x[0], half_gap), min(x[1], -half_gap)])
+    new_state = FingerControllerState(mode, x, inputs.sample, repush, loosen)
+    outputs = FingerControllerOutputs(x, MODE_STATUS[mode], mode == FingerMode.CLASSIFY,
+                                      mode, slip_AG)
+    return new_state, outputs
+
+
+class FingerController(LeafSystem):
+    """Both fingers' controller, updated every config.period s (seed 000: 25 ms).
+
+    Args:
+        element_theta, element_phi: (N,) the sensor's element polar and azimuth angles
+            in S (rad), the same for both fingertips.
+        config: FingerControllerConfig.
+    Input ports (k = 1, 2):
+        finger{k}_element_forces (3N): measured forces, row-major (N, 3), (F_x, F_y, F_z) N.
+        finger{k}_displacements (2N): centroid displacement per sample, row-major (N, 2)
+            along the element's x_E, y_E (m).
+        sensor_sample (1): the sensor's sample index or sample time.
+        stiffness_class (1), velocity_ratio (1): from StiffnessClassifier.
+        arm_command (1): ArmCommand.
+        R_AG_FG (9): orientation of FG in AG, row-major 3x3.
+        finger_joint_angles (6): finger1_theta1..3, finger2_theta1..3 (rad).
+    Output ports (all from discrete state):
+        fingertip_targets (2): target dome-centre x_FG of fingers 1, 2 (m).
+        status (1): FingerStatus, to the arm.
+        classify_request (1): 1 in CLASSIFY, to StiffnessClassifier's `grasping`.
+        mode (1): FingerMode.
+        slip_AG (6): each finger's selected element displacement in AG (m), for logs.
+    """
+
+    def __init__(self, element_theta, element_phi, config=None):
+        super().__init__()
+        self._config = config if config is not None else FingerControllerConfig()
+        self._theta = np.asarray(element_theta, dtype=float)
+        self._phi = np.asarray(element_phi, dtype=float)
+        if self._theta.shape != self._phi.shape or self._theta.ndim != 1:
+            raise ValueError("finger controller: element_theta and element_phi must be "
+                             "1-D arrays of equal length")
+        n = self._theta.size
+        self._n = n
+        self._force_ports = [self.DeclareVectorInputPort(
+            name=f"finger{k}_element_forces", size=3 * n) for k in geo.FINGER_NAMES]
+        self._displacement_ports = [self.DeclareVectorInputPort(
+            name=f"finger{k}_displacements", size=2 * n) for k in geo.FINGER_NAMES]
+        self._sample_port = self.DeclareVectorInputPort(name="sensor_sample", size=1)
+        self._class_port = self.DeclareVectorInputPort(name="stiffness_class", size=1)
+        self._ratio_port = self.DeclareVectorInputPort(name="velocity_ratio", size=1)
+        self._command_port = self.DeclareVectorInputPort(name="arm_command", size=1)
+        self._R_AG_FG_port = self.DeclareVectorInputPort(name="R_AG_FG", size=9)
+        self._joint_port = self.DeclareVectorInputPort(name="finger_joint_angles", size=6)
+
+        initial = FingerControllerState.initial(self._config)
+        self._targets_index = self.DeclareDiscreteState(initial.fingertip_x_FG)
+        self._status_index = self.DeclareDiscreteState([float(FingerStatus.STANDBY)])
+        self._request_index = self.DeclareDiscreteState([0.0])
+        self._mode_index = self.DeclareDiscreteState([float(initial.mode)])
+        self._slip_index = self.DeclareDiscreteState(np.zeros(6))
+        # [last_sample, repush_remaining (m), loosen_remaining (m)]
+        self._memory_index = self.DeclareDiscreteState(
+            [initial.last_sample, initial.repush_remaining, initial.loosen_remaining])
+        self.DeclareStateOutputPort("fingertip_targets", self._targets_index)
+        self.DeclareStateOutputPort("status", self._status_index)
+        self.DeclareStateOutputPort("classify_request", self._request_index)
+        self.DeclareStateOutputPort("mode", self._mode_index)
+        self.DeclareStateOutputPort("slip_AG", self._slip_index)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(
+            period_sec=self._config.period, offset_sec=0.0, update=self._update)
+
+    def _update(self, context, state):
+        discrete = context.get_discrete_state()
+        last_sample, repush, loosen = discrete.get_vector(self._memory_index).value()
+        current = FingerControllerState(
+            FingerMode(int(round(discrete.get_vector(self._mode_index).value()[0]))),
+            discrete.get_vector(self._targets_index).value().copy(),
+            last_sample, repush, loosen)
+        inputs = FingerControllerInputs(
+            element_forces=np.stack([p.Eval(context).reshape(self._n, 3)
+                                     for p in self._force_ports]),
+            displacements=np.stack([p.Eval(context).reshape(self._n, 2)
+                                    for p in self._displacement_ports]),
+            sample=self._sample_port.Eval(context)[0],
+            stiffness_class=int(round(self._class_port.Eval(context)[0])),
+            velocity_ratio=self._ratio_port.Eval(context)[0],
+            arm_command=ArmCommand.from_port_value(self._command_port.Eval(context)[0]),
+            R_AG_FG=self._R_AG_FG_port.Eval(context).reshape(3, 3),
+            finger_joint_angles=self._joint_port.Eval(context).reshape(2, 3))
+        new, out = step(current, inputs, self._config, self._theta, self._phi)
+        groups = state.get_mutable_discrete_state()
+        groups.get_mutable_vector(self._targets_index).SetFromVector(out.fingertip_x_FG)
+        groups.get_mutable_vector(self._status_index).SetFromVector([float(out.status)])
+        groups.get_mutable_vector(self._request_index).SetFromVector(
+            [float(out.classify_request)])
+        groups.get_mutable_vector(self._mode_index).SetFromVector([float(out.mode)])
+        groups.get_mutable_vector(self._slip_index).SetFromVector(out.slip_AG.ravel())
+        groups.get_mutable_vector(self._memory_index).SetFromVector(
+            [new.last_sample, new.repush_remaining, new.loosen_remaining])

@@ -1,0 +1,46 @@
+"""Messages between the arm and finger controllers (seed 000 §IV steps 1-6, Fig. 6).
+
+Both controllers publish their message as a 1-element vector output port holding the
+enum's integer value in discrete state; read one with `FingerStatus.from_port_value` /
+`ArmCommand.from_port_value`.
+
+Sequence of one transfer:
+    arm  NONE (MOVE1 initial->A, MOVE2 A->grasp point)
+    arm  START_GRASP                     finger STANDBY -> GRASPING
+                                         finger GRASPING_ENDED   (grip force reached)
+    arm  NONE (MOVE3 lift, MOVE4 ->B)
+    arm  START_RELEASE (MOVE5 B->C)      finger RELEASING        (watching slip in AG)
+                                         finger STAND_BY_ARM     (-x_AG slip: loosening)
+    arm  holds position
+                                         finger RELEASE_ENDED
+    arm  RETURN (MOVE6 ->B)              finger STANDBY
+A finger EMERGENCY_STOP (grip force reached F2) makes the arm hold where it is.
+"""
+
+import enum
+
+
+class _PortEnum(enum.IntEnum):
+    @classmethod
+    def from_port_value(cls, value):
+        """The member whose integer value is `value` (a float read from a port)."""
+        return cls(int(round(float(value))))
+
+
+class FingerStatus(_PortEnum):
+    """Finger controller -> arm controller."""
+    STANDBY = 0
+    GRASPING = 1
+    GRASPING_ENDED = 2
+    RELEASING = 3
+    STAND_BY_ARM = 4
+    RELEASE_ENDED = 5
+    EMERGENCY_STOP = 6
+
+
+class ArmCommand(_PortEnum):
+    """Arm controller -> finger controller."""
+    NONE = 0
+    START_GRASP = 1
+    START_RELEASE = 2
+    RETURN = 3

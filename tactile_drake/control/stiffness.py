@@ -1,0 +1,145 @@
+"""Object stiffness from the normal-force increment at incipient grasp (seed 001 §IV,
+Table I): Delta F over the progress time Delta t = 0.1 s picks soft / medium / hard,
+which sets the re-push velocity ratio (0.25, 1.00, 1.25).
+
+Seed 001 prints a single threshold, "soft < 0.08 N < hard", so with the defaults the
+medium band is empty: Delta F < 0.08 N is soft, Delta F >= 0.08 N is hard. Set
+`soft_below < hard_above` to open a medium band [soft_below, hard_above).
+"""
+
+import dataclasses as dc
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+STIFFNESS_CLASSES = ("soft", "medium", "hard")
+UNCLASSIFIED = -1  # class index before the classifier has latched
+
+
+@dc.dataclass(frozen=True)
+class StiffnessConfig:
+    """Thresholds of the stiffness classifier (seed 001 Table I).
+
+    soft_below, hard_above: N, compared with Delta F, the largest per-finger increment
+        of the finger's total measured normal force over one progress time.
+    velocity_ratios: re-push velocity ratio for (soft, medium, hard), multiplies v_p.
+    progress_time: s, Delta t; also the classifier's update period.
+    """
+    soft_below: float = 0.08
+    hard_above: float = 0.08
+    velocity_ratios: tuple = (0.25, 1.00, 1.25)
+    progress_time: float = 0.1
+
+    def __post_init__(self):
+        if self.soft_below < 0 or self.hard_above < 0:
+            raise ValueError("stiffness: thresholds must be >= 0 N, got soft_below="
+                             f"{self.soft_below}, hard_above={self.hard_above}")
+        if self.soft_below > self.hard_above:
+            raise ValueError("stiffness: need soft_below <= hard_above, got "
+                             f"{self.soft_below} > {self.hard_above}")
+        if len(self.velocity_ratios) != 3 or min(self.velocity_ratios) <= 0:
+            raise ValueError("stiffness: velocity_ratios must be three positive ratios "
+                             f"(soft, medium, hard), got {self.velocity_ratios}")
+        if not self.progress_time > 0:
+            raise ValueError(f"stiffness: progress_time must be > 0 s, got "
+                             f"{self.progress_time}")
+
+
+def classify_stiffness(delta_F, soft_below=0.08, hard_above=0.08):
+    """'soft' if delta_F < soft_below, 'hard' if delta_F >= hard_above, else 'medium'.
+
+    delta_F: N, normal-force increment over the progress time.
+    """
+    if delta_F < soft_below:
+        return "soft"
+    if delta_F >= hard_above:
+        return "hard"
+    return "medium"
+
+
+def total_normal_force(element_forces):
+    """A finger's total measured normal force (N): the sum of the elements' F_z.
+
+    element_forces: (N, 3) or its row-major flattening, rows (F_x, F_y, F_z) per element.
+    """
+    return float(np.sum(np.asarray(element_forces, dtype=float).reshape(-1, 3)[:, 2]))
+
+
+@dc.dataclass(frozen=True)
+class ClassifierState:
+    """class_index: UNCLASSIFIED or an index into STIFFNESS_CLASSES (latched once set).
+    velocity_ratio: the class's re-push ratio, 0 while unclassified.
+    reference_forces: N, each finger's total normal force at the first sample with the
+        grasping flag set; None until then."""
+    class_index: int = UNCLASSIFIED
+    velocity_ratio: float = 0.0
+    reference_forces: tuple | None = None
+
+
+def update_classifier(state, finger_normal_forces, grasping, config):
+    """One classifier sample (every progress time): returns the next ClassifierState.
+
+    While `grasping` (the fingers touch the object and wait for a class), the first
+    sample stores the reference forces and the next one computes
+    Delta F = max over fingers of (force - reference) and latches the class. A sample
+    without the flag drops an unused reference. A latched class never changes.
+    """
+    if state.class_index != UNCLASSIFIED:
+        return state
+    if not grasping:
+        return ClassifierState()
+    forces = tuple(float(f) for f in finger_normal_forces)
+    if state.reference_forces is None:
+        return ClassifierState(reference_forces=forces)
+    delta_F = max(f - f0 for f, f0 in zip(forces, state.reference_forces))
+    index = STIFFNESS_CLASSES.index(
+        classify_stiffness(delta_F, config.soft_below, config.hard_above))
+    return dc.replace(state, class_index=index,
+                      velocity_ratio=config.velocity_ratios[index])
+
+
+class StiffnessClassifier(LeafSystem):
+    """Latches the object's stiffness class at incipient grasp.
+
+    Input ports:
+        finger1_element_forces, finger2_element_forces (3 * num_elements): measured
+            element forces, row-major (num_elements, 3), (F_x, F_y, F_z) in N.
+        grasping (1): > 0.5 while the finger controller waits for a class (its
+            `classify_request` output).
+    Output ports (from discrete state, updated every config.progress_time s):
+        stiffness_class (1): UNCLASSIFIED (-1) or index into STIFFNESS_CLASSES.
+        velocity_ratio (1): re-push velocity ratio, 0 while unclassified.
+    """
+
+    def __init__(self, config=None, num_elements=41):
+        super().__init__()
+        self._config = config if config is not None else StiffnessConfig()
+        self._force_ports = [
+            self.DeclareVectorInputPort(name=f"finger{k}_element_forces",
+                                        size=3 * num_elements)
+            for k in (1, 2)]
+        self._grasping_port = self.DeclareVectorInputPort(name="grasping", size=1)
+        self._class_index = self.DeclareDiscreteState([float(UNCLASSIFIED)])
+        self._ratio_index = self.DeclareDiscreteState([0.0])
+        # [reference force finger 1, finger 2 (N), has_reference (0/1)]
+        self._reference_index = self.DeclareDiscreteState(np.zeros(3))
+        self.DeclareStateOutputPort("stiffness_class", self._class_index)
+        self.DeclareStateOutputPort("velocity_ratio", self._ratio_index)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(
+            period_sec=self._config.progress_time, offset_sec=0.0, update=self._update)
+
+    def _update(self, context, state):
+        reference = context.get_discrete_state(self._reference_index).value()
+        current = ClassifierState(
+            class_index=int(context.get_discrete_state(self._class_index).value()[0]),
+            velocity_ratio=context.get_discrete_state(self._ratio_index).value()[0],
+            reference_forces=tuple(reference[:2]) if reference[2] > 0.5 else None)
+        forces = [total_normal_force(port.Eval(context)) for port in self._force_ports]
+        grasping = self._grasping_port.Eval(context)[0] > 0.5
+        new = update_classifier(current, forces, grasping, self._config)
+        state.get_mutable_discrete_state(self._class_index).SetFromVector(
+            [float(new.class_index)])
+        state.get_mutable_discrete_state(self._ratio_index).SetFromVector(
+            [new.velocity_ratio])
+        state.get_mutable_discrete_state(self._reference_index).SetFromVector(
+            [*(new.reference_forces or (0.0, 0.0)), float(new.reference_forces is not None)])

@@ -1,0 +1,305 @@
+"""Finger controller (seed 000 §IV, seed 001 §IV): every transition of the pure state
+machine, then the LeafSystem's contract and one update with fixed inputs."""
+
+import dataclasses as dc
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from tactile_drake import arm_geometry as geo
+from tactile_drake import frames
+from tactile_drake.control.finger_controller import (
+    FingerController, FingerControllerConfig, FingerControllerInputs,
+    FingerControllerState, FingerMode, select_slip_AG, step)
+from tactile_drake.control.handshake import ArmCommand, FingerStatus
+from tactile_drake.control.stiffness import STIFFNESS_CLASSES, UNCLASSIFIED
+
+N = 41
+# A 41-element layout: the pole, then rings of 8, 16, 16 elements.
+THETA = np.concatenate([[0.0], np.full(8, 0.35), np.full(16, 0.7), np.full(16, 1.05)])
+PHI = np.concatenate([[0.0], np.linspace(0, 2 * np.pi, 8, endpoint=False),
+                      np.linspace(0, 2 * np.pi, 16, endpoint=False),
+                      np.linspace(0, 2 * np.pi, 16, endpoint=False)])
+GRASP_Q = np.array([[0.0, np.pi / 2, np.pi / 2]] * 2)  # poles face each other
+R_AG_FG = frames.R_y(np.pi / 2)  # fingers point down: z_FG = +x_AG
+CONFIG = FingerControllerConfig()
+DT = CONFIG.period
+SOFT, HARD = STIFFNESS_CLASSES.index("soft"), STIFFNESS_CLASSES.index("hard")
+SLIP = 0.01e-3  # m, a per-sample displacement well above dr_G = dr_L = 0.004 mm
+
+
+def _forces(F1=0.0, F2=0.0):
+    """Element forces (2, N, 3): each finger's total normal force on its pole element."""
+    forces = np.zeros((2, N, 3))
+    forces[:, 0, 2] = F1, F2
+    return forces
+
+
+def _inputs(**kwargs):
+    values = dict(element_forces=_forces(), displacements=np.zeros((2, N, 2)), sample=0.0,
+                  stiffness_class=UNCLASSIFIED, velocity_ratio=0.0,
+                  arm_command=ArmCommand.NONE, R_AG_FG=R_AG_FG,
+                  finger_joint_angles=GRASP_Q)
+    values.update(kwargs)
+    return FingerControllerInputs(**values)
+
+
+def _state(mode, x=(0.02, -0.02), **kwargs):
+    return FingerControllerState(mode, np.array(x, float), **kwargs)
+
+
+def _step(state, **kwargs):
+    return step(state, _inputs(**kwargs), CONFIG, THETA, PHI)
+
+
+def _pole_displacement_for(d_AG, finger):
+    """The pole element's (dx, dy) whose image in AG is d_AG (tangent to the pole)."""
+    R_AG_S = R_AG_FG @ frames.R_FG_S(*geo.FINGER_MOUNT_ANGLES[finger], *GRASP_Q[finger - 1])
+    d_S = R_AG_S.T @ np.asarray(d_AG, float)
+    assert abs(d_S[2]) < 1e-15
+    return d_S[:2]
+
+
+def _slip(x_AG, finger=1):
+    displacements = np.zeros((2, N, 2))
+    displacements[finger - 1, 0] = _pole_displacement_for([x_AG, 0.0, 0.0], finger)
+    return displacements
+
+
+@pytest.mark.parametrize("kwargs", [
+    dict(grasp_speed=0.0), dict(max_force=-1.0), dict(slip_threshold_release=0.0),
+    dict(firm_target_force=2.0), dict(soft_target_force=1.9),
+    dict(contact_force=0.6), dict(initial_fingertip_x_FG=(0.005, -0.035))])
+def test_config_validation(kwargs):
+    with pytest.raises(ValueError, match="finger controller"):
+        FingerControllerConfig(**kwargs)
+
+
+def test_standby_waits_for_start_grasp():
+    state, out = _step(FingerControllerState.initial(CONFIG))
+    assert out.mode == FingerMode.STANDBY and out.status == FingerStatus.STANDBY
+    np.testing.assert_array_equal(out.fingertip_x_FG, CONFIG.initial_fingertip_x_FG)
+
+
+def test_start_grasp_closes_both_fingers_at_v0():
+    state, out = _step(FingerControllerState.initial(CONFIG),
+                       arm_command=ArmCommand.START_GRASP)
+    assert out.mode == FingerMode.GRASP and out.status == FingerStatus.GRASPING
+    np.testing.assert_allclose(out.fingertip_x_FG - CONFIG.initial_fingertip_x_FG,
+                               [-0.002 * DT, 0.002 * DT], atol=1e-15)
+
+
+def test_contact_by_force_on_a_new_sample():
+    state = _state(FingerMode.GRASP, last_sample=3.0)
+    _, out = _step(state, element_forces=_forces(0.06, 0.0), sample=3.0)
+    assert out.mode == FingerMode.GRASP  # same sample: already judged
+    _, out = _step(state, element_forces=_forces(0.04, 0.04), sample=4.0)
+    assert out.mode == FingerMode.GRASP  # below contact_force on each finger
+    _, out = _step(state, element_forces=_forces(0.06, 0.0), sample=4.0)
+    assert out.mode == FingerMode.CLASSIFY and out.classify_request
+    assert out.status == FingerStatus.GRASPING
+
+
+def test_contact_by_displacement():
+    displacements = np.zeros((2, N, 2))
+    displacements[1, 7] = (0.003e-3, 0.003e-3)  # |d| = 0.0042 mm > dr
+    _, out = _step(_state(FingerMode.GRASP), displacements=displacements, sample=1.0)
+    assert out.mode == FingerMode.CLASSIFY
+
+
+def test_classify_keeps_pushing_at_v0_until_the_class_latches():
+    state = _state(FingerMode.CLASSIFY)
+    _, out = _step(state, element_forces=_forces(0.1, 0.1))
+    assert out.mode == FingerMode.CLASSIFY
+    np.testing.assert_allclose(out.fingertip_x_FG - state.fingertip_x_FG,
+                               [-0.002 * DT, 0.002 * DT], atol=1e-15)
+    _, out = _step(state, stiffness_class=HARD, velocity_ratio=1.25)
+    assert out.mode == FingerMode.REPUSH and not out.classify_request
+
+
+@pytest.mark.parametrize("ratio", [0.25, 1.0, 1.25])
+def test_repush_speed_is_vp_times_ratio(ratio):
+    state = _state(FingerMode.REPUSH)
+    _, out = _step(state, element_forces=_forces(0.2, 0.2), stiffness_class=HARD,
+                   velocity_ratio=ratio)
+    np.testing.assert_allclose(out.fingertip_x_FG - state.fingertip_x_FG,
+                               [-0.002 * ratio * DT, 0.002 * ratio * DT], atol=1e-15)
+
+
+def test_soft_repush_stops_at_F1():
+    state = _state(FingerMode.REPUSH)
+    soft = dict(stiffness_class=SOFT, velocity_ratio=0.25)
+    _, out = _step(state, element_forces=_forces(0.49, 0.6), **soft)
+    assert out.mode == FingerMode.REPUSH
+    # finger 2 reached F1 and waits; finger 1 keeps closing
+    np.testing.assert_allclose(out.fingertip_x_FG - state.fingertip_x_FG,
+                               [-0.002 * 0.25 * DT, 0.0], atol=1e-15)
+    _, out = _step(state, element_forces=_forces(0.5, 0.6), **soft)
+    assert out.mode == FingerMode.HOLD and out.status == FingerStatus.GRASPING_ENDED
+    np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
+
+
+def test_hard_repush_goes_past_F1_to_the_firm_target():
+    state = _state(FingerMode.REPUSH)
+    hard = dict(stiffness_class=HARD, velocity_ratio=1.25)
+    assert _step(state, element_forces=_forces(0.9, 0.9), **hard)[1].mode == FingerMode.REPUSH
+    assert _step(state, element_forces=_forces(1.2, 1.3), **hard)[1].mode == FingerMode.HOLD
+
+
+@pytest.mark.parametrize("mode", [FingerMode.GRASP, FingerMode.CLASSIFY, FingerMode.REPUSH])
+def test_F2_is_an_emergency_stop_while_closing(mode):
+    state = _state(mode)
+    _, out = _step(state, element_forces=_forces(0.3, 1.8), stiffness_class=HARD,
+                   velocity_ratio=1.25)
+    assert out.mode == FingerMode.EMERGENCY_STOP
+    assert out.status == FingerStatus.EMERGENCY_STOP
+    np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
+    # final: nothing moves afterwards
+    state, out = _step(state=dc.replace(state, mode=out.mode),
+                       arm_command=ArmCommand.START_GRASP)
+    assert out.mode == FingerMode.EMERGENCY_STOP
+
+
+@pytest.mark.parametrize("mode", [FingerMode.HOLD, FingerMode.RELEASE_WATCH])
+def test_F2_caps_a_hold_repush(mode):
+    state = _state(mode, repush_remaining=1e-4)
+    new, out = _step(state, element_forces=_forces(1.85, 1.0), velocity_ratio=1.0)
+    assert out.mode == mode and new.repush_remaining == 0.0
+    np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
+    # A (+x_AG) slip seen at F2 does not tighten the grip either.
+    _, out = _step(state, element_forces=_forces(1.0, 1.8), displacements=_slip(+SLIP),
+                   sample=1.0, velocity_ratio=1.0)
+    np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
+
+
+def test_slip_during_hold_repushes_one_step_once_per_sample():
+    state = _state(FingerMode.HOLD, last_sample=0.0)
+    displacements = np.zeros((2, N, 2))
+    displacements[0, 12] = (0.0, 0.005e-3)  # one element above dr_G
+    x0 = state.fingertip_x_FG.copy()
+    for _ in range(6):  # the same sample, seen every tick
+        state, out = _step(state, displacements=displacements, sample=1.0,
+                           velocity_ratio=1.0)
+        assert out.mode == FingerMode.HOLD
+    closed = (x0 - out.fingertip_x_FG) * [1, -1]
+    np.testing.assert_allclose(closed, CONFIG.hold_repush_distance, rtol=1e-12)
+    assert state.repush_remaining == 0.0
+    # Below dr_G: no re-push.
+    displacements[0, 12] = (0.0, 0.003e-3)
+    _, out = _step(state, displacements=displacements, sample=2.0, velocity_ratio=1.0)
+    np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
+
+
+def test_start_release_starts_watching():
+    _, out = _step(_state(FingerMode.HOLD), arm_command=ArmCommand.START_RELEASE)
+    assert out.mode == FingerMode.RELEASE_WATCH and out.status == FingerStatus.RELEASING
+
+
+@pytest.mark.parametrize("finger", geo.FINGER_NAMES)
+def test_minus_x_AG_slip_during_release_loosens(finger):
+    state = _state(FingerMode.RELEASE_WATCH)
+    state, out = _step(state, displacements=_slip(-SLIP, finger), sample=1.0,
+                       arm_command=ArmCommand.START_RELEASE)
+    assert out.mode == FingerMode.LOOSEN and out.status == FingerStatus.STAND_BY_ARM
+    np.testing.assert_allclose(out.slip_AG[finger - 1], [-SLIP, 0, 0], atol=1e-15)
+    np.testing.assert_allclose(out.fingertip_x_FG, [0.02 + 0.002 * DT, -0.02 - 0.002 * DT],
+                               atol=1e-15)
+    ticks = 1
+    while out.mode == FingerMode.LOOSEN:
+        state, out = _step(state, sample=1.0)
+        ticks += 1
+    assert out.mode == FingerMode.RELEASE_ENDED
+    assert out.status == FingerStatus.RELEASE_ENDED
+    assert ticks == round(CONFIG.loosen_distance / (CONFIG.loosen_speed * DT))
+    np.testing.assert_allclose(out.fingertip_x_FG, [0.03, -0.03], atol=1e-12)
+    _, out = _step(state, arm_command=ArmCommand.RETURN)
+    assert out.mode == FingerMode.STANDBY
+
+
+def test_plus_x_AG_slip_during_release_does_not_release():
+    state = _state(FingerMode.RELEASE_WATCH)
+    _, out = _step(state, displacements=_slip(+SLIP, 1), sample=1.0, velocity_ratio=1.0)
+    assert out.mode == FingerMode.RELEASE_WATCH
+    np.testing.assert_allclose(out.slip_AG[0], [SLIP, 0, 0], atol=1e-15)
+    # It tightens the grip instead, as in HOLD.
+    assert out.fingertip_x_FG[0] < state.fingertip_x_FG[0]
+
+
+def test_small_minus_x_AG_slip_does_not_release():
+    _, out = _step(_state(FingerMode.RELEASE_WATCH), displacements=_slip(-0.003e-3),
+                   sample=1.0)
+    assert out.mode == FingerMode.RELEASE_WATCH
+
+
+def test_release_slip_is_read_from_the_max_force_slipping_element():
+    displacements = _slip(+SLIP, 1)            # pole: slipping, +x_AG
+    displacements[0, 5] = (0.001e-3, 0.0)      # element 5: not slipping
+    forces = np.zeros((N, 3))
+    forces[0, 2], forces[5, 2], forces[9, 2] = 0.2, 0.9, 0.1
+    d_AG = select_slip_AG(displacements[0], forces, THETA, PHI, GRASP_Q[0],
+                          geo.FINGER_MOUNT_ANGLES[1], R_AG_FG,
+                          CONFIG.slip_threshold_release)
+    np.testing.assert_allclose(d_AG, [SLIP, 0, 0], atol=1e-15)
+    assert not select_slip_AG(np.zeros((N, 2)), forces, THETA, PHI, GRASP_Q[0],
+                              geo.FINGER_MOUNT_ANGLES[1], R_AG_FG, 1e-6).any()
+
+
+def test_fingers_never_cross_the_minimum_separation():
+    half = CONFIG.min_fingertip_separation / 2
+    _, out = _step(_state(FingerMode.GRASP, x=(half + 1e-5, -half - 1e-5)))
+    np.testing.assert_allclose(out.fingertip_x_FG, [half, -half])
+
+
+INPUTS = {"finger1_element_forces": 3 * N, "finger2_element_forces": 3 * N,
+          "finger1_displacements": 2 * N, "finger2_displacements": 2 * N,
+          "sensor_sample": 1, "stiffness_class": 1, "velocity_ratio": 1,
+          "arm_command": 1, "R_AG_FG": 9, "finger_joint_angles": 6}
+OUTPUTS = {"fingertip_targets": 2, "status": 1, "classify_request": 1, "mode": 1,
+           "slip_AG": 6}
+
+
+def test_system_contract():
+    system = FingerController(THETA, PHI)
+    assert system.num_input_ports() == len(INPUTS)
+    for name, size in INPUTS.items():
+        assert system.GetInputPort(name).size() == size
+    assert system.num_output_ports() == len(OUTPUTS)
+    for name, size in OUTPUTS.items():
+        assert system.GetOutputPort(name).size() == size
+    context = system.CreateDefaultContext()
+    assert context.num_discrete_state_groups() == 6
+    np.testing.assert_array_equal(system.GetOutputPort("fingertip_targets").Eval(context),
+                                  CONFIG.initial_fingertip_x_FG)
+    with pytest.raises(ValueError, match="finger controller"):
+        FingerController(THETA, PHI[:-1])
+
+
+def test_system_one_update_releases_on_minus_x_AG_slip():
+    """HOLD -> RELEASE_WATCH -> LOOSEN through the ports, one 25 ms update each."""
+    system = FingerController(THETA, PHI)
+    simulator = Simulator(system)
+    context = simulator.get_mutable_context()
+    values = dict(finger1_element_forces=_forces(0.6, 0.6)[0].ravel(),
+                  finger2_element_forces=_forces(0.6, 0.6)[1].ravel(),
+                  finger1_displacements=np.zeros(2 * N),
+                  finger2_displacements=np.zeros(2 * N),
+                  sensor_sample=[0.0], stiffness_class=[SOFT], velocity_ratio=[0.25],
+                  arm_command=[ArmCommand.START_RELEASE], R_AG_FG=R_AG_FG.ravel(),
+                  finger_joint_angles=GRASP_Q.ravel())
+    for name, value in values.items():
+        system.GetInputPort(name).FixValue(context, value)
+    mode_port = system.GetOutputPort("mode")
+    context.get_mutable_discrete_state(3).SetFromVector([float(FingerMode.HOLD)])
+    simulator.AdvanceTo(0.0)  # applies the update at t = 0
+    assert mode_port.Eval(context)[0] == FingerMode.RELEASE_WATCH
+    assert system.GetOutputPort("status").Eval(context)[0] == FingerStatus.RELEASING
+    system.GetInputPort("finger2_displacements").FixValue(context, _slip(-SLIP, 2)[1].ravel())
+    system.GetInputPort("sensor_sample").FixValue(context, [1.0])
+    simulator.AdvanceTo(1.5 * DT)  # applies the update at t = DT
+    assert mode_port.Eval(context)[0] == FingerMode.LOOSEN
+    assert system.GetOutputPort("status").Eval(context)[0] == FingerStatus.STAND_BY_ARM
+    np.testing.assert_allclose(system.GetOutputPort("slip_AG").Eval(context)[3:],
+                               [-SLIP, 0, 0], atol=1e-15)
+    np.testing.assert_allclose(system.GetOutputPort("fingertip_targets").Eval(context),
+                               [0.035 + 0.002 * DT, -0.035 - 0.002 * DT], atol=1e-15)
