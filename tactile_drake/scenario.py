@@ -62,7 +62,10 @@ def _default_directives():
 
 
 def _default_plant_config():
-    return MultibodyPlantConfig(time_step=0.005,
+    # 10 ms: the scripted squeeze lifts the same 34-35 mm at 1, 5 and 10 ms, and only
+    # 10 ms meets the real-time-factor target (scripts/benchmark.py, one core, 5 mm
+    # dome mesh: RTF 12 at 10 ms, 6 at 5 ms, 1.3 at 1 ms).
+    return MultibodyPlantConfig(time_step=0.01,
                                 contact_model="hydroelastic_with_fallback",
                                 discrete_contact_approximation="lagged")
 
