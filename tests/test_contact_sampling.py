@@ -45,7 +45,9 @@ def test_sampled_pressure_matches_the_plant_normal_force(hint):
     # The pressed dome's load: −∫ p n dA equals the plant's force on the dome.
     f_from_pressure = -(s.pressure * s.area) @ s.n_S
     assert np.allclose(f_from_pressure, s.f_S, atol=1e-3 * np.linalg.norm(s.f_S))
-    assert np.linalg.norm(s.c_S[:2]) < 1e-4
+    load = s.pressure * s.area
+    c_S = load @ s.p_SQ / load.sum()
+    assert np.linalg.norm(c_S[:2]) < 1e-4
 
 
 def test_shear_and_torsion_appear_in_the_wrench():
@@ -54,7 +56,10 @@ def test_shear_and_torsion_appear_in_the_wrench():
     tangential = s.f_S - normal
     assert np.linalg.norm(tangential) > 0.1  # friction resists the 0.2 N push
     n_hat = normal / np.linalg.norm(normal)
-    assert abs(s.m_S @ n_hat) > 1e-4  # the twist shows as a torsional moment
+    load = s.pressure * s.area
+    c_S = load @ s.p_SQ / load.sum()
+    m_about_c = s.m_S_So - np.cross(c_S, s.f_S)
+    assert abs(m_about_c @ n_hat) > 1e-4  # the twist shows as a torsional moment
 
 
 def test_no_contact_gives_no_samples():

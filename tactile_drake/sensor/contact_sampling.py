@@ -7,8 +7,9 @@ without making the plant slower. Pure extraction: numpy arrays out, no state.
 
 Conventions: `n_S` points OUT of the dome (toward the object); the object presses the
 dome with traction −p·n_S; `f_S` is the contact force ON the dome, `m_S` its moment about
-the pressure centroid `c_S` — both from Drake's `F_Ac_W`, so the samples and the plant's
-wrench are two views of the same contact.
+— from Drake's `F_Ac_W`, so the samples and the plant's
+wrench are two views of the same contact. `m_S_So` is the plant's moment on the dome
+about the dome centre So.
 """
 
 import dataclasses as dc
@@ -23,15 +24,14 @@ class DomeContactSamples:
     area: np.ndarray  # (M,) m², area each sample stands for
     n_S: np.ndarray  # (M, 3) unit normals, out of the dome
     f_S: np.ndarray  # (3,) N, plant's contact force on the dome
-    m_S: np.ndarray  # (3,) N·m, plant's moment on the dome about c_S
-    c_S: np.ndarray  # (3,) m, plant's contact point (surface centroid)
+    m_S_So: np.ndarray  # (3,) N·m, plant's moment on the dome about So
     num_faces: int  # faces of the plant's contact surfaces on this dome
 
     @staticmethod
     def empty():
         z = np.zeros((0, 3))
         return DomeContactSamples(z, np.zeros(0), np.zeros(0), z, np.zeros(3),
-                                  np.zeros(3), np.zeros(3), 0)
+                                  np.zeros(3), 0)
 
 
 def _cross(a, b):
@@ -132,9 +132,5 @@ def sample_dome_contact(contact_results, dome_geometry_id, X_WS, level=2):
     p_WQ, pressure, area, n_W = (np.concatenate(x) for x in zip(*pieces))
     R = R_SW.matrix()
     p_SQ = (p_WQ - p_WS) @ R.T
-    f_S = R @ f_W
-    load = pressure * area
-    c_S = load @ p_SQ / load.sum() if load.sum() > 0 else p_SQ.mean(axis=0)
-    m_S = R @ m_W_about_S - _cross(c_S, f_S)
-    return DomeContactSamples(p_SQ, np.maximum(pressure, 0.0), area, n_W @ R.T, f_S, m_S,
-                              c_S, faces)
+    return DomeContactSamples(p_SQ, np.maximum(pressure, 0.0), area, n_W @ R.T, R @ f_W,
+                              R @ m_W_about_S, faces)
