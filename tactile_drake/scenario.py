@@ -17,6 +17,10 @@ from pydrake.multibody.parsing import AddDirectives, ModelDirective
 from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
+from tactile_drake.control.arm_trajectory import ArmTrajectoryConfig
+from tactile_drake.control.finger_controller import FingerControllerConfig
+from tactile_drake.control.stiffness import StiffnessConfig
+from tactile_drake.kinematics import UnreachableError, arm_ik
 from tactile_drake.objects import OBJECTS
 
 
@@ -80,6 +84,10 @@ class Scenario:
     scene: SceneConfig = dc.field(default_factory=SceneConfig)
     fingertip: FingertipConfig = dc.field(default_factory=FingertipConfig)
     meshcat: MeshcatConfig = dc.field(default_factory=MeshcatConfig)
+    stiffness: StiffnessConfig = dc.field(default_factory=StiffnessConfig)
+    finger_controller: FingerControllerConfig = dc.field(
+        default_factory=FingerControllerConfig)
+    arm_trajectory: ArmTrajectoryConfig = dc.field(default_factory=ArmTrajectoryConfig)
 
 
 # ---------------------------------------------------------------------------------------
@@ -218,3 +226,13 @@ def validate(scenario):
              f"must be within [0, 100] mm, got {scene.place_surface_height_mm}")
     _require(-60 <= scene.press_tilt_deg <= 60, "scene.press_tilt_deg",
              f"must be within [-60, 60] degrees, got {scene.press_tilt_deg}")
+    for name in ("stiffness", "finger_controller", "arm_trajectory"):
+        try:
+            getattr(scenario, name).validate()
+        except ValueError as e:
+            raise ScenarioError(f"'{name}': {e}") from None
+    for name in ("p_AG_initial", "p_AG_A", "p_AG_grasp", "p_AG_B", "p_AG_C"):
+        try:
+            arm_ik(getattr(scenario.arm_trajectory, name), what=f"'arm_trajectory.{name}'")
+        except UnreachableError as e:
+            raise ScenarioError(str(e)) from None

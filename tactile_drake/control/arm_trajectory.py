@@ -53,20 +53,25 @@ PHASE_COMMAND = {
 }
 
 
-@dc.dataclass(frozen=True)
+@dc.dataclass
 class ArmTrajectoryConfig:
     """Waypoints of the FG origin in AG (m; seed 000 Table 1, x_AG down along gravity),
     speeds (m/s; Table 2: MOVE1, 4 fast, MOVE2, 3, 5, 6 slow) and the period (s)."""
-    p_AG_initial: tuple = (0.180, 0.250, -0.100)
-    p_AG_A: tuple = (0.185, 0.250, -0.165)
-    p_AG_grasp: tuple = (0.220, 0.250, -0.200)
-    p_AG_B: tuple = (0.180, 0.250, -0.100)
-    p_AG_C: tuple = (0.230, 0.250, -0.100)
+    p_AG_initial: list[float] = dc.field(default_factory=lambda: [0.180, 0.250, -0.100])
+    p_AG_A: list[float] = dc.field(default_factory=lambda: [0.185, 0.250, -0.165])
+    p_AG_grasp: list[float] = dc.field(default_factory=lambda: [0.220, 0.250, -0.200])
+    p_AG_B: list[float] = dc.field(default_factory=lambda: [0.180, 0.250, -0.100])
+    p_AG_C: list[float] = dc.field(default_factory=lambda: [0.230, 0.250, -0.100])
     fast_speed: float = 0.0065
     slow_speed: float = 0.002
     period: float = 0.025
 
     def __post_init__(self):
+        self.validate()
+
+    def validate(self):
+        """Raise ValueError naming the first bad field (also after YAML loading, which
+        sets fields one by one)."""
         for name in ("p_AG_initial", "p_AG_A", "p_AG_grasp", "p_AG_B", "p_AG_C"):
             p = np.asarray(getattr(self, name), dtype=float)
             if p.shape != (3,) or not np.all(np.isfinite(p)):

@@ -71,7 +71,7 @@ MODE_STATUS = {
 }
 
 
-@dc.dataclass(frozen=True)
+@dc.dataclass
 class FingerControllerConfig:
     """Parameters (seed 000 Table 2, seed 001 Table I). Lengths m, speeds m/s, forces N.
 
@@ -100,10 +100,15 @@ class FingerControllerConfig:
     max_force: float = 1.8
     slip_threshold_grasp: float = 0.004e-3
     slip_threshold_release: float = 0.004e-3
-    initial_fingertip_x_FG: tuple = (0.035, -0.035)
+    initial_fingertip_x_FG: list[float] = dc.field(default_factory=lambda: [0.035, -0.035])
     min_fingertip_separation: float = 2 * geo.DOME_RADIUS
 
     def __post_init__(self):
+        self.validate()
+
+    def validate(self):
+        """Raise ValueError naming the first bad field (also after YAML loading, which
+        sets fields one by one)."""
         positive = ("period", "grasp_speed", "repush_speed", "loosen_speed",
                     "loosen_distance", "hold_repush_distance", "contact_force",
                     "contact_displacement", "soft_target_force", "firm_target_force",

@@ -16,7 +16,7 @@ STIFFNESS_CLASSES = ("soft", "medium", "hard")
 UNCLASSIFIED = -1  # class index before the classifier has latched
 
 
-@dc.dataclass(frozen=True)
+@dc.dataclass
 class StiffnessConfig:
     """Thresholds of the stiffness classifier (seed 001 Table I).
 
@@ -27,10 +27,15 @@ class StiffnessConfig:
     """
     soft_below: float = 0.08
     hard_above: float = 0.08
-    velocity_ratios: tuple = (0.25, 1.00, 1.25)
+    velocity_ratios: list[float] = dc.field(default_factory=lambda: [0.25, 1.00, 1.25])
     progress_time: float = 0.1
 
     def __post_init__(self):
+        self.validate()
+
+    def validate(self):
+        """Raise ValueError naming the first bad field (also after YAML loading, which
+        sets fields one by one)."""
         if self.soft_below < 0 or self.hard_above < 0:
             raise ValueError("stiffness: thresholds must be >= 0 N, got soft_below="
                              f"{self.soft_below}, hard_above={self.hard_above}")

@@ -1,0 +1,66 @@
+"""The joint-level side of the controllers: task-space targets → joint targets through
+the closed-form IK, and the measured quantities the finger controller needs from the arm
+(R_AG_FG of seed 000 eq. 10, the finger joint angles of eqs. 5-9).
+
+The desired-state output feeds the plant's PD actuators, so it comes from discrete state
+updated every 25 ms; the measured outputs are computed on demand, i.e. only when the
+25 ms finger controller reads them.
+"""
+
+import math
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from tactile_drake import arm_geometry as geo
+from tactile_drake.kinematics import R_AG_FG_GRASP, joint_targets
+
+NUM_JOINTS = len(geo.ALL_JOINTS)
+
+
+def R_AG_FG_from_arm_joints(q_arm):
+    """R_AG_FG from the 5 arm joint angles (closed-form forward kinematics):
+    R_T_hand = R_z(yaw) R_y(-(pitch sum)) R_z(roll), R_hand_FG = R_x(pi)."""
+    yaw, pitch_1, pitch_2, pitch_3, roll = q_arm
+    c, s = math.cos, math.sin
+    p = -(pitch_1 + pitch_2 + pitch_3)  # the pitch joints turn about -y
+    R_z = lambda a: np.array([[c(a), -s(a), 0], [s(a), c(a), 0], [0, 0, 1]])  # noqa: E731
+    R_y = np.array([[c(p), 0, s(p)], [0, 1, 0], [-s(p), 0, c(p)]])
+    R_hand_FG = np.diag([1.0, -1.0, -1.0])
+    return geo.R_TORSO_AG.T @ R_z(yaw) @ R_y @ R_z(roll) @ R_hand_FG
+
+
+class ArmInterface(LeafSystem):
+    """Inputs: `p_AG_FG_desired` (3, m), `fingertip_targets` (2, signed x_FG of the dome
+    centres, m), `arm_state` (22: the arm's q then v from the plant).
+    Outputs: `desired_state` (22: q targets in arm_geometry.ALL_JOINTS order, zero
+    velocities; discrete state, every `period` s), `R_AG_FG` (9, row-major, measured),
+    `finger_joint_angles` (6, measured, finger 1 then 2)."""
+
+    def __init__(self, initial_p_AG_FG, initial_half_widths, period=0.025):
+        super().__init__()
+        self._p_port = self.DeclareVectorInputPort(name="p_AG_FG_desired", size=3)
+        self._targets_port = self.DeclareVectorInputPort(name="fingertip_targets", size=2)
+        self._state_port = self.DeclareVectorInputPort(name="arm_state",
+                                                       size=2 * NUM_JOINTS)
+        q0 = joint_targets(np.asarray(initial_p_AG_FG), *initial_half_widths)
+        self._desired_index = self.DeclareDiscreteState(
+            np.concatenate([q0, np.zeros(NUM_JOINTS)]))
+        self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period, offset_sec=0.0,
+                                                update=self._update)
+        self.DeclareStateOutputPort("desired_state", self._desired_index)
+        self.DeclareVectorOutputPort("R_AG_FG", 9, self.CalcR_AG_FG)
+        self.DeclareVectorOutputPort("finger_joint_angles", 6, self.CalcFingerJointAngles)
+
+    def _update(self, context, discrete_state):
+        x1, x2 = self._targets_port.Eval(context)
+        q = joint_targets(self._p_port.Eval(context), x1, -x2, R_AG_FG_GRASP)
+        discrete_state.get_mutable_vector(self._desired_index).SetFromVector(
+            np.concatenate([q, np.zeros(NUM_JOINTS)]))
+
+    def CalcR_AG_FG(self, context, output: BasicVector):
+        q = self._state_port.Eval(context)[:5]
+        output.SetFromVector(R_AG_FG_from_arm_joints(q).reshape(-1))
+
+    def CalcFingerJointAngles(self, context, output: BasicVector):
+        output.SetFromVector(self._state_port.Eval(context)[5:NUM_JOINTS])

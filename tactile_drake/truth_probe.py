@@ -1,0 +1,81 @@
+"""Ground truth from the plant, for logging beside what the sensors measured: where the
+hand, the dome centres and the object are in AG, the true contact force on each dome,
+and whether the object touches anything other than the fingertips (the ground).
+
+Evaluated only when a logger publishes, never at the plant's step rate."""
+
+import numpy as np
+from pydrake.common.value import Value
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import ContactResults
+from pydrake.systems.framework import LeafSystem
+
+from tactile_drake.contact_summary import dome_contact_summary
+
+# Layout of the `truth` output.
+TRUTH_FIELDS = {"p_AG_FG": 3, "p_AG_S1": 3, "p_AG_S2": 3, "p_AG_O": 3, "f_W_dome1": 3,
+                "f_W_dome2": 3, "f_W_object_support": 3}
+TRUTH_SIZE = sum(TRUTH_FIELDS.values())
+
+
+def truth_slices():
+    """name -> slice into the `truth` vector."""
+    slices, start = {}, 0
+    for name, size in TRUTH_FIELDS.items():
+        slices[name] = slice(start, start + size)
+        start += size
+    return slices
+
+
+def support_force_on_object(contact_results, object_geometry_ids, dome_geometry_ids):
+    """Total contact force (W) on the object from everything but the fingertip domes."""
+    f_W = np.zeros(3)
+    for i in range(contact_results.num_hydroelastic_contacts()):
+        info = contact_results.hydroelastic_contact_info(i)
+        s = info.contact_surface()
+        ids = {s.id_M(), s.id_N()}
+        if ids & dome_geometry_ids or not ids & object_geometry_ids:
+            continue
+        f = info.F_Ac_W().translational()  # on the body of M
+        f_W += f if s.id_M() in object_geometry_ids else -f
+    for i in range(contact_results.num_point_pair_contacts()):
+        info = contact_results.point_pair_contact_info(i)
+        pair = info.point_pair()
+        ids = {pair.id_A, pair.id_B}
+        if ids & dome_geometry_ids or not ids & object_geometry_ids:
+            continue
+        f = info.contact_force()  # on body B
+        f_W += f if pair.id_B in object_geometry_ids else -f
+    return f_W
+
+
+class TruthProbe(LeafSystem):
+    """Inputs `body_poses`, `contact_results` (from the plant); output `truth`
+    (TRUTH_SIZE, see TRUTH_FIELDS; positions m, forces N)."""
+
+    def __init__(self, station):
+        super().__init__()
+        plant = station.plant
+        self._plant = plant
+        self._X_W_AG_inverse = station.X_W_AG.inverse()
+        frames = [plant.GetFrameByName("FG"), *station.sensor_frames.values()]
+        self._frames = [(f.body().index(), f.GetFixedPoseInBodyFrame()) for f in frames]
+        self._object_index = station.object_body.index()
+        self._dome_ids = list(station.dome_geometry_ids.values())
+        self._object_ids = set(plant.GetCollisionGeometriesForBody(station.object_body))
+        self._poses_port = self.DeclareAbstractInputPort(
+            "body_poses", Value([RigidTransform()]))
+        self._contact_port = self.DeclareAbstractInputPort(
+            "contact_results", Value(ContactResults()))
+        self.DeclareVectorOutputPort("truth", TRUTH_SIZE, self.CalcTruth)
+
+    def CalcTruth(self, context, output):
+        poses = self._poses_port.Eval(context)
+        X_AG_W = self._X_W_AG_inverse
+        positions = [(X_AG_W @ poses[b] @ X_BF).translation() for b, X_BF in self._frames]
+        positions.append((X_AG_W @ poses[self._object_index]).translation())
+        results = self._contact_port.Eval(context)
+        forces = [dome_contact_summary(results, gid)[:3] for gid in self._dome_ids]
+        forces.append(support_force_on_object(results, self._object_ids,
+                                              set(self._dome_ids)))
+        output.SetFromVector(np.concatenate(positions + forces))
