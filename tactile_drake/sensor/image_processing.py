@@ -1,0 +1,83 @@
+"""From the CCD image to per-element G, centroid and per-sample displacement.
+
+Uses only the image plus static knowledge: the window geometry (camera.py) and the
+background level of the reference (unloaded) frame.
+
+* Increment dg(x, y) = max(grey - background - pixel_threshold, 0): the
+  reference frame's level plus a noise margin is subtracted, so unlit pixels
+  count 0 and a pixel's contribution varies continuously with its grey value
+  (a hard cut would make pixels near the margin flicker in and out of the sum,
+  which dominates centroid noise). The measurement area S of eq. (5) is the
+  set of window pixels with dg > 0.
+* G = sum(dg) * dS (eq. 5 without C_v, which the calibration curve g absorbs),
+  with dS the pixel area mapped onto the dome surface (pixel_mm^2 / cos theta),
+  so G is in grey level * mm^2 and independent of where the element sits.
+* Centroid (eqs. 6-7): dg-weighted mean over S, un-projected to the element
+  plane: x_G along x_E (meridional), y_G along y_E (azimuthal), in mm, relative to
+  the element's rest position. The un-projection is linear, so it commutes with
+  the weighted mean and is applied per pixel (precomputed).
+* An element is loaded when G >= detection_threshold; otherwise it has no spot,
+  G is reported as 0 and its centroid as NaN.
+* Displacement (eqs. 8-9): dx_G(t) = x_G(t) - x_G(t-1) when the spot exists on
+  both samples; 0 otherwise. In particular the sample on which a spot first
+  appears reports 0 (there is no previous centroid to difference against).
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+
+from tactile_drake.sensor.camera import OpticsParams, camera_geometry
+from tactile_drake.sensor.dome import DomeLayout
+
+
+@functools.lru_cache(maxsize=8)
+def _increment_table(optics: OpticsParams):
+    """dg for each 8-bit grey value (a look-up replaces per-pixel arithmetic)."""
+    grey = np.arange(256, dtype=np.float32)
+    return np.maximum(grey - np.float32(optics.background_level + optics.pixel_threshold),
+                      np.float32(0.0))
+
+
+def process_image(image, layout: DomeLayout, optics: OpticsParams,
+                  previous_centroids_mm=None) -> dict:
+    """Eqs. (5)-(9) per element.
+
+    Args:
+        image: (H, W) uint8 CCD image.
+        layout, optics: static geometry the image was taken with.
+        previous_centroids_mm: (N, 2) centroids of the previous sample (NaN where
+            that sample had no spot), or None on the first sample.
+    Returns dict with
+        "G": (N,) integrated grey value [grey level * mm^2], 0 when unloaded;
+        "detected": (N,) bool;
+        "centroid_mm": (N, 2) (x_G, y_G) in the element frame [mm], NaN when unloaded;
+        "displacement_mm": (N, 2) (dx_G, dy_G) [mm], 0 unless loaded on both samples.
+    """
+    geometry = camera_geometry(layout, optics)
+    size = optics.image_size_px
+    image = np.asarray(image)
+    if image.shape != (size, size):
+        raise ValueError(f"image shape {image.shape} does not match the optics' "
+                         f"{size}x{size} px")
+    buffer = np.empty(size * size + 1, dtype=np.uint8)
+    buffer[:-1] = image.ravel()
+    buffer[-1] = optics.background_level
+    # np.take is markedly faster than fancy indexing for these gathers.
+    dg = np.take(_increment_table(optics), np.take(buffer, geometry.flat_index))
+    grey_px = dg.sum(axis=1, dtype=np.float64)
+    G = grey_px * geometry.element_pixel_area_mm2
+    detected = G >= optics.detection_threshold
+    # Eqs. (6)-(7) for all windows at once (one (2, N) contraction).
+    moment = np.einsum("nk,cnk->nc", dg, geometry.e_mm, dtype=np.float64)
+    centroid = np.divide(moment, grey_px[:, None], out=np.full_like(moment, np.nan),
+                         where=detected[:, None])
+    if previous_centroids_mm is None:
+        displacement = np.zeros_like(centroid)
+    else:
+        displacement = np.nan_to_num(centroid - previous_centroids_mm, nan=0.0)
+    G[~detected] = 0.0
+    return {"G": G, "detected": detected,
+            "centroid_mm": centroid, "displacement_mm": displacement}
