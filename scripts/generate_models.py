@@ -197,7 +197,7 @@ def press_rig_sdf():
     for name, joint, axis in zip(links[:3], ("rig_x", "rig_y", "rig_z"),
                                  ("1 0 0", "0 1 0", "0 0 1")):
         parts.append(_prismatic(joint, parent, name, axis, kd=20.0))
-        parts.append(_link(name, joint, 0.01, (0.01, 0.01, 0.01), (0, 0, 0),
+        parts.append(_link(name, joint, 0.001, (0.01, 0.01, 0.01), (0, 0, 0),
                            "0.4 0.4 0.4 1"))
         parent = name
     parts.append(f"""
@@ -212,7 +212,7 @@ def press_rig_sdf():
       </axis>
     </joint>""")
     dome = DOME_COLLISION.format(frame="rig_sensor", r=r)
-    parts.append(_link("rig_dome", "rig_twist", 0.01, (0.01, 0.01, 0.01),
+    parts.append(_link("rig_dome", "rig_twist", 0.001, (0.01, 0.01, 0.01),
                        (0, 0, 2 * r), "0.3 0.3 0.35 1", extra=dome))
     parts.append(f"""
     <frame name="rig_sensor" attached_to="rig_dome">

@@ -22,6 +22,7 @@ from tactile_drake.control.finger_controller import FingerControllerConfig
 from tactile_drake.control.stiffness import StiffnessConfig
 from tactile_drake.kinematics import UnreachableError, arm_ik
 from tactile_drake.objects import OBJECTS
+from tactile_drake.sensor.config import SensorConfig
 
 
 class ScenarioError(ValueError):
@@ -84,6 +85,7 @@ class Scenario:
     scene: SceneConfig = dc.field(default_factory=SceneConfig)
     fingertip: FingertipConfig = dc.field(default_factory=FingertipConfig)
     meshcat: MeshcatConfig = dc.field(default_factory=MeshcatConfig)
+    sensor: SensorConfig = dc.field(default_factory=SensorConfig)
     stiffness: StiffnessConfig = dc.field(default_factory=StiffnessConfig)
     finger_controller: FingerControllerConfig = dc.field(
         default_factory=FingerControllerConfig)
@@ -226,7 +228,7 @@ def validate(scenario):
              f"must be within [0, 100] mm, got {scene.place_surface_height_mm}")
     _require(-60 <= scene.press_tilt_deg <= 60, "scene.press_tilt_deg",
              f"must be within [-60, 60] degrees, got {scene.press_tilt_deg}")
-    for name in ("stiffness", "finger_controller", "arm_trajectory"):
+    for name in ("sensor", "stiffness", "finger_controller", "arm_trajectory"):
         try:
             getattr(scenario, name).validate()
         except ValueError as e:

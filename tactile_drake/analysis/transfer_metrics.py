@@ -1,0 +1,161 @@
+"""Metrics of a transfer run, computed from its logged signals alone (so `analyze` can
+recompute them from signals.npz). Keys are documented in the README.
+
+Truth (plant) and measurement (sensor) are kept apart: forces named `true_*` or `peak_*`
+come from the plant's contact results, `measured_*` from the sensor's calibrated output.
+"""
+
+import xml.etree.ElementTree as ET
+
+import numpy as np
+
+from tactile_drake import arm_geometry as geo
+from tactile_drake.control.arm_trajectory import ArmPhase
+from tactile_drake.control.finger_controller import FingerMode, select_slip_AG
+from tactile_drake.control.handshake import FingerStatus
+from tactile_drake.control.stiffness import STIFFNESS_CLASSES
+from tactile_drake.objects import OBJECTS
+from tactile_drake.station import MODELS_DIR
+from tactile_drake.truth_probe import truth_slices
+
+GRAVITY = 9.81
+LIFTED_MM = 20.0  # the object's rise that counts as lifted
+DROPPED_SLIP_MM = 10.0  # relative motion to the hand that counts as dropped
+SENSORS = tuple(geo.sensor_frame_name(k) for k in geo.FINGER_NAMES)
+
+
+def _first_time(t, mask):
+    idx = np.flatnonzero(mask)
+    return float(t[idx[0]]) if idx.size else None
+
+
+def _at(t_source, values, t):
+    """values sampled at the times t (zero-order hold of the last sample ≤ t)."""
+    i = np.clip(np.searchsorted(t_source, t, side="right") - 1, 0, len(t_source) - 1)
+    return values[i]
+
+
+def object_mass_kg(scenario):
+    """The object's mass from its SDF (the one number the metrics need from a model)."""
+    name = scenario.scene.object
+    tree = ET.parse(MODELS_DIR / "objects" / f"{name}.sdf")
+    return float(tree.find(".//inertial/mass").text)
+
+
+def slip_x_AG(signals, scenario, finger):
+    """Seed 000 Figs. 9-10: per sensor sample, the x_AG component (mm) of the displacement
+    of the finger's max-normal-force slipping element (0 when none slips)."""
+    layout = scenario.sensor.make_layout()
+    name = SENSORS[finger - 1]
+    t = signals[f"{name}.displacements.t"]
+    d = signals[f"{name}.displacements"].reshape(len(t), -1, 2)
+    F = signals[f"{name}.measured_forces"].reshape(len(t), -1, 3)
+    q = _at(signals["plant.arm_state.t"], signals["plant.arm_state"], t)
+    R = _at(signals["arm_interface.R_AG_FG.t"], signals["arm_interface.R_AG_FG"], t)
+    joints = q[:, 5:8] if finger == 1 else q[:, 8:11]
+    mount = geo.FINGER_MOUNT_ANGLES[finger]
+    threshold = scenario.finger_controller.slip_threshold_grasp
+    x = np.array([select_slip_AG(d[i], F[i], layout.theta, layout.phi, joints[i], mount,
+                                 R[i].reshape(3, 3), threshold)[0] for i in range(len(t))])
+    return t, x * 1e3
+
+
+def _first_sign(t, x, start, end=None):
+    mask = (t >= start) & (x != 0)
+    if end is not None:
+        mask &= t <= end
+    idx = np.flatnonzero(mask)
+    return int(np.sign(x[idx[0]])) if idx.size else 0
+
+
+def compute(signals, scenario):
+    s = truth_slices()
+    t = signals["truth.t"]
+    truth = signals["truth"]
+    p_AG_O = truth[:, s["p_AG_O"]]
+    p_AG_FG = truth[:, s["p_AG_FG"]]
+    support = np.linalg.norm(truth[:, s["f_W_object_support"]], axis=1)
+    dome = [np.linalg.norm(truth[:, s[f"f_W_dome{k}"]], axis=1) for k in geo.FINGER_NAMES]
+    weight = GRAVITY * object_mass_kg(scenario)
+
+    tc = signals["finger_controller.status.t"]
+    status = signals["finger_controller.status"][:, 0]
+    mode = signals["finger_controller.mode"][:, 0]
+    phase = signals["arm_trajectory.phase"][:, 0]
+    grasp_ended = _first_time(tc, status == FingerStatus.GRASPING_ENDED)
+    release = _first_time(tc, mode == FingerMode.LOOSEN)
+    descend = _first_time(tc, phase == ArmPhase.MOVE5)
+    emergency = _first_time(tc, mode == FingerMode.EMERGENCY_STOP)
+
+    rise_mm = (p_AG_O[0, 0] - p_AG_O[:, 0]) * 1e3  # up is -x_AG
+    lifted = bool(rise_mm.max() > LIFTED_MM)
+    airborne = _first_time(t, (support < 0.05 * weight)
+                           & (t >= (grasp_ended if grasp_ended is not None else np.inf)))
+    ground_contact = None
+    if airborne is not None:
+        ground_contact = _first_time(t, (t > airborne) & (support > 0.2 * weight))
+
+    max_slip = None
+    if grasp_ended is not None:
+        end = release if release is not None else t[-1]
+        held = (t >= grasp_ended) & (t <= end)
+        rel = p_AG_O[held] - p_AG_FG[held]
+        max_slip = float(np.linalg.norm(rel - rel[0], axis=1).max() * 1e3)
+    early_touch = (ground_contact is not None and descend is not None
+                   and ground_contact < descend)
+    dropped = bool(lifted and ((max_slip or 0.0) > DROPPED_SLIP_MM or early_touch))
+
+    # Resting on the place surface at the end: carried by it, free of the fingers, still.
+    spec = OBJECTS[scenario.scene.object]
+    floor_x_AG = p_AG_O[0, 0] + spec.base_depth
+    table_top = floor_x_AG - scenario.scene.place_surface_height_mm * 1e-3
+    last = t >= t[-1] - 1.0
+    resting_height_ok = abs(p_AG_O[-1, 0] - (table_top - spec.base_depth)) < 3e-3
+    still = np.ptp(p_AG_O[last], axis=0).max() < 0.5e-3
+    free = max(d[last].max() for d in dome) < 0.05
+    carried = abs(support[last].mean() - weight) < 0.2 * weight
+    released_on_ground = bool(release is not None and resting_height_ok and still
+                              and free and carried)
+
+    release_delay = (release - ground_contact
+                     if release is not None and ground_contact is not None else None)
+    peak_true = [float(d.max()) for d in dome]
+    F2 = scenario.finger_controller.max_force
+    measured_totals, peak_element = [], []
+    for name in SENSORS:
+        F = signals[f"{name}.measured_forces"]
+        F = F.reshape(len(F), -1, 3)
+        measured_totals.append(float(F[:, :, 2].sum(axis=1).max()))
+        peak_element.append(float(F[:, :, 2].max()))
+    cls = int(signals["stiffness_classifier.stiffness_class"][-1, 0])
+
+    t1, x1 = slip_x_AG(signals, scenario, 1)
+    lift_start = grasp_ended if grasp_ended is not None else np.inf
+    slip_sign_lifting = _first_sign(t1, x1, lift_start, descend)
+    slip_sign_at_ground = (_first_sign(t1, x1, ground_contact)
+                           if ground_contact is not None else 0)
+
+    success = bool(lifted and not dropped and released_on_ground and emergency is None
+                   and max(peak_true) <= F2
+                   and release_delay is not None and 0.0 <= release_delay <= 1.0)
+    return {
+        "success": success,
+        "lifted": lifted,
+        "dropped": dropped,
+        "released_on_ground": released_on_ground,
+        "emergency_stop_time_s": emergency,
+        "stiffness_class": STIFFNESS_CLASSES[cls] if cls >= 0 else "unclassified",
+        "grasp_ended_time_s": grasp_ended,
+        "ground_contact_time_s": ground_contact,
+        "release_time_s": release,
+        "release_delay_s": release_delay,
+        "peak_total_normal_force_N": peak_true,
+        "peak_measured_total_normal_force_N": measured_totals,
+        "peak_element_normal_force_N": max(peak_element),
+        "max_lift_mm": float(rise_mm.max()),
+        "max_slip_while_held_mm": max_slip,
+        "first_slip_sign_x_AG_while_lifting": slip_sign_lifting,
+        "first_slip_sign_x_AG_at_ground_contact": slip_sign_at_ground,
+        "object_final_position_mm": [float(v) for v in p_AG_O[-1] * 1e3],
+        "object_weight_N": weight,
+    }

@@ -1,0 +1,118 @@
+"""OpticalTactileSensor: the LeafSystem around the sensor's pure signal chain.
+
+Every `period` (100 ms) it reads the plant's contact results and body poses, and runs
+    hydroelastic pressure on the dome (contact_sampling)
+    → true element loads (element_loads)
+    → CCD image → grey-scale G, centroids, per-sample displacements → calibrated
+      forces (measurement.measure)
+and keeps the results in its state; every output is a state output, so nothing here
+runs at the plant's step rate.
+
+Output ports (N elements, element frames E of seed 000 eq. 3; SI units):
+    measured_forces    (3N) N, row-major (F_x, F_y, F_z) per element, eq. (2)
+    centroids          (2N) m, (x_G, y_G) from each element's rest position, eqs. (6-7);
+                       NaN while the element shows no spot
+    displacements      (2N) m, (dx_G, dy_G) per sample, eqs. (8-9)
+    G                  (N)  integrated grey-scale value, grey level·mm², eq. (5)
+    true_loads         (3N) N, ground truth (shear_x, shear_y, normal) per element
+    true_wrench        (6)  the plant's force on the dome f_S (N) and moment about the
+                       dome centre m_S_So (N·m), in S
+    sample_index       (1)  number of samples taken (a change marks a new sample)
+    image              abstract: the last CCD image, (H, W) uint8
+"""
+
+import numpy as np
+from pydrake.common.value import AbstractValue, Value
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import ContactResults
+from pydrake.systems.framework import LeafSystem
+
+from tactile_drake.sensor.contact_sampling import sample_dome_contact
+from tactile_drake.sensor.element_loads import element_loads
+from tactile_drake.sensor.measurement import measure
+
+
+class OpticalTactileSensor(LeafSystem):
+
+    def __init__(self, body_index, X_BS, dome_geometry_id, layout, optics, calibration,
+                 period=0.1, seed=0, samples_per_edge=2):
+        super().__init__()
+        if not period > 0:
+            raise ValueError(f"OpticalTactileSensor: period must be > 0 s, got {period}")
+        calibration.check_compatible(layout, optics)
+        self._body_index = int(body_index)
+        self._X_BS = X_BS
+        self._dome_id = dome_geometry_id
+        self._layout, self._optics, self._calibration = layout, optics, calibration
+        self._seed = seed
+        self._samples_per_edge = samples_per_edge
+        n = layout.n_elements
+        self.num_elements = n
+        self._contact_port = self.DeclareAbstractInputPort(
+            "contact_results", Value(ContactResults()))
+        self._poses_port = self.DeclareAbstractInputPort(
+            "body_poses", Value([RigidTransform()]))
+        self._sizes = {"measured_forces": 3 * n, "centroids": 2 * n, "displacements": 2 * n,
+                       "G": n, "true_loads": 3 * n, "true_wrench": 6, "sample_index": 1}
+        self._index = {name: self.DeclareDiscreteState(size)
+                       for name, size in self._sizes.items()}
+        self._image_index = self.DeclareAbstractState(
+            AbstractValue.Make(self._background()))
+        for name, index in self._index.items():
+            self.DeclareStateOutputPort(name, index)
+        self.DeclareStateOutputPort("image", self._image_index)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=period, offset_sec=0.0,
+                                                    update=self._update)
+
+    def _background(self):
+        size = self._optics.image_size_px
+        return np.full((size, size), self._optics.background_level, dtype=np.uint8)
+
+    def sample(self, contact_results, X_WS, previous_centroids_mm, sample_index):
+        """One sample as pure data (also used by the tests and the benchmark)."""
+        s = sample_dome_contact(contact_results, self._dome_id, X_WS, self._samples_per_edge)
+        truth = element_loads(self._layout, s.p_SQ, s.pressure, s.area, s.n_S, s.f_S,
+                              s.m_S_So)
+        rng = np.random.default_rng([self._seed, sample_index])
+        measured = measure(self._layout, self._optics, self._calibration, truth["loads_E"],
+                           previous_centroids_mm, rng)
+        return s, truth, measured
+
+    def _update(self, context, state):
+        poses = self._poses_port.Eval(context)
+        X_WS = poses[self._body_index] @ self._X_BS
+        discrete = state.get_mutable_discrete_state()
+        index = int(discrete.get_vector(self._index["sample_index"]).GetAtIndex(0))
+        previous = None
+        if index > 0:
+            previous = discrete.get_vector(self._index["centroids"]).CopyToVector()
+            previous = previous.reshape(-1, 2) * 1e3
+        s, truth, measured = self.sample(self._contact_port.Eval(context), X_WS, previous,
+                                         index)
+        values = {"measured_forces": measured["forces_E"],
+                  "centroids": measured["centroid_mm"] * 1e-3,
+                  "displacements": measured["displacement_mm"] * 1e-3,
+                  "G": measured["G"], "true_loads": truth["loads_E"],
+                  "true_wrench": np.concatenate([s.f_S, s.m_S_So]),
+                  "sample_index": [index + 1]}
+        for name, value in values.items():
+            discrete.get_mutable_vector(self._index[name]).SetFromVector(
+                np.asarray(value, dtype=float).reshape(-1))
+        state.get_mutable_abstract_state(self._image_index).set_value(measured["image"])
+
+
+def add_sensor(builder, station, sensor_name, config, seed=0):
+    """Build one OpticalTactileSensor for the dome at `sensor_name` (its S frame), add
+    it to `builder` named `sensor_name`, and connect it to the plant."""
+    layout, optics = config.make_layout(), config.make_optics()
+    calibration = config.load_calibration(layout, optics)
+    frame = station.sensor_frames[sensor_name]
+    sensor = builder.AddNamedSystem(sensor_name, OpticalTactileSensor(
+        frame.body().index(), frame.GetFixedPoseInBodyFrame(),
+        station.dome_geometry_ids[sensor_name], layout, optics, calibration,
+        period=config.period, seed=seed, samples_per_edge=config.contact_samples_per_edge))
+    plant = station.plant
+    builder.Connect(plant.get_contact_results_output_port(),
+                    sensor.GetInputPort("contact_results"))
+    builder.Connect(plant.get_body_poses_output_port(), sensor.GetInputPort("body_poses"))
+    return sensor
