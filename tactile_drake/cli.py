@@ -2,8 +2,9 @@
 
 Examples:
     tactile-drake models
-    tactile-drake run demo --out runs/demo
-    tactile-drake run demo --set scene.object=wood_block --set plant_config.time_step=0.01
+    tactile-drake run transfer --out runs/transfer
+    tactile-drake run transfer --set scene.object=wood_block
+    tactile-drake calibrate --out /tmp/calibration.json
 """
 
 import argparse
@@ -26,9 +27,11 @@ def _add_run_parser(subparsers):
         "run", help="run one experiment and write its run directory",
         description="Run one experiment headless and write DIR with scenario.yaml, "
                     "signals.npz, metrics.json and figures/.")
-    run.add_argument("experiment", help="experiment name: demo")
+    run.add_argument("experiment", help="experiment name: transfer, demo")
     run.add_argument("--out", type=Path, help="run directory (default runs/NAME)")
     run.add_argument("--scenario", type=Path, help="scenario YAML file")
+    run.add_argument("--object", help="the object (scene.object), e.g. paper_box, "
+                     "wood_block")
     run.add_argument("--set", dest="overrides", action="append", default=[],
                      metavar="KEY=VALUE",
                      help="override one scenario field, e.g. scene.object=wood_block")
@@ -48,7 +51,8 @@ def cmd_run(args):
         raise ScenarioError(f"unknown experiment '{args.experiment}'; valid: "
                             f"{', '.join(sorted(experiments))}")
     module = experiments[args.experiment]
-    scenario = load_scenario(args.scenario, args.overrides)
+    overrides = args.overrides + ([f"scene.object={args.object}"] if args.object else [])
+    scenario = load_scenario(args.scenario, overrides, defaults=module.default_scenario())
     out_dir = args.out or Path("runs") / args.experiment
     check_target(out_dir, args.overwrite)
     meshcat = None
@@ -71,6 +75,19 @@ def cmd_models(args):
     return 0
 
 
+def cmd_calibrate(args):
+    from tactile_drake.sensor.calibration import DEFAULT_PATH, run_calibration
+    scenario = load_scenario(args.scenario, args.overrides, check_calibration=False)
+    config = scenario.sensor
+    layout, optics = config.make_layout(), config.make_optics()
+    out = args.out or Path(config.calibration_file or DEFAULT_PATH)
+    print(f"calibrating {layout.n_elements} elements (known loads pressed on every "
+          "element, images rendered and processed) ...", file=sys.stderr)
+    calibration = run_calibration(optics=optics, seed=args.seed, layout=layout)
+    print(f"wrote {calibration.save(out)}")
+    return 0
+
+
 def build_parser():
     parser = argparse.ArgumentParser(prog="tactile-drake", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -82,6 +99,18 @@ def build_parser():
     models.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="KEY=VALUE")
     models.set_defaults(func=cmd_models)
+    calibrate = subparsers.add_parser(
+        "calibrate", help="regenerate the sensor calibration (g, f of eq. 2)",
+        description="Press every element with known loads, fit F_z = g(G) and "
+                    "F_t = f(u), and write the calibration file the sensor loads.")
+    calibrate.add_argument("--scenario", type=Path, help="scenario YAML (its sensor part)")
+    calibrate.add_argument("--set", dest="overrides", action="append", default=[],
+                           metavar="KEY=VALUE", help="e.g. sensor.optics={read_noise_sigma: 1}")
+    calibrate.add_argument("--out", type=Path,
+                           help="file to write (default: sensor.calibration_file, or the "
+                                "packaged tactile_drake/data/calibration.json)")
+    calibrate.add_argument("--seed", type=int, default=0, help="read-noise seed")
+    calibrate.set_defaults(func=cmd_calibrate)
     return parser
 
 

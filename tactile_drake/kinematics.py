@@ -41,7 +41,8 @@ def arm_ik(p_AG_FG, R_AG_FG=R_AG_FG_GRASP, what="target"):
     it about the vertical). Raises UnreachableError naming `what` when out of reach.
     """
     R_AG_FG = np.asarray(R_AG_FG, dtype=float)
-    if not np.allclose(R_AG_FG[:, 2], [1.0, 0.0, 0.0], atol=1e-9):
+    z_FG = R_AG_FG[:, 2]
+    if abs(z_FG[0] - 1.0) > 1e-9 or abs(z_FG[1]) > 1e-9 or abs(z_FG[2]) > 1e-9:
         raise UnreachableError(f"{what}: this arm holds z_FG along x_AG (down); "
                                f"got z_FG = {R_AG_FG[:, 2]} in AG")
     R_T_AG = geo.R_TORSO_AG

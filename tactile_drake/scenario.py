@@ -161,7 +161,7 @@ def parse_override(text):
     return value
 
 
-def load_scenario(path=None, overrides=(), defaults=None):
+def load_scenario(path=None, overrides=(), defaults=None, check_calibration=True):
     """The scenario from `defaults` (or Scenario()), then the YAML file at `path`, then each
     `dotted.key=value` override; validated."""
     scenario = defaults if defaults is not None else Scenario()
@@ -173,7 +173,7 @@ def load_scenario(path=None, overrides=(), defaults=None):
     for text in overrides:
         scenario = _load_into(yaml.safe_dump(parse_override(text)), scenario,
                               f"--set {text}")
-    validate(scenario)
+    validate(scenario, check_calibration)
     return scenario
 
 
@@ -201,7 +201,7 @@ def _positive(value, field):
              field, f"must be a positive number, got {value}")
 
 
-def validate(scenario):
+def validate(scenario, check_calibration=True):
     """Raise ScenarioError naming the first invalid field."""
     _positive(scenario.plant_config.time_step, "plant_config.time_step")
     _positive(scenario.duration_s, "duration_s")
@@ -228,7 +228,11 @@ def validate(scenario):
              f"must be within [0, 100] mm, got {scene.place_surface_height_mm}")
     _require(-60 <= scene.press_tilt_deg <= 60, "scene.press_tilt_deg",
              f"must be within [-60, 60] degrees, got {scene.press_tilt_deg}")
-    for name in ("sensor", "stiffness", "finger_controller", "arm_trajectory"):
+    try:
+        scenario.sensor.validate(check_calibration)
+    except (ValueError, FileNotFoundError) as e:
+        raise ScenarioError(f"'sensor': {e}") from None
+    for name in ("stiffness", "finger_controller", "arm_trajectory"):
         try:
             getattr(scenario, name).validate()
         except ValueError as e:

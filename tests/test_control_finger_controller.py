@@ -191,6 +191,25 @@ def test_slip_during_hold_repushes_one_step_once_per_sample():
     np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
 
 
+def test_a_sample_taken_while_the_fingers_moved_is_not_slip():
+    """The fingers' own re-push spreads the contact patch and moves centroids; only a
+    sample over which the fingers stood still may count as slip."""
+    state = _state(FingerMode.HOLD, last_sample=0.0, moved=True)
+    displacements = np.zeros((2, N, 2))
+    displacements[0, 12] = (0.0, 0.005e-3)
+    x0 = state.fingertip_x_FG.copy()
+    state, out = _step(state, displacements=displacements, sample=1.0, velocity_ratio=1.0)
+    np.testing.assert_array_equal(out.fingertip_x_FG, x0)  # ignored, and now settled
+    assert not state.moved
+    state, out = _step(state, displacements=displacements, sample=2.0, velocity_ratio=1.0)
+    assert np.all(out.fingertip_x_FG * [1, -1] < x0 * [1, -1])  # this one re-pushes
+    assert state.moved
+    # A -x_AG slip seen on a sample after motion does not release either.
+    state = _state(FingerMode.RELEASE_WATCH, last_sample=0.0, moved=True)
+    state, out = _step(state, displacements=_slip(-SLIP), sample=1.0)
+    assert out.mode == FingerMode.RELEASE_WATCH
+
+
 def test_start_release_starts_watching():
     _, out = _step(_state(FingerMode.HOLD), arm_command=ArmCommand.START_RELEASE)
     assert out.mode == FingerMode.RELEASE_WATCH and out.status == FingerStatus.RELEASING

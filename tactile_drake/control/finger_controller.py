@@ -140,12 +140,15 @@ class FingerControllerConfig:
 class FingerControllerState:
     """mode; fingertip_x_FG (2,) target dome-centre x_FG of fingers 1, 2 (m);
     last_sample: the sensor sample value seen last; repush_remaining: m still to close
-    in the current hold re-push step; loosen_remaining: m still to open."""
+    in the current hold re-push step; loosen_remaining: m still to open; moved: the
+    fingers moved since the last sensor sample (that sample's displacements are then the
+    fingers' own doing, not slip)."""
     mode: FingerMode
     fingertip_x_FG: np.ndarray
     last_sample: float = -np.inf
     repush_remaining: float = 0.0
     loosen_remaining: float = 0.0
+    moved: bool = False
 
     @classmethod
     def initial(cls, config):
@@ -205,13 +208,18 @@ def step(state, inputs, config, element_theta, element_phi):
     max_displacement = np.hypot(inputs.displacements[..., 0],
                                 inputs.displacements[..., 1]).max()
     new_sample = inputs.sample != state.last_sample
-    slip_AG = np.array([
-        select_slip_AG(inputs.displacements[k], inputs.element_forces[k], element_theta,
-                       element_phi, inputs.finger_joint_angles[k],
-                       geo.FINGER_MOUNT_ANGLES[finger], inputs.R_AG_FG,
-                       config.slip_threshold_release)
-        for k, finger in enumerate(geo.FINGER_NAMES)])
-    slipping = new_sample and max_displacement > config.slip_threshold_grasp
+    slip_AG = np.zeros((2, 3))
+    if new_sample:
+        slip_AG = np.array([
+            select_slip_AG(inputs.displacements[k], inputs.element_forces[k], element_theta,
+                           element_phi, inputs.finger_joint_angles[k],
+                           geo.FINGER_MOUNT_ANGLES[finger], inputs.R_AG_FG,
+                           config.slip_threshold_release)
+            for k, finger in enumerate(geo.FINGER_NAMES)])
+    # A sample taken while the fingers moved shows their own push (the contact patch
+    # spreading), not slip: re-pushing on it would feed back on itself.
+    settled = new_sample and not state.moved
+    slipping = settled and max_displacement > config.slip_threshold_grasp
     mode, repush, loosen = state.mode, state.repush_remaining, state.loosen_remaining
     target_force = config.target_force(inputs.stiffness_class)
 
@@ -227,7 +235,7 @@ def step(state, inputs, config, element_theta, element_phi):
         mode = FingerMode.HOLD
     elif mode == FingerMode.HOLD and inputs.arm_command == ArmCommand.START_RELEASE:
         mode = FingerMode.RELEASE_WATCH
-    elif mode == FingerMode.RELEASE_WATCH and new_sample and np.any(
+    elif mode == FingerMode.RELEASE_WATCH and settled and np.any(
             slip_AG[:, 0] < -config.slip_threshold_release):
         mode, repush, loosen = FingerMode.LOOSEN, 0.0, config.loosen_distance
     elif mode == FingerMode.RELEASE_ENDED and inputs.arm_command == ArmCommand.RETURN:
@@ -260,7 +268,8 @@ def step(state, inputs, config, element_theta, element_phi):
     half_gap = config.min_fingertip_separation / 2
     x = state.fingertip_x_FG + CLOSING_DIRECTION_FG * close
     x = np.array([max(x[0], half_gap), min(x[1], -half_gap)])
-    new_state = FingerControllerState(mode, x, inputs.sample, repush, loosen)
+    moved = bool(np.any(close != 0.0)) or (state.moved and not new_sample)
+    new_state = FingerControllerState(mode, x, inputs.sample, repush, loosen, moved)
     outputs = FingerControllerOutputs(x, MODE_STATUS[mode], mode == FingerMode.CLASSIFY,
                                       mode, slip_AG)
     return new_state, outputs
@@ -317,9 +326,10 @@ class FingerController(LeafSystem):
         self._request_index = self.DeclareDiscreteState([0.0])
         self._mode_index = self.DeclareDiscreteState([float(initial.mode)])
         self._slip_index = self.DeclareDiscreteState(np.zeros(6))
-        # [last_sample, repush_remaining (m), loosen_remaining (m)]
+        # [last_sample, repush_remaining (m), loosen_remaining (m), moved (0/1)]
         self._memory_index = self.DeclareDiscreteState(
-            [initial.last_sample, initial.repush_remaining, initial.loosen_remaining])
+            [initial.last_sample, initial.repush_remaining, initial.loosen_remaining,
+             float(initial.moved)])
         self.DeclareStateOutputPort("fingertip_targets", self._targets_index)
         self.DeclareStateOutputPort("status", self._status_index)
         self.DeclareStateOutputPort("classify_request", self._request_index)
@@ -330,11 +340,11 @@ class FingerController(LeafSystem):
 
     def _update(self, context, state):
         discrete = context.get_discrete_state()
-        last_sample, repush, loosen = discrete.get_vector(self._memory_index).value()
+        last_sample, repush, loosen, moved = discrete.get_vector(self._memory_index).value()
         current = FingerControllerState(
             FingerMode(int(round(discrete.get_vector(self._mode_index).value()[0]))),
             discrete.get_vector(self._targets_index).value().copy(),
-            last_sample, repush, loosen)
+            last_sample, repush, loosen, bool(moved))
         inputs = FingerControllerInputs(
             element_forces=np.stack([p.Eval(context).reshape(self._n, 3)
                                      for p in self._force_ports]),
@@ -355,4 +365,4 @@ class FingerController(LeafSystem):
         groups.get_mutable_vector(self._mode_index).SetFromVector([float(out.mode)])
         groups.get_mutable_vector(self._slip_index).SetFromVector(out.slip_AG.ravel())
         groups.get_mutable_vector(self._memory_index).SetFromVector(
-            [new.last_sample, new.repush_remaining, new.loosen_remaining])
+            [new.last_sample, new.repush_remaining, new.loosen_remaining, float(new.moved)])

@@ -15,7 +15,12 @@ from tactile_drake.contact_summary import SUMMARY_SIZE, ContactSummary
 from tactile_drake.experiments.runner import simulate, timing_metrics
 from tactile_drake.kinematics import joint_targets
 from tactile_drake.objects import OBJECTS
+from tactile_drake.scenario import Scenario
 from tactile_drake.station import AddStation
+
+
+def default_scenario():
+    return Scenario(duration_s=10.0)
 
 
 @dc.dataclass(frozen=True)

@@ -51,12 +51,14 @@ class SensorConfig:
     def load_calibration(self, layout, optics):
         return Calibration.load(self.calibration_file or DEFAULT_PATH, layout, optics)
 
-    def validate(self):
-        """Build everything once, so bad layouts, optics or calibration files fail here."""
+    def validate(self, check_calibration=True):
+        """Build everything once, so bad layouts, optics or calibration files fail here
+        (`check_calibration=False` for making a new calibration)."""
         if not self.period > 0:
             raise ValueError(f"period must be > 0 s, got {self.period}")
         if not self.contact_samples_per_edge >= 1:
             raise ValueError("contact_samples_per_edge must be >= 1, got "
                              f"{self.contact_samples_per_edge}")
         layout, optics = self.make_layout(), self.make_optics()
-        self.load_calibration(layout, optics)
+        if check_calibration:
+            self.load_calibration(layout, optics)
