@@ -141,3 +141,16 @@ def test_system_runs_move1_and_move2_then_commands_start_grasp():
                                CONFIG.p_AG_grasp, atol=1e-15)
     assert system.GetOutputPort("phase").Eval(context)[0] == ArmPhase.WAIT_GRASP
     assert system.GetOutputPort("arm_command").Eval(context)[0] == ArmCommand.START_GRASP
+
+
+def test_without_release_the_arm_carries_the_object_at_B():
+    config = ArmTrajectoryConfig(release=False)
+    phase, p = ArmPhase.MOVE4, np.asarray(config.p_AG_A, float)
+    for _ in range(10000):
+        phase, p = arm_step(phase, p, FingerStatus.GRASPING_ENDED, config)
+        if phase != ArmPhase.MOVE4:
+            break
+    assert phase == ArmPhase.CARRY
+    np.testing.assert_allclose(p, config.p_AG_B)
+    assert PHASE_COMMAND[phase] == ArmCommand.NONE
+    assert arm_step(phase, p, FingerStatus.GRASPING_ENDED, config) == (ArmPhase.CARRY, p)

@@ -13,6 +13,8 @@ Phases (ArmPhase) and their motion, speed and command to the fingers:
     MOVE6         -> B                  slow   RETURN, after RELEASE_ENDED
     DONE          hold at B                    RETURN
     HALTED        hold where the finger EMERGENCY_STOP came   NONE
+    CARRY         hold at B with the object (config.release False: the grasp-and-hold
+                  experiments)                 NONE
 Each phase moves at most speed x period per tick and snaps to its waypoint on arrival,
 so a waypoint is reached within one period of distance / speed.
 """
@@ -37,6 +39,7 @@ class ArmPhase(enum.IntEnum):
     MOVE6 = 7
     DONE = 8
     HALTED = 9
+    CARRY = 10  # holding the object at B, when the config says not to release
 
 
 PHASE_COMMAND = {
@@ -50,6 +53,7 @@ PHASE_COMMAND = {
     ArmPhase.MOVE6: ArmCommand.RETURN,
     ArmPhase.DONE: ArmCommand.RETURN,
     ArmPhase.HALTED: ArmCommand.NONE,
+    ArmPhase.CARRY: ArmCommand.NONE,
 }
 
 
@@ -65,6 +69,7 @@ class ArmTrajectoryConfig:
     fast_speed: float = 0.0065
     slow_speed: float = 0.002
     period: float = 0.025
+    release: bool = True  # False: carry the object at B (grasp-and-hold experiments)
 
     def __post_init__(self):
         self.validate()
@@ -135,7 +140,11 @@ def arm_step(phase, p_AG_FG, finger_status, config):
         return phase, p_AG_FG
     target, speed = config.motion(phase)
     p_new, arrived = move_toward(p_AG_FG, target, speed * config.period)
-    return (NEXT_PHASE[phase] if arrived else phase), p_new
+    if not arrived:
+        return phase, p_new
+    if phase == ArmPhase.MOVE4 and not config.release:
+        return ArmPhase.CARRY, p_new
+    return NEXT_PHASE[phase], p_new
 
 
 class ArmTrajectory(LeafSystem):

@@ -10,9 +10,11 @@ from tactile_drake.run_directory import staged_run_directory, write_metrics, wri
 from tactile_drake.scenario import dump_scenario
 
 
-def simulate(diagram, scenario, context_setup=None, progress=True, chunk_s=1.0):
-    """Run to scenario.duration_s in chunks, printing progress to stderr.
-    Returns (simulator, wall_time_s)."""
+def simulate(diagram, scenario, context_setup=None, progress=True, chunk_s=1.0,
+             events=()):
+    """Run to scenario.duration_s in chunks, printing progress to stderr. `events` are
+    (time_s, action(context)) pairs applied between steps at those times (e.g. a mass
+    change). Returns (simulator, wall_time_s)."""
     simulator = Simulator(diagram)
     ApplySimulatorConfig(scenario.simulator_config, simulator)
     if context_setup is not None:
@@ -20,8 +22,13 @@ def simulate(diagram, scenario, context_setup=None, progress=True, chunk_s=1.0):
     simulator.Initialize()
     start = time.perf_counter()
     t, end = simulator.get_context().get_time(), scenario.duration_s
+    pending = sorted(events, key=lambda e: e[0])
     while t < end - 1e-12:
         t = min(t + chunk_s, end)
+        while pending and pending[0][0] <= t:
+            event_time, action = pending.pop(0)
+            simulator.AdvanceTo(event_time)
+            action(simulator.get_mutable_context())
         simulator.AdvanceTo(t)
         if progress:
             # One refreshed line on a terminal; a line every 10 chunks in a log.

@@ -1,0 +1,133 @@
+"""The tactile grasp loop shared by the grasp experiments (transfer, stiffness, weight
+change, push): station, two optical tactile sensors, stiffness classifier, finger
+controller, arm trajectory, IK interface, ground-truth probe, and their loggers.
+
+    arm_trajectory (25 ms) --p_AG_FG_desired--> arm_interface (25 ms, IK) --desired
+    state--> plant;  finger_controller (25 ms) --fingertip_targets--> arm_interface;
+    finger{1,2}_sensor (100 ms) --measured forces, displacements--> finger_controller,
+    stiffness_classifier (100 ms);  handshake: arm_command <-> finger status.
+"""
+
+import numpy as np
+from pydrake.systems.primitives import LogVectorOutput
+
+from tactile_drake import arm_geometry as geo
+from tactile_drake.control.arm_interface import ArmInterface
+from tactile_drake.control.arm_trajectory import ArmTrajectory
+from tactile_drake.control.finger_controller import FingerController
+from tactile_drake.control.stiffness import StiffnessClassifier
+from tactile_drake.experiments.runner import simulate
+from tactile_drake.kinematics import joint_targets
+from tactile_drake.sensor.system import add_sensor
+from tactile_drake.station import AddStation
+from tactile_drake.truth_probe import TruthProbe
+
+SENSORS = tuple(geo.sensor_frame_name(k) for k in geo.FINGER_NAMES)
+CONTROL_LOG_PERIOD = 0.025
+
+
+def _log(builder, loggers, name, port, period):
+    loggers[name] = LogVectorOutput(port, builder, period)
+
+
+def add_grasp_systems(builder, scenario, meshcat=None):
+    """Add the station and the whole tactile grasp loop to `builder`; return
+    (station, systems by name, loggers by signal name)."""
+    station = AddStation(builder, scenario, meshcat)
+    plant = station.plant
+    sensors = [add_sensor(builder, station, name, scenario.sensor,
+                          seed=scenario.random_seed * 2 + k)
+               for k, name in enumerate(SENSORS)]
+    layout = scenario.sensor.make_layout()
+    classifier = builder.AddNamedSystem("stiffness_classifier", StiffnessClassifier(
+        scenario.stiffness, num_elements=layout.n_elements))
+    fingers = builder.AddNamedSystem("finger_controller", FingerController(
+        layout.theta, layout.phi, scenario.finger_controller))
+    arm = builder.AddNamedSystem("arm_trajectory", ArmTrajectory(scenario.arm_trajectory))
+    x1, x2 = scenario.finger_controller.initial_fingertip_x_FG
+    interface = builder.AddNamedSystem("arm_interface", ArmInterface(
+        scenario.arm_trajectory.p_AG_initial, (x1, -x2), scenario.finger_controller.period))
+
+    for k, sensor in zip(geo.FINGER_NAMES, sensors):
+        forces = sensor.GetOutputPort("measured_forces")
+        builder.Connect(forces, classifier.GetInputPort(f"finger{k}_element_forces"))
+        builder.Connect(forces, fingers.GetInputPort(f"finger{k}_element_forces"))
+        builder.Connect(sensor.GetOutputPort("displacements"),
+                        fingers.GetInputPort(f"finger{k}_displacements"))
+    builder.Connect(sensors[0].GetOutputPort("sample_index"),
+                    fingers.GetInputPort("sensor_sample"))
+    builder.Connect(fingers.GetOutputPort("classify_request"),
+                    classifier.GetInputPort("grasping"))
+    for name in ("stiffness_class", "velocity_ratio"):
+        builder.Connect(classifier.GetOutputPort(name), fingers.GetInputPort(name))
+    builder.Connect(arm.GetOutputPort("arm_command"), fingers.GetInputPort("arm_command"))
+    builder.Connect(fingers.GetOutputPort("status"), arm.GetInputPort("finger_status"))
+    builder.Connect(arm.GetOutputPort("p_AG_FG_desired"),
+                    interface.GetInputPort("p_AG_FG_desired"))
+    builder.Connect(fingers.GetOutputPort("fingertip_targets"),
+                    interface.GetInputPort("fingertip_targets"))
+    builder.Connect(plant.get_state_output_port(station.arm),
+                    interface.GetInputPort("arm_state"))
+    for name in ("R_AG_FG", "finger_joint_angles"):
+        builder.Connect(interface.GetOutputPort(name), fingers.GetInputPort(name))
+    builder.Connect(interface.GetOutputPort("desired_state"),
+                    plant.get_desired_state_input_port(station.arm))
+    truth = builder.AddNamedSystem("truth", TruthProbe(station))
+    builder.Connect(plant.get_body_poses_output_port(), truth.GetInputPort("body_poses"))
+    builder.Connect(plant.get_contact_results_output_port(),
+                    truth.GetInputPort("contact_results"))
+
+    loggers = {}
+    period = scenario.sensor.period
+    for name, sensor in zip(SENSORS, sensors):
+        for port in ("measured_forces", "displacements", "true_loads", "true_wrench", "G"):
+            _log(builder, loggers, f"{name}.{port}", sensor.GetOutputPort(port), period)
+    for port in ("fingertip_targets", "status", "mode", "slip_AG"):
+        _log(builder, loggers, f"finger_controller.{port}", fingers.GetOutputPort(port),
+             CONTROL_LOG_PERIOD)
+    for port in ("p_AG_FG_desired", "phase", "arm_command"):
+        _log(builder, loggers, f"arm_trajectory.{port}", arm.GetOutputPort(port),
+             CONTROL_LOG_PERIOD)
+    _log(builder, loggers, "stiffness_classifier.stiffness_class",
+         classifier.GetOutputPort("stiffness_class"), period)
+    _log(builder, loggers, "arm_interface.R_AG_FG", interface.GetOutputPort("R_AG_FG"),
+         period)
+    _log(builder, loggers, "plant.arm_state", plant.get_state_output_port(station.arm),
+         period)
+    _log(builder, loggers, "truth", truth.GetOutputPort("truth"), CONTROL_LOG_PERIOD)
+    systems = {"sensors": sensors, "stiffness_classifier": classifier,
+               "finger_controller": fingers, "arm_trajectory": arm,
+               "arm_interface": interface, "truth": truth}
+    return station, systems, loggers
+
+
+def initial_arm_positions(scenario):
+    x1, x2 = scenario.finger_controller.initial_fingertip_x_FG
+    return joint_targets(np.asarray(scenario.arm_trajectory.p_AG_initial), x1, -x2)
+
+
+def collect_signals(loggers, context):
+    signals = {}
+    for name, logger in loggers.items():
+        log = logger.FindLog(context)
+        signals[name] = log.data().T
+        signals[name + ".t"] = log.sample_times()
+    return signals
+
+
+def simulate_grasp(diagram, station, loggers, scenario, progress=True, events=()):
+    """Start the arm at its initial waypoint, simulate (recording Meshcat when there is
+    one), and return (signals, wall_time_s)."""
+    q0 = initial_arm_positions(scenario)
+
+    def setup(context):
+        station.plant.SetPositions(station.plant.GetMyMutableContextFromRoot(context),
+                                   station.arm, q0)
+
+    visualizer = station.meshcat_visualizer
+    if visualizer is not None:
+        visualizer.StartRecording()
+    simulator, wall = simulate(diagram, scenario, setup, progress, events=events)
+    if visualizer is not None:
+        visualizer.PublishRecording()
+    return collect_signals(loggers, simulator.get_context()), wall
