@@ -1,18 +1,39 @@
-"""Benchmark the simulation: real-time factor, microseconds per plant step and contact
-faces per fingertip of the scripted squeeze-lift-release (station only), for several
-plant time steps and fingertip mesh resolutions. Prints medians over repeats.
+"""Benchmarks (medians over repeats; run on an otherwise idle machine, e.g. pinned to
+one core with `taskset -c 1 python scripts/benchmark.py`):
 
-    python scripts/benchmark.py [--time-steps 0.001 0.005 0.01] [--hints 0.005 0.002]
-                                [--repeats 3] [--object wood_block]
+  station   the scripted squeeze-lift-release with the station alone: real-time factor,
+            microseconds per plant step and contact faces per fingertip, for several plant
+            time steps and fingertip mesh resolutions;
+  sensor    one fingertip sample: the image pipeline (render + processing + calibration)
+            at 41, 164 and 656 elements, and the whole sample from Drake's contact
+            results at 41 elements;
+  transfer  the 120 s transfer runs: whole-diagram real-time factor and the share of wall
+            time spent in our own Python systems, per system.
+
+    python scripts/benchmark.py [station sensor transfer] [--repeats 3] ...
 """
 
 import argparse
 import statistics
+import sys
 import time
+from pathlib import Path
 
-from tactile_drake.experiments import squeeze_demo
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+from tactile_drake.experiments import squeeze_demo, transfer
+from tactile_drake.experiments.grasp_loop import add_grasp_systems, simulate_grasp
 from tactile_drake.experiments.runner import simulate
+from tactile_drake.profiling import timed_callbacks
 from tactile_drake.scenario import load_scenario
+from tactile_drake.sensor.bench import time_measure
+from tactile_drake.sensor.config import SensorConfig
+from tactile_drake.sensor.system import add_sensor
+from tactile_drake.station import AddStation
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
+from conftest import press_rig_scenario  # noqa: E402
 
 
 def time_squeeze(scenario):
@@ -27,6 +48,7 @@ def time_squeeze(scenario):
 
 
 def bench_station(args):
+    print("Station: ", end="")
     print(f"Scripted squeeze-lift-release of '{args.object}', {args.duration:g} s simulated, "
           f"median of {args.repeats} runs")
     print(f"{'time step':>10} {'mesh hint':>10} {'RTF':>8} {'us/step':>9} "
@@ -46,9 +68,64 @@ def bench_station(args):
                   f"{summary['object_lift_mm']:8.1f}", flush=True)
 
 
+def bench_sensor(args):
+    print("\nSensor: one fingertip sample")
+    for n in (41, 164, 656):
+        median = time_measure(n, repeats=100, loaded_fraction=1.0)
+        print(f"  image pipeline, {n:4d} elements all loaded: {median * 1e3:6.3f} ms")
+    # The whole sample from the plant's contact results: the dome pressed with 1 N.
+    builder = DiagramBuilder()
+    station = AddStation(builder, press_rig_scenario("wood_block"))
+    sensor = add_sensor(builder, station, "rig_sensor", SensorConfig())
+    builder.ExportInput(station.plant.get_actuation_input_port(station.press_rig), "u")
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    diagram.GetInputPort("u").FixValue(context, [0.0, 0.0, -1.0, 0.0])
+    simulator.AdvanceTo(1.0)
+    plant_context = station.plant.GetMyContextFromRoot(context)
+    results = station.plant.get_contact_results_output_port().Eval(plant_context)
+    X_WS = station.sensor_frames["rig_sensor"].CalcPoseInWorld(plant_context)
+    previous = None
+    times = []
+    for k in range(200):
+        start = time.perf_counter()
+        _, truth, measured = sensor.sample(results, X_WS, previous, k)
+        times.append(time.perf_counter() - start)
+        previous = measured["centroid_mm"]
+    loaded = int((truth["loads_E"][:, 2] > 0).sum())
+    print(f"  whole sample from Drake contact, 41 elements ({loaded} loaded, 1 N press): "
+          f"{statistics.median(times) * 1e3:6.3f} ms")
+
+
+def bench_transfer(args):
+    print("\nTransfer (120 s): whole diagram and our Python systems")
+    for obj in args.objects:
+        scenario = load_scenario(overrides=[f"scene.object={obj}"],
+                                 defaults=transfer.default_scenario())
+        walls, shares, per_system = [], [], None
+        for _ in range(args.repeats):
+            with timed_callbacks() as totals:
+                builder = DiagramBuilder()
+                station, _, loggers = add_grasp_systems(builder, scenario)
+                diagram = builder.Build()
+                _, wall = simulate_grasp(diagram, station, loggers, scenario, progress=False)
+            walls.append(wall)
+            shares.append(sum(totals.values()) / wall)
+            per_system = totals
+        wall = statistics.median(walls)
+        print(f"  {obj:12s} RTF {scenario.duration_s / wall:6.2f}   our Python share "
+              f"{statistics.median(shares) * 100:5.1f} % of wall time")
+        for key, seconds in sorted(per_system.items(), key=lambda kv: -kv[1])[:8]:
+            print(f"      {key:38s} {seconds / scenario.duration_s * 1e3:7.2f} ms per sim s")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("which", nargs="*", default=["station", "sensor", "transfer"],
+                        choices=["station", "sensor", "transfer"])
+    parser.add_argument("--objects", nargs="+", default=["paper_box", "wood_block"])
     parser.add_argument("--time-steps", type=float, nargs="+", default=[0.001, 0.005, 0.01])
     parser.add_argument("--hints", type=float, nargs="+", default=[0.005, 0.002])
     parser.add_argument("--repeats", type=int, default=3)
@@ -56,7 +133,8 @@ def main():
     parser.add_argument("--duration", type=float, default=10.0)
     args = parser.parse_args()
     start = time.perf_counter()
-    bench_station(args)
+    for which in args.which:
+        {"station": bench_station, "sensor": bench_sensor, "transfer": bench_transfer}[which](args)
     print(f"(benchmark took {time.perf_counter() - start:.0f} s)")
 
 

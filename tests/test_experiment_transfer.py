@@ -1,0 +1,86 @@
+"""The transfer experiment end to end (seed 000 Figs. 9-10): 120 s runs of both objects
+through the CLI's own code path, and the controller's blindness to the ground height and
+the object's position (slow: `python -m pytest -m slow`)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from tactile_drake.cli import main
+from tactile_drake.experiments import transfer
+from tactile_drake.scenario import load_scenario
+
+F2 = 1.8
+
+
+def _run(tmp_path_factory, *overrides):
+    out = tmp_path_factory.mktemp("transfer") / "run"
+    assert main(["run", "transfer", "--out", str(out), "--quiet",
+                 *sum((["--set", o] for o in overrides), [])]) == 0
+    return json.loads((out / "metrics.json").read_text()), out
+
+
+@pytest.fixture(scope="module", params=["paper_box", "wood_block"])
+def transfer_run(request, tmp_path_factory):
+    return request.param, *_run(tmp_path_factory, f"scene.object={request.param}")
+
+
+def _assert_successful(metrics):
+    assert metrics["lifted"] and not metrics["dropped"]
+    assert metrics["released_on_ground"]
+    assert max(metrics["peak_total_normal_force_N"]) <= F2
+    assert 0.0 <= metrics["release_delay_s"] <= 1.0
+    assert metrics["success"]
+
+
+def test_transfer_succeeds(transfer_run):
+    _, metrics, _ = transfer_run
+    _assert_successful(metrics)
+
+
+def test_stiffness_class_and_slip_signs(transfer_run):
+    name, metrics, _ = transfer_run
+    assert metrics["stiffness_class"] == {"paper_box": "soft", "wood_block": "hard"}[name]
+    # Fig. 9-10: slip toward +x_AG while lifting, -x_AG first at ground contact.
+    assert metrics["first_slip_sign_x_AG_while_lifting"] == 1
+    assert metrics["first_slip_sign_x_AG_at_ground_contact"] == -1
+
+
+def test_run_directory_is_complete(transfer_run):
+    _, metrics, out = transfer_run
+    assert {p.name for p in (out / "figures").iterdir()} == {
+        "slip_and_fingertip_x_AG.png", "normal_forces.png"}
+    signals = np.load(out / "signals.npz")
+    for name in ("finger1_sensor.measured_forces", "finger1_sensor.true_loads", "truth"):
+        assert signals[name].shape[0] == signals[name + ".t"].shape[0] > 0
+    assert metrics["sim_time_s"] == 120.0 and metrics["real_time_factor"] > 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("overrides", [
+    ("scene.place_surface_height_mm=30",), ("scene.place_surface_height_mm=10",),
+    ("scene.object_position_mm=[250, -210]",), ("scene.object_position_mm=[250, -190]",)])
+def test_blind_to_ground_height_and_object_position(tmp_path_factory, overrides):
+    metrics, _ = _run(tmp_path_factory, *overrides)
+    _assert_successful(metrics)
+
+
+@pytest.mark.parametrize("overrides, message", [
+    (["finger_controller.soft_target_force=1.9"], "exceeds max_force F2"),
+    (["arm_trajectory.p_AG_C=[0.7, 0.25, -0.1]"], "out of the arm's reach"),
+    (["scene.object=teapot"], "'scene.object' must be one of"),
+])
+def test_bad_settings_fail_before_simulating(tmp_path, capsys, overrides, message):
+    out = tmp_path / "run"
+    assert main(["run", "transfer", "--out", str(out), "--quiet",
+                 *sum((["--set", o] for o in overrides), [])]) == 2
+    assert message in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_default_scenario_is_the_papers():
+    scenario = load_scenario(defaults=transfer.default_scenario())
+    assert scenario.duration_s == 120.0
+    assert scenario.sensor.period == 0.1
+    assert scenario.finger_controller.period == scenario.arm_trajectory.period == 0.025
