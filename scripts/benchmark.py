@@ -44,7 +44,7 @@ def time_squeeze(scenario):
         squeeze_demo.set_initial_arm_state(diagram, station, context, traj.value(0.0)[:, 0])
 
     simulator, wall = simulate(diagram, scenario, setup, progress=False)
-    return wall, squeeze_demo.summarize(station, loggers, simulator.get_context())
+    return wall, squeeze_demo.summarize(scenario, loggers, simulator.get_context())
 
 
 def bench_station(args):

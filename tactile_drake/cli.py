@@ -69,6 +69,40 @@ def cmd_run(args):
     return 0
 
 
+def cmd_analyze(args):
+    """Recompute metrics and figures of a run directory from its signals.npz."""
+    import json
+
+    import numpy as np
+
+    from tactile_drake.run_directory import write_metrics
+    run_dir = args.run_dir
+    for name in ("scenario.yaml", "signals.npz", "metrics.json"):
+        if not (run_dir / name).is_file():
+            raise RunDirectoryError(f"'{run_dir}' is not a complete run directory: "
+                                    f"{name} is missing")
+    old = json.loads((run_dir / "metrics.json").read_text())
+    experiments = _experiments()
+    if old.get("experiment") not in experiments:
+        raise RunDirectoryError(f"{run_dir / 'metrics.json'}: unknown experiment "
+                                f"{old.get('experiment')!r}")
+    scenario = load_scenario(run_dir / "scenario.yaml")
+    with np.load(run_dir / "signals.npz") as data:
+        signals = {k: data[k] for k in data.files}
+    metrics, make_figures = experiments[old["experiment"]].analyze(signals, scenario)
+    # Wall time is a property of the run, not of its signals: keep the recorded timing.
+    timing = {k: old[k] for k in ("sim_time_s", "wall_time_s", "real_time_factor")
+              if k in old}
+    metrics = {**metrics, **timing}
+    (run_dir / "figures").mkdir(exist_ok=True)
+    make_figures(run_dir / "figures")
+    write_metrics(run_dir / "metrics.json", metrics)
+    changed = sorted(k for k in metrics if metrics[k] != old.get(k))
+    print(f"re-analysed {run_dir}: {len(metrics)} metrics"
+          + (f", changed: {', '.join(changed)}" if changed else ", none changed"))
+    return 0
+
+
 def cmd_models(args):
     from tactile_drake.models_report import describe_models
     print(describe_models(load_scenario(args.scenario, args.overrides)))
@@ -99,6 +133,12 @@ def build_parser():
     models.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="KEY=VALUE")
     models.set_defaults(func=cmd_models)
+    analyze = subparsers.add_parser(
+        "analyze", help="recompute a run directory's metrics and figures from signals.npz",
+        description="Recompute metrics.json and figures/ of RUN_DIR from its signals.npz "
+                    "and scenario.yaml, without re-simulating.")
+    analyze.add_argument("run_dir", type=Path, metavar="RUN_DIR")
+    analyze.set_defaults(func=cmd_analyze)
     calibrate = subparsers.add_parser(
         "calibrate", help="regenerate the sensor calibration (g, f of eq. 2)",
         description="Press every element with known loads, fit F_z = g(G) and "

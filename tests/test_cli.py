@@ -64,3 +64,17 @@ def test_interrupted_run_leaves_no_directory(tmp_path):
             raise KeyboardInterrupt
     assert not out.exists()
     assert not out.with_name(out.name + PARTIAL_SUFFIX).exists()
+
+
+def test_analyze_recomputes_metrics_and_figures_from_signals(tmp_path, capsys):
+    out = tmp_path / "demo"
+    assert main(["run", "demo", "--out", str(out), "--quiet",
+                 "--set", "duration_s=4.0"]) == 0
+    before = json.loads((out / "metrics.json").read_text())
+    (out / "figures" / "squeeze_demo.png").unlink()
+    (out / "metrics.json").write_text(json.dumps({**before, "object_lift_mm": -1.0}))
+    assert main(["analyze", str(out)]) == 0
+    assert "changed: object_lift_mm" in capsys.readouterr().out
+    assert json.loads((out / "metrics.json").read_text()) == before
+    assert (out / "figures" / "squeeze_demo.png").is_file()
+    assert main(["analyze", str(tmp_path / "nothing")]) == 2

@@ -16,7 +16,7 @@ from tactile_drake.control.arm_interface import ArmInterface
 from tactile_drake.control.arm_trajectory import ArmTrajectory
 from tactile_drake.control.finger_controller import FingerController
 from tactile_drake.control.stiffness import StiffnessClassifier
-from tactile_drake.experiments.runner import simulate
+from tactile_drake.experiments.runner import collect_signals, simulate
 from tactile_drake.kinematics import joint_targets
 from tactile_drake.sensor.system import add_sensor
 from tactile_drake.station import AddStation
@@ -24,6 +24,7 @@ from tactile_drake.truth_probe import TruthProbe
 
 SENSORS = tuple(geo.sensor_frame_name(k) for k in geo.FINGER_NAMES)
 CONTROL_LOG_PERIOD = 0.025
+TRUTH_LOG_PERIOD = 0.05  # the probe is Python: 20 Hz resolves contact events
 
 
 def _log(builder, loggers, name, port, period):
@@ -94,7 +95,7 @@ def add_grasp_systems(builder, scenario, meshcat=None):
          period)
     _log(builder, loggers, "plant.arm_state", plant.get_state_output_port(station.arm),
          period)
-    _log(builder, loggers, "truth", truth.GetOutputPort("truth"), CONTROL_LOG_PERIOD)
+    _log(builder, loggers, "truth", truth.GetOutputPort("truth"), TRUTH_LOG_PERIOD)
     systems = {"sensors": sensors, "stiffness_classifier": classifier,
                "finger_controller": fingers, "arm_trajectory": arm,
                "arm_interface": interface, "truth": truth}
@@ -104,15 +105,6 @@ def add_grasp_systems(builder, scenario, meshcat=None):
 def initial_arm_positions(scenario):
     x1, x2 = scenario.finger_controller.initial_fingertip_x_FG
     return joint_targets(np.asarray(scenario.arm_trajectory.p_AG_initial), x1, -x2)
-
-
-def collect_signals(loggers, context):
-    signals = {}
-    for name, logger in loggers.items():
-        log = logger.FindLog(context)
-        signals[name] = log.data().T
-        signals[name + ".t"] = log.sample_times()
-    return signals
 
 
 def simulate_grasp(diagram, station, loggers, scenario, progress=True, events=()):

@@ -42,6 +42,16 @@ def simulate(diagram, scenario, context_setup=None, progress=True, chunk_s=1.0,
     return simulator, time.perf_counter() - start
 
 
+def collect_signals(loggers, context):
+    """name -> logged data (samples × size) and name + '.t' -> its sample times (s)."""
+    signals = {}
+    for name, logger in loggers.items():
+        log = logger.FindLog(context)
+        signals[name] = log.data().T
+        signals[name + ".t"] = log.sample_times()
+    return signals
+
+
 def timing_metrics(scenario, wall_time_s):
     return {"sim_time_s": scenario.duration_s, "wall_time_s": round(wall_time_s, 3),
             "real_time_factor": round(scenario.duration_s / wall_time_s, 3)}

@@ -12,7 +12,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from tactile_drake import arm_geometry as geo
 from tactile_drake.contact_summary import SUMMARY_SIZE, ContactSummary
-from tactile_drake.experiments.runner import simulate, timing_metrics
+from tactile_drake.experiments.runner import collect_signals, simulate, timing_metrics
 from tactile_drake.kinematics import joint_targets
 from tactile_drake.objects import OBJECTS
 from tactile_drake.scenario import Scenario
@@ -83,20 +83,12 @@ def set_initial_arm_state(diagram, station, context, q_arm):
     station.plant.SetPositions(plant_context, station.arm, q_arm)
 
 
-def summarize(station, loggers, context):
-    """Numbers measured from the logs: object lift, peak fingertip forces, contact kinds."""
-    obj = loggers["object_state"].FindLog(context)
-    contact = loggers["contact"].FindLog(context)
-    z = obj.data()[6]  # free body state: quaternion (4), position (3), velocities (6)
-    per_dome = contact.data().reshape(len(station.dome_geometry_ids), SUMMARY_SIZE, -1)
-    force = np.linalg.norm(per_dome[:, :3, :], axis=1)
-    return {
-        "object_lift_mm": float((z.max() - z[0]) * 1e3),
-        "object_final_height_change_mm": float((z[-1] - z[0]) * 1e3),
-        "peak_fingertip_force_N": [float(f) for f in force.max(axis=1)],
-        "max_hydroelastic_faces_per_fingertip": [int(n) for n in per_dome[:, 3, :].max(axis=1)],
-        "max_point_contacts_per_fingertip": [int(n) for n in per_dome[:, 4, :].max(axis=1)],
-    }
+def summarize(scenario, loggers, context):
+    """The demo's metrics straight from the loggers of a finished simulation."""
+    signals = {}
+    for name, logger in loggers.items():
+        signals[name] = logger.FindLog(context).data().T
+    return analyze(signals, scenario)[0]
 
 
 def run(scenario, meshcat=None, progress=True):
@@ -111,15 +103,25 @@ def run(scenario, meshcat=None, progress=True):
     simulator, wall = simulate(diagram, scenario, setup, progress)
     if station.meshcat_visualizer is not None:
         station.meshcat_visualizer.PublishRecording()
-    context = simulator.get_context()
-    signals = {}
-    for name, logger in loggers.items():
-        log = logger.FindLog(context)
-        signals[name] = log.data().T
-        signals[name + ".t"] = log.sample_times()
-    metrics = {"experiment": "demo", "object": scenario.scene.object,
-               **summarize(station, loggers, context), **timing_metrics(scenario, wall)}
-    return signals, metrics, lambda figures_dir: plot_demo(signals, figures_dir)
+    signals = collect_signals(loggers, simulator.get_context())
+    metrics, make_figures = analyze(signals, scenario)
+    return signals, {**metrics, **timing_metrics(scenario, wall)}, make_figures
+
+
+def analyze(signals, scenario):
+    """Metrics and figures from the logged signals alone."""
+    z = signals["object_state"][:, 6]  # free body: quaternion (4), position (3), ...
+    per_dome = signals["contact"].reshape(len(z), -1, SUMMARY_SIZE)
+    force = np.linalg.norm(per_dome[:, :, :3], axis=2)
+    metrics = {
+        "experiment": "demo", "object": scenario.scene.object,
+        "object_lift_mm": float((z.max() - z[0]) * 1e3),
+        "object_final_height_change_mm": float((z[-1] - z[0]) * 1e3),
+        "peak_fingertip_force_N": [float(f) for f in force.max(axis=0)],
+        "max_hydroelastic_faces_per_fingertip": [int(n) for n in per_dome[:, :, 3].max(axis=0)],
+        "max_point_contacts_per_fingertip": [int(n) for n in per_dome[:, :, 4].max(axis=0)],
+    }
+    return metrics, lambda figures_dir: plot_demo(signals, figures_dir)
 
 
 def plot_demo(signals, figures_dir):

@@ -17,6 +17,13 @@ def default_scenario():
     return Scenario(duration_s=120.0)
 
 
+def analyze(signals, scenario):
+    """Metrics and figures from the logged signals alone (also `tactile-drake analyze`)."""
+    metrics = {"experiment": "transfer", "object": scenario.scene.object,
+               **transfer_metrics.compute(signals, scenario)}
+    return metrics, lambda figures_dir: transfer_figures.plot(signals, scenario, figures_dir)
+
+
 def run(scenario, meshcat=None, progress=True):
     """Simulate the transfer. Returns (signals, metrics, make_figures)."""
     builder = DiagramBuilder()
@@ -24,7 +31,5 @@ def run(scenario, meshcat=None, progress=True):
     diagram = builder.Build()
     diagram.set_name("transfer")
     signals, wall = simulate_grasp(diagram, station, loggers, scenario, progress)
-    metrics = {"experiment": "transfer", "object": scenario.scene.object,
-               **transfer_metrics.compute(signals, scenario),
-               **timing_metrics(scenario, wall)}
-    return signals, metrics, lambda d: transfer_figures.plot(signals, scenario, d)
+    metrics, make_figures = analyze(signals, scenario)
+    return signals, {**metrics, **timing_metrics(scenario, wall)}, make_figures
