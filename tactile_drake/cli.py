@@ -103,6 +103,12 @@ def cmd_analyze(args):
     return 0
 
 
+def cmd_reproduce(args):
+    from tactile_drake.reproduce import reproduce
+    reproduce(args.out, args.overwrite, progress=not args.quiet)
+    return 0
+
+
 def cmd_models(args):
     from tactile_drake.models_report import describe_models
     print(describe_models(load_scenario(args.scenario, args.overrides)))
@@ -133,6 +139,15 @@ def build_parser():
     models.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="KEY=VALUE")
     models.set_defaults(func=cmd_models)
+    reproduce = subparsers.add_parser(
+        "reproduce", help="run every paper experiment and write report.md",
+        description="Run every paper experiment into OUT/NAME and write OUT/report.md: "
+                    "each experiment's figures and a table of what the paper states, "
+                    "what the run measured, and whether it holds.")
+    reproduce.add_argument("--out", type=Path, default=Path("runs/reproduce"))
+    reproduce.add_argument("--overwrite", action="store_true")
+    reproduce.add_argument("--quiet", action="store_true", help="no progress lines")
+    reproduce.set_defaults(func=cmd_reproduce)
     analyze = subparsers.add_parser(
         "analyze", help="recompute a run directory's metrics and figures from signals.npz",
         description="Recompute metrics.json and figures/ of RUN_DIR from its signals.npz "

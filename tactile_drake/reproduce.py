@@ -1,0 +1,116 @@
+"""`tactile-drake reproduce`: run every paper experiment into one directory and write
+report.md — each experiment's figures and a table of what the paper states, what this
+run measured, and whether it holds. Every number in the report is read from the runs'
+metrics.json files."""
+
+import dataclasses as dc
+import json
+import time
+from pathlib import Path
+
+from tactile_drake.run_directory import check_target
+
+
+@dc.dataclass(frozen=True)
+class Claim:
+    statement: str  # what the paper states (or the issue holds us to)
+    keys: tuple  # metrics.json keys shown as "measured"
+    holds: object  # metrics -> bool
+
+
+@dc.dataclass(frozen=True)
+class Run:
+    name: str  # run directory name
+    experiment: str  # `tactile-drake run` name
+    overrides: tuple
+    source: str  # where in the seeds
+    claims: tuple
+
+
+def _le(key, limit):
+    return lambda m: m.get(key) is not None and m[key] <= limit
+
+
+TRANSFER_CLAIMS = (
+    Claim("grasped, moved and released without dropping or crushing the object",
+          ("success", "lifted", "dropped", "released_on_ground"), lambda m: m["success"]),
+    Claim("slip is toward +x_AG while lifting", ("first_slip_sign_x_AG_while_lifting",),
+          lambda m: m["first_slip_sign_x_AG_while_lifting"] == 1),
+    Claim("slip is toward -x_AG first when the object meets the ground",
+          ("first_slip_sign_x_AG_at_ground_contact",),
+          lambda m: m["first_slip_sign_x_AG_at_ground_contact"] == -1),
+    Claim("released within 1 s of touching the ground, without knowing its height",
+          ("ground_contact_time_s", "release_time_s", "release_delay_s"),
+          lambda m: m["release_delay_s"] is not None and 0 <= m["release_delay_s"] <= 1.0),
+    Claim("grip force never exceeds F2 = 1.8 N", ("peak_total_normal_force_N",),
+          lambda m: max(m["peak_total_normal_force_N"]) <= 1.8),
+)
+
+RUNS = [
+    Run("transfer-paper-box", "transfer", ("scene.object=paper_box",), "seed 000 Fig. 9",
+        TRANSFER_CLAIMS + (Claim("the paper box is classified soft", ("stiffness_class",),
+                                 lambda m: m["stiffness_class"] == "soft"),)),
+    Run("transfer-wood-block", "transfer", ("scene.object=wood_block",),
+        "seed 000 Fig. 10, seed 001 Fig. 10",
+        TRANSFER_CLAIMS + (Claim("the wood block is classified hard", ("stiffness_class",),
+                                 lambda m: m["stiffness_class"] == "hard"),)),
+]
+
+
+def _format(value):
+    if isinstance(value, float):
+        return f"{value:.3g}"
+    if isinstance(value, list):
+        return "[" + ", ".join(_format(v) for v in value) + "]"
+    return str(value)
+
+
+def report_markdown(out_dir, runs, results):
+    lines = ["# tactile_drake: reproduction of Yussof, Ohka et al.", "",
+             "Every number below is read from the runs' `metrics.json`.", "",
+             "| run | source | paper states | measured | holds |", "|---|---|---|---|---|"]
+    for run in runs:
+        metrics = results[run.name]
+        for claim in run.claims:
+            measured = "; ".join(f"{k} = {_format(metrics.get(k))}" for k in claim.keys)
+            try:
+                holds = bool(claim.holds(metrics))
+            except (KeyError, TypeError):
+                holds = False
+            lines.append(f"| {run.name} | {run.source} | {claim.statement} | {measured} | "
+                         f"{'yes' if holds else '**no**'} |")
+    for run in runs:
+        metrics = results[run.name]
+        lines += ["", f"## {run.name} ({run.source})", "",
+                  f"`tactile-drake run {run.experiment} "
+                  + " ".join(f"--set {o}" for o in run.overrides) + "` — "
+                  f"simulated {metrics.get('sim_time_s')} s in {metrics.get('wall_time_s')} s "
+                  f"(real-time factor {metrics.get('real_time_factor')})", ""]
+        for png in sorted((out_dir / run.name / "figures").glob("*.png")):
+            lines.append(f"![{png.stem}]({run.name}/figures/{png.name})")
+    return "\n".join(lines) + "\n"
+
+
+def reproduce(out_dir, overwrite=False, progress=True, runs=None):
+    """Run each experiment into out_dir/NAME, then write out_dir/report.md."""
+    from tactile_drake.cli import main as cli_main  # the same code path a user runs
+
+    out_dir = Path(out_dir)
+    runs = RUNS if runs is None else runs
+    if not overwrite:
+        for run in runs:
+            check_target(out_dir / run.name, overwrite)
+    results, start = {}, time.perf_counter()
+    for run in runs:
+        print(f"[{time.perf_counter() - start:6.0f} s] {run.name}", flush=True)
+        argv = ["run", run.experiment, "--out", str(out_dir / run.name)]
+        argv += sum((["--set", o] for o in run.overrides), [])
+        argv += ["--overwrite"] if overwrite else []
+        argv += [] if progress else ["--quiet"]
+        if cli_main(argv) != 0:
+            raise RuntimeError(f"reproduce: run {run.name} failed")
+        results[run.name] = json.loads((out_dir / run.name / "metrics.json").read_text())
+    report = out_dir / "report.md"
+    report.write_text(report_markdown(out_dir, runs, results))
+    print(f"wrote {report} ({time.perf_counter() - start:.0f} s)")
+    return results
