@@ -33,6 +33,58 @@ def test_normal_force_round_trip_within_3_percent(calibration):
         assert np.all(np.abs(measured[:, :2]) < 0.03)
 
 
+@pytest.mark.parametrize("force", np.geomspace(8e-4, 2.0, 16).round(5).tolist())
+def test_every_sample_within_3_percent_or_2_mN_from_the_detection_limit(calibration,
+                                                                        force):
+    """Single samples (no averaging), every element, 20 samples per load."""
+    rng = np.random.default_rng(int(force * 1e5))
+    true = np.zeros((41, 3))
+    true[:, 2] = force
+    tolerance = max(0.03 * force, 0.002)
+    for _ in range(20):
+        out = measure(LAYOUT, OPTICS, calibration, true, None, rng)
+        assert out["detected"].all()
+        assert np.max(np.abs(out["forces_E"][:, 2] - force)) <= tolerance
+
+
+def test_below_the_detection_limit_reads_zero_within_the_absolute_tolerance(calibration):
+    rng = np.random.default_rng(3)
+    for force in (1e-4, 3e-4, 6e-4):
+        true = np.zeros((41, 3))
+        true[:, 2] = force
+        measured = measure(LAYOUT, OPTICS, calibration, true, None, rng)["forces_E"][:, 2]
+        assert np.all((measured == 0.0) | (np.abs(measured - force) <= 0.002))
+
+
+def gaussian_patch(centre_polar_deg, centre_azimuth_deg, width_deg, total_N):
+    """(41, 3) normal loads of a Gaussian pressure blob on the dome, elements
+    carrying less than 5 mN dropped (the spec's per-element range 0.005-0.3 N)."""
+    theta, phi = np.radians(centre_polar_deg), np.radians(centre_azimuth_deg)
+    centre = np.array([np.sin(theta) * np.cos(phi), np.sin(theta) * np.sin(phi),
+                       np.cos(theta)])
+    u = LAYOUT.p_SE / np.linalg.norm(LAYOUT.p_SE, axis=1, keepdims=True)
+    angle = np.arccos(np.clip(u @ centre, -1.0, 1.0))
+    weight = np.exp(-0.5 * (angle / np.radians(width_deg)) ** 2)
+    loads = np.zeros((41, 3))
+    loads[:, 2] = total_N * weight / weight.sum()
+    loads[loads[:, 2] < 0.005, 2] = 0.0
+    return loads
+
+
+@pytest.mark.parametrize("centre, azimuth, width, total", [
+    (0.0, 0.0, 22.0, 0.6), (10.0, 30.0, 18.0, 1.6), (25.0, 0.0, 16.0, 1.2),
+    (40.0, 200.0, 15.0, 0.9), (30.0, 100.0, 19.0, 1.9), (0.0, 0.0, 25.0, 0.3)])
+def test_distributed_patch_total_normal_force_within_5_percent(calibration, centre,
+                                                              azimuth, width, total):
+    rng = np.random.default_rng(int(total * 100 + centre))
+    loads = gaussian_patch(centre, azimuth, width, total)
+    on = loads[:, 2] > 0.0
+    assert 10 <= on.sum() <= 25 and loads[:, 2].max() <= 0.3
+    for _ in range(5):
+        measured = measure(LAYOUT, OPTICS, calibration, loads, None, rng)["forces_E"]
+        assert measured[:, 2].sum() == pytest.approx(loads[:, 2].sum(), rel=0.05)
+
+
 @pytest.mark.parametrize("axis", [0, 1])
 def test_shear_round_trip_within_3_percent(calibration, axis):
     """10-sample mean, 0.2 <= |F_t| <= 1 N, at the calibration normal load."""

@@ -8,7 +8,8 @@ import pytest
 from tactile_drake.sensor.camera import OpticsParams, camera_geometry
 from tactile_drake.sensor.dome import DomeLayout, dense_layout
 from tactile_drake.sensor.image_processing import process_image
-from tactile_drake.sensor.optics import render_image, shear_displacement_mm, spot_radius_mm
+from tactile_drake.sensor.optics import (contact_brightness, render_image,
+                                         shear_displacement_mm, spot_radius_mm)
 
 LAYOUT = DomeLayout()
 OPTICS = OpticsParams()
@@ -48,8 +49,10 @@ def test_spot_appears_at_the_loaded_element_only():
     image = render_image(LAYOUT, NOISELESS, loads(1.0, which=12))
     result = process_image(image, LAYOUT, NOISELESS)
     assert np.flatnonzero(result["detected"]).tolist() == [12]
-    row, col = np.unravel_index(np.argmax(image), image.shape)
-    x, y = (np.array([col, row]) + 0.5) * NOISELESS.pixel_mm - 0.5 * NOISELESS.fov_mm
+    lit = image.astype(float) - OPTICS.background_level
+    row, col = np.indices(image.shape)
+    centre = np.array([(lit * col).sum(), (lit * row).sum()]) / lit.sum()
+    x, y = (centre + 0.5) * NOISELESS.pixel_mm - 0.5 * NOISELESS.fov_mm
     np.testing.assert_allclose([x, y], 1e3 * LAYOUT.p_SE[12, :2], atol=NOISELESS.pixel_mm)
 
 
@@ -65,8 +68,15 @@ def test_G_grows_and_saturates_with_normal_load():
 
 
 def test_laws_are_monotone_and_saturating():
-    assert spot_radius_mm(0.0, OPTICS) == 0.0
-    assert spot_radius_mm(100.0, OPTICS) == pytest.approx(OPTICS.spot_radius_max_mm)
+    assert spot_radius_mm(0.0, OPTICS) == 0.0 and contact_brightness(0.0, OPTICS) == 0.0
+    # The lightest touch lights the tip caps' area, dimly; full contact within ~5 mN.
+    assert spot_radius_mm(1e-6, OPTICS) == pytest.approx(OPTICS.spot_tip_radius_mm, rel=1e-4)
+    assert contact_brightness(1e-6, OPTICS) < 0.01 * OPTICS.spot_brightness
+    assert contact_brightness(0.005, OPTICS) > 0.99 * OPTICS.spot_brightness
+    assert spot_radius_mm(1e4, OPTICS) == pytest.approx(OPTICS.spot_radius_max_mm, rel=1e-4)
+    F = np.geomspace(1e-5, 10.0, 60)
+    assert np.all(np.diff(spot_radius_mm(F, OPTICS)) > 0)
+    assert np.all(np.diff(contact_brightness(F, OPTICS)) >= 0)
     u = shear_displacement_mm(np.linspace(-3, 3, 61), OPTICS)
     assert np.all(np.diff(u) > 0) and np.max(np.abs(u)) < OPTICS.shear_u_max_mm
     slope = np.diff(u[30:])
@@ -100,6 +110,68 @@ def test_displacement_is_the_centroid_difference_and_zero_when_the_spot_appears(
     assert not gone["displacement_mm"].any()
 
 
+def test_G_is_continuous_at_touch_down_and_the_lightest_loads_are_not_detected():
+    forces = np.array([1e-5, 1e-4, 3e-4, 5e-4])
+    G = np.array([process_image(render_image(LAYOUT, NOISELESS, loads(f)), LAYOUT,
+                                dataclasses.replace(NOISELESS, detection_threshold=1e-9)
+                                )["G"] for f in forces])
+    assert np.all(np.diff(G, axis=0) > 0.0) and G[0].max() < 1.0  # no jump at 0+
+    assert np.all(G[-1] < OPTICS.detection_threshold)
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        result = process_image(render_image(LAYOUT, OPTICS, loads(5e-4), rng), LAYOUT, OPTICS)
+        assert not result["detected"].any()
+
+
+# Goal of the spot model: from the detection limit (~0.7 mN; 0.6-0.8 mN flickers)
+# to 2 N, every detected element's centroid is precise enough that constant load
+# never looks like a 4 um slip, in one image per sample.
+NOISE_FLOOR_LOADS = [6e-4, 7e-4, 8e-4, 1e-3, 2e-3, 5e-3, 0.02, 0.1, 0.5, 2.0]
+
+
+@pytest.mark.parametrize("normal", NOISE_FLOOR_LOADS)
+def test_noise_floor_of_every_detected_element_at_constant_load(normal):
+    rng = np.random.default_rng(int(normal * 1e4) + 17)
+    steady = loads(normal)
+    steady[:, :2] = rng.uniform(-0.3, 0.3, (LAYOUT.n_elements, 2))  # any constant shear
+    previous, displacements, both = None, [], []
+    for _ in range(201):
+        result = process_image(render_image(LAYOUT, OPTICS, steady, rng), LAYOUT, OPTICS,
+                               previous)
+        if previous is not None:
+            both.append(result["detected"] & ~np.isnan(previous[:, 0]))
+            displacements.append(result["displacement_mm"])
+        previous = result["centroid_mm"]
+    d, both = np.array(displacements), np.array(both)
+    if normal >= 8e-4:
+        assert both.all()
+    if normal <= 6e-4:
+        assert both.mean() < 0.5  # the limit itself: flickers
+    assert not d[~both].any()  # no spot on either sample: no displacement
+    for i in np.flatnonzero(both.sum(axis=0) >= 20):
+        assert np.all(np.std(d[both[:, i], i], axis=0) <= 0.001)
+    assert np.max(np.hypot(d[..., 0], d[..., 1])) < 0.004
+
+
+@pytest.mark.parametrize("normal", [2e-3, 0.01, 0.05, 0.3, 1.0, 2.0])
+def test_a_6_um_shear_step_is_seen_on_the_next_sample(normal):
+    """Holds from 2 mN to 2 N (below 2 mN the dimmer spot leaves < 4 sigma margin)."""
+    rng = np.random.default_rng(int(normal * 1e3) + 5)
+    for trial in range(6):
+        axis = trial % 2
+        u = rng.uniform(-0.06, 0.06, (LAYOUT.n_elements, 2))
+        before = loads(normal)
+        before[:, :2] = OPTICS.shear_force_scale_N * np.arctanh(u / OPTICS.shear_u_max_mm)
+        u[:, axis] += 0.006
+        after = loads(normal)
+        after[:, :2] = OPTICS.shear_force_scale_N * np.arctanh(u / OPTICS.shear_u_max_mm)
+        previous = process_image(render_image(LAYOUT, OPTICS, before, rng), LAYOUT,
+                                 OPTICS)["centroid_mm"]
+        result = process_image(render_image(LAYOUT, OPTICS, after, rng), LAYOUT, OPTICS,
+                               previous)
+        assert np.all(result["displacement_mm"][:, axis] > 0.004)
+
+
 def test_constant_load_noise_floor_and_small_step_detection():
     rng = np.random.default_rng(3)
     steady = loads(1.0, 0.3)
@@ -127,3 +199,5 @@ def test_bad_optics_are_rejected():
         OpticsParams(read_noise_sigma=-1.0)
     with pytest.raises(ValueError, match="background_level"):
         OpticsParams(background_level=100, spot_brightness=200.0)
+    with pytest.raises(ValueError, match="spot_tip_radius_mm"):
+        OpticsParams(spot_tip_radius_mm=0.6, spot_radius_max_mm=0.5)

@@ -25,6 +25,7 @@ def scaled_optics(layout: DomeLayout) -> OpticsParams:
         optics, image_size_px=int(np.ceil(optics.image_size_px / scale)),
         spot_radius_max_mm=optics.spot_radius_max_mm * scale,
         spot_edge_mm=optics.spot_edge_mm * scale,
+        spot_tip_radius_mm=optics.spot_tip_radius_mm * scale,
         shear_u_max_mm=optics.shear_u_max_mm * scale,
         detection_threshold=optics.detection_threshold * scale ** 2)
 

@@ -7,8 +7,14 @@ differs; here the curves also absorb each element's small pixel-grid effects).
 Pressing all elements at once is equivalent to pressing each in turn: their
 windows are disjoint, so one element's spot never reaches another's window.
 
-* Normal: loads on a geometric grid of CALIBRATED_NORMAL_N (0.05-2 N), no shear;
-  g passes through (0, 0) and the mean G at each load.
+* Normal: loads on a geometric grid of CALIBRATED_NORMAL_N (1 mN - 2 N, 60
+  loads, ~14 % apart), no shear; g passes through (0, 0) and the mean G at each
+  load. The grid starts just above the detection limit (~0.72 mN: a lighter
+  load reads G = 0, so it cannot be a knot; between the limit and 1 mN g
+  follows the segment from (0, 0), within 0.1 mN) and is dense enough for the
+  bend of G(F_z) where the tip caps come into optical contact (the first few
+  mN, optics.py): the old grid from 50 mN interpolated every lightly loaded
+  element, and so a distributed patch's total, 5-10 % high.
 * Shear: at normal load SHEAR_CALIBRATION_NORMAL_N, shear along x_E, then y_E,
   on a grid over +-CALIBRATED_SHEAR_N (1 N); f is read off per element and per
   axis through the mean centroid at each load, so it takes the centroid itself
@@ -32,7 +38,7 @@ from tactile_drake.sensor.optics import render_image
 FORMAT = "tactile_drake sensor calibration"
 VERSION = 1
 DEFAULT_PATH = pathlib.Path(__file__).resolve().parent.parent / "data" / "calibration.json"
-CALIBRATED_NORMAL_N = (0.05, 2.0)
+CALIBRATED_NORMAL_N = (0.001, 2.0)
 CALIBRATED_SHEAR_N = 1.0
 SHEAR_CALIBRATION_NORMAL_N = 1.0
 LAYOUT_FIELDS = ("radius_m", "ring_polar_deg", "ring_counts", "ring_phase_deg",
@@ -58,6 +64,9 @@ class RowCurves:
         self.offset = 2.0 * (np.ptp(x_knots) + 1.0) * np.arange(self.n)
         self.shifted = (x_knots + self.offset[:, None]).ravel()
         self.first = self.k * np.arange(self.n)
+        self.last = self.first + (self.k - 2)
+        # Each segment as y = intercept + slope x (one gather less per call).
+        self.intercept = self.y_knots - self.slope * self.x_knots
 
     def __call__(self, x):
         """x: (N,) -> (N,); NaN in, NaN out."""
@@ -65,8 +74,13 @@ class RowCurves:
         # x beyond its row's knots lands in a neighbouring row's range, and the
         # clip then selects the row's own end segment: extrapolation is correct.
         j = np.searchsorted(self.shifted, x + self.offset)
-        j = np.clip(j - 1, self.first, self.first + (self.k - 2))
-        return self.y_knots[j] + self.slope[j] * (x - self.x_knots[j])
+        j -= 1
+        np.maximum(j, self.first, out=j)  # (np.clip is several times slower)
+        np.minimum(j, self.last, out=j)
+        y = np.take(self.slope, j)
+        y *= x
+        y += np.take(self.intercept, j)
+        return y
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -111,13 +125,16 @@ class Calibration:
     def normal_force(self, G):
         """F_z = g(G) per element [N]; 0 where G == 0 (no spot). G: (N,)."""
         G = np.asarray(G, dtype=float)
-        return np.where(G > 0.0, self._g(G), 0.0)
+        force = self._g(G)
+        force[G <= 0.0] = 0.0
+        return force
 
     def shear_force(self, centroid_mm):
         """(F_x, F_y) = (f(x_G), f(y_G)) per element [N]; 0 where the centroid is
         NaN (no spot). centroid_mm: (N, 2) from process_image."""
         force = self._f(np.asarray(centroid_mm, dtype=float).T.ravel())
-        return np.nan_to_num(force.reshape(2, -1).T, nan=0.0)
+        force[np.isnan(force)] = 0.0
+        return force.reshape(2, -1).T
 
     def check_compatible(self, layout: DomeLayout, optics: OpticsParams, source="") -> None:
         """ValueError naming the first differing parameter, if any."""
@@ -200,7 +217,7 @@ def _mean_response(layout, optics, loads_E, rng, n_frames):
 
 def run_calibration(optics: OpticsParams | None = None, seed: int = 0,
                     layout: DomeLayout | None = None, n_frames: int = 8,
-                    n_normal: int = 24, n_shear: int = 20) -> Calibration:
+                    n_normal: int = 60, n_shear: int = 20) -> Calibration:
     """Press every element with known loads and fit g and f (see module docstring).
 
     Args:

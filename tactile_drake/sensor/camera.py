@@ -22,7 +22,8 @@ import numpy as np
 
 from tactile_drake.sensor.dome import DomeLayout
 
-SPOT_REACH_EDGES = 6.0
+SPOT_REACH_EDGES = 3.0
+
 RADIUS_STEPS = 256
 
 
@@ -37,45 +38,65 @@ class OpticsParams:
         background_level: grey level of the unloaded image (the static reference
             frame), an integer.
         read_noise_sigma: std of Gaussian read noise [grey levels]; 0 -> noiseless.
-        spot_brightness: grey levels above background inside a lit contact area.
-        spot_radius_max_mm: radius of the fully collapsed feelers' contact area [mm].
-        collapse_force_N: force scale of the conical-feeler collapse law [N].
-        spot_edge_mm: logistic scale of the spot's soft edge in the element plane
-            [mm] (the rim collapses gradually, and the fibre scope blurs); a spot
-            is down to 0.25 % of its brightness 6 of these outside its radius.
-            The image foreshortens it by cos(theta) along the meridian; keep
-            spot_edge_mm * cos(theta) >~ 0.4 px, or sub-pixel centroids pick up a
-            pixel-grid bias.
+        spot_brightness: grey levels above background inside a lit area in full
+            optical contact (b_max).
+        spot_radius_max_mm: radius of the fully collapsed feelers' lit area [mm].
+        collapse_force_N: force scale of the conical-feeler collapse law (half
+            the area growth beyond the tip caps is reached at this load) [N].
+        spot_edge_mm: std s of the Gaussian blur of the spot's rim, referred to
+            the element plane [mm] (the rim collapses progressively, and the
+            fibre scope blurs). The image foreshortens it by cos(theta) along the
+            meridian; keep s cos(theta) >~ 0.45 px, or the pixel grid aliases:
+            G varies with the spot's sub-pixel position (a normal-force error)
+            and the centroid locks to the grid (a 6 um shift no longer moves it
+            ~6 um). Larger s costs centroid noise.
+        spot_tip_radius_mm: radius of the feeler tips' end caps [mm], the area
+            lit from first touch on (rho_tip <= spot_radius_max_mm).
+        contact_force_N: force scale F_b over which the tip caps come into full
+            optical contact (brightness b_max (1 - exp(-F_z / F_b))) [N].
         shear_u_max_mm: asymptotic feeler-tip displacement under shear [mm].
         shear_force_scale_N: force scale of the stiffening shear law [N].
         pixel_threshold: noise margin above background [grey levels]; the
             increment dg of eq. (5) counts only grey values above
             background + pixel_threshold.
         detection_threshold: an element is loaded when its G >= this
-            [grey level * mm^2]; below it the element reports zero.
+            [grey level * mm^2]; below it the element reports zero. The default
+            (half the G of a tip cap in full optical contact) is reached at
+            ~0.72 mN (every sample detects from 0.8 mN): the detection limit.
+            Any spot that bright has a per-sample displacement noise <= ~0.85 um
+            std and < 3 um max (one image, constant load), so a detected
+            element never fakes a 4 um slip; the force it misses below the
+            limit is < 0.8 mN.
     """
 
     image_size_px: int = 200
     fov_mm: float = 20.0
     background_level: int = 16
     read_noise_sigma: float = 0.5
-    spot_brightness: float = 200.0
-    spot_radius_max_mm: float = 0.5
-    collapse_force_N: float = 1.0
-    spot_edge_mm: float = 0.08
+    spot_brightness: float = 230.0
+    spot_radius_max_mm: float = 0.55
+    collapse_force_N: float = 0.5
+    spot_edge_mm: float = 0.09
+    spot_tip_radius_mm: float = 0.3
+    contact_force_N: float = 0.001
     shear_u_max_mm: float = 0.15
     shear_force_scale_N: float = 1.0
     pixel_threshold: float = 3.0
-    detection_threshold: float = 0.2
+    detection_threshold: float = 34.0
 
     def __post_init__(self):
         positive = ("image_size_px", "fov_mm", "spot_brightness", "spot_radius_max_mm",
-                    "collapse_force_N", "spot_edge_mm", "shear_u_max_mm",
+                    "collapse_force_N", "spot_edge_mm", "spot_tip_radius_mm",
+                    "contact_force_N", "shear_u_max_mm",
                     "shear_force_scale_N", "pixel_threshold", "detection_threshold")
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f"OpticsParams.{name} must be > 0, got "
                                  f"{getattr(self, name)!r}")
+        if self.spot_tip_radius_mm > self.spot_radius_max_mm:
+            raise ValueError("OpticsParams.spot_tip_radius_mm must be <= "
+                             f"spot_radius_max_mm, got {self.spot_tip_radius_mm!r} > "
+                             f"{self.spot_radius_max_mm!r}")
         if self.read_noise_sigma < 0:
             raise ValueError("OpticsParams.read_noise_sigma must be >= 0, got "
                              f"{self.read_noise_sigma!r}")
@@ -99,9 +120,10 @@ class OpticsParams:
                 + np.sqrt(2.0) * self.shear_u_max_mm)
 
     def spot_reach_mm(self, radius_mm):
-        """Distance from a spot's centre beyond which it is under 0.25 % of its
-        brightness (0.5 grey level by default, so it renders as background):
-        its radius + 6 edge scales [mm]."""
+        """Distance from a spot's centre beyond which it is under 0.14 % of its
+        brightness (0.3 grey level; it renders as background): its radius +
+        SPOT_REACH_EDGES (3) edge widths s [mm]. Pixels that faint never pass
+        the pixel threshold, so the cut changes no G and no centroid."""
         return radius_mm + SPOT_REACH_EDGES * self.spot_edge_mm
 
     def to_dict(self) -> dict:

@@ -2,24 +2,46 @@
 
 Physics (per element, in the element plane; camera.py describes the image):
 
-* Collapse law (normal load -> lit contact area). The conical feelers touch the
-  acrylic with their tips; pressing collapses them and the rubber-acrylic contact
-  area, which scatters the guided light out of the dome, grows. For a cone pressed
-  on a flat (Sneddon) that area grows linearly with force; it saturates at the
-  feelers' full base area when they are completely collapsed:
-      A(F_z) = A_max (1 - exp(-F_z / F_c)),   contact radius rho = sqrt(A / pi).
-* Spot: brightness b inside rho with a soft logistic edge of scale w,
-      I(d) = b [L((rho - d) / w) - L((-rho - d) / w)],   L(z) = 1 / (1 + e^-z),
-  d the element-plane distance from the spot centre; the second term makes the
-  spot vanish smoothly as rho -> 0, so an unloaded element is dark. Its light
-  is ~ b pi rho^2 for rho >> w but ~ rho for rho << w (a dim blur), so G rises
-  like sqrt(F_z) at the lightest loads; the calibration curve g absorbs this.
+* Tip contact (first touch). The conical feelers touch the acrylic with their
+  tips. A moulded rubber tip is not a mathematical point: its end is a small
+  flat/rounded cap of radius rho_tip (spot_tip_radius_mm), which lies flat on the
+  acrylic as soon as the element carries any load. Light is scattered out of the
+  dome only where the rubber is in *optical* contact (gap << wavelength,
+  frustrated total internal reflection); at first touch the rubber's surface
+  roughness keeps most of the cap out of optical contact, and the fraction in
+  optical contact grows with the mean contact pressure and saturates once the
+  asperities are flattened (rough-contact saturation):
+      b(F_z) = b_max (1 - exp(-F_z / F_b)),   F_b = contact_force_N (1 mN),
+  so the spot brightens continuously from 0 (no jump in G at touch-down) but
+  always over at least the cap's area: even a 1 mN load lights a compact spot
+  of ~0.5 mm diameter, not a dim wide blur. This is what makes the centroid of
+  a lightly loaded element as precise as that of a heavily loaded one.
+* Collapse law (normal load -> lit area). Further load collapses the cones'
+  flanks; for a cone pressed on a flat (Sneddon) the contact area first grows
+  linearly with force, then ever more slowly as the flattened flanks pile up
+  and stiffen the feeler, towards the feelers' full base area:
+      A(F_z) = A_tip + (A_max - A_tip) F_z / (F_z + F_c),  rho = sqrt(A / pi)
+  (F_c = collapse_force_N, 0.5 N: the hyperbolic saturation keeps dG/dF_z
+  within a factor 25 over 0-2 N, so that one image resolves the normal force
+  to 3 % or 2 mN from the detection limit to 2 N).
+* Spot profile: full brightness inside rho - h, dark beyond rho + h, and a C2
+  smootherstep S(s) = s^3 (10 - 15 s + 6 s^2) across the rim band of width 2h
+  (h = spot_edge_mm: the rim's flanks come into contact progressively, and the
+  fibre scope blurs):
+      I(d) = b(F_z) S((rho + h - d) / 2h),   S clipped to [0, 1],
+  d the element-plane distance from the spot centre. Compact support: a spot
+  has no faint tail, so the centroid (eqs. 6-7) is not weighted by noisy,
+  barely-lit pixels far from the centre (with an exponential tail those pixels
+  dominate centroid noise); the band is wide enough (2h ~ 1.5 px along the
+  meridian of the outer ring) that the sub-pixel centroid follows a shift
+  without pixel-locking.
 * Shear law (shear load -> spot shift), per element axis so that the sensor's
   own model F_x = f(u_x), F_y = f(u_y) (eq. 2) holds exactly:
       u = u_max tanh(F_t / F_s)   [mm],
   a stiffening feeler: each further micrometre costs more force.
 * Camera: background level, Gaussian read noise (each pixel draws one of 65536
   equiprobable normal quantiles, see noise_tables), rounding to 8 bits, clipping.
+  One image per sample: nothing is averaged over time.
 """
 
 from __future__ import annotations
@@ -29,14 +51,26 @@ import functools
 import numpy as np
 from scipy import special
 
-from tactile_drake.sensor.camera import OpticsParams, camera_geometry
+from tactile_drake.sensor.camera import SPOT_REACH_EDGES, OpticsParams, camera_geometry
 from tactile_drake.sensor.dome import DomeLayout
 
 
 def spot_radius_mm(normal_N, optics: OpticsParams):
-    """Collapse law: spot radius [mm] for normal load(s) [N]; 0 for F_z <= 0."""
+    """Tip + collapse law: lit radius rho [mm] for normal load(s) [N]; rho_tip
+    at the lightest touch, rho_max when fully collapsed; 0 for F_z <= 0."""
+    load = np.asarray(normal_N, dtype=float)
+    tip2 = optics.spot_tip_radius_mm ** 2
+    load_pos = np.maximum(load, 0.0)
+    area = tip2 + (optics.spot_radius_max_mm ** 2 - tip2) * load_pos / (
+        load_pos + optics.collapse_force_N)
+    return np.where(load > 0.0, np.sqrt(area), 0.0)
+
+
+def contact_brightness(normal_N, optics: OpticsParams):
+    """Optical-contact law: b(F_z) [grey levels above background] inside the lit
+    area, for normal load(s) [N]; 0 for F_z <= 0, -> spot_brightness."""
     load = np.maximum(np.asarray(normal_N, dtype=float), 0.0)
-    return optics.spot_radius_max_mm * np.sqrt(-np.expm1(-load / optics.collapse_force_N))
+    return optics.spot_brightness * -np.expm1(-load / optics.contact_force_N)
 
 
 def shear_displacement_mm(shear_N, optics: OpticsParams):
@@ -45,26 +79,48 @@ def shear_displacement_mm(shear_N, optics: OpticsParams):
                                            / optics.shear_force_scale_N)
 
 
-def spot_intensity(d_mm, radius_mm, optics: OpticsParams):
-    """Spot grey levels above background at element-plane distance d [mm] from
-    the spot centre, for contact radius rho [mm] (broadcasts; float32 in, out).
+# The Gaussian edge Phi(t) tabulated for t = (rho - d) / s in [-SPOT_REACH_EDGES,
+# EDGE_T_MAX] (nearest entry; <= 0.04 grey level from the exact value at
+# b = 230); beyond the spot's reach (t < -SPOT_REACH_EDGES, < 0.3 grey level,
+# which never passes the pixel threshold) the table reads exactly 0, like the
+# pixels the renderer skips.
+EDGE_T_MAX = 4.0
+EDGE_STEPS = 8192
+_EDGE_STEP = (EDGE_T_MAX + SPOT_REACH_EDGES) / (EDGE_STEPS - 1)
+_EDGE_TABLE = special.ndtr(-SPOT_REACH_EDGES + _EDGE_STEP * np.arange(EDGE_STEPS)
+                           ).astype(np.float32)
+_EDGE_TABLE[0] = 0.0
+_EDGE_TABLE[-1] = 1.0
 
-    Evaluates b [L(r - t) - L(-r - t)] (r = rho / w, t = d / w) through the
-    identity L(r - t) - L(-r - t) = sinh r / (cosh r + cosh t)
-                                  = 2 sinh(r) E / (E (E + 2 cosh r) + 1),  E = e^t,
-    one exponential per pixel (this is the renderer's hot loop).
+
+def spot_intensity(d_mm, radius_mm, optics: OpticsParams, brightness=None):
+    """Spot grey levels above background at element-plane distance d [mm] from
+    the spot centre, for lit radius rho [mm] and brightness b (default the
+    full spot_brightness) (broadcasts; float32 in, out; the renderer's hot loop).
+
+    b [Phi((rho - d) / s) - Phi((-rho - d) / s)], Phi the standard normal CDF,
+    s = spot_edge_mm: a lit disc whose rim is blurred by a Gaussian (the radial
+    section of a disc convolved with a Gaussian, exact for rho >> s). The second
+    term, which makes the spot vanish as rho -> 0, is below 0.3 grey level when
+    rho >= SPOT_REACH_EDGES s and is then skipped.
     """
-    r = np.asarray(radius_mm, dtype=np.float32) / np.float32(optics.spot_edge_mm)
-    E = np.asarray(d_mm, dtype=np.float32) * np.float32(1.0 / optics.spot_edge_mm)
-    # Beyond t = 40 the spot is < 1e-17 b; the cap keeps E^2 finite in float32.
-    np.minimum(E, np.float32(40.0), out=E)
-    np.exp(E, out=E)
-    denominator = E + np.float32(2.0) * np.cosh(r)
-    denominator *= E
-    denominator += np.float32(1.0)
-    E *= np.float32(2.0 * optics.spot_brightness) * np.sinh(r)
-    E /= denominator
-    return E
+    c = np.float32(1.0 / (optics.spot_edge_mm * _EDGE_STEP))
+    c0 = np.float32(SPOT_REACH_EDGES / _EDGE_STEP + 0.5)  # + 0.5: nearest entry
+    rho = np.asarray(radius_mm, dtype=np.float32)
+    d = np.asarray(d_mm, dtype=np.float32)
+    b = optics.spot_brightness if brightness is None else np.asarray(brightness, np.float32)
+
+    def edge(centre_index):
+        index = d * -c
+        index += centre_index
+        # take's mode="clip" clamps to the table (below 0: truncation toward 0).
+        return np.take(_EDGE_TABLE, index.astype(np.int32), mode="clip")
+
+    out = edge(rho * c + c0)
+    if np.min(rho, initial=np.inf) < SPOT_REACH_EDGES * optics.spot_edge_mm:
+        out -= edge(c0 - rho * c)
+    out *= b
+    return out
 
 
 NOISE_LEVELS = 65536
@@ -75,15 +131,19 @@ def noise_tables(optics: OpticsParams):
     """Read-noise look-up tables indexed by a uniform 16-bit draw j.
 
     z_j = Phi^-1((j + 1/2) / 65536) is a standard normal quantised to 65536
-    equiprobable quantiles (|z| <= 4.3). Returns (noise, background): noise[j] =
-    sigma z_j [grey levels] for lit pixels, and background[j] = the 8-bit value
-    round(background_level + sigma z_j) of an unlit pixel, so an unlit pixel
-    costs one table look-up instead of float arithmetic.
+    equiprobable quantiles (|z| <= 4.3). Returns (offset, background, clip):
+    offset[j] = background_level + sigma z_j + 1/2 [grey levels], added to a lit
+    pixel's spot intensity so that truncation to an integer rounds it;
+    background[j] = the 8-bit value round(background_level + sigma z_j) of an
+    unlit pixel, so an unlit pixel costs one table look-up instead of float
+    arithmetic; clip: whether a lit pixel can leave [0, 255] at all.
     """
     z = special.ndtri((np.arange(NOISE_LEVELS) + 0.5) / NOISE_LEVELS)
     noise = optics.read_noise_sigma * z
     background = np.clip(np.rint(optics.background_level + noise), 0, 255)
-    return noise.astype(np.float32), background.astype(np.uint8)
+    offset = optics.background_level + 0.5 + noise
+    clip = offset.min() < 0.0 or offset.max() + optics.spot_brightness >= 256.0
+    return offset.astype(np.float32), background.astype(np.uint8), bool(clip)
 
 
 def render_image(layout: DomeLayout, optics: OpticsParams, loads_E, rng=None):
@@ -106,7 +166,7 @@ def render_image(layout: DomeLayout, optics: OpticsParams, loads_E, rng=None):
     size = optics.image_size_px
     # One scratch pixel past the image absorbs the windows' padding (camera.py).
     if optics.read_noise_sigma > 0.0:
-        noise, background = noise_tables(optics)
+        offset, background, clip = noise_tables(optics)
         # Raw 64-bit words of the generator split into four uniform 16-bit draws
         # (twice as fast as rng.integers); np.take is faster than fancy indexing.
         words = (size * size + 4) // 4
@@ -114,26 +174,46 @@ def render_image(layout: DomeLayout, optics: OpticsParams, loads_E, rng=None):
         image = np.take(background, draw)
     else:
         image = np.full(size * size + 1, optics.background_level, dtype=np.uint8)
+        clip = optics.background_level + 0.5 + optics.spot_brightness >= 256.0
     loaded = np.flatnonzero(loads_E[:, 2] > 0.0)
     if loaded.size:
-        u_mm = shear_displacement_mm(loads_E[loaded, :2], optics).astype(np.float32)
-        radius = spot_radius_mm(loads_E[loaded, 2], optics).astype(np.float32)
+        every = loaded.size == layout.n_elements
+        load = loads_E if every else loads_E[loaded]
+        # The three laws for positive loads, in one pass (this runs per sample).
+        normal = load[:, 2]
+        tip2 = optics.spot_tip_radius_mm ** 2
+        radius = np.sqrt(tip2 + (optics.spot_radius_max_mm ** 2 - tip2) * normal
+                         / (normal + optics.collapse_force_N)).astype(np.float32)
+        peak = (optics.spot_brightness * -np.expm1(normal * (-1.0 / optics.contact_force_N))
+                ).astype(np.float32)
+        u_mm = (optics.shear_u_max_mm * np.tanh(load[:, :2] * (
+            1.0 / optics.shear_force_scale_N))).astype(np.float32)
         # Pixels are sorted by radius: beyond the largest reach every window stays
-        # background (the spot is < 0.5 grey level there), so skip them.
+        # background (the spot is exactly 0 there), so skip them.
         reach = optics.spot_reach_mm(radius) + np.hypot(u_mm[:, 0], u_mm[:, 1])
         step = min(int(np.ceil(reach.max() / geometry.radius_step_mm)),
                    geometry.pixels_within.size - 1)
         k = int(geometry.pixels_within[step])
-        index = np.take(geometry.flat_index[:, :k], loaded, axis=0)
-        e_x, e_y = np.take(geometry.e_mm[:, :, :k], loaded, axis=1)
+        if every:
+            index = geometry.flat_index[:, :k]
+            e_x, e_y = geometry.e_mm[:, :, :k]
+        else:
+            index = np.take(geometry.flat_index[:, :k], loaded, axis=0)
+            e_x, e_y = np.take(geometry.e_mm[:, :, :k], loaded, axis=1)
         dx, dy = e_x - u_mm[:, 0, None], e_y - u_mm[:, 1, None]
-        d_mm = np.sqrt(dx * dx + dy * dy)  # np.hypot is several times slower
-        lit = spot_intensity(d_mm, radius[:, None], optics)
-        lit += np.float32(optics.background_level)
+        dx *= dx
+        dy *= dy
+        dx += dy
+        d_mm = np.sqrt(dx, out=dx)  # np.hypot is several times slower
+        lit = spot_intensity(d_mm, radius[:, None], optics, peak[:, None])
+        # Background, read noise and + 1/2, so that truncation rounds.
         if optics.read_noise_sigma > 0.0:
-            lit += np.take(noise, np.take(draw, index))
-        np.rint(lit, out=lit)
-        np.clip(lit, 0, 255, out=lit)
+            lit += np.take(offset, np.take(draw, index))
+        else:
+            lit += np.float32(optics.background_level + 0.5)
+        if clip:
+            np.maximum(lit, np.float32(0.0), out=lit)
+            np.minimum(lit, np.float32(255.0), out=lit)
         # In-window pixels are unique across elements; padding hits the scratch pixel.
         image[index] = lit.astype(np.uint8)
     return image[:-1].reshape(size, size)
