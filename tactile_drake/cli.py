@@ -18,8 +18,8 @@ from tactile_drake.scenario import ScenarioError, load_scenario
 
 def _experiments():
     """name -> (module with `run(scenario, meshcat, progress)`, scenario defaults)."""
-    from tactile_drake.experiments import squeeze_demo, transfer
-    return {"demo": squeeze_demo, "transfer": transfer}
+    from tactile_drake.experiments import exploration, squeeze_demo, transfer
+    return {"demo": squeeze_demo, "transfer": transfer, "exploration": exploration}
 
 
 def _add_run_parser(subparsers):

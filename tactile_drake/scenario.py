@@ -18,6 +18,7 @@ from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
 from tactile_drake.control.arm_trajectory import ArmTrajectoryConfig
+from tactile_drake.control.exploration import ExplorationExperimentConfig
 from tactile_drake.control.finger_controller import FingerControllerConfig
 from tactile_drake.control.stiffness import StiffnessConfig
 from tactile_drake.kinematics import UnreachableError, arm_ik
@@ -90,6 +91,8 @@ class Scenario:
     finger_controller: FingerControllerConfig = dc.field(
         default_factory=FingerControllerConfig)
     arm_trajectory: ArmTrajectoryConfig = dc.field(default_factory=ArmTrajectoryConfig)
+    exploration: ExplorationExperimentConfig = dc.field(
+        default_factory=ExplorationExperimentConfig)
 
 
 # ---------------------------------------------------------------------------------------
@@ -232,7 +235,7 @@ def validate(scenario, check_calibration=True):
         scenario.sensor.validate(check_calibration)
     except (ValueError, FileNotFoundError) as e:
         raise ScenarioError(f"'sensor': {e}") from None
-    for name in ("stiffness", "finger_controller", "arm_trajectory"):
+    for name in ("stiffness", "finger_controller", "arm_trajectory", "exploration"):
         try:
             getattr(scenario, name).validate()
         except ValueError as e:

@@ -39,6 +39,8 @@ from pydrake.systems.framework import LeafSystem
 from tactile_drake import arm_geometry as geo
 from tactile_drake.control.finger_controller import CLOSING_DIRECTION_FG
 from tactile_drake.control.stiffness import total_normal_force
+from tactile_drake.kinematics import arm_ik, finger_ik
+from tactile_drake.sinusoid_profile import SinusoidProfile
 
 
 class ExplorationFlag(enum.IntEnum):
@@ -59,7 +61,7 @@ def surface_gap(x1, x2, dome_radius):
     return x1 - x2 - 2 * dome_radius
 
 
-@dc.dataclass(frozen=True)
+@dc.dataclass
 class ExplorationConfig:
     """Parameters (seed 002 Table 1). Lengths m, speeds m/s, forces N, times s.
 
@@ -80,9 +82,14 @@ class ExplorationConfig:
     approach_speed: float = 0.001
     min_width: float = 0.010
     dome_radius: float = geo.DOME_RADIUS
-    initial_fingertip_x_FG: tuple = (0.035, -0.035)
+    initial_fingertip_x_FG: list[float] = dc.field(default_factory=lambda: [0.035, -0.035])
 
     def __post_init__(self):
+        self.validate()
+
+    def validate(self):
+        """Raise ValueError naming the first bad field (also after YAML loading, which
+        sets fields one by one)."""
         positive = ("period", "lower_force", "upper_force", "touch_displacement",
                     "repush_speed", "approach_speed", "dome_radius")
         for name in positive:
@@ -94,11 +101,100 @@ class ExplorationConfig:
                              f"{self.lower_force} >= {self.upper_force}")
         if not self.min_width >= 0:
             raise ValueError(f"exploration: min_width must be >= 0, got {self.min_width}")
+        if len(self.initial_fingertip_x_FG) != 2:
+            raise ValueError("exploration: initial_fingertip_x_FG must be the x_FG of "
+                             f"fingers 1, 2 (m), got {self.initial_fingertip_x_FG}")
         x1, x2 = self.initial_fingertip_x_FG
         if not surface_gap(x1, x2, self.dome_radius) >= self.min_width:
             raise ValueError("exploration: initial_fingertip_x_FG must put finger 1 on "
                              "the +x side of finger 2 with the dome surfaces at least "
                              f"min_width = {self.min_width} m apart, got {(x1, x2)}")
+
+
+# The arm slides the hand along -z_AG: the fingers close along x_FG = y_AG in the grasp
+# posture (kinematics.R_AG_FG_GRASP), so the object's width lies along y_AG and its
+# length along z_AG.
+SLIDE_DIRECTION_AG = (0.0, 0.0, -1.0)
+
+
+@dc.dataclass
+class SinusoidObjectConfig:
+    """The sinusoidal wooden object of seed 002 (Fig. 5): its SinusoidProfile (length,
+    min_width, max_width in m; periods) and its thickness (m, along x_AG). Hard: rigid
+    hydroelastic, welded to the arm's torso."""
+    length: float = SinusoidProfile.length
+    min_width: float = SinusoidProfile.min_width
+    max_width: float = SinusoidProfile.max_width
+    periods: float = SinusoidProfile.periods
+    thickness: float = 0.030
+
+    def profile(self):
+        return SinusoidProfile(length=self.length, min_width=self.min_width,
+                               max_width=self.max_width, periods=self.periods)
+
+
+@dc.dataclass
+class ExplorationExperimentConfig:
+    """The exploration run (DESIGN §6). Lengths m, speeds m/s.
+
+    object: the SinusoidObjectConfig.
+    p_AG_FG_start: the FG origin at the start (AG); the object's centre line passes
+        through it, level with the dome centres, at start_s along the object.
+    start_s: position along the object where the fingers start.
+    explored_length: how far the arm slides FG along SLIDE_DIRECTION_AG once both
+        fingers have touched.
+    arm_speed: the sliding speed (0.5 mm/s in seed 002).
+    controller: the fingers' ExplorationConfig.
+    """
+    object: SinusoidObjectConfig = dc.field(default_factory=SinusoidObjectConfig)
+    p_AG_FG_start: list[float] = dc.field(default_factory=lambda: [0.200, 0.250, 0.150])
+    start_s: float = 0.015
+    explored_length: float = 0.255
+    arm_speed: float = 0.0005
+    controller: ExplorationConfig = dc.field(default_factory=lambda: ExplorationConfig(
+        initial_fingertip_x_FG=[0.028, -0.028]))
+
+    def p_AG_FG_end(self):
+        """The FG origin once the arm has slid explored_length (m, AG)."""
+        return exploration_arm_path(self.p_AG_FG_start, SLIDE_DIRECTION_AG, 1.0,
+                                    self.explored_length)
+
+    def validate(self):
+        """Raise ValueError naming the first bad field, before anything is built."""
+        self.controller.validate()
+        profile = self.object.profile()
+        c = self.controller
+        if not self.object.thickness > 2 * c.dome_radius:
+            raise ValueError("object.thickness must exceed the dome diameter "
+                             f"{2 * c.dome_radius} m, got {self.object.thickness}")
+        if not profile.min_width >= c.min_width:
+            raise ValueError(
+                f"object.min_width = {profile.min_width * 1e3:g} mm is below the "
+                f"fingers' minimum width controller.min_width = {c.min_width * 1e3:g} "
+                "mm: the fingers would stop before touching the narrow parts")
+        if not surface_gap(*c.initial_fingertip_x_FG, c.dome_radius) > profile.max_width:
+            raise ValueError("controller.initial_fingertip_x_FG must open the dome "
+                             "surfaces wider than object.max_width = "
+                             f"{profile.max_width * 1e3:g} mm, got "
+                             f"{c.initial_fingertip_x_FG}")
+        for name in ("explored_length", "arm_speed"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        end_s = self.start_s + self.explored_length
+        if not c.dome_radius <= self.start_s < end_s <= profile.length - c.dome_radius:
+            raise ValueError(
+                f"start_s = {self.start_s} m and explored_length = "
+                f"{self.explored_length} m must keep the domes on the object: within "
+                f"[{c.dome_radius}, {profile.length - c.dome_radius}] m along it")
+        if len(self.p_AG_FG_start) != 3:
+            raise ValueError(f"p_AG_FG_start must be 3 numbers (m), got "
+                             f"{self.p_AG_FG_start}")
+        arm_ik(self.p_AG_FG_start, what="p_AG_FG_start")
+        arm_ik(self.p_AG_FG_end(), what="the end of the slide (p_AG_FG_start + "
+                                        "explored_length along -z_AG)")
+        for x in (c.initial_fingertip_x_FG[0], -c.initial_fingertip_x_FG[1],
+                  c.dome_radius + 0.5 * c.min_width):
+            finger_ik(x, what="controller fingertip x_FG")
 
 
 @dc.dataclass(frozen=True)
@@ -176,16 +272,18 @@ def exploration_step(state, inputs, config):
     return new_state, ExplorationOutputs(x, new_state.flags, new_state.touched)
 
 
-def exploration_arm_path(start_p_AG, direction_AG, speed, t):
+def exploration_arm_path(start_p_AG, direction_AG, speed, t, max_distance=np.inf):
     """Point moving from start_p_AG (3,) along direction_AG (3,, any non-zero length) at
-    speed (m/s) for t s (held at the start for t < 0). Returns (3,) in the same frame, m."""
+    speed (m/s) for t s, held at the start for t < 0 and after max_distance (m).
+    Returns (3,) in the same frame, m."""
     direction = np.asarray(direction_AG, dtype=float)
     norm = np.linalg.norm(direction)
     if not norm > 0:
         raise ValueError("exploration_arm_path: direction_AG must be non-zero")
     if not speed >= 0:
         raise ValueError(f"exploration_arm_path: speed must be >= 0, got {speed}")
-    return np.asarray(start_p_AG, dtype=float) + speed * max(t, 0.0) * direction / norm
+    distance = min(speed * max(t, 0.0), max_distance)
+    return np.asarray(start_p_AG, dtype=float) + distance * direction / norm
 
 
 def reconstruct_contour(fingertip_x1, fingertip_x2, dome_radius):
@@ -284,3 +382,43 @@ class ExplorationController(LeafSystem):
             [float(f) for f in out.flags])
         groups.get_mutable_vector(self._touched_index).SetFromVector([float(out.touched)])
         groups.get_mutable_vector(self._sample_index).SetFromVector([new.last_sample])
+
+
+class ExplorationArm(LeafSystem):
+    """The arm's side of the exploration, updated every `period` s: hold FG at
+    config.p_AG_FG_start until both fingers have touched, then slide it along
+    SLIDE_DIRECTION_AG at config.arm_speed for config.explored_length.
+
+    Input port:
+        touched (1): the ExplorationController's touched flag.
+    Output ports (from discrete state):
+        p_AG_FG_desired (3): desired FG origin in AG (m), to the ArmInterface.
+        slide_distance (1): distance slid so far (m).
+    """
+
+    def __init__(self, config, period=0.025):
+        super().__init__()
+        self._config = config
+        self._touched_port = self.DeclareVectorInputPort(name="touched", size=1)
+        self._position_index = self.DeclareDiscreteState(
+            np.asarray(config.p_AG_FG_start, dtype=float))
+        self._distance_index = self.DeclareDiscreteState(1)
+        self._touch_time_index = self.DeclareDiscreteState([np.inf])
+        self.DeclareStateOutputPort("p_AG_FG_desired", self._position_index)
+        self.DeclareStateOutputPort("slide_distance", self._distance_index)
+        self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period, offset_sec=0.0,
+                                                update=self._update)
+
+    def _update(self, context, discrete_state):
+        t = context.get_time()
+        touch_time = context.get_discrete_state(self._touch_time_index).value()[0]
+        if np.isinf(touch_time) and self._touched_port.Eval(context)[0] > 0.5:
+            touch_time = t
+        c = self._config
+        p = exploration_arm_path(c.p_AG_FG_start, SLIDE_DIRECTION_AG, c.arm_speed,
+                                 t - touch_time, c.explored_length)
+        discrete_state.get_mutable_vector(self._position_index).SetFromVector(p)
+        discrete_state.get_mutable_vector(self._distance_index).SetFromVector(
+            [np.linalg.norm(p - np.asarray(c.p_AG_FG_start))])
+        discrete_state.get_mutable_vector(self._touch_time_index).SetFromVector(
+            [touch_time])
