@@ -4,6 +4,7 @@ from pydrake.multibody.parsing import AddDirectives, ModelDirective
 from pydrake.systems.analysis import Simulator
 
 from tactile_drake.contact_summary import dome_contact_summary
+from tactile_drake.kinematics import joint_targets
 from tactile_drake.objects import OBJECTS
 from tactile_drake.scenario import Scenario, ScenarioError
 from tactile_drake.station import MakeStation, hydroelastic_geometry_names
@@ -75,3 +76,25 @@ def test_missing_model_file_is_named():
         file="package://tactile_drake/scenes/no_such_scene.dmd.yaml"))])
     with pytest.raises(ScenarioError, match="no_such_scene"):
         MakeStation(scenario)
+
+
+@pytest.mark.parametrize("object_name", ["paper_box", "wood_block", "aluminium_block",
+                                         "paper_cup"])
+def test_objects_rest_on_the_floor_without_drifting(object_name):
+    scenario = Scenario()
+    scenario.scene.object = object_name
+    diagram, station = MakeStation(scenario)
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    q = joint_targets(np.array([0.18, 0.25, -0.1]), 0.035, 0.035)  # arm well clear
+    diagram.GetInputPort("arm.desired_state").FixValue(context, np.concatenate([q, 0 * q]))
+    plant = station.plant
+    plant_context = plant.GetMyContextFromRoot(context)
+    plant.SetPositions(plant.GetMyMutableContextFromRoot(context), station.arm, q)
+    p0 = plant.EvalBodyPoseInWorld(plant_context, station.object_body).translation().copy()
+    drift = 0.0
+    for t in np.arange(0.5, 5.01, 0.5):
+        simulator.AdvanceTo(t)
+        p = plant.EvalBodyPoseInWorld(plant_context, station.object_body).translation()
+        drift = max(drift, np.linalg.norm(p - p0))
+    assert drift < 0.6e-3  # settling into its equilibrium penetration, no walking
