@@ -191,6 +191,17 @@ def test_slip_during_hold_repushes_one_step_once_per_sample():
     np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
 
 
+def test_no_hold_repush_starts_above_the_hold_force_limit():
+    """F is read every 100 ms, so a step that starts just under F2 would end above it."""
+    displacements = np.zeros((2, N, 2))
+    displacements[0, 12] = (0.0, SLIP)
+    for F, moves in ((CONFIG.hold_max_force - 0.01, True), (CONFIG.hold_max_force, False)):
+        state = _state(FingerMode.HOLD, last_sample=0.0)
+        _, out = _step(state, displacements=displacements, sample=1.0, velocity_ratio=1.0,
+                       element_forces=_forces(F, F))
+        assert np.any(out.fingertip_x_FG != state.fingertip_x_FG) == moves
+
+
 def test_a_sample_taken_while_the_fingers_moved_is_not_slip():
     """The fingers' own re-push spreads the contact patch and moves centroids; only a
     sample over which the fingers stood still may count as slip."""

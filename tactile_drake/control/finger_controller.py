@@ -81,6 +81,9 @@ class FingerControllerConfig:
         firm_target_force   medium/hard objects' re-push target (<= F2)
         max_force           F2: closing with any F_k >= F2 is an emergency stop while
                             grasping, and ends a hold re-push step
+        hold_max_force      a hold re-push step starts only while every F_k is below it:
+                            F2 minus what one step can add on a hard object (a step of
+                            0.2 mm at ~1.5 N/mm), since F is read only every 100 ms
     Displacement thresholds compare against each element's |d_i| per sample:
         contact_displacement  dr: contact if any |d_i| > dr
         slip_threshold_grasp  dr_G: slip while holding if any |d_i| > dr_G
@@ -98,6 +101,7 @@ class FingerControllerConfig:
     soft_target_force: float = 0.5
     firm_target_force: float = 1.2
     max_force: float = 1.8
+    hold_max_force: float = 1.4
     slip_threshold_grasp: float = 0.004e-3
     slip_threshold_release: float = 0.004e-3
     initial_fingertip_x_FG: list[float] = dc.field(default_factory=lambda: [0.035, -0.035])
@@ -112,14 +116,15 @@ class FingerControllerConfig:
         positive = ("period", "grasp_speed", "repush_speed", "loosen_speed",
                     "loosen_distance", "hold_repush_distance", "contact_force",
                     "contact_displacement", "soft_target_force", "firm_target_force",
-                    "max_force", "slip_threshold_grasp", "slip_threshold_release")
+                    "max_force", "hold_max_force", "slip_threshold_grasp",
+                    "slip_threshold_release")
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f"finger controller: {name} must be > 0, got "
                                  f"{getattr(self, name)}")
         if not self.contact_force < self.soft_target_force:
             raise ValueError("finger controller: need contact_force < soft_target_force")
-        for name in ("soft_target_force", "firm_target_force"):
+        for name in ("soft_target_force", "firm_target_force", "hold_max_force"):
             if getattr(self, name) > self.max_force:
                 raise ValueError(f"finger controller: {name} = {getattr(self, name)} N "
                                  f"exceeds max_force F2 = {self.max_force} N")
@@ -241,7 +246,8 @@ def step(state, inputs, config, element_theta, element_phi):
     elif mode == FingerMode.RELEASE_ENDED and inputs.arm_command == ArmCommand.RETURN:
         mode = FingerMode.STANDBY
     if mode in (FingerMode.HOLD, FingerMode.RELEASE_WATCH) and slipping:
-        repush = config.hold_repush_distance
+        if forces.max() < config.hold_max_force:
+            repush = config.hold_repush_distance
 
     # Closing distance of each finger this tick (m; negative opens).
     repush_step = config.repush_speed * inputs.velocity_ratio * dt
