@@ -256,6 +256,16 @@ def test_plus_x_AG_slip_during_release_does_not_release():
     assert out.fingertip_x_FG[0] < state.fingertip_x_FG[0]
 
 
+def test_sideways_slip_while_watching_for_the_ground_does_not_move_the_fingers():
+    displacements = np.zeros((2, N, 2))
+    displacements[0, 0] = _pole_displacement_for([0.0, 0.0, SLIP], 1)  # along z_AG
+    state = _state(FingerMode.RELEASE_WATCH)
+    new, out = _step(state, displacements=displacements, sample=1.0, velocity_ratio=1.0)
+    assert out.mode == FingerMode.RELEASE_WATCH
+    np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
+    assert not new.moved  # the next sample still counts
+
+
 def test_small_minus_x_AG_slip_does_not_release():
     _, out = _step(_state(FingerMode.RELEASE_WATCH), displacements=_slip(-0.003e-3),
                    sample=1.0)

@@ -10,7 +10,7 @@ Modes (FingerMode) and the transitions `step` makes:
     HOLD          --slip (new sample)--> re-push one step, stays        HOLD
     HOLD          --arm START_RELEASE-->                                RELEASE_WATCH
     RELEASE_WATCH --selected slip toward -x_AG (new sample)-->          LOOSEN
-    RELEASE_WATCH --other slip (new sample)--> re-push one step, stays  RELEASE_WATCH
+    RELEASE_WATCH --+x_AG slip (new sample)--> re-push one step, stays  RELEASE_WATCH
     LOOSEN        --opened by loosen_distance (on that tick)-->          RELEASE_ENDED
     RELEASE_ENDED --arm RETURN-->                                       STANDBY
     GRASP, CLASSIFY, REPUSH --closing with any F_k >= F2-->             EMERGENCY_STOP
@@ -245,7 +245,12 @@ def step(state, inputs, config, element_theta, element_phi):
         mode, repush, loosen = FingerMode.LOOSEN, 0.0, config.loosen_distance
     elif mode == FingerMode.RELEASE_ENDED and inputs.arm_command == ArmCommand.RETURN:
         mode = FingerMode.STANDBY
-    if mode in (FingerMode.HOLD, FingerMode.RELEASE_WATCH) and slipping:
+    # Hold: any slip re-pushes (seed 000 §IV step 3). Watching for the ground: only slip
+    # toward +x_AG (the object sliding out of the grip) does; other slip would move the
+    # fingers and so blind the next samples, where the ground contact shows.
+    slipping_out = settled and np.any(slip_AG[:, 0] > config.slip_threshold_release)
+    if ((mode == FingerMode.HOLD and slipping)
+            or (mode == FingerMode.RELEASE_WATCH and slipping_out)):
         if forces.max() < config.hold_max_force:
             repush = config.hold_repush_distance
 
