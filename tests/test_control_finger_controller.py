@@ -258,7 +258,7 @@ def test_plus_x_AG_slip_during_release_does_not_release():
 
 def test_sideways_slip_while_watching_for_the_ground_does_not_move_the_fingers():
     displacements = np.zeros((2, N, 2))
-    displacements[0, 0] = _pole_displacement_for([0.0, 0.0, SLIP], 1)  # along z_AG
+    displacements[0, 0] = _pole_displacement_for([0.0, SLIP, 0.0], 1)  # sideways: y_AG
     state = _state(FingerMode.RELEASE_WATCH)
     new, out = _step(state, displacements=displacements, sample=1.0, velocity_ratio=1.0)
     assert out.mode == FingerMode.RELEASE_WATCH
