@@ -18,8 +18,10 @@ from tactile_drake.scenario import ScenarioError, load_scenario
 
 def _experiments():
     """name -> (module with `run(scenario, meshcat, progress)`, scenario defaults)."""
-    from tactile_drake.experiments import exploration, squeeze_demo, transfer
-    return {"demo": squeeze_demo, "transfer": transfer, "exploration": exploration}
+    from tactile_drake.experiments import (exploration, push, squeeze_demo, stiffness,
+                                           transfer, weight_change)
+    return {"demo": squeeze_demo, "transfer": transfer, "exploration": exploration,
+            "stiffness": stiffness, "weight-change": weight_change, "push": push}
 
 
 def _add_run_parser(subparsers):

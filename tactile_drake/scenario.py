@@ -21,6 +21,8 @@ from tactile_drake.control.arm_trajectory import ArmTrajectoryConfig
 from tactile_drake.control.exploration import ExplorationExperimentConfig
 from tactile_drake.control.finger_controller import FingerControllerConfig
 from tactile_drake.control.stiffness import StiffnessConfig
+from tactile_drake.experiments.configs import (PushConfig, StiffnessExperimentConfig,
+                                               WeightChangeConfig)
 from tactile_drake.kinematics import UnreachableError, arm_ik
 from tactile_drake.objects import OBJECTS
 from tactile_drake.sensor.config import SensorConfig
@@ -91,6 +93,10 @@ class Scenario:
     finger_controller: FingerControllerConfig = dc.field(
         default_factory=FingerControllerConfig)
     arm_trajectory: ArmTrajectoryConfig = dc.field(default_factory=ArmTrajectoryConfig)
+    stiffness_experiment: StiffnessExperimentConfig = dc.field(
+        default_factory=StiffnessExperimentConfig)
+    weight_change: WeightChangeConfig = dc.field(default_factory=WeightChangeConfig)
+    push: PushConfig = dc.field(default_factory=PushConfig)
     exploration: ExplorationExperimentConfig = dc.field(
         default_factory=ExplorationExperimentConfig)
 
@@ -236,6 +242,11 @@ def validate(scenario, check_calibration=True):
     except (ValueError, FileNotFoundError) as e:
         raise ScenarioError(f"'sensor': {e}") from None
     for name in ("stiffness", "finger_controller", "arm_trajectory", "exploration"):
+        try:
+            getattr(scenario, name).validate()
+        except ValueError as e:
+            raise ScenarioError(f"'{name}': {e}") from None
+    for name in ("stiffness_experiment", "weight_change", "push"):
         try:
             getattr(scenario, name).validate()
         except ValueError as e:

@@ -1,0 +1,173 @@
+"""Metrics of the sudden-weight-change run (seed 001 §III B, Fig. 6), from its logged
+signals and the scenario alone.
+
+Each pour i opens a window [t_i, t_(i+1)) (the last one runs to the end). In it:
+    slip detected   a sensor sample in which some element's centroid displacement
+                    |d_j| = hypot(dx_j, dy_j) exceeds dr_G (finger_controller.
+                    slip_threshold_grasp), either finger: what the controller watches;
+    re-push event   the start of a closing run of the fingertip targets (the distance
+                    between the two targets shrinks on a tick after a tick where it did
+                    not) while the controller is in HOLD;
+    grip closed     how much that distance shrank over the window (mm).
+True slip is the plant's: the motion of the object's origin relative to the fingertips
+(the midpoint of the dome centres) in AG, from when the grasp ended.
+"""
+
+import numpy as np
+
+from tactile_drake import arm_geometry as geo
+from tactile_drake import frames
+from tactile_drake.analysis.transfer_metrics import (DROPPED_SLIP_MM, LIFTED_MM, SENSORS,
+                                                     _at, _first_time, object_mass_kg)
+from tactile_drake.control.finger_controller import FingerMode
+from tactile_drake.control.handshake import FingerStatus
+from tactile_drake.truth_probe import truth_slices
+
+WATER_KG_PER_ML = 1e-3
+MAX_SLIP_WHILE_HELD_MM = 2.0  # what the issue holds the run to
+
+
+def mass_schedule(base_mass_kg, pours):
+    """[(time_s, mass_kg)]: the object's mass from each pour on; pours are
+    [time_s, volume_ml] in increasing time."""
+    schedule, mass = [], base_mass_kg
+    for time_s, volume_ml in pours:
+        mass += volume_ml * WATER_KG_PER_ML
+        schedule.append((float(time_s), mass))
+    return schedule
+
+
+def finger_joint_angles(arm_state, finger):
+    """(T, 3) joint angles theta1..3 of finger 1 or 2 from logged arm states (rad)."""
+    start = geo.ALL_JOINTS.index(geo.finger_joint_names(finger)[0])
+    return arm_state[:, start:start + 3]
+
+
+def element_displacements_AG(signals, scenario, finger):
+    """(t (T,) s, d_AG (T, N, 3) m): every element's centroid displacement per sample
+    carried to AG (seed 000 eqs. 3-10) with the finger's pose at that sample."""
+    layout = scenario.sensor.make_layout()
+    name = SENSORS[finger - 1]
+    t = signals[f"{name}.displacements.t"]
+    d = signals[f"{name}.displacements"].reshape(len(t), -1, 2)
+    q = _at(signals["plant.arm_state.t"], signals["plant.arm_state"], t)
+    R = _at(signals["arm_interface.R_AG_FG.t"], signals["arm_interface.R_AG_FG"], t)
+    joints = finger_joint_angles(q, finger)
+    mount = geo.FINGER_MOUNT_ANGLES[finger]
+    return t, np.stack([frames.element_displacements_to_AG(
+        d[i], layout.theta, layout.phi, joints[i], mount, R[i].reshape(3, 3))
+        for i in range(len(t))])
+
+
+def slip_samples(signals, threshold):
+    """(t (T,) s, slipping (T,) bool): samples where some element of either finger has
+    |d_j| > threshold (m)."""
+    t = signals[f"{SENSORS[0]}.displacements.t"]
+    slipping = np.zeros(len(t), dtype=bool)
+    for name in SENSORS:
+        d = signals[f"{name}.displacements"].reshape(len(t), -1, 2)
+        slipping |= np.hypot(d[..., 0], d[..., 1]).max(axis=1) > threshold
+    return t, slipping
+
+
+def repush_onsets(signals):
+    """(t (T,) s, onset (T,) bool): ticks where the fingertip targets start closing in
+    HOLD, and the targets' distance (T,) m."""
+    t = signals["finger_controller.fingertip_targets.t"]
+    x = signals["finger_controller.fingertip_targets"]
+    gap = x[:, 0] - x[:, 1]
+    closing = np.concatenate([[False], np.diff(gap) < 0.0])
+    onset = closing & ~np.concatenate([[False], closing[:-1]])
+    hold = signals["finger_controller.mode"][:, 0] == FingerMode.HOLD
+    return t, onset & hold, gap
+
+
+def relative_slip_mm(signals, start, end):
+    """(t (T,) s, |r(t) - r(start)| (T,) mm) over [start, end]: r = p_AG_O - p_AG_M,
+    the object's origin relative to M, the midpoint of the two dome centres (the
+    fingertips; the hand's FG origin would add the fingers' own sag under load)."""
+    s = truth_slices()
+    t = signals["truth.t"]
+    keep = (t >= start) & (t <= end)
+    truth = signals["truth"][keep]
+    p_AG_M = (truth[:, s["p_AG_S1"]] + truth[:, s["p_AG_S2"]]) / 2
+    r = truth[:, s["p_AG_O"]] - p_AG_M
+    return t[keep], np.linalg.norm(r - r[0], axis=1) * 1e3
+
+
+def pour_metrics(signals, scenario, start, end, t_slip, slipping, t_c, onset, gap):
+    """One pour's window [start, end)."""
+    in_slip = (t_slip >= start) & (t_slip < end)
+    in_control = (t_c >= start) & (t_c < end)
+    closed = gap[in_control]
+    totals = [signals[f"{name}.measured_forces"].reshape(len(t_slip), -1, 3)[:, :, 2]
+              .sum(axis=1) for name in SENSORS]
+    before = [float(_at(t_slip, F, start)) for F in totals]
+    after = [float(F[in_slip][-1]) for F in totals]
+    _, slip = relative_slip_mm(signals, start, end)
+    slip_time = _first_time(t_slip[in_slip], slipping[in_slip])
+    repush_time = _first_time(t_c[in_control], onset[in_control])
+    return {
+        "slip_detected_time_s": slip_time,
+        "slip_samples": int(slipping[in_slip].sum()),
+        "first_repush_time_s": repush_time,
+        "repush_events": int(onset[in_control].sum()),
+        "grip_closed_mm": float((closed[0] - closed.min()) * 1e3),
+        "measured_total_normal_force_before_N": before,
+        "measured_total_normal_force_after_N": after,
+        "true_slip_mm": float(slip.max()),
+        "slip_detected": slip_time is not None,
+        "grip_tightened": bool(repush_time is not None and closed.min() < closed[0]),
+    }
+
+
+def compute(signals, scenario):
+    pours = scenario.weight_change.pours
+    end = scenario.duration_s
+    s = truth_slices()
+    t = signals["truth.t"]
+    p_AG_O = signals["truth"][:, s["p_AG_O"]]
+    rise_mm = (p_AG_O[0, 0] - p_AG_O[:, 0]) * 1e3  # up is -x_AG
+    tc = signals["finger_controller.status.t"]
+    status = signals["finger_controller.status"][:, 0]
+    mode = signals["finger_controller.mode"][:, 0]
+    grasp_ended = _first_time(tc, status == FingerStatus.GRASPING_ENDED)
+    emergency = _first_time(tc, mode == FingerMode.EMERGENCY_STOP)
+
+    t_slip, slipping = slip_samples(signals, scenario.finger_controller.slip_threshold_grasp)
+    t_c, onset, gap = repush_onsets(signals)
+    starts = [p[0] for p in pours]
+    per_pour = [pour_metrics(signals, scenario, a, b, t_slip, slipping, t_c, onset, gap)
+                for a, b in zip(starts, starts[1:] + [end])]
+
+    max_slip = None
+    if grasp_ended is not None:
+        max_slip = float(relative_slip_mm(signals, grasp_ended, end)[1].max())
+    lifted_at_first_pour = bool(_at(t, rise_mm, starts[0]) > LIFTED_MM)
+    dropped = bool(max_slip is None or max_slip > DROPPED_SLIP_MM
+                   or (lifted_at_first_pour and rise_mm[-1] < LIFTED_MM))
+    peak_true = [float(np.linalg.norm(signals["truth"][:, s[f"f_W_dome{k}"]], axis=1).max())
+                 for k in geo.FINGER_NAMES]
+    peak_measured = [float(signals[f"{name}.measured_forces"].reshape(len(t_slip), -1, 3)
+                           [:, :, 2].sum(axis=1).max()) for name in SENSORS]
+    F2 = scenario.finger_controller.max_force
+    base = object_mass_kg(scenario)
+    success = bool(lifted_at_first_pour and not dropped and emergency is None
+                   and all(p["slip_detected"] and p["grip_tightened"] for p in per_pour)
+                   and max_slip <= MAX_SLIP_WHILE_HELD_MM and max(peak_true) <= F2)
+    return {
+        "success": success,
+        "dropped": dropped,
+        "lifted_before_first_pour": lifted_at_first_pour,
+        "grasp_ended_time_s": grasp_ended,
+        "emergency_stop_time_s": emergency,
+        "pours": [{"time_s": a, "volume_ml": v, "mass_after_kg": m, **p}
+                  for (a, v), (_, m), p in zip(pours, mass_schedule(base, pours), per_pour)],
+        "slip_detected_after_every_pour": all(p["slip_detected"] for p in per_pour),
+        "grip_tightened_after_every_pour": all(p["grip_tightened"] for p in per_pour),
+        "max_slip_while_held_mm": max_slip,
+        "peak_total_normal_force_N": peak_true,
+        "peak_measured_total_normal_force_N": peak_measured,
+        "max_force_F2_N": F2,
+        "object_empty_mass_kg": base,
+    }

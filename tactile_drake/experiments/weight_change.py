@@ -1,0 +1,70 @@
+"""The sudden weight change of seed 001 §III B (Fig. 6): the fingers grasp and lift an
+empty paper cup (about 4 g), then water is poured in (60, 30 and 20 ml at 40, 55 and
+70 s); the tactile sensors feel each pour as slip and the finger controller re-pushes
+to tighten the grip, so the cup does not fall.
+
+The pours really change the cup's mass in the plant (RigidBody.SetMass between steps;
+its unit inertia and centre of mass stay those of the empty cup). The hand starts open
+around the cup at the grasping point, grasps (ended about 6 s in), lifts it 30 mm in
+4.6 s and holds it there (no release), so it is held well before the first pour at
+40 s: the Table 1 approach (MOVE1 + MOVE2, about 35 s) and slow lift (25 s) would still
+be running then.
+"""
+
+from pydrake.systems.framework import DiagramBuilder
+
+from tactile_drake.analysis import weight_change_figures, weight_change_metrics
+from tactile_drake.analysis.transfer_metrics import object_mass_kg
+from tactile_drake.experiments.configs import carry_trajectory
+from tactile_drake.experiments.grasp_loop import add_grasp_systems, simulate_grasp
+from tactile_drake.experiments.runner import timing_metrics
+from tactile_drake.objects import OBJECTS
+from tactile_drake.scenario import Scenario, SceneConfig, ScenarioError
+
+NAME = "weight-change"
+
+
+def default_scenario():
+    return Scenario(duration_s=85.0, scene=SceneConfig(object="paper_cup"),
+                    arm_trajectory=carry_trajectory())
+
+
+def check_scenario(scenario):
+    """Raise ScenarioError for settings that only the whole scenario shows wrong."""
+    name = scenario.scene.object
+    if not name or OBJECTS[name].welded:
+        raise ScenarioError(f"'scene.object' must be an object the fingers can lift for "
+                            f"the weight change, got '{name}'")
+    for i, (time_s, _) in enumerate(scenario.weight_change.pours):
+        if not 0 < time_s < scenario.duration_s:
+            raise ScenarioError(f"'weight_change.pours[{i}]': pour time {time_s} s is "
+                                f"outside the run (0, duration_s = {scenario.duration_s} s)")
+
+
+def analyze(signals, scenario):
+    """Metrics and figures from the logged signals alone (also `tactile-drake analyze`)."""
+    metrics = {"experiment": NAME, "object": scenario.scene.object,
+               **weight_change_metrics.compute(signals, scenario)}
+    return metrics, lambda figures_dir: weight_change_figures.plot(signals, scenario,
+                                                                   figures_dir)
+
+
+def run(scenario, meshcat=None, progress=True):
+    """Simulate the grasp and the pours. Returns (signals, metrics, make_figures)."""
+    check_scenario(scenario)
+    builder = DiagramBuilder()
+    station, _, loggers = add_grasp_systems(builder, scenario, meshcat)
+    diagram = builder.Build()
+    diagram.set_name(NAME)
+    plant, body = station.plant, station.object_body
+
+    def set_mass(mass_kg):
+        return lambda context: body.SetMass(plant.GetMyMutableContextFromRoot(context),
+                                            mass_kg)
+
+    schedule = weight_change_metrics.mass_schedule(object_mass_kg(scenario),
+                                                   scenario.weight_change.pours)
+    events = [(time_s, set_mass(mass_kg)) for time_s, mass_kg in schedule]
+    signals, wall = simulate_grasp(diagram, station, loggers, scenario, progress, events)
+    metrics, make_figures = analyze(signals, scenario)
+    return signals, {**metrics, **timing_metrics(scenario, wall)}, make_figures

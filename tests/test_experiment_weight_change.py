@@ -1,0 +1,118 @@
+"""The sudden weight change (seed 001 Fig. 6): mass schedule and window metrics on
+synthetic logs, bad settings, and the cup held through three pours end to end."""
+
+import json
+
+import numpy as np
+import pytest
+
+from tactile_drake.analysis.weight_change_metrics import (mass_schedule, relative_slip_mm,
+                                                          repush_onsets, slip_samples)
+from tactile_drake.cli import main
+from tactile_drake.control.finger_controller import FingerMode
+from tactile_drake.experiments import weight_change
+from tactile_drake.scenario import ScenarioError, load_scenario
+from tactile_drake.truth_probe import TRUTH_SIZE, truth_slices
+
+F2 = 1.8
+
+
+def test_mass_schedule_adds_one_gram_per_millilitre():
+    schedule = mass_schedule(0.004, [[40, 60], [55, 30], [70, 20]])
+    assert [t for t, _ in schedule] == [40.0, 55.0, 70.0]
+    assert [m for _, m in schedule] == pytest.approx([0.064, 0.094, 0.114])
+
+
+def test_repush_onsets_count_closing_runs_in_hold_only():
+    gap = np.array([50, 50, 49.9, 49.8, 49.8, 49.7, 49.7, 49.6]) * 1e-3
+    mode = [FingerMode.HOLD] * 7 + [FingerMode.REPUSH]
+    signals = {"finger_controller.fingertip_targets": np.column_stack([gap / 2, -gap / 2]),
+               "finger_controller.fingertip_targets.t": np.arange(8) * 0.025,
+               "finger_controller.mode": np.array(mode, float)[:, None]}
+    _, onset, distance = repush_onsets(signals)
+    assert onset.tolist() == [False, False, True, False, False, True, False, False]
+    assert distance == pytest.approx(gap)
+
+
+def test_slip_samples_compare_the_largest_element_displacement_with_dr():
+    d = np.zeros((3, 41, 2))
+    d[1, 7] = (3e-6, 3e-6)  # |d| = 4.2 um > 4 um
+    d[2, 3] = (3.9e-6, 0.0)
+    signals = {f"finger{k}_sensor.displacements": d.reshape(3, -1) for k in (1, 2)}
+    signals["finger1_sensor.displacements.t"] = np.arange(3) * 0.1
+    assert slip_samples(signals, 0.004e-3)[1].tolist() == [False, True, False]
+
+
+def test_relative_slip_is_the_object_motion_against_the_fingertips():
+    s = truth_slices()
+    truth = np.zeros((4, TRUTH_SIZE))
+    truth[:, s["p_AG_S1"]] = [[0.0, 0.03, 0.0]] * 4
+    truth[:, s["p_AG_S2"]] = [[0.0, -0.03, 0.0]] * 4
+    truth[:, s["p_AG_O"]] = [[0, 0, 0], [1e-3, 0, 0], [3e-3, 0, 0], [3e-3, 0, 4e-3]]
+    truth[:, s["p_AG_S1"]][:, 0] += [0, 0, 1e-3, 1e-3]  # the hand moves with the object
+    truth[:, s["p_AG_S2"]][:, 0] += [0, 0, 1e-3, 1e-3]
+    t, slip = relative_slip_mm({"truth": truth, "truth.t": np.arange(4.0)}, 1.0, 3.0)
+    assert t.tolist() == [1.0, 2.0, 3.0]
+    assert slip == pytest.approx([0.0, 1.0, np.hypot(1.0, 4.0)])
+
+
+@pytest.mark.parametrize("overrides, message", [
+    (["weight_change.pours=[[40, -60]]"], "volume must be > 0 ml"),
+    (["weight_change.pours=[[55, 30], [40, 60]]"], "times must increase"),
+    (["weight_change.pours=[[40]]"], "must be [time_s, volume_ml]"),
+    (["weight_change.pours=[]"], "at least one"),
+    (["weight_change.pours=[[90, 20]]"], "outside the run"),
+    (["scene.object=sinusoid_object"], "an object the fingers can lift"),
+])
+def test_bad_settings_fail_before_simulating(tmp_path, capsys, overrides, message):
+    argv = ["run", "weight-change", "--out", str(tmp_path / "r"), "--quiet"]
+    assert main(argv + sum((["--set", o] for o in overrides), [])) == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()
+
+
+def _assert_held_through_the_pours(metrics):
+    assert metrics["lifted_before_first_pour"] and not metrics["dropped"]
+    assert metrics["emergency_stop_time_s"] is None
+    for pour in metrics["pours"]:
+        assert pour["slip_detected"], pour
+        assert pour["grip_tightened"] and pour["repush_events"] >= 1, pour
+    assert max(metrics["peak_total_normal_force_N"]) <= F2
+
+
+HOLD_REPUSH_TOO_WEAK = ("finger controller: one 0.2 mm hold re-push per detected slip "
+                        "leaves the grip near F1 (0.58 N); the cup slides out at the "
+                        "second pour (94 g), steady sliding moves no centroid")
+
+
+@pytest.mark.xfail(strict=True, reason=HOLD_REPUSH_TOO_WEAK)
+def test_cup_is_held_through_three_quick_pours():
+    """The pours of seed 001 (60, 30, 20 ml) 4 s apart once the cup is up (10.6 s)."""
+    scenario = load_scenario(overrides=["duration_s=25",
+                                        "weight_change.pours=[[13, 60], [17, 30], [21, 20]]"],
+                             defaults=weight_change.default_scenario())
+    _, metrics, _ = weight_change.run(scenario, progress=False)
+    _assert_held_through_the_pours(metrics)
+
+
+@pytest.fixture(scope="module")
+def full_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("weight_change") / "run"
+    assert main(["run", "weight-change", "--out", str(out), "--quiet"]) == 0
+    return json.loads((out / "metrics.json").read_text()), out
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=HOLD_REPUSH_TOO_WEAK)
+def test_full_run_holds_the_cup_through_the_pours(full_run):
+    metrics, out = full_run
+    _assert_held_through_the_pours(metrics)
+    assert [p["time_s"] for p in metrics["pours"]] == [40.0, 55.0, 70.0]
+    assert (out / "figures" / "shear_and_fingertip_x.png").stat().st_size > 0
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=HOLD_REPUSH_TOO_WEAK + "; held at F2 it still "
+                   "creeps 0.03-0.08 mm/s under load (SAP's regularised friction)")
+def test_full_run_true_slip_while_held_at_most_2_mm(full_run):
+    assert full_run[0]["max_slip_while_held_mm"] <= 2.0
