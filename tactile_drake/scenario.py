@@ -241,12 +241,8 @@ def validate(scenario, check_calibration=True):
         scenario.sensor.validate(check_calibration)
     except (ValueError, FileNotFoundError) as e:
         raise ScenarioError(f"'sensor': {e}") from None
-    for name in ("stiffness", "finger_controller", "arm_trajectory", "exploration"):
-        try:
-            getattr(scenario, name).validate()
-        except ValueError as e:
-            raise ScenarioError(f"'{name}': {e}") from None
-    for name in ("stiffness_experiment", "weight_change", "push"):
+    for name in ("stiffness", "finger_controller", "arm_trajectory", "exploration",
+                 "stiffness_experiment", "weight_change", "push"):
         try:
             getattr(scenario, name).validate()
         except ValueError as e:
