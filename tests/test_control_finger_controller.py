@@ -202,6 +202,23 @@ def test_no_hold_repush_starts_above_the_hold_force_limit():
         assert np.any(out.fingertip_x_FG != state.fingertip_x_FG) == moves
 
 
+def test_a_grip_short_of_its_friction_margin_re_pushes_without_slip():
+    """A load that outgrows the grip slides steadily and moves no centroid; the measured
+    shear it puts on the elements still shows it."""
+    forces = _forces(0.5, 0.5)
+    state = _state(FingerMode.HOLD, last_sample=0.0)
+    forces[0, 0, :2] = (0.2, 0.0)  # T_1 = 0.2 N: 0.5 N >= 2 x 0.2 N, enough
+    _, out = _step(state, element_forces=forces, sample=1.0, velocity_ratio=1.0)
+    np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
+    forces[0, 0, :2] = (0.3, 0.0)  # 0.5 N < 2 x 0.3 N: tighten
+    _, out = _step(state, element_forces=forces, sample=1.0, velocity_ratio=1.0)
+    assert np.all(out.fingertip_x_FG * [1, -1] < state.fingertip_x_FG * [1, -1])
+    off = dc.replace(CONFIG, grip_margin=0.0)
+    _, out = step(state, _inputs(element_forces=forces, sample=1.0, velocity_ratio=1.0),
+                  off, THETA, PHI)
+    np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
+
+
 def test_a_sample_taken_while_the_fingers_moved_is_not_slip():
     """The fingers' own re-push spreads the contact patch and moves centroids; only a
     sample over which the fingers stood still may count as slip."""

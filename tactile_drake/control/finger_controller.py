@@ -81,6 +81,10 @@ class FingerControllerConfig:
         firm_target_force   medium/hard objects' re-push target (<= F2)
         max_force           F2: closing with any F_k >= F2 is an emergency stop while
                             grasping, and ends a hold re-push step
+        grip_margin         k: while holding, a finger also re-pushes when F_k < k x T_k,
+                            T_k = |sum of its elements' measured shear| (the load the
+                            grip carries): steady sliding moves no centroid, so slip
+                            alone misses a load that outgrows the grip (k ~ 1/mu; 0 off)
         hold_max_force      a hold re-push step starts only while every F_k is below it:
                             F2 minus what one step can add on a hard object (a step of
                             0.2 mm at ~1.5 N/mm), since F is read only every 100 ms
@@ -102,6 +106,7 @@ class FingerControllerConfig:
     firm_target_force: float = 1.2
     max_force: float = 1.8
     hold_max_force: float = 1.4
+    grip_margin: float = 2.0
     slip_threshold_grasp: float = 0.004e-3
     slip_threshold_release: float = 0.004e-3
     initial_fingertip_x_FG: list[float] = dc.field(default_factory=lambda: [0.035, -0.035])
@@ -122,6 +127,9 @@ class FingerControllerConfig:
             if not getattr(self, name) > 0:
                 raise ValueError(f"finger controller: {name} must be > 0, got "
                                  f"{getattr(self, name)}")
+        if not self.grip_margin >= 0:
+            raise ValueError(f"finger controller: grip_margin must be >= 0 (0 turns it "
+                             f"off), got {self.grip_margin}")
         if not self.contact_force < self.soft_target_force:
             raise ValueError("finger controller: need contact_force < soft_target_force")
         for name in ("soft_target_force", "firm_target_force", "hold_max_force"):
@@ -201,6 +209,12 @@ def select_slip_AG(displacements, element_forces, theta, phi, joint_angles, moun
         R_AG_FG)[0]
 
 
+def carried_shear(element_forces, theta, phi):
+    """T_k (2,): magnitude of each finger's summed measured element shear, in S (N)."""
+    return np.array([np.linalg.norm(frames.element_displacements_to_S(
+        f[:, :2], theta, phi).sum(axis=0)) for f in element_forces])
+
+
 def _remaining(distance):
     """A distance still to travel (m), with floating-point leftovers below 1 nm zeroed."""
     return distance if distance > 1e-9 else 0.0
@@ -225,6 +239,10 @@ def step(state, inputs, config, element_theta, element_phi):
     # spreading), not slip: re-pushing on it would feed back on itself.
     settled = new_sample and not state.moved
     slipping = settled and max_displacement > config.slip_threshold_grasp
+    # Force-based, so the fingers' own motion does not blind it: checked every sample.
+    short_of_margin = new_sample and np.any(
+        forces < config.grip_margin * carried_shear(inputs.element_forces, element_theta,
+                                                    element_phi))
     mode, repush, loosen = state.mode, state.repush_remaining, state.loosen_remaining
     target_force = config.target_force(inputs.stiffness_class)
 
@@ -249,7 +267,7 @@ def step(state, inputs, config, element_theta, element_phi):
     # toward +x_AG (the object sliding out of the grip) does; other slip would move the
     # fingers and so blind the next samples, where the ground contact shows.
     slipping_out = settled and np.any(slip_AG[:, 0] > config.slip_threshold_release)
-    if ((mode == FingerMode.HOLD and slipping)
+    if ((mode == FingerMode.HOLD and (slipping or short_of_margin))
             or (mode == FingerMode.RELEASE_WATCH and slipping_out)):
         if forces.max() < config.hold_max_force:
             repush = config.hold_repush_distance

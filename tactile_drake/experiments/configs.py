@@ -53,9 +53,11 @@ class StiffnessExperimentConfig:
 class WeightChangeConfig:
     """Seed 001 Fig. 6: water poured into the held object. `pours` are
     [time_s, volume_ml] pairs in increasing time; each adds volume_ml x 1 g/ml to the
-    object's mass at that instant (a sudden weight change)."""
+    object's mass, linearly over `pour_duration_s` from time_s (water takes a moment to
+    pour; 0 makes it a step)."""
     pours: list[list[float]] = dc.field(
         default_factory=lambda: [[40.0, 60.0], [55.0, 30.0], [70.0, 20.0]])
+    pour_duration_s: float = 1.0
 
     def validate(self):
         """Raise ValueError naming the first bad pour."""
@@ -74,6 +76,8 @@ class WeightChangeConfig:
                 raise ValueError(f"pours[{i}]: times must increase, got {time_s} s after "
                                  f"{previous} s")
             previous = time_s
+        if not (_finite(self.pour_duration_s) and self.pour_duration_s >= 0):
+            raise ValueError(f"pour_duration_s must be >= 0 s, got {self.pour_duration_s}")
 
 
 @dc.dataclass

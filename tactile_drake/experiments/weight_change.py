@@ -24,9 +24,15 @@ from tactile_drake.scenario import Scenario, SceneConfig, ScenarioError
 NAME = "weight-change"
 
 
+# The cup (60 mm tall, its centre 30 mm above the floor at x_AG = 210 mm) is pinched
+# 12 mm above its centre of mass, as a cup is held near its rim: the two fingertips make
+# a pivot, and a load hanging below it is stable, one balanced above it tips over.
+CUP_GRASP_POINT_AG = (0.198, 0.250, -0.200)
+
+
 def default_scenario():
     return Scenario(duration_s=85.0, scene=SceneConfig(object="paper_cup"),
-                    arm_trajectory=carry_trajectory())
+                    arm_trajectory=carry_trajectory(grasp_point_AG=CUP_GRASP_POINT_AG))
 
 
 def check_scenario(scenario):
@@ -63,7 +69,8 @@ def run(scenario, meshcat=None, progress=True):
                                             mass_kg)
 
     schedule = weight_change_metrics.mass_schedule(object_mass_kg(scenario),
-                                                   scenario.weight_change.pours)
+                                                   scenario.weight_change.pours,
+                                                   scenario.weight_change.pour_duration_s)
     events = [(time_s, set_mass(mass_kg)) for time_s, mass_kg in schedule]
     signals, wall = simulate_grasp(diagram, station, loggers, scenario, progress, events)
     metrics, make_figures = analyze(signals, scenario)

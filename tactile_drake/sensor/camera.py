@@ -80,7 +80,9 @@ class OpticsParams:
     spot_tip_radius_mm: float = 0.3
     contact_force_N: float = 0.001
     shear_u_max_mm: float = 0.15
-    shear_force_scale_N: float = 1.0
+    # 0.5 N: 0.3 µm of centroid shift per mN of shear at light load, so a 10 g box's
+    # weight, spread over the patch, shows as slip when it comes onto the fingers.
+    shear_force_scale_N: float = 0.5
     pixel_threshold: float = 3.0
     detection_threshold: float = 34.0
 
