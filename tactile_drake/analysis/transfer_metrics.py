@@ -130,7 +130,10 @@ def compute(signals, scenario):
     cls = int(signals["stiffness_classifier.stiffness_class"][-1, 0])
 
     t1, x1 = slip_x_AG(signals, scenario, 1)
-    lift_start = grasp_ended if grasp_ended is not None else np.inf
+    # Samples whose whole 100 ms window lies in the lift (the one before shows the last
+    # re-push squeezing the patch, not slip).
+    lift = _first_time(tc, phase == ArmPhase.MOVE3)
+    lift_start = lift + scenario.sensor.period if lift is not None else np.inf
     slip_sign_lifting = _first_sign(t1, x1, lift_start, descend)
     slip_sign_at_ground = (_first_sign(t1, x1, ground_contact)
                            if ground_contact is not None else 0)
