@@ -191,7 +191,7 @@ def press_rig_sdf():
     sensor frame's pole points down (-z of the rig)."""
     r = geo.DOME_RADIUS
     links = ["rig_carriage_x", "rig_carriage_y", "rig_carriage_z", "rig_dome"]
-    parts = [f"""
+    parts = ["""
     <link name="rig_base"/>"""]
     parent = "rig_base"
     for name, joint, axis in zip(links[:3], ("rig_x", "rig_y", "rig_z"),
@@ -242,8 +242,8 @@ def main():
     parser.add_argument("--thickness-mm", type=float, default=30.0)
     parser.add_argument("--out", type=Path, default=MODELS)
     args = parser.parse_args()
-    profile = SinusoidProfile(length=args.length_mm * 1e-3, min_width=args.min_width_mm * 1e-3,
-                              max_width=args.max_width_mm * 1e-3, periods=args.periods)
+    profile = SinusoidProfile(length=args.length_mm / 1000, min_width=args.min_width_mm / 1000,
+                              max_width=args.max_width_mm / 1000, periods=args.periods)
     (args.out / "arm.sdf").write_text(arm_sdf())
     (args.out / "press_rig.sdf").write_text(press_rig_sdf())
     (args.out / "objects" / "sinusoid_object.obj").write_text(

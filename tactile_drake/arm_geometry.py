@@ -54,3 +54,6 @@ ALL_JOINTS = ARM_JOINTS + finger_joint_names(1) + finger_joint_names(2)
 
 def sensor_frame_name(finger):
     return f"finger{finger}_sensor"
+
+
+SENSOR_NAMES = tuple(sensor_frame_name(k) for k in FINGER_NAMES)  # also the systems' names

@@ -1,6 +1,4 @@
 import numpy as np
-import pytest
-from pydrake.systems.analysis import Simulator
 
 from tactile_drake import arm_geometry as geo
 from tactile_drake.control.arm_interface import ArmInterface, R_AG_FG_from_arm_joints

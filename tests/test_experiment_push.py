@@ -15,7 +15,6 @@ from tactile_drake.analysis.push_metrics import (direction_deviations_deg,
 from tactile_drake.cli import main
 from tactile_drake.experiments import push
 from tactile_drake.experiments.configs import PushConfig
-from tactile_drake.scenario import ScenarioError, load_scenario
 
 
 def test_magnitude_ramps_holds_and_stops():

@@ -11,7 +11,7 @@ from tactile_drake.analysis.weight_change_metrics import (mass_schedule, relativ
 from tactile_drake.cli import main
 from tactile_drake.control.finger_controller import FingerMode
 from tactile_drake.experiments import weight_change
-from tactile_drake.scenario import ScenarioError, load_scenario
+from tactile_drake.scenario import load_scenario
 from tactile_drake.truth_probe import TRUTH_SIZE, truth_slices
 
 F2 = 1.8

@@ -1,6 +1,5 @@
 """Smoke tests of the benchmark helper and the example figure (no timing asserts)."""
 
-import numpy as np
 
 from tactile_drake.sensor.bench import scaled_optics, time_measure
 from tactile_drake.sensor.camera import camera_geometry

@@ -26,19 +26,14 @@ import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 
 from tactile_drake import arm_geometry as geo
+from tactile_drake.analysis.signals import sample_at
 from tactile_drake.control.exploration import (SLIDE_DIRECTION_AG, contour_errors,
                                                reconstruct_contour, share_in_band)
 from tactile_drake.control.stiffness import total_normal_force
 from tactile_drake.station import make_parser
 
-SENSORS = tuple(geo.sensor_frame_name(k) for k in geo.FINGER_NAMES)
+SENSORS = geo.SENSOR_NAMES
 SETTLE_DISTANCE = 0.001  # m slid before the window opens
-
-
-def _at(t_source, values, t):
-    """values sampled at the times t (zero-order hold of the last sample <= t)."""
-    i = np.clip(np.searchsorted(t_source, t, side="right") - 1, 0, len(t_source) - 1)
-    return values[i]
 
 
 def forward_kinematics(q):
@@ -73,9 +68,9 @@ def finger_signals(signals, scenario):
     for kind, port in (("measured", "measured_forces"), ("true", "true_loads")):
         forces[kind] = np.array([
             [total_normal_force(row.reshape(-1, 3))
-             for row in _at(signals[f"{name}.{port}.t"], signals[f"{name}.{port}"], t)]
+             for row in sample_at(signals[f"{name}.{port}.t"], signals[f"{name}.{port}"], t)]
             for name in SENSORS])
-    slide = _at(signals["exploration_arm.slide_distance.t"],
+    slide = sample_at(signals["exploration_arm.slide_distance.t"],
                 signals["exploration_arm.slide_distance"][:, 0], t)
     return dict(t=t, s=s, x_FG=x_FG, p_AG_FG=p_AG_FG, width=surfaces.sum(axis=0),
                 surfaces=surfaces, forces_measured=forces["measured"],

@@ -31,7 +31,8 @@ import numpy as np
 
 from tactile_drake import arm_geometry as geo
 from tactile_drake import frames
-from tactile_drake.analysis.transfer_metrics import SENSORS, _at
+from tactile_drake.analysis.signals import sample_at
+from tactile_drake.analysis.transfer_metrics import SENSORS
 from tactile_drake.analysis.weight_change_metrics import (finger_joint_angles,
                                                           relative_slip_mm)
 
@@ -44,8 +45,8 @@ TANGENTIAL_TOLERANCE_DEG = 45.0
 
 def finger_pose(signals, finger, t):
     """(R_AG_FG (3, 3), finger joint angles (3,) rad) logged at time t."""
-    R = _at(signals["arm_interface.R_AG_FG.t"], signals["arm_interface.R_AG_FG"], t)
-    q = _at(signals["plant.arm_state.t"], signals["plant.arm_state"], t)
+    R = sample_at(signals["arm_interface.R_AG_FG.t"], signals["arm_interface.R_AG_FG"], t)
+    q = sample_at(signals["plant.arm_state.t"], signals["plant.arm_state"], t)
     return R.reshape(3, 3), finger_joint_angles(q[None, :], finger)[0]
 
 
@@ -120,8 +121,8 @@ def object_rotation_deg(signals, start, end):
     """The object's true rotation angle (deg) from start to end, from its logged
     quaternion (the first 4 entries of its free-body state)."""
     t = signals["plant.object_state.t"]
-    q0 = _at(t, signals["plant.object_state"], start)[:4]
-    q1 = _at(t, signals["plant.object_state"], end)[:4]
+    q0 = sample_at(t, signals["plant.object_state"], start)[:4]
+    q1 = sample_at(t, signals["plant.object_state"], end)[:4]
     return float(np.degrees(2 * np.arccos(min(1.0, abs(q0 @ q1)))))
 
 

@@ -15,7 +15,8 @@ t_ref the first sample with the request set, t_latch the next one.
 import numpy as np
 
 from tactile_drake import arm_geometry as geo
-from tactile_drake.analysis.transfer_metrics import LIFTED_MM, _at, _first_time
+from tactile_drake.analysis.signals import first_time, sample_at
+from tactile_drake.analysis.transfer_metrics import LIFTED_MM
 from tactile_drake.control.finger_controller import FingerMode
 from tactile_drake.control.handshake import FingerStatus
 from tactile_drake.control.stiffness import (STIFFNESS_CLASSES, UNCLASSIFIED,
@@ -24,7 +25,7 @@ from tactile_drake.control.stiffness import (STIFFNESS_CLASSES, UNCLASSIFIED,
 from tactile_drake.objects import OBJECTS
 from tactile_drake.truth_probe import truth_slices
 
-SENSORS = tuple(geo.sensor_frame_name(k) for k in geo.FINGER_NAMES)
+SENSORS = geo.SENSOR_NAMES
 TIME_TOLERANCE_S = 1e-6  # log times and classifier times are the same grid up to rounding
 
 
@@ -55,8 +56,8 @@ def replay_classifier(signals, config):
     state = ClassifierState()
     for k in range(int(np.floor(end / config.progress_time + TIME_TOLERANCE_S)) + 1):
         t = k * config.progress_time + TIME_TOLERANCE_S
-        forces = [float(_at(t_F, F, t)) for t_F, F in totals]
-        grasping = int(round(_at(t_mode, mode, t))) == FingerMode.CLASSIFY
+        forces = [float(sample_at(t_F, F, t)) for t_F, F in totals]
+        grasping = int(round(sample_at(t_mode, mode, t))) == FingerMode.CLASSIFY
         new = update_classifier(state, forces, grasping, config)
         if new.class_index != UNCLASSIFIED:
             delta_F = max(f - f0 for f, f0 in zip(forces, state.reference_forces))
@@ -87,10 +88,10 @@ def object_metrics(signals, scenario, name):
         "expected_class": expected,
         "class_correct": stiffness_class == expected,
         "replay_matches_classifier": replayed == logged,
-        "contact_time_s": _first_time(tc, mode == FingerMode.CLASSIFY),
+        "contact_time_s": first_time(tc, mode == FingerMode.CLASSIFY),
         "classified_time_s": t_latch,
-        "grasp_ended_time_s": _first_time(tc, status == FingerStatus.GRASPING_ENDED),
-        "emergency_stop_time_s": _first_time(tc, mode == FingerMode.EMERGENCY_STOP),
+        "grasp_ended_time_s": first_time(tc, status == FingerStatus.GRASPING_ENDED),
+        "emergency_stop_time_s": first_time(tc, mode == FingerMode.EMERGENCY_STOP),
         "lifted": bool(rise_mm.max() > LIFTED_MM),
         "max_lift_mm": float(rise_mm.max()),
         "peak_total_normal_force_N": peak_true,

@@ -10,6 +10,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 from tactile_drake import arm_geometry as geo
+from tactile_drake.analysis.signals import first_time, sample_at
 from tactile_drake.control.arm_trajectory import ArmPhase
 from tactile_drake.control.finger_controller import FingerMode, select_slip_AG
 from tactile_drake.control.handshake import FingerStatus
@@ -21,18 +22,7 @@ from tactile_drake.truth_probe import truth_slices
 GRAVITY = 9.81
 LIFTED_MM = 20.0  # the object's rise that counts as lifted
 DROPPED_SLIP_MM = 10.0  # relative motion to the hand that counts as dropped
-SENSORS = tuple(geo.sensor_frame_name(k) for k in geo.FINGER_NAMES)
-
-
-def _first_time(t, mask):
-    idx = np.flatnonzero(mask)
-    return float(t[idx[0]]) if idx.size else None
-
-
-def _at(t_source, values, t):
-    """values sampled at the times t (zero-order hold of the last sample ≤ t)."""
-    i = np.clip(np.searchsorted(t_source, t, side="right") - 1, 0, len(t_source) - 1)
-    return values[i]
+SENSORS = geo.SENSOR_NAMES
 
 
 def object_mass_kg(scenario):
@@ -50,8 +40,8 @@ def slip_x_AG(signals, scenario, finger):
     t = signals[f"{name}.displacements.t"]
     d = signals[f"{name}.displacements"].reshape(len(t), -1, 2)
     F = signals[f"{name}.measured_forces"].reshape(len(t), -1, 3)
-    q = _at(signals["plant.arm_state.t"], signals["plant.arm_state"], t)
-    R = _at(signals["arm_interface.R_AG_FG.t"], signals["arm_interface.R_AG_FG"], t)
+    q = sample_at(signals["plant.arm_state.t"], signals["plant.arm_state"], t)
+    R = sample_at(signals["arm_interface.R_AG_FG.t"], signals["arm_interface.R_AG_FG"], t)
     joints = q[:, 5:8] if finger == 1 else q[:, 8:11]
     mount = geo.FINGER_MOUNT_ANGLES[finger]
     threshold = scenario.finger_controller.slip_threshold_grasp
@@ -82,18 +72,18 @@ def compute(signals, scenario):
     status = signals["finger_controller.status"][:, 0]
     mode = signals["finger_controller.mode"][:, 0]
     phase = signals["arm_trajectory.phase"][:, 0]
-    grasp_ended = _first_time(tc, status == FingerStatus.GRASPING_ENDED)
-    release = _first_time(tc, mode == FingerMode.LOOSEN)
-    descend = _first_time(tc, phase == ArmPhase.MOVE5)
-    emergency = _first_time(tc, mode == FingerMode.EMERGENCY_STOP)
+    grasp_ended = first_time(tc, status == FingerStatus.GRASPING_ENDED)
+    release = first_time(tc, mode == FingerMode.LOOSEN)
+    descend = first_time(tc, phase == ArmPhase.MOVE5)
+    emergency = first_time(tc, mode == FingerMode.EMERGENCY_STOP)
 
     rise_mm = (p_AG_O[0, 0] - p_AG_O[:, 0]) * 1e3  # up is -x_AG
     lifted = bool(rise_mm.max() > LIFTED_MM)
-    airborne = _first_time(t, (support < 0.05 * weight)
+    airborne = first_time(t, (support < 0.05 * weight)
                            & (t >= (grasp_ended if grasp_ended is not None else np.inf)))
     ground_contact = None
     if airborne is not None:
-        ground_contact = _first_time(t, (t > airborne) & (support > 0.2 * weight))
+        ground_contact = first_time(t, (t > airborne) & (support > 0.2 * weight))
 
     max_slip = None
     if grasp_ended is not None:
@@ -132,7 +122,7 @@ def compute(signals, scenario):
     t1, x1 = slip_x_AG(signals, scenario, 1)
     # Samples whose whole 100 ms window lies in the lift (the one before shows the last
     # re-push squeezing the patch, not slip).
-    lift = _first_time(tc, phase == ArmPhase.MOVE3)
+    lift = first_time(tc, phase == ArmPhase.MOVE3)
     lift_start = lift + scenario.sensor.period if lift is not None else np.inf
     slip_sign_lifting = _first_sign(t1, x1, lift_start, descend)
     slip_sign_at_ground = (_first_sign(t1, x1, ground_contact)

@@ -17,8 +17,9 @@ import numpy as np
 
 from tactile_drake import arm_geometry as geo
 from tactile_drake import frames
+from tactile_drake.analysis.signals import first_time, sample_at
 from tactile_drake.analysis.transfer_metrics import (DROPPED_SLIP_MM, LIFTED_MM, SENSORS,
-                                                     _at, _first_time, object_mass_kg)
+                                                     object_mass_kg)
 from tactile_drake.control.finger_controller import FingerMode
 from tactile_drake.control.handshake import FingerStatus
 from tactile_drake.truth_probe import truth_slices
@@ -57,8 +58,8 @@ def element_displacements_AG(signals, scenario, finger):
     name = SENSORS[finger - 1]
     t = signals[f"{name}.displacements.t"]
     d = signals[f"{name}.displacements"].reshape(len(t), -1, 2)
-    q = _at(signals["plant.arm_state.t"], signals["plant.arm_state"], t)
-    R = _at(signals["arm_interface.R_AG_FG.t"], signals["arm_interface.R_AG_FG"], t)
+    q = sample_at(signals["plant.arm_state.t"], signals["plant.arm_state"], t)
+    R = sample_at(signals["arm_interface.R_AG_FG.t"], signals["arm_interface.R_AG_FG"], t)
     joints = finger_joint_angles(q, finger)
     mount = geo.FINGER_MOUNT_ANGLES[finger]
     return t, np.stack([frames.element_displacements_to_AG(
@@ -109,11 +110,11 @@ def pour_metrics(signals, scenario, start, end, t_slip, slipping, t_c, onset, ga
     closed = gap[in_control]
     totals = [signals[f"{name}.measured_forces"].reshape(len(t_slip), -1, 3)[:, :, 2]
               .sum(axis=1) for name in SENSORS]
-    before = [float(_at(t_slip, F, start)) for F in totals]
+    before = [float(sample_at(t_slip, F, start)) for F in totals]
     after = [float(F[in_slip][-1]) for F in totals]
     _, slip = relative_slip_mm(signals, start, end)
-    slip_time = _first_time(t_slip[in_slip], slipping[in_slip])
-    repush_time = _first_time(t_c[in_control], onset[in_control])
+    slip_time = first_time(t_slip[in_slip], slipping[in_slip])
+    repush_time = first_time(t_c[in_control], onset[in_control])
     return {
         "slip_detected_time_s": slip_time,
         "slip_samples": int(slipping[in_slip].sum()),
@@ -138,8 +139,8 @@ def compute(signals, scenario):
     tc = signals["finger_controller.status.t"]
     status = signals["finger_controller.status"][:, 0]
     mode = signals["finger_controller.mode"][:, 0]
-    grasp_ended = _first_time(tc, status == FingerStatus.GRASPING_ENDED)
-    emergency = _first_time(tc, mode == FingerMode.EMERGENCY_STOP)
+    grasp_ended = first_time(tc, status == FingerStatus.GRASPING_ENDED)
+    emergency = first_time(tc, mode == FingerMode.EMERGENCY_STOP)
 
     t_slip, slipping = slip_samples(signals, scenario.finger_controller.slip_threshold_grasp)
     t_c, onset, gap = repush_onsets(signals)
@@ -150,7 +151,7 @@ def compute(signals, scenario):
     max_slip = None
     if grasp_ended is not None:
         max_slip = float(relative_slip_mm(signals, grasp_ended, end)[1].max())
-    lifted_at_first_pour = bool(_at(t, rise_mm, starts[0]) > LIFTED_MM)
+    lifted_at_first_pour = bool(sample_at(t, rise_mm, starts[0]) > LIFTED_MM)
     dropped = bool(max_slip is None or max_slip > DROPPED_SLIP_MM
                    or (lifted_at_first_pour and rise_mm[-1] < LIFTED_MM))
     peak_true = [float(np.linalg.norm(signals["truth"][:, s[f"f_W_dome{k}"]], axis=1).max())

@@ -31,8 +31,8 @@ from tactile_drake.analysis import exploration_figures, exploration_metrics
 from tactile_drake.control.arm_interface import ArmInterface
 from tactile_drake.control.exploration import (
     SLIDE_DIRECTION_AG, ExplorationArm, ExplorationController)
-from tactile_drake.experiments.grasp_loop import SENSORS, collect_signals
-from tactile_drake.experiments.runner import simulate, timing_metrics
+from tactile_drake.experiments.grasp_loop import SENSORS, simulate_grasp
+from tactile_drake.experiments.runner import timing_metrics
 from tactile_drake.kinematics import joint_targets
 from tactile_drake.scenario import Scenario, ScenarioError, SceneConfig
 from tactile_drake.sensor.system import add_sensor
@@ -186,6 +186,12 @@ def add_exploration_systems(builder, scenario, model_directory, meshcat=None):
     return station, systems, loggers
 
 
+def analyze(signals, scenario):
+    """Metrics and figures from the logged signals alone (also `tactile-drake analyze`)."""
+    metrics = {"experiment": "exploration", **exploration_metrics.compute(signals, scenario)}
+    return metrics, lambda d: exploration_figures.plot(signals, scenario, d)
+
+
 def run(scenario, meshcat=None, progress=True):
     """Simulate the exploration. Returns (signals, metrics, make_figures)."""
     check_scenario(scenario)
@@ -198,19 +204,7 @@ def run(scenario, meshcat=None, progress=True):
                                                       meshcat)
         diagram = builder.Build()
         diagram.set_name("exploration")
-
-        def setup(context):
-            station.plant.SetPositions(
-                station.plant.GetMyMutableContextFromRoot(context), station.arm, q0)
-
-        visualizer = station.meshcat_visualizer
-        if visualizer is not None:
-            visualizer.StartRecording()
-        simulator, wall = simulate(diagram, scenario, setup, progress)
-        if visualizer is not None:
-            visualizer.PublishRecording()
-    signals = collect_signals(loggers, simulator.get_context())
-    metrics = {"experiment": "exploration",
-               **exploration_metrics.compute(signals, scenario),
-               **timing_metrics(scenario, wall)}
-    return signals, metrics, lambda d: exploration_figures.plot(signals, scenario, d)
+        signals, wall = simulate_grasp(diagram, station, loggers, scenario, progress,
+                                       q0=q0)
+    metrics, make_figures = analyze(signals, scenario)
+    return signals, {**metrics, **timing_metrics(scenario, wall)}, make_figures

@@ -22,7 +22,7 @@ from tactile_drake.sensor.system import add_sensor
 from tactile_drake.station import AddStation
 from tactile_drake.truth_probe import TruthProbe
 
-SENSORS = tuple(geo.sensor_frame_name(k) for k in geo.FINGER_NAMES)
+SENSORS = geo.SENSOR_NAMES
 CONTROL_LOG_PERIOD = 0.025
 TRUTH_LOG_PERIOD = 0.05  # the probe is Python: 20 Hz resolves contact events
 
@@ -107,10 +107,11 @@ def initial_arm_positions(scenario):
     return joint_targets(np.asarray(scenario.arm_trajectory.p_AG_initial), x1, -x2)
 
 
-def simulate_grasp(diagram, station, loggers, scenario, progress=True, events=()):
-    """Start the arm at its initial waypoint, simulate (recording Meshcat when there is
-    one), and return (signals, wall_time_s)."""
-    q0 = initial_arm_positions(scenario)
+def simulate_grasp(diagram, station, loggers, scenario, progress=True, events=(),
+                   q0=None):
+    """Start the arm at q0 (default: its initial waypoint, fingers open), simulate
+    (recording Meshcat when there is one), and return (signals, wall_time_s)."""
+    q0 = initial_arm_positions(scenario) if q0 is None else q0
 
     def setup(context):
         station.plant.SetPositions(station.plant.GetMyMutableContextFromRoot(context),
