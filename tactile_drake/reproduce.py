@@ -14,7 +14,7 @@ from tactile_drake.run_directory import check_target
 @dc.dataclass(frozen=True)
 class Claim:
     statement: str  # what the paper states (or the issue holds us to)
-    keys: tuple  # metrics.json keys shown as "measured"
+    keys: tuple  # metrics.json keys shown as "measured" (dotted for nested ones)
     holds: object  # metrics -> bool
 
 
@@ -54,7 +54,57 @@ RUNS = [
         "seed 000 Fig. 10, seed 001 Fig. 10",
         TRANSFER_CLAIMS + (Claim("the wood block is classified hard", ("stiffness_class",),
                                  lambda m: m["stiffness_class"] == "hard"),)),
+    Run("stiffness", "stiffness", (), "seed 001 Fig. 4, Table I", (
+        Claim("aluminium block: steep normal-force rise, ΔF > 0.08 N, classified hard",
+              ("objects.aluminium_block.delta_F_N", "objects.aluminium_block.stiffness_class"),
+              lambda m: m["objects"]["aluminium_block"]["delta_F_N"] > 0.08
+              and m["objects"]["aluminium_block"]["stiffness_class"] == "hard"),
+        Claim("paper box: small normal-force rise, ΔF < 0.08 N, classified soft",
+              ("objects.paper_box.delta_F_N", "objects.paper_box.stiffness_class"),
+              lambda m: m["objects"]["paper_box"]["delta_F_N"] < 0.08
+              and m["objects"]["paper_box"]["stiffness_class"] == "soft"),
+    )),
+    Run("weight-change", "weight-change", (), "seed 001 Fig. 6", (
+        Claim("the cup does not fall as 60, 30, 20 ml are poured in", ("dropped",),
+              lambda m: not m["dropped"]),
+        Claim("the grip tightens after each pour", ("grip_tightened_after_every_pour",),
+              lambda m: m["grip_tightened_after_every_pour"]),
+        Claim("slip is detected at each pour", ("slip_detected_after_every_pour",),
+              lambda m: m["slip_detected_after_every_pour"]),
+        Claim("true slip while held stays within 2 mm (our bound)",
+              ("max_slip_while_held_mm",), _le("max_slip_while_held_mm", 2.0)),
+        Claim("grip force never exceeds F2 = 1.8 N", ("peak_total_normal_force_N",),
+              lambda m: max(m["peak_total_normal_force_N"]) <= 1.8),
+    )),
+    Run("push-center", "push", ("push.where=center",), "seed 001 Fig. 7", (
+        Claim("force at the centre: element displacements follow the force direction "
+              "(mean deviation <= 15 deg)", ("mean_direction_deviation_deg",),
+              _le("mean_direction_deviation_deg", 15.0)),
+    )),
+    Run("push-edge", "push", ("push.where=edge",), "seed 001 Fig. 8", (
+        Claim("force at the edge: displacements follow the object's rotation "
+              "(rotational coherence >= 0.8)", ("rotational_coherence",),
+              lambda m: m["rotational_coherence"] >= 0.8),
+    )),
+    Run("exploration", "exploration", (), "seed 002 Fig. 7", (
+        Claim("the finger position traces the contour (rms error <= 0.5 mm)",
+              ("contour_rms_error_mm", "contour_max_error_mm", "explored_length_mm"),
+              _le("contour_rms_error_mm", 0.5)),
+        Claim("the normal force stays mostly between F1 = 0.08 N and F2 = 0.2 N",
+              ("share_in_band_measured", "share_in_band_true"),
+              lambda m: min(m["share_in_band_measured"]) >= 0.75),
+    )),
 ]
+
+
+def metric(metrics, dotted):
+    """metrics['a']['b'] for 'a.b' (None when absent)."""
+    value = metrics
+    for part in dotted.split("."):
+        if not isinstance(value, dict) or part not in value:
+            return None
+        value = value[part]
+    return value
 
 
 def _format(value):
@@ -72,7 +122,7 @@ def report_markdown(out_dir, runs, results):
     for run in runs:
         metrics = results[run.name]
         for claim in run.claims:
-            measured = "; ".join(f"{k} = {_format(metrics.get(k))}" for k in claim.keys)
+            measured = "; ".join(f"{k} = {_format(metric(metrics, k))}" for k in claim.keys)
             try:
                 holds = bool(claim.holds(metrics))
             except (KeyError, TypeError):
