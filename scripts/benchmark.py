@@ -36,9 +36,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 from conftest import press_rig_scenario  # noqa: E402
 
 
-def time_squeeze(scenario):
+def time_squeeze(scenario, with_sensors=False):
     """(wall seconds, summary) of one scripted squeeze run."""
-    diagram, station, loggers, traj = squeeze_demo.build_squeeze_demo(scenario)
+    diagram, station, loggers, traj = squeeze_demo.build_squeeze_demo(
+        scenario, with_sensors=with_sensors)
 
     def setup(context):
         squeeze_demo.set_initial_arm_state(diagram, station, context, traj.value(0.0)[:, 0])
@@ -96,6 +97,13 @@ def bench_sensor(args):
     loaded = int((truth["loads_E"][:, 2] > 0).sum())
     print(f"  whole sample from Drake contact, 41 elements ({loaded} loaded, 1 N press): "
           f"{statistics.median(times) * 1e3:6.3f} ms")
+    scenario = load_scenario(overrides=[f"scene.object={args.object}",
+                                        f"duration_s={args.duration}"])
+    for with_sensors in (False, True):
+        wall = statistics.median(time_squeeze(scenario, with_sensors)[0]
+                                 for _ in range(args.repeats))
+        print(f"  scripted squeeze {'with' if with_sensors else 'without':7s} both sensors: "
+              f"RTF {args.duration / wall:6.2f}")
 
 
 def bench_transfer(args):

@@ -29,7 +29,8 @@ def _add_run_parser(subparsers):
         "run", help="run one experiment and write its run directory",
         description="Run one experiment headless and write DIR with scenario.yaml, "
                     "signals.npz, metrics.json and figures/.")
-    run.add_argument("experiment", help="experiment name: transfer, demo")
+    run.add_argument("experiment", help="experiment name: "
+                     "transfer, stiffness, weight-change, push, exploration, demo")
     run.add_argument("--out", type=Path, help="run directory (default runs/NAME)")
     run.add_argument("--scenario", type=Path, help="scenario YAML file")
     run.add_argument("--object", help="the object (scene.object), e.g. paper_box, "

@@ -78,3 +78,11 @@ def test_analyze_recomputes_metrics_and_figures_from_signals(tmp_path, capsys):
     assert json.loads((out / "metrics.json").read_text()) == before
     assert (out / "figures" / "squeeze_demo.png").is_file()
     assert main(["analyze", str(tmp_path / "nothing")]) == 2
+
+
+def test_run_help_names_every_experiment(capsys):
+    from tactile_drake.cli import _experiments
+    with pytest.raises(SystemExit):
+        main(["run", "--help"])
+    out = capsys.readouterr().out
+    assert all(name in out for name in _experiments())

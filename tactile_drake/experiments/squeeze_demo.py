@@ -16,6 +16,7 @@ from tactile_drake.experiments.runner import collect_signals, simulate, timing_m
 from tactile_drake.kinematics import joint_targets
 from tactile_drake.objects import OBJECTS
 from tactile_drake.scenario import Scenario
+from tactile_drake.sensor.system import add_sensor
 from tactile_drake.station import AddStation
 
 
@@ -54,10 +55,14 @@ def squeeze_trajectory(scenario, plan=SqueezePlan()):
     return PiecewisePolynomial.FirstOrderHold(times, q)
 
 
-def build_squeeze_demo(scenario, meshcat=None, log_period=0.01):
-    """Diagram, station handles, and the loggers {'object_state', 'contact'}."""
+def build_squeeze_demo(scenario, meshcat=None, log_period=0.01, with_sensors=False):
+    """Diagram, station handles, and the loggers {'object_state', 'contact'};
+    `with_sensors` adds both fingertips' optical tactile sensors (for the benchmark)."""
     builder = DiagramBuilder()
     station = AddStation(builder, scenario, meshcat)
+    if with_sensors:
+        for name in geo.SENSOR_NAMES:
+            add_sensor(builder, station, name, scenario.sensor)
     plant = station.plant
     traj = squeeze_trajectory(scenario)
     source = builder.AddNamedSystem("joint_targets",
