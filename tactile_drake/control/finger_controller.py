@@ -374,17 +374,22 @@ class FingerController(LeafSystem):
             FingerMode(int(round(discrete.get_vector(self._mode_index).value()[0]))),
             discrete.get_vector(self._targets_index).value().copy(),
             last_sample, repush, loosen, bool(moved))
+        sample = self._sample_port.Eval(context)[0]
+        # The frame chain is only used on a new sensor sample: read the arm only then.
+        R_AG_FG, joint_angles = np.eye(3), np.zeros((2, 3))
+        if sample != last_sample:
+            R_AG_FG = self._R_AG_FG_port.Eval(context).reshape(3, 3)
+            joint_angles = self._joint_port.Eval(context).reshape(2, 3)
         inputs = FingerControllerInputs(
             element_forces=np.stack([p.Eval(context).reshape(self._n, 3)
                                      for p in self._force_ports]),
             displacements=np.stack([p.Eval(context).reshape(self._n, 2)
                                     for p in self._displacement_ports]),
-            sample=self._sample_port.Eval(context)[0],
+            sample=sample,
             stiffness_class=int(round(self._class_port.Eval(context)[0])),
             velocity_ratio=self._ratio_port.Eval(context)[0],
             arm_command=ArmCommand.from_port_value(self._command_port.Eval(context)[0]),
-            R_AG_FG=self._R_AG_FG_port.Eval(context).reshape(3, 3),
-            finger_joint_angles=self._joint_port.Eval(context).reshape(2, 3))
+            R_AG_FG=R_AG_FG, finger_joint_angles=joint_angles)
         new, out = step(current, inputs, self._config, self._theta, self._phi)
         groups = state.get_mutable_discrete_state()
         groups.get_mutable_vector(self._targets_index).SetFromVector(out.fingertip_x_FG)
