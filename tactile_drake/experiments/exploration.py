@@ -31,7 +31,8 @@ from tactile_drake.analysis import exploration_figures, exploration_metrics
 from tactile_drake.control.arm_interface import ArmInterface
 from tactile_drake.control.exploration import (
     SLIDE_DIRECTION_AG, ExplorationArm, ExplorationController)
-from tactile_drake.experiments.grasp_loop import SENSORS, simulate_grasp
+from tactile_drake.experiments.grasp_loop import (SENSORS, connect_arm_interface,
+                                                  simulate_grasp)
 from tactile_drake.experiments.runner import timing_metrics
 from tactile_drake.kinematics import joint_targets
 from tactile_drake.scenario import Scenario, ScenarioError, SceneConfig
@@ -156,14 +157,8 @@ def add_exploration_systems(builder, scenario, model_directory, meshcat=None):
     builder.Connect(sensors[0].GetOutputPort("sample_index"),
                     controller.GetInputPort("sensor_sample"))
     builder.Connect(controller.GetOutputPort("touched"), arm.GetInputPort("touched"))
-    builder.Connect(arm.GetOutputPort("p_AG_FG_desired"),
-                    interface.GetInputPort("p_AG_FG_desired"))
-    builder.Connect(controller.GetOutputPort("fingertip_targets"),
-                    interface.GetInputPort("fingertip_targets"))
-    builder.Connect(plant.get_state_output_port(station.arm),
-                    interface.GetInputPort("arm_state"))
-    builder.Connect(interface.GetOutputPort("desired_state"),
-                    plant.get_desired_state_input_port(station.arm))
+    connect_arm_interface(builder, station, interface, arm.GetOutputPort("p_AG_FG_desired"),
+                          controller.GetOutputPort("fingertip_targets"))
     builder.Connect(plant.get_body_poses_output_port(), truth.GetInputPort("body_poses"))
     builder.Connect(plant.get_contact_results_output_port(),
                     truth.GetInputPort("contact_results"))

@@ -31,6 +31,16 @@ def _log(builder, loggers, name, port, period):
     loggers[name] = LogVectorOutput(port, builder, period)
 
 
+def connect_arm_interface(builder, station, interface, p_AG_FG_desired, fingertip_targets):
+    """Task-space targets into the IK interface, the interface between plant and PD."""
+    builder.Connect(p_AG_FG_desired, interface.GetInputPort("p_AG_FG_desired"))
+    builder.Connect(fingertip_targets, interface.GetInputPort("fingertip_targets"))
+    builder.Connect(station.plant.get_state_output_port(station.arm),
+                    interface.GetInputPort("arm_state"))
+    builder.Connect(interface.GetOutputPort("desired_state"),
+                    station.plant.get_desired_state_input_port(station.arm))
+
+
 def add_grasp_systems(builder, scenario, meshcat=None):
     """Add the station and the whole tactile grasp loop to `builder`; return
     (station, systems by name, loggers by signal name)."""
@@ -63,16 +73,10 @@ def add_grasp_systems(builder, scenario, meshcat=None):
         builder.Connect(classifier.GetOutputPort(name), fingers.GetInputPort(name))
     builder.Connect(arm.GetOutputPort("arm_command"), fingers.GetInputPort("arm_command"))
     builder.Connect(fingers.GetOutputPort("status"), arm.GetInputPort("finger_status"))
-    builder.Connect(arm.GetOutputPort("p_AG_FG_desired"),
-                    interface.GetInputPort("p_AG_FG_desired"))
-    builder.Connect(fingers.GetOutputPort("fingertip_targets"),
-                    interface.GetInputPort("fingertip_targets"))
-    builder.Connect(plant.get_state_output_port(station.arm),
-                    interface.GetInputPort("arm_state"))
+    connect_arm_interface(builder, station, interface, arm.GetOutputPort("p_AG_FG_desired"),
+                          fingers.GetOutputPort("fingertip_targets"))
     for name in ("R_AG_FG", "finger_joint_angles"):
         builder.Connect(interface.GetOutputPort(name), fingers.GetInputPort(name))
-    builder.Connect(interface.GetOutputPort("desired_state"),
-                    plant.get_desired_state_input_port(station.arm))
     truth = builder.AddNamedSystem("truth", TruthProbe(station))
     builder.Connect(plant.get_body_poses_output_port(), truth.GetInputPort("body_poses"))
     builder.Connect(plant.get_contact_results_output_port(),
