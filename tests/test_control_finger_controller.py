@@ -359,4 +359,5 @@ def test_system_one_update_releases_on_minus_x_AG_slip():
     np.testing.assert_allclose(system.GetOutputPort("slip_AG").Eval(context)[3:],
                                [-SLIP, 0, 0], atol=1e-15)
     np.testing.assert_allclose(system.GetOutputPort("fingertip_targets").Eval(context),
-                               [0.035 + 0.002 * DT, -0.035 - 0.002 * DT], atol=1e-15)
+                               np.array(CONFIG.initial_fingertip_x_FG) + [0.002 * DT, -0.002 * DT],
+                               atol=1e-15)

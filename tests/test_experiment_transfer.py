@@ -60,7 +60,7 @@ def test_run_directory_is_complete(transfer_run):
 @pytest.mark.slow
 @pytest.mark.parametrize("overrides", [
     ("scene.place_surface_height_mm=30",), ("scene.place_surface_height_mm=10",),
-    ("scene.object_position_mm=[250, -210]",), ("scene.object_position_mm=[250, -190]",)])
+    ("scene.object_position_mm=[260, -200]",), ("scene.object_position_mm=[240, -200]",)])
 def test_blind_to_ground_height_and_object_position(tmp_path_factory, overrides):
     metrics, _ = _run(tmp_path_factory, *overrides)
     _assert_successful(metrics)

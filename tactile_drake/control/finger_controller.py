@@ -109,7 +109,9 @@ class FingerControllerConfig:
     grip_margin: float = 2.0
     slip_threshold_grasp: float = 0.004e-3
     slip_threshold_release: float = 0.004e-3
-    initial_fingertip_x_FG: list[float] = dc.field(default_factory=lambda: [0.035, -0.035])
+    # Open 15 mm wider than a 40 mm object on each side: room for it to stand off the
+    # nominal grasping point by 10 mm along the closing direction.
+    initial_fingertip_x_FG: list[float] = dc.field(default_factory=lambda: [0.045, -0.045])
     min_fingertip_separation: float = 2 * geo.DOME_RADIUS
 
     def __post_init__(self):

@@ -10,6 +10,7 @@ import dataclasses as dc
 import math
 
 from tactile_drake.control.arm_trajectory import ArmTrajectoryConfig
+from tactile_drake.control.finger_controller import FingerControllerConfig
 from tactile_drake.objects import OBJECTS
 
 PUSH_LOCATIONS = ("center", "edge")
@@ -25,6 +26,17 @@ def carry_trajectory(lift_m=0.030, grasp_point_AG=GRASP_POINT_AG):
     lifted = [grasp[0] - lift_m, grasp[1], grasp[2]]  # up is -x_AG
     return ArmTrajectoryConfig(p_AG_initial=grasp, p_AG_A=grasp, p_AG_grasp=grasp,
                                p_AG_B=lifted, release=False)
+
+
+def carry_scenario(grasp_point_AG=GRASP_POINT_AG, **scenario_fields):
+    """A Scenario for the grasp-and-hold experiments: carry_trajectory() and the fingers
+    starting 5 mm from a 40 mm object's faces (the test jig of seed 001 Fig. 5 starts
+    next to the object; the transfer opens wider, for an object off its nominal place)."""
+    from tactile_drake.scenario import Scenario  # the scenario imports this module
+    return Scenario(arm_trajectory=carry_trajectory(grasp_point_AG=grasp_point_AG),
+                    finger_controller=FingerControllerConfig(
+                        initial_fingertip_x_FG=[0.035, -0.035]),
+                    **scenario_fields)
 
 
 def _finite(value):

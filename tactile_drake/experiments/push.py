@@ -20,12 +20,12 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput
 
 from tactile_drake.analysis import push_figures, push_metrics
-from tactile_drake.experiments.configs import carry_trajectory
+from tactile_drake.experiments.configs import carry_scenario
 from tactile_drake.experiments.grasp_loop import CONTROL_LOG_PERIOD, add_grasp_systems, \
     simulate_grasp
 from tactile_drake.experiments.runner import timing_metrics
 from tactile_drake.objects import OBJECTS
-from tactile_drake.scenario import Scenario, SceneConfig, ScenarioError
+from tactile_drake.scenario import SceneConfig, ScenarioError
 from tactile_drake.station import MODELS_DIR
 
 NAME = "push"
@@ -34,8 +34,7 @@ ON_SURFACE_TOLERANCE_M = 1e-4
 
 
 def default_scenario():
-    return Scenario(duration_s=15.0, scene=SceneConfig(object="wood_block"),
-                    arm_trajectory=carry_trajectory())
+    return carry_scenario(duration_s=15.0, scene=SceneConfig(object="wood_block"))
 
 
 def object_half_extents(name):

@@ -13,17 +13,16 @@ import dataclasses as dc
 from pydrake.systems.framework import DiagramBuilder
 
 from tactile_drake.analysis import stiffness_figures, stiffness_metrics
-from tactile_drake.experiments.configs import carry_trajectory
+from tactile_drake.experiments.configs import carry_scenario
 from tactile_drake.experiments.grasp_loop import add_grasp_systems, simulate_grasp
 from tactile_drake.experiments.runner import timing_metrics
-from tactile_drake.scenario import Scenario
 
 NAME = "stiffness"
 
 
 def default_scenario():
     """Grasp ends about 5-6 s in, the lift takes 4.6 s: 15 s per object."""
-    return Scenario(duration_s=15.0, arm_trajectory=carry_trajectory())
+    return carry_scenario(duration_s=15.0)
 
 
 def analyze(signals, scenario):

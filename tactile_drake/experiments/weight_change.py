@@ -15,11 +15,11 @@ from pydrake.systems.framework import DiagramBuilder
 
 from tactile_drake.analysis import weight_change_figures, weight_change_metrics
 from tactile_drake.analysis.transfer_metrics import object_mass_kg
-from tactile_drake.experiments.configs import carry_trajectory
+from tactile_drake.experiments.configs import carry_scenario
 from tactile_drake.experiments.grasp_loop import add_grasp_systems, simulate_grasp
 from tactile_drake.experiments.runner import timing_metrics
 from tactile_drake.objects import OBJECTS
-from tactile_drake.scenario import Scenario, SceneConfig, ScenarioError
+from tactile_drake.scenario import SceneConfig, ScenarioError
 
 NAME = "weight-change"
 
@@ -31,8 +31,8 @@ CUP_GRASP_POINT_AG = (0.198, 0.250, -0.200)
 
 
 def default_scenario():
-    return Scenario(duration_s=85.0, scene=SceneConfig(object="paper_cup"),
-                    arm_trajectory=carry_trajectory(grasp_point_AG=CUP_GRASP_POINT_AG))
+    return carry_scenario(CUP_GRASP_POINT_AG, duration_s=85.0,
+                          scene=SceneConfig(object="paper_cup"))
 
 
 def check_scenario(scenario):
