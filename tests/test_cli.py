@@ -86,3 +86,12 @@ def test_run_help_names_every_experiment(capsys):
         main(["run", "--help"])
     out = capsys.readouterr().out
     assert all(name in out for name in _experiments())
+
+
+def test_html_replay_is_a_self_contained_page(tmp_path):
+    html = tmp_path / "replay.html"
+    assert main(["run", "demo", "--out", str(tmp_path / "run"), "--quiet",
+                 "--set", "duration_s=0.5", "--html", str(html)]) == 0
+    text = html.read_text()
+    assert text.lstrip().lower().startswith("<!doctype html") or "<html" in text[:200]
+    assert len(text) > 100_000  # the scene and its animation are inlined

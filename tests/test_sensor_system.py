@@ -167,3 +167,14 @@ def test_torsional_moment_gives_a_rotational_pattern():
     tangential = np.abs(d[ring, 1]) > 3 * np.abs(d[ring, 0])
     assert np.all(tangential)
     assert len(set(np.sign(d[ring, 1]))) == 1
+
+
+def test_non_positive_period_is_refused_at_construction():
+    config = SensorConfig()
+    layout, optics = config.make_layout(), config.make_optics()
+    with pytest.raises(ValueError, match="period must be > 0"):
+        OpticalTactileSensor(0, RigidTransform(), None, layout, optics,
+                             config.load_calibration(layout, optics), period=0.0)
+    from tactile_drake.scenario import ScenarioError, load_scenario
+    with pytest.raises(ScenarioError, match="'sensor': period must be > 0"):
+        load_scenario(overrides=["sensor.period=0"])
