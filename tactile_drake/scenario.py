@@ -219,6 +219,13 @@ def validate(scenario, check_calibration=True):
              "plant_config.contact_model",
              f"must be one of {valid_models} (the sensor reads hydroelastic pressure "
              f"fields), got '{scenario.plant_config.contact_model}'")
+    # SAP-based approximations that run this arm's implicit joint PD stably at 10 ms;
+    # 'tamsi' fails to converge and 'sap' goes NaN here.
+    valid_approximations = ("lagged", "similar")
+    _require(scenario.plant_config.discrete_contact_approximation in valid_approximations,
+             "plant_config.discrete_contact_approximation",
+             f"must be one of {valid_approximations}, got "
+             f"'{scenario.plant_config.discrete_contact_approximation}'")
     ft = scenario.fingertip
     _positive(ft.hydroelastic_modulus, "fingertip.hydroelastic_modulus")
     _positive(ft.resolution_hint, "fingertip.resolution_hint")

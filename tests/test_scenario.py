@@ -38,6 +38,8 @@ def test_override_parsing():
     ("scene: {object_position_mm: [1, 2, 3]}", r"scene.object_position_mm"),
     ("scene: [1, 2]", r"scene: expected a mapping"),
     ("scene: {object: [paper_box", r"not valid YAML"),
+    ("plant_config: {discrete_contact_approximation: sap}",
+     r"'plant_config.discrete_contact_approximation' must be one of"),
     ("arm_trajectory: {p_AG_C: [0.6, 0.25, -0.1]}", r"'arm_trajectory.p_AG_C'.*out of the"),
     ("finger_controller: {soft_target_force: 2.0}", r"exceeds max_force F2"),
     ("stiffness: {soft_below: -1}", r"'stiffness'"),
