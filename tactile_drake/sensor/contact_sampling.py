@@ -16,6 +16,8 @@ import dataclasses as dc
 
 import numpy as np
 
+from tactile_drake.sensor.vectors import cross
+
 
 @dc.dataclass
 class DomeContactSamples:
@@ -32,14 +34,6 @@ class DomeContactSamples:
         z = np.zeros((0, 3))
         return DomeContactSamples(z, np.zeros(0), np.zeros(0), z, np.zeros(3),
                                   np.zeros(3), 0)
-
-
-def _cross(a, b):
-    """Row-wise a × b (numpy.cross costs ~100 µs of overhead on small arrays)."""
-    a, b = np.asarray(a), np.asarray(b)
-    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
-                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
 
 
 def _barycentric_grid(level):
@@ -113,12 +107,12 @@ def sample_dome_contact(contact_results, dome_geometry_id, X_WS, level=2):
         f = sign * F.translational()
         p_WC = np.asarray(surface.centroid())
         f_W += f
-        m_W_about_S += sign * F.rotational() + _cross(p_WC - p_WS, f)
+        m_W_about_S += sign * F.rotational() + cross(p_WC - p_WS, f)
         tris, values = _surface_triangles(surface)
         if len(tris) == 0:
             continue
         # Face normal points into M; out of the dome when the dome is N.
-        n = _cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
+        n = cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
         area = 0.5 * np.linalg.norm(n, axis=1)
         keep = area > 0
         tris, values, n, area = tris[keep], values[keep], n[keep], area[keep]

@@ -34,6 +34,7 @@ from __future__ import annotations
 import numpy as np
 
 from tactile_drake.sensor.dome import DomeLayout
+from tactile_drake.sensor.vectors import cross
 
 
 def element_loads(layout: DomeLayout, p_SQ, pressure_Pa, area_m2, n_S, f_S,
@@ -82,12 +83,12 @@ def element_loads(layout: DomeLayout, p_SQ, pressure_Pa, area_m2, n_S, f_S,
     a = (f_S - f_pressure_SQ.sum(axis=0)) / total
     # Torsion about n_bar through c: the plant's minus the lumped pressure's
     # (the a-term has no moment about c since c is the pA-centroid).
-    m_S_c = m_S_So - np.cross(c, f_S)
-    torsion = n_bar @ (m_S_c - np.cross(r, f_pressure_SQ).sum(axis=0))
+    m_S_c = m_S_So - cross(c, f_S)
+    torsion = n_bar @ (m_S_c - cross(r, f_pressure_SQ).sum(axis=0))
     r_perp = r - np.outer(r @ n_bar, n_bar)
     polar_moment = (pA * (r_perp * r_perp).sum(axis=1)).sum()
     k = torsion / polar_moment if polar_moment > 0.0 else 0.0
-    f_SQ = f_pressure_SQ + pA[:, None] * (a + k * np.cross(n_bar, r))
+    f_SQ = f_pressure_SQ + pA[:, None] * (a + k * cross(n_bar, r))
 
     sensed = owner >= 0
     f_S_elements = np.zeros((n, 3))
