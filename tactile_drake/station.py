@@ -89,6 +89,9 @@ def AddStation(builder, scenario, meshcat=None):
             and not OBJECTS[scenario.scene.object].welded:
         plant.SetDefaultFloatingBaseBodyPose(handles.object_body, _object_pose(scenario.scene, handles))
     if meshcat is not None:
+        if handles.X_W_AG is not None:  # look at the workspace in front of the shoulder
+            meshcat.SetCameraPose(camera_in_world=[0.75, 0.65, 0.45],
+                                  target_in_world=[0.25, 0.15, 0.03])
         handles.meshcat_visualizer = MeshcatVisualizer.AddToBuilder(
             builder, scene_graph, meshcat, MeshcatVisualizerParams())
         if scenario.meshcat.show_contact_forces:
