@@ -95,3 +95,19 @@ def test_html_replay_is_a_self_contained_page(tmp_path):
     text = html.read_text()
     assert text.lstrip().lower().startswith("<!doctype html") or "<html" in text[:200]
     assert len(text) > 100_000  # the scene and its animation are inlined
+
+
+def test_calibrate_writes_a_file_the_sensor_then_loads(tmp_path, capsys):
+    path = tmp_path / "calibration.json"
+    assert main(["calibrate", "--out", str(path), "--set",
+                 "sensor.optics={read_noise_sigma: 0.4}"]) == 0
+    assert path.is_file()
+    from tactile_drake.scenario import load_scenario
+    scenario = load_scenario(overrides=[f"sensor.calibration_file={path}",
+                                        "sensor.optics={read_noise_sigma: 0.4}"])
+    assert scenario.sensor.load_calibration(scenario.sensor.make_layout(),
+                                            scenario.sensor.make_optics())
+    # The packaged calibration is for other optics: refused, naming what differs.
+    assert main(["run", "demo", "--out", str(tmp_path / "r"),
+                 "--set", "sensor.optics={read_noise_sigma: 0.4}"]) == 2
+    assert "read_noise_sigma" in capsys.readouterr().err
