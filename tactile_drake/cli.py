@@ -24,6 +24,13 @@ def _experiments():
             "stiffness": stiffness, "weight-change": weight_change, "push": push}
 
 
+def _add_scenario_arguments(parser, scenario_help="scenario YAML file"):
+    parser.add_argument("--scenario", type=Path, help=scenario_help)
+    parser.add_argument("--set", dest="overrides", action="append", default=[],
+                        metavar="KEY=VALUE",
+                        help="override one scenario field, e.g. scene.object=wood_block")
+
+
 def _add_run_parser(subparsers):
     run = subparsers.add_parser(
         "run", help="run one experiment and write its run directory",
@@ -32,12 +39,9 @@ def _add_run_parser(subparsers):
     run.add_argument("experiment", help="experiment name: "
                      "transfer, stiffness, weight-change, push, exploration, demo")
     run.add_argument("--out", type=Path, help="run directory (default runs/NAME)")
-    run.add_argument("--scenario", type=Path, help="scenario YAML file")
+    _add_scenario_arguments(run)
     run.add_argument("--object", help="the object (scene.object), e.g. paper_box, "
                      "wood_block")
-    run.add_argument("--set", dest="overrides", action="append", default=[],
-                     metavar="KEY=VALUE",
-                     help="override one scenario field, e.g. scene.object=wood_block")
     run.add_argument("--overwrite", action="store_true",
                      help="replace an existing run directory")
     run.add_argument("--meshcat", action="store_true",
@@ -138,9 +142,7 @@ def build_parser():
     _add_run_parser(subparsers).set_defaults(func=cmd_run)
     models = subparsers.add_parser(
         "models", help="print each model's joints, dofs and hydroelastic geometries")
-    models.add_argument("--scenario", type=Path, help="scenario YAML file")
-    models.add_argument("--set", dest="overrides", action="append", default=[],
-                        metavar="KEY=VALUE")
+    _add_scenario_arguments(models)
     models.set_defaults(func=cmd_models)
     reproduce = subparsers.add_parser(
         "reproduce", help="run every paper experiment and write report.md",
@@ -161,9 +163,7 @@ def build_parser():
         "calibrate", help="regenerate the sensor calibration (g, f of eq. 2)",
         description="Press every element with known loads, fit F_z = g(G) and "
                     "F_t = f(u), and write the calibration file the sensor loads.")
-    calibrate.add_argument("--scenario", type=Path, help="scenario YAML (its sensor part)")
-    calibrate.add_argument("--set", dest="overrides", action="append", default=[],
-                           metavar="KEY=VALUE", help="e.g. sensor.optics={read_noise_sigma: 1}")
+    _add_scenario_arguments(calibrate, "scenario YAML (its sensor part)")
     calibrate.add_argument("--out", type=Path,
                            help="file to write (default: sensor.calibration_file, or the "
                                 "packaged tactile_drake/data/calibration.json)")

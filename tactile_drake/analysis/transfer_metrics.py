@@ -32,6 +32,19 @@ def object_mass_kg(scenario):
     return float(tree.find(".//inertial/mass").text)
 
 
+def relative_slip_mm(signals, start, end):
+    """(t (T,) s, |r(t) - r(start)| (T,) mm) over [start, end]: r = p_AG_O - p_AG_M,
+    the object's origin relative to M, the midpoint of the two dome centres (the
+    fingertips; the hand's FG origin would add the fingers' own sag under load)."""
+    s = truth_slices()
+    t = signals["truth.t"]
+    keep = (t >= start) & (t <= end)
+    truth = signals["truth"][keep]
+    p_AG_M = (truth[:, s["p_AG_S1"]] + truth[:, s["p_AG_S2"]]) / 2
+    r = truth[:, s["p_AG_O"]] - p_AG_M
+    return t[keep], np.linalg.norm(r - r[0], axis=1) * 1e3
+
+
 def slip_x_AG(signals, scenario, finger):
     """Seed 000 Figs. 9-10: per sensor sample, the x_AG component (mm) of the displacement
     of the finger's max-normal-force slipping element (0 when none slips)."""
@@ -63,7 +76,6 @@ def compute(signals, scenario):
     t = signals["truth.t"]
     truth = signals["truth"]
     p_AG_O = truth[:, s["p_AG_O"]]
-    p_AG_FG = truth[:, s["p_AG_FG"]]
     support = np.linalg.norm(truth[:, s["f_W_object_support"]], axis=1)
     dome = [np.linalg.norm(truth[:, s[f"f_W_dome{k}"]], axis=1) for k in geo.FINGER_NAMES]
     weight = GRAVITY * object_mass_kg(scenario)
@@ -88,9 +100,7 @@ def compute(signals, scenario):
     max_slip = None
     if grasp_ended is not None:
         end = release if release is not None else t[-1]
-        held = (t >= grasp_ended) & (t <= end)
-        rel = p_AG_O[held] - p_AG_FG[held]
-        max_slip = float(np.linalg.norm(rel - rel[0], axis=1).max() * 1e3)
+        max_slip = float(relative_slip_mm(signals, grasp_ended, end)[1].max())
     early_touch = (ground_contact is not None and descend is not None
                    and ground_contact < descend)
     dropped = bool(lifted and ((max_slip or 0.0) > DROPPED_SLIP_MM or early_touch))

@@ -19,7 +19,7 @@ from tactile_drake import arm_geometry as geo
 from tactile_drake import frames
 from tactile_drake.analysis.signals import first_time, sample_at
 from tactile_drake.analysis.transfer_metrics import (DROPPED_SLIP_MM, LIFTED_MM, SENSORS,
-                                                     object_mass_kg)
+                                                     object_mass_kg, relative_slip_mm)
 from tactile_drake.control.finger_controller import FingerMode
 from tactile_drake.control.handshake import FingerStatus
 from tactile_drake.truth_probe import truth_slices
@@ -88,19 +88,6 @@ def repush_onsets(signals):
     onset = closing & ~np.concatenate([[False], closing[:-1]])
     hold = signals["finger_controller.mode"][:, 0] == FingerMode.HOLD
     return t, onset & hold, gap
-
-
-def relative_slip_mm(signals, start, end):
-    """(t (T,) s, |r(t) - r(start)| (T,) mm) over [start, end]: r = p_AG_O - p_AG_M,
-    the object's origin relative to M, the midpoint of the two dome centres (the
-    fingertips; the hand's FG origin would add the fingers' own sag under load)."""
-    s = truth_slices()
-    t = signals["truth.t"]
-    keep = (t >= start) & (t <= end)
-    truth = signals["truth"][keep]
-    p_AG_M = (truth[:, s["p_AG_S1"]] + truth[:, s["p_AG_S2"]]) / 2
-    r = truth[:, s["p_AG_O"]] - p_AG_M
-    return t[keep], np.linalg.norm(r - r[0], axis=1) * 1e3
 
 
 def pour_metrics(signals, scenario, start, end, t_slip, slipping, t_c, onset, gap):

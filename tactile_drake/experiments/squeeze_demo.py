@@ -90,10 +90,7 @@ def set_initial_arm_state(diagram, station, context, q_arm):
 
 def summarize(scenario, loggers, context):
     """The demo's metrics straight from the loggers of a finished simulation."""
-    signals = {}
-    for name, logger in loggers.items():
-        signals[name] = logger.FindLog(context).data().T
-    return analyze(signals, scenario)[0]
+    return analyze(collect_signals(loggers, context), scenario)[0]
 
 
 def run(scenario, meshcat=None, progress=True):
