@@ -59,7 +59,7 @@ def _link(name, pose_relative_to, mass, box_size, box_center, color, extra=""):
     </link>"""
 
 
-def _joint(name, parent, child, pose, axis, lower, upper, effort, kp, kd):
+def _joint(name, parent, child, pose, axis, lower, upper, effort, kp, kd, drive=""):
     return f"""
     <joint name="{name}" type="revolute">
       <pose relative_to="{parent}">{pose}</pose>
@@ -71,8 +71,13 @@ def _joint(name, parent, child, pose, axis, lower, upper, effort, kp, kd):
           <effort>{effort}</effort><velocity>3</velocity></limit>
         <dynamics><damping>0.0</damping></dynamics>
       </axis>
-      <drake:controller_gains p="{kp}" d="{kd}"/>
+      <drake:controller_gains p="{kp}" d="{kd}"/>{drive}
     </joint>"""
+
+
+FINGER_DRIVE = f"""
+      <drake:rotor_inertia>{geo.FINGER_ROTOR_INERTIA}</drake:rotor_inertia>
+      <drake:gear_ratio>{geo.FINGER_GEAR_RATIO}</drake:gear_ratio>"""
 
 
 # The dome's proximity properties here are defaults; the station replaces them with the
@@ -111,15 +116,15 @@ def _finger(finger):
     return "".join([
         # theta1 about z_F1, F1 = FG R_y(phi1) R_x(phi2) (seed 000 eq. 5).
         _joint(j1, "FG", link(1), _pose((sign * bx, by, bz), _R_y(phi1) @ _R_x(phi2)),
-               "0 0 1", -0.5, 0.5, 0.5, 5.0, 0.05),
+               "0 0 1", -0.5, 0.5, 0.5, 5.0, 0.05, FINGER_DRIVE),
         _link(link(1), j1, 0.02, (w, w, l1), (0, 0, l1 / 2), "0.3 0.3 0.35 1"),
         # theta2 frame: R_F2_F3 = R_x(90 deg) R_z(theta2) (eq. 6); links run along x.
         _joint(j2, link(1), link(2), _pose((0, 0, l1), _R_x(math.pi / 2)),
-               "0 0 1", math.radians(20), math.radians(160), 0.5, 5.0, 0.05),
+               "0 0 1", math.radians(20), math.radians(160), 0.5, 5.0, 0.05, FINGER_DRIVE),
         _link(link(2), j2, 0.03, (l2, w, w), (l2 / 2, 0, 0), "0.35 0.35 0.4 1"),
         # theta3 parallel to theta2 (eq. 7).
         _joint(j3, link(2), link(3), _pose((l2, 0, 0)), "0 0 1",
-               math.radians(-10), math.radians(160), 0.5, 5.0, 0.05),
+               math.radians(-10), math.radians(160), 0.5, 5.0, 0.05, FINGER_DRIVE),
         _link(link(3), j3, 0.02, (l3 - geo.DOME_RADIUS, w, w),
               ((l3 - geo.DOME_RADIUS) / 2, 0, 0), "0.3 0.3 0.35 1", extra=dome),
         # S at the dome centre: R_F4_S = R_F4_F5 R_F5_S (eqs. 8-9) = R_y(90 deg).

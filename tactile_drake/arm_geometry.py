@@ -31,6 +31,14 @@ FINGER_LINK2_LENGTH = 0.050  # theta2 axis to theta3 axis
 FINGER_LINK3_LENGTH = 0.030  # theta3 axis to the dome centre (S origin)
 DOME_RADIUS = 0.010
 
+# Each finger joint is driven by a geared micro DC motor (the seeds do not say which; a
+# 10 mm class motor has ~1e-8 kg m^2 of rotor and these gearheads ~100:1). Its reflected
+# inertia rho^2 I_r = 1e-4 kg m^2 dwarfs the links' own (~1e-5): without it a fingertip
+# looks like a few grams to the contact solver, whose friction regularisation then lets a
+# held object creep at ~0.15 mm/s under load.
+FINGER_ROTOR_INERTIA = 1.0e-8  # kg m^2
+FINGER_GEAR_RATIO = 100.0
+
 # Mount angles (phi1, phi2) of seed 000 eq. 5: finger 2 is finger 1 turned half a turn
 # about z_FG (R_y(pi) R_x(pi) = R_z(pi)), so both fingers share one joint convention.
 FINGER_MOUNT_ANGLES = {1: (0.0, 0.0), 2: (math.pi, math.pi)}

@@ -73,9 +73,14 @@ def _default_plant_config():
     # 10 ms: the scripted squeeze lifts the same 34-35 mm at 1, 5 and 10 ms, and only
     # 10 ms meets the real-time-factor target (scripts/benchmark.py, one core, 5 mm
     # dome mesh: RTF 12 at 10 ms, 6 at 5 ms, 1.3 at 1 ms).
+    # Stiction tolerance 10 um/s: the lagged model's friction is regularised with
+    # max(v_s, a solver term), and a held object creeps at about that speed times
+    # r / sqrt(1 - r^2) (r = load / friction limit); Drake's 0.1 mm/s lets a cup that
+    # is held for 45 s creep 4 mm.
     return MultibodyPlantConfig(time_step=0.01,
                                 contact_model="hydroelastic_with_fallback",
-                                discrete_contact_approximation="lagged")
+                                discrete_contact_approximation="lagged",
+                                stiction_tolerance=1.0e-5)
 
 
 @dc.dataclass

@@ -3,6 +3,7 @@ import pytest
 from pydrake.multibody.parsing import AddDirectives, ModelDirective
 from pydrake.systems.analysis import Simulator
 
+from tactile_drake import arm_geometry as geo
 from tactile_drake.contact_summary import dome_contact_summary
 from tactile_drake.kinematics import joint_targets
 from tactile_drake.objects import OBJECTS
@@ -98,3 +99,17 @@ def test_objects_rest_on_the_floor_without_drifting(object_name):
         p = plant.EvalBodyPoseInWorld(plant_context, station.object_body).translation()
         drift = max(drift, np.linalg.norm(p - p0))
     assert drift < 0.6e-3  # settling into its equilibrium penetration, no walking
+
+
+def test_finger_joints_carry_their_drives_reflected_inertia():
+    """rho^2 I_rotor on every finger joint (the geared micro motors), none on the arm's:
+    it is what keeps the contact solver from seeing a fingertip of a few grams."""
+    _, station = MakeStation(Scenario())
+    plant = station.plant
+    context = plant.CreateDefaultContext()
+    reflected = geo.FINGER_GEAR_RATIO ** 2 * geo.FINGER_ROTOR_INERTIA
+    assert reflected == pytest.approx(1e-4)
+    for name in geo.ALL_JOINTS:
+        actuator = plant.GetJointActuatorByName(name)
+        expected = reflected if name.startswith("finger") else 0.0
+        assert actuator.calc_reflected_inertia(context) == pytest.approx(expected), name
