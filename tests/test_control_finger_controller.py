@@ -127,24 +127,49 @@ def test_repush_speed_is_vp_times_ratio(ratio):
                                [-0.002 * ratio * DT, 0.002 * ratio * DT], atol=1e-15)
 
 
+def _steady(mode, forces):
+    """A state whose last sample read `forces` (2,) N, so a sample reading them again
+    shows no rise."""
+    return _state(mode, sample_forces=np.array(forces, float))
+
+
 def test_soft_repush_stops_at_F1():
-    state = _state(FingerMode.REPUSH)
     soft = dict(stiffness_class=SOFT, velocity_ratio=0.25)
+    state = _steady(FingerMode.REPUSH, (0.49, 0.6))
     _, out = _step(state, element_forces=_forces(0.49, 0.6), **soft)
     assert out.mode == FingerMode.REPUSH
     # finger 2 reached F1 and waits; finger 1 keeps closing
     np.testing.assert_allclose(out.fingertip_x_FG - state.fingertip_x_FG,
                                [-0.002 * 0.25 * DT, 0.0], atol=1e-15)
+    state = _steady(FingerMode.REPUSH, (0.5, 0.6))
     _, out = _step(state, element_forces=_forces(0.5, 0.6), **soft)
     assert out.mode == FingerMode.HOLD and out.status == FingerStatus.GRASPING_ENDED
     np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
 
 
 def test_hard_repush_goes_past_F1_to_the_firm_target():
-    state = _state(FingerMode.REPUSH)
     hard = dict(stiffness_class=HARD, velocity_ratio=1.25)
-    assert _step(state, element_forces=_forces(0.9, 0.9), **hard)[1].mode == FingerMode.REPUSH
-    assert _step(state, element_forces=_forces(1.2, 1.3), **hard)[1].mode == FingerMode.HOLD
+    _, out = _step(_steady(FingerMode.REPUSH, (0.9, 0.9)), element_forces=_forces(0.9, 0.9),
+                   **hard)
+    assert out.mode == FingerMode.REPUSH
+    _, out = _step(_steady(FingerMode.REPUSH, (1.2, 1.3)), element_forces=_forces(1.2, 1.3),
+                   **hard)
+    assert out.mode == FingerMode.HOLD
+
+
+def test_repush_stops_a_sample_early_when_the_force_is_climbing():
+    """0.6 -> 1.0 N in one sample: the next reads ~1.4 N, past the 1.2 N target, so the
+    finger stops now, while a finger whose force is steady at 1.0 N keeps closing."""
+    hard = dict(stiffness_class=HARD, velocity_ratio=1.25)
+    state = _state(FingerMode.REPUSH, sample_forces=np.array([0.6, 1.0]))
+    next_state, out = _step(state, element_forces=_forces(1.0, 1.0), **hard)
+    assert out.mode == FingerMode.REPUSH
+    np.testing.assert_allclose(out.fingertip_x_FG - state.fingertip_x_FG,
+                               [0.0, 0.002 * 1.25 * DT], atol=1e-15)
+    # Between samples the extrapolation holds: no new sample, same decision.
+    _, out = _step(next_state, element_forces=_forces(1.0, 1.0), **hard)
+    np.testing.assert_allclose(out.fingertip_x_FG - next_state.fingertip_x_FG,
+                               [0.0, 0.002 * 1.25 * DT], atol=1e-15)
 
 
 @pytest.mark.parametrize("mode", [FingerMode.GRASP, FingerMode.CLASSIFY, FingerMode.REPUSH])

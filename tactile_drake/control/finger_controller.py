@@ -79,12 +79,19 @@ class FingerControllerConfig:
         contact_force       contact if any F_k > contact_force
         soft_target_force   F1: a soft object's re-push stops once F_k >= F1
         firm_target_force   medium/hard objects' re-push target (<= F2)
+                            (REPUSH compares the target with F_k extrapolated one
+                            sample ahead, F_k + (F_k - F_k of the sample before): the
+                            reading is up to a sample old, and on a hard object the
+                            force climbs ~0.4 N per sample at v_p x 1.25)
         max_force           F2: closing with any F_k >= F2 is an emergency stop while
                             grasping, and ends a hold re-push step
         grip_margin         k: while holding, a finger also re-pushes when F_k < k x T_k,
                             T_k = |sum of its elements' measured shear| (the load the
                             grip carries): steady sliding moves no centroid, so slip
-                            alone misses a load that outgrows the grip (k ~ 1/mu; 0 off)
+                            alone misses a load that outgrows the grip (0 off). The grip
+                            then holds a sudden load k mu times the carried one before
+                            it re-pushes (mu = 0.75 on paper: 1.9x, the 60 -> 90 ml
+                            pour of seed 001 is 1.5x)
         hold_max_force      a hold re-push step starts only while every F_k is below it:
                             F2 minus what one step can add on a hard object (a step of
                             0.2 mm at ~1.5 N/mm), since F is read only every 100 ms
@@ -106,7 +113,7 @@ class FingerControllerConfig:
     firm_target_force: float = 1.2
     max_force: float = 1.8
     hold_max_force: float = 1.4
-    grip_margin: float = 2.0
+    grip_margin: float = 2.5
     slip_threshold_grasp: float = 0.004e-3
     slip_threshold_release: float = 0.004e-3
     # Open 15 mm wider than a 40 mm object on each side: room for it to stand off the
@@ -157,13 +164,16 @@ class FingerControllerState:
     last_sample: the sensor sample value seen last; repush_remaining: m still to close
     in the current hold re-push step; loosen_remaining: m still to open; moved: the
     fingers moved since the last sensor sample (that sample's displacements are then the
-    fingers' own doing, not slip)."""
+    fingers' own doing, not slip); sample_forces, previous_sample_forces (2,): each
+    finger's F_k at the last sample and at the one before it (N)."""
     mode: FingerMode
     fingertip_x_FG: np.ndarray
     last_sample: float = -np.inf
     repush_remaining: float = 0.0
     loosen_remaining: float = 0.0
     moved: bool = False
+    sample_forces: np.ndarray = dc.field(default_factory=lambda: np.zeros(2))
+    previous_sample_forces: np.ndarray = dc.field(default_factory=lambda: np.zeros(2))
 
     @classmethod
     def initial(cls, config):
@@ -247,6 +257,10 @@ def step(state, inputs, config, element_theta, element_phi):
                                                     element_phi))
     mode, repush, loosen = state.mode, state.repush_remaining, state.loosen_remaining
     target_force = config.target_force(inputs.stiffness_class)
+    sample_forces, previous_sample_forces = state.sample_forces, state.previous_sample_forces
+    if new_sample:
+        sample_forces, previous_sample_forces = forces, state.sample_forces
+    forces_ahead = 2.0 * sample_forces - previous_sample_forces
 
     if mode == FingerMode.STANDBY and inputs.arm_command == ArmCommand.START_GRASP:
         mode = FingerMode.GRASP
@@ -256,7 +270,7 @@ def step(state, inputs, config, element_theta, element_phi):
         mode = FingerMode.CLASSIFY
     elif mode == FingerMode.CLASSIFY and inputs.stiffness_class != UNCLASSIFIED:
         mode = FingerMode.REPUSH
-    elif mode == FingerMode.REPUSH and np.all(forces >= target_force):
+    elif mode == FingerMode.REPUSH and np.all(forces_ahead >= target_force):
         mode = FingerMode.HOLD
     elif mode == FingerMode.HOLD and inputs.arm_command == ArmCommand.START_RELEASE:
         mode = FingerMode.RELEASE_WATCH
@@ -279,7 +293,7 @@ def step(state, inputs, config, element_theta, element_phi):
     if mode in (FingerMode.GRASP, FingerMode.CLASSIFY):
         close = np.full(2, config.grasp_speed * dt)
     elif mode == FingerMode.REPUSH:
-        close = np.where(forces < target_force, repush_step, 0.0)
+        close = np.where(forces_ahead < target_force, repush_step, 0.0)
     elif mode in (FingerMode.HOLD, FingerMode.RELEASE_WATCH) and repush > 0.0:
         close = np.full(2, min(repush_step, repush))
         repush = _remaining(repush - close[0])
@@ -300,10 +314,18 @@ def step(state, inputs, config, element_theta, element_phi):
     x = state.fingertip_x_FG + CLOSING_DIRECTION_FG * close
     x = np.array([max(x[0], half_gap), min(x[1], -half_gap)])
     moved = bool(np.any(close != 0.0)) or (state.moved and not new_sample)
-    new_state = FingerControllerState(mode, x, inputs.sample, repush, loosen, moved)
+    new_state = FingerControllerState(mode, x, inputs.sample, repush, loosen, moved,
+                                      sample_forces, previous_sample_forces)
     outputs = FingerControllerOutputs(x, MODE_STATUS[mode], mode == FingerMode.CLASSIFY,
                                       mode, slip_AG)
     return new_state, outputs
+
+
+def _memory(state):
+    """The state's scalars and force history as one discrete-state vector."""
+    return np.concatenate([[state.last_sample, state.repush_remaining,
+                            state.loosen_remaining, float(state.moved)],
+                           state.sample_forces, state.previous_sample_forces])
 
 
 class FingerController(LeafSystem):
@@ -357,10 +379,9 @@ class FingerController(LeafSystem):
         self._request_index = self.DeclareDiscreteState([0.0])
         self._mode_index = self.DeclareDiscreteState([float(initial.mode)])
         self._slip_index = self.DeclareDiscreteState(np.zeros(6))
-        # [last_sample, repush_remaining (m), loosen_remaining (m), moved (0/1)]
-        self._memory_index = self.DeclareDiscreteState(
-            [initial.last_sample, initial.repush_remaining, initial.loosen_remaining,
-             float(initial.moved)])
+        # [last_sample, repush_remaining (m), loosen_remaining (m), moved (0/1),
+        #  sample_forces (2) N, previous_sample_forces (2) N]
+        self._memory_index = self.DeclareDiscreteState(_memory(initial))
         self.DeclareStateOutputPort("fingertip_targets", self._targets_index)
         self.DeclareStateOutputPort("status", self._status_index)
         self.DeclareStateOutputPort("classify_request", self._request_index)
@@ -371,11 +392,13 @@ class FingerController(LeafSystem):
 
     def _update(self, context, state):
         discrete = context.get_discrete_state()
-        last_sample, repush, loosen, moved = discrete.get_vector(self._memory_index).value()
+        memory = discrete.get_vector(self._memory_index).value()
+        last_sample, repush, loosen, moved = memory[:4]
         current = FingerControllerState(
             FingerMode(int(round(discrete.get_vector(self._mode_index).value()[0]))),
             discrete.get_vector(self._targets_index).value().copy(),
-            last_sample, repush, loosen, bool(moved))
+            last_sample, repush, loosen, bool(moved), memory[4:6].copy(),
+            memory[6:8].copy())
         sample = self._sample_port.Eval(context)[0]
         # The frame chain is only used on a new sensor sample: read the arm only then.
         R_AG_FG, joint_angles = np.eye(3), np.zeros((2, 3))
@@ -400,5 +423,4 @@ class FingerController(LeafSystem):
             [float(out.classify_request)])
         groups.get_mutable_vector(self._mode_index).SetFromVector([float(out.mode)])
         groups.get_mutable_vector(self._slip_index).SetFromVector(out.slip_AG.ravel())
-        groups.get_mutable_vector(self._memory_index).SetFromVector(
-            [new.last_sample, new.repush_remaining, new.loosen_remaining, float(new.moved)])
+        groups.get_mutable_vector(self._memory_index).SetFromVector(_memory(new))
