@@ -72,18 +72,16 @@ def test_bad_settings_fail_before_simulating(tmp_path, capsys, overrides, messag
 
 
 def _assert_held_through_the_pours(metrics):
+    """The issue's bounds: slip seen and the grip tightened after every pour, never
+    dropped, at most 2 mm of true slip while held, peak normal force <= F2."""
     assert metrics["lifted_before_first_pour"] and not metrics["dropped"]
     assert metrics["emergency_stop_time_s"] is None
     for pour in metrics["pours"]:
+        assert pour["slip_detected"], pour
         assert pour["grip_tightened"] and pour["repush_events"] >= 1, pour
+    assert metrics["max_slip_while_held_mm"] <= 2.0
     assert max(metrics["peak_total_normal_force_N"]) <= F2
-
-
-RAMPED_POUR_NOT_SEEN_AS_SLIP = (
-    "a 1 s pour loads the grip gradually: each sample's centroid change stays under "
-    "dr_G = 0.004 mm; the grip is tightened by the shear-margin re-push instead")
-CREEP = ("about 2 mm of true slip per pour (6.3 mm in all): the cup creeps while the grip "
-         "catches up, and under load in SAP's regularised friction")
+    assert metrics["success"]
 
 
 def test_cup_is_held_through_three_quick_pours():
@@ -111,12 +109,13 @@ def test_full_run_holds_the_cup_through_the_pours(full_run):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason=RAMPED_POUR_NOT_SEEN_AS_SLIP)
-def test_full_run_sees_slip_after_every_pour(full_run):
-    assert all(pour["slip_detected"] for pour in full_run[0]["pours"])
-
-
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason=CREEP)
-def test_full_run_true_slip_while_held_at_most_2_mm(full_run):
-    assert full_run[0]["max_slip_while_held_mm"] <= 2.0
+def test_a_pour_spread_over_a_second_is_too_gradual_for_dr_G():
+    """The limit of the sensor, not of the grip: 60 ml over 1 s changes no centroid by
+    dr_G in one sample, yet the shear-margin re-push still tightens the grip."""
+    scenario = load_scenario(overrides=["duration_s=20", "weight_change.pours=[[13, 60]]",
+                                        "weight_change.pour_duration_s=1.0"],
+                             defaults=weight_change.default_scenario())
+    _, metrics, _ = weight_change.run(scenario, progress=False)
+    (pour,) = metrics["pours"]
+    assert not pour["slip_detected"] and pour["grip_tightened"]
+    assert not metrics["dropped"] and metrics["max_slip_while_held_mm"] <= 2.0

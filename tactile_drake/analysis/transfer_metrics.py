@@ -63,8 +63,11 @@ def slip_x_AG(signals, scenario, finger):
     return t, x * 1e3
 
 
-def _first_sign(t, x, start, end=None):
-    mask = (t >= start) & (x != 0)
+def _first_sign(t, x, threshold, start, end=None):
+    """Sign of the first x beyond +-threshold in [start, end]: slip toward +-x_AG by
+    the rule the controller releases by (a component, not just a length, above dr_L),
+    so a sideways squeeze of the patch with a stray sign counts for neither."""
+    mask = (t >= start) & (np.abs(x) > threshold)
     if end is not None:
         mask &= t <= end
     idx = np.flatnonzero(mask)
@@ -134,8 +137,9 @@ def compute(signals, scenario):
     # re-push squeezing the patch, not slip).
     lift = first_time(tc, phase == ArmPhase.MOVE3)
     lift_start = lift + scenario.sensor.period if lift is not None else np.inf
-    slip_sign_lifting = _first_sign(t1, x1, lift_start, descend)
-    slip_sign_at_ground = (_first_sign(t1, x1, ground_contact)
+    dr_mm = scenario.finger_controller.slip_threshold_release * 1e3
+    slip_sign_lifting = _first_sign(t1, x1, dr_mm, lift_start, descend)
+    slip_sign_at_ground = (_first_sign(t1, x1, dr_mm, ground_contact)
                            if ground_contact is not None else 0)
 
     success = bool(lifted and not dropped and released_on_ground and emergency is None
