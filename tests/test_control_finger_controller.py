@@ -172,6 +172,18 @@ def test_repush_stops_a_sample_early_when_the_force_is_climbing():
                                [0.0, 0.002 * 1.25 * DT], atol=1e-15)
 
 
+def test_a_hold_that_settled_below_the_grasp_force_is_topped_up():
+    """HOLD began on the extrapolated force; the grip then read 0.45 N < F1 = 0.5 N."""
+    soft = dict(stiffness_class=SOFT, velocity_ratio=0.25)
+    state = _state(FingerMode.HOLD, last_sample=0.0, sample_forces=np.array([0.45, 0.6]))
+    state, out = _step(state, element_forces=_forces(0.45, 0.6), sample=1.0, **soft)
+    assert out.mode == FingerMode.HOLD
+    assert state.repush_remaining > 0.0  # one hold re-push step has begun
+    state = _state(FingerMode.HOLD, last_sample=0.0, sample_forces=np.array([0.5, 0.6]))
+    state, _ = _step(state, element_forces=_forces(0.5, 0.6), sample=1.0, **soft)
+    assert state.repush_remaining == 0.0
+
+
 @pytest.mark.parametrize("mode", [FingerMode.GRASP, FingerMode.CLASSIFY, FingerMode.REPUSH])
 def test_F2_is_an_emergency_stop_while_closing(mode):
     state = _state(mode)

@@ -119,3 +119,16 @@ def test_a_pour_spread_over_a_second_is_too_gradual_for_dr_G():
     (pour,) = metrics["pours"]
     assert not pour["slip_detected"] and pour["grip_tightened"]
     assert not metrics["dropped"] and metrics["max_slip_while_held_mm"] <= 2.0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("y_mm", [245.0, 255.0])
+def test_a_cup_standing_5_mm_off_the_grasping_point_is_still_held(y_mm):
+    """The fingers push it between them; the grip is topped up to F1 before the first
+    pour (it settled at 0.43 N once and the cup fell). Its slip is not bounded here: off
+    centre the 60 ml step tilts it between the fingers (2.7-3.2 mm measured)."""
+    scenario = load_scenario(overrides=[f"scene.object_position_mm=[{y_mm}, -200]"],
+                             defaults=weight_change.default_scenario())
+    _, metrics, _ = weight_change.run(scenario, progress=False)
+    assert metrics["lifted_before_first_pour"] and not metrics["dropped"]
+    assert min(metrics["pours"][0]["measured_total_normal_force_before_N"]) >= 0.5

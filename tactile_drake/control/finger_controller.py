@@ -82,7 +82,8 @@ class FingerControllerConfig:
                             (REPUSH compares the target with F_k extrapolated one
                             sample ahead, F_k + (F_k - F_k of the sample before): the
                             reading is up to a sample old, and on a hard object the
-                            force climbs ~0.4 N per sample at v_p x 1.25)
+                            force climbs ~0.4 N per sample at v_p x 1.25; a grip that
+                            settles below the target is topped up in HOLD)
         max_force           F2: closing with any F_k >= F2 is an emergency stop while
                             grasping, and ends a hold re-push step
         grip_margin         k: while holding, a finger also re-pushes when F_k < k x T_k,
@@ -257,6 +258,9 @@ def step(state, inputs, config, element_theta, element_phi):
                                                     element_phi))
     mode, repush, loosen = state.mode, state.repush_remaining, state.loosen_remaining
     target_force = config.target_force(inputs.stiffness_class)
+    # The grasp force exists once the class is known (it sets F1 or the firm target).
+    below_target = (new_sample and inputs.stiffness_class != UNCLASSIFIED
+                    and np.any(forces < target_force))
     sample_forces, previous_sample_forces = state.sample_forces, state.previous_sample_forces
     if new_sample:
         sample_forces, previous_sample_forces = forces, state.sample_forces
@@ -279,11 +283,12 @@ def step(state, inputs, config, element_theta, element_phi):
         mode, repush, loosen = FingerMode.LOOSEN, 0.0, config.loosen_distance
     elif mode == FingerMode.RELEASE_ENDED and inputs.arm_command == ArmCommand.RETURN:
         mode = FingerMode.STANDBY
-    # Hold: any slip re-pushes (seed 000 §IV step 3). Watching for the ground: only slip
+    # Hold: any slip re-pushes (seed 000 §IV step 3), and so does a grip short of its
+    # shear margin or relaxed below the grasp force. Watching for the ground: only slip
     # toward +x_AG (the object sliding out of the grip) does; other slip would move the
     # fingers and so blind the next samples, where the ground contact shows.
     slipping_out = settled and np.any(slip_AG[:, 0] > config.slip_threshold_release)
-    if ((mode == FingerMode.HOLD and (slipping or short_of_margin))
+    if ((mode == FingerMode.HOLD and (slipping or short_of_margin or below_target))
             or (mode == FingerMode.RELEASE_WATCH and slipping_out)):
         if forces.max() < config.hold_max_force:
             repush = config.hold_repush_distance
