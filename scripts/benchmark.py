@@ -8,9 +8,11 @@ one core with `taskset -c 1 python scripts/benchmark.py`):
             at 41, 164 and 656 elements, and the whole sample from Drake's contact
             results at 41 elements;
   transfer  the 120 s transfer runs: whole-diagram real-time factor and the share of wall
-            time spent in our own Python systems, per system.
+            time spent in our own Python systems, per system;
+  hold      the plant alone with the fingers open vs closed on each object: what the
+            dome-object hydroelastic contact costs per step (not in the default set).
 
-    python scripts/benchmark.py [station sensor transfer] [--repeats 3] ...
+    python scripts/benchmark.py [station sensor transfer hold] [--repeats 3] ...
 """
 
 import argparse
@@ -19,18 +21,23 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
+from tactile_drake import arm_geometry as geo
+from tactile_drake.contact_summary import dome_contact_summary
 from tactile_drake.experiments import squeeze_demo, transfer
 from tactile_drake.experiments.grasp_loop import add_grasp_systems, simulate_grasp
 from tactile_drake.experiments.runner import simulate
+from tactile_drake.kinematics import joint_targets
+from tactile_drake.objects import OBJECTS
 from tactile_drake.profiling import timed_callbacks
 from tactile_drake.scenario import load_scenario
 from tactile_drake.sensor.bench import time_measure
 from tactile_drake.sensor.config import SensorConfig
 from tactile_drake.sensor.system import add_sensor
-from tactile_drake.station import AddStation
+from tactile_drake.station import AddStation, MakeStation
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 from conftest import press_rig_scenario  # noqa: E402
@@ -128,11 +135,45 @@ def bench_transfer(args):
             print(f"      {key:38s} {seconds / scenario.duration_s * 1e3:7.2f} ms per sim s")
 
 
+def bench_hold(args):
+    print("\nHold: the station's plant alone, the hand at the transfer's grasping point, "
+          "fingers open vs closed on the object (1 s settle, 5 s timed)")
+    print(f"{'object':>12} {'mesh hint':>10} {'open us/step':>13} {'held us/step':>13} "
+          f"{'faces/dome':>11}")
+    for obj in args.objects:
+        for hint in args.hints:
+            scenario = load_scenario(overrides=[f"scene.object={obj}",
+                                                f"fingertip.resolution_hint={hint}"],
+                                     defaults=transfer.default_scenario())
+            diagram, station = MakeStation(scenario)
+            p_AG = np.array(scenario.arm_trajectory.p_AG_grasp)
+            half_width = OBJECTS[obj].half_width + geo.DOME_RADIUS - 0.3e-3
+            row = []
+            for x in (scenario.finger_controller.initial_fingertip_x_FG[0], half_width):
+                simulator = Simulator(diagram)
+                context = simulator.get_mutable_context()
+                q = joint_targets(p_AG, x, x)
+                diagram.GetInputPort("arm.desired_state").FixValue(
+                    context, np.concatenate([q, 0 * q]))
+                plant_context = station.plant.GetMyMutableContextFromRoot(context)
+                station.plant.SetPositions(plant_context, station.arm, q)
+                simulator.AdvanceTo(1.0)
+                start = time.perf_counter()
+                simulator.AdvanceTo(6.0)
+                row.append((time.perf_counter() - start) / 5.0
+                           * scenario.plant_config.time_step * 1e6)
+            results = station.plant.get_contact_results_output_port().Eval(plant_context)
+            faces = [int(dome_contact_summary(results, station.dome_geometry_ids[name])[3])
+                     for name in geo.SENSOR_NAMES]
+            print(f"{obj:>12} {hint * 1e3:8.1f}mm {row[0]:13.0f} {row[1]:13.0f} "
+                  f"{str(faces):>11}")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("which", nargs="*", default=["station", "sensor", "transfer"],
-                        choices=["station", "sensor", "transfer"])
+                        choices=["station", "sensor", "transfer", "hold"])
     parser.add_argument("--objects", nargs="+", default=["paper_box", "wood_block"])
     parser.add_argument("--time-steps", type=float, nargs="+", default=[0.001, 0.005, 0.01])
     parser.add_argument("--hints", type=float, nargs="+", default=[0.005, 0.002])
@@ -142,7 +183,8 @@ def main():
     args = parser.parse_args()
     start = time.perf_counter()
     for which in args.which:
-        {"station": bench_station, "sensor": bench_sensor, "transfer": bench_transfer}[which](args)
+        {"station": bench_station, "sensor": bench_sensor, "transfer": bench_transfer,
+         "hold": bench_hold}[which](args)
     print(f"(benchmark took {time.perf_counter() - start:.0f} s)")
 
 
