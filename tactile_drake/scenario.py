@@ -75,8 +75,8 @@ def _default_plant_config():
     # dome mesh: RTF 12 at 10 ms, 6 at 5 ms, 1.3 at 1 ms).
     # Stiction tolerance 10 um/s: the lagged model's friction is regularised with
     # max(v_s, a solver term), and a held object creeps at about that speed times
-    # r / sqrt(1 - r^2) (r = load / friction limit); Drake's 0.1 mm/s lets a cup that
-    # is held for 45 s creep 4 mm.
+    # r / sqrt(1 - r^2) (r = load / friction limit); with Drake's 0.1 mm/s the held cup
+    # of the weight change crept 0.10-0.16 mm/s, with 10 um/s 0.01-0.03 mm/s.
     return MultibodyPlantConfig(time_step=0.01,
                                 contact_model="hydroelastic_with_fallback",
                                 discrete_contact_approximation="lagged",
