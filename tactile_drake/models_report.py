@@ -18,11 +18,11 @@ def _joint_line(joint):
     return f"  joint {joint.name():18s} {joint.type_name():10s}{limits}"
 
 
-def describe_models(scenario):
-    _, station = MakeStation(scenario)
+def describe_models(station_config):
+    _, station = MakeStation(station_config)
     plant = station.plant
-    lines = [f"time step {scenario.plant_config.time_step} s, contact model "
-             f"'{scenario.plant_config.contact_model}'"]
+    lines = [f"time step {station_config.plant_config.time_step} s, contact model "
+             f"'{station_config.plant_config.contact_model}'"]
     for index in range(plant.num_model_instances()):
         model = ModelInstanceIndex(index)
         bodies = plant.GetBodyIndices(model)

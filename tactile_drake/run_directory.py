@@ -8,11 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
+from tactile_drake.errors import RunDirectoryError
+
 PARTIAL_SUFFIX = ".partial"
-
-
-class RunDirectoryError(ValueError):
-    pass
 
 
 def check_target(out_dir, overwrite):
@@ -23,6 +21,16 @@ def check_target(out_dir, overwrite):
                                 "replace it or choose another --out")
     if out_dir.exists() and not out_dir.is_dir():
         raise RunDirectoryError(f"'{out_dir}' exists and is not a directory")
+
+
+def check_file_target(path, what):
+    """Refuse a file to be written later (e.g. the Meshcat replay) whose folder is missing
+    or which is a directory (before anything runs)."""
+    path = Path(path)
+    if not path.parent.is_dir():
+        raise RunDirectoryError(f"{what} '{path}': folder '{path.parent}' does not exist")
+    if path.is_dir():
+        raise RunDirectoryError(f"{what} '{path}' is a directory")
 
 
 @contextlib.contextmanager

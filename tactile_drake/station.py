@@ -1,4 +1,5 @@
-"""The station: scenario in, plant + scene graph (+ optional Meshcat) out.
+"""The station: StationConfig in, plant + scene graph (+ optional Meshcat) out. It knows
+no sensor, controller or experiment.
 
 `AddStation` adds the named systems into a caller's builder, so experiments can wire
 sensors and controllers beside the plant; `MakeStation` wraps the same in a diagram with
@@ -22,7 +23,8 @@ from pydrake.systems.framework import DiagramBuilder
 
 from tactile_drake import arm_geometry as geo
 from tactile_drake.objects import OBJECTS
-from tactile_drake.scenario import ScenarioError
+from tactile_drake.errors import ScenarioError
+from tactile_drake.station_config import StationConfig
 
 MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
 PACKAGE_XML = MODELS_DIR / "package.xml"
@@ -52,14 +54,19 @@ def make_parser(plant):
     return parser
 
 
-def AddStation(builder, scenario, meshcat=None):
-    """Add the plant, scene graph and (when given a Meshcat) the visualizers."""
-    plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
+def AddStation(builder, station_config, meshcat=None):
+    """Add the plant, scene graph and (when given a Meshcat) the visualizers of a
+    StationConfig (validated first)."""
+    if not isinstance(station_config, StationConfig):
+        raise TypeError(f"AddStation takes a StationConfig (Scenario.station_config()), "
+                        f"got {type(station_config).__name__}")
+    station_config.validate()
+    plant, scene_graph = AddMultibodyPlant(station_config.plant_config, builder)
     plant.set_name("plant")
     scene_graph.set_name("scene_graph")
     parser = make_parser(plant)
     try:
-        ProcessModelDirectives(ModelDirectives(directives=scenario.directives), parser)
+        ProcessModelDirectives(ModelDirectives(directives=station_config.directives), parser)
     except RuntimeError as e:
         raise ScenarioError(f"directives: {e}") from None
     handles = StationHandles(plant=plant, scene_graph=scene_graph)
@@ -67,7 +74,7 @@ def AddStation(builder, scenario, meshcat=None):
         handles.arm = plant.GetModelInstanceByName("arm")
         handles.X_W_AG = (_welded_pose_in_world(plant, plant.GetBodyByName("torso"))
                           @ plant.GetFrameByName("AG").GetFixedPoseInBodyFrame())
-        _add_arm_scene(parser, plant, scenario.scene, handles)
+        _add_arm_scene(parser, plant, station_config.scene, handles)
         for finger in geo.FINGER_NAMES:
             name = geo.sensor_frame_name(finger)
             handles.sensor_frames[name] = plant.GetFrameByName(name)
@@ -75,7 +82,7 @@ def AddStation(builder, scenario, meshcat=None):
                 plant, scene_graph, plant.GetBodyByName(f"finger{finger}_link3"))
     elif plant.HasModelInstanceNamed("press_rig"):
         handles.press_rig = plant.GetModelInstanceByName("press_rig")
-        _add_press_rig_scene(parser, plant, scenario.scene, handles)
+        _add_press_rig_scene(parser, plant, station_config.scene, handles)
         handles.sensor_frames["rig_sensor"] = plant.GetFrameByName("rig_sensor")
         handles.dome_geometry_ids["rig_sensor"] = _dome_geometry(
             plant, scene_graph, plant.GetBodyByName("rig_dome"))
@@ -83,28 +90,29 @@ def AddStation(builder, scenario, meshcat=None):
         raise ScenarioError("directives: add a model named 'arm' (scenes/arm_on_floor."
                             "dmd.yaml) or 'press_rig' (scenes/press_rig.dmd.yaml)")
     _apply_fingertip_properties(plant, scene_graph, handles.dome_geometry_ids.values(),
-                                scenario.fingertip)
+                                station_config.fingertip)
     plant.Finalize()
     if handles.arm is not None and handles.object_body is not None \
-            and not OBJECTS[scenario.scene.object].welded:
-        plant.SetDefaultFloatingBaseBodyPose(handles.object_body, _object_pose(scenario.scene, handles))
+            and not OBJECTS[station_config.scene.object].welded:
+        plant.SetDefaultFloatingBaseBodyPose(handles.object_body,
+                                             _object_pose(station_config.scene, handles))
     if meshcat is not None:
         if handles.X_W_AG is not None:  # look at the workspace in front of the shoulder
             meshcat.SetCameraPose(camera_in_world=[0.75, 0.65, 0.45],
                                   target_in_world=[0.25, 0.15, 0.03])
         handles.meshcat_visualizer = MeshcatVisualizer.AddToBuilder(
             builder, scene_graph, meshcat, MeshcatVisualizerParams())
-        if scenario.meshcat.show_contact_forces:
+        if station_config.meshcat.show_contact_forces:
             ContactVisualizer.AddToBuilder(builder, plant, meshcat,
                                            ContactVisualizerParams())
     return handles
 
 
-def MakeStation(scenario, meshcat=None):
+def MakeStation(station_config, meshcat=None):
     """A diagram of the station with exported ports: `arm.desired_state` (or
     `press_rig.actuation`), `plant.state`, `plant.contact_results`, `plant.body_poses`."""
     builder = DiagramBuilder()
-    handles = AddStation(builder, scenario, meshcat)
+    handles = AddStation(builder, station_config, meshcat)
     plant = handles.plant
     if handles.arm is not None:
         builder.ExportInput(plant.get_desired_state_input_port(handles.arm),

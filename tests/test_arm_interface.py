@@ -3,8 +3,8 @@ import numpy as np
 from tactile_drake import arm_geometry as geo
 from tactile_drake.control.arm_interface import ArmInterface, R_AG_FG_from_arm_joints
 from tactile_drake.kinematics import R_AG_FG_GRASP, joint_targets
-from tactile_drake.scenario import Scenario
 from tactile_drake.station import MakeStation
+from tactile_drake.station_config import StationConfig
 
 
 def test_contract():
@@ -30,7 +30,7 @@ def test_one_update_turns_task_targets_into_joint_targets():
 
 
 def test_measured_R_AG_FG_matches_drake_kinematics():
-    diagram, station = MakeStation(Scenario())
+    diagram, station = MakeStation(StationConfig())
     plant = station.plant
     context = plant.CreateDefaultContext()
     rng = np.random.default_rng(3)

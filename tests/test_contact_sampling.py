@@ -5,15 +5,14 @@ from pydrake.systems.analysis import Simulator
 from tactile_drake import arm_geometry as geo
 from tactile_drake.sensor.contact_sampling import _barycentric_grid, sample_dome_contact
 from tactile_drake.station import MakeStation
-
-from conftest import press_rig_scenario
+from tactile_drake.station_config import press_rig_config
 
 
 def _pressed(actuation, object_name="wood_block", hint=None):
-    scenario = press_rig_scenario(object_name)
+    config = press_rig_config(object_name)
     if hint is not None:
-        scenario.fingertip.resolution_hint = hint
-    diagram, station = MakeStation(scenario)
+        config.fingertip.resolution_hint = hint
+    diagram, station = MakeStation(config)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     diagram.GetInputPort("press_rig.actuation").FixValue(context, actuation)

@@ -1,6 +1,6 @@
 import pytest
 
-from tactile_drake.scenario import (Scenario, ScenarioError, dump_scenario, load_scenario,
+from tactile_drake.experiments.scenario import (Scenario, ScenarioError, dump_scenario, load_scenario,
                                     parse_override, scenario_from_yaml)
 
 

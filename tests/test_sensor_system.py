@@ -12,15 +12,14 @@ from pydrake.systems.framework import DiagramBuilder
 from tactile_drake.sensor.config import SensorConfig
 from tactile_drake.sensor.system import OpticalTactileSensor, add_sensor
 from tactile_drake.station import AddStation, MakeStation
-
-from conftest import press_rig_scenario
+from tactile_drake.station_config import press_rig_config
 
 N = 41
 
 
 def _rig(object_name="wood_block", tilt_deg=0.0):
     builder = DiagramBuilder()
-    station = AddStation(builder, press_rig_scenario(object_name, tilt_deg))
+    station = AddStation(builder, press_rig_config(object_name, tilt_deg))
     sensor = add_sensor(builder, station, "rig_sensor", SensorConfig())
     builder.ExportInput(station.plant.get_actuation_input_port(station.press_rig), "u")
     diagram = builder.Build()
@@ -50,7 +49,7 @@ def test_contract_and_one_update_with_fixed_inputs():
     layout, optics = config.make_layout(), config.make_optics()
     calibration = config.load_calibration(layout, optics)
     # Contact results of a dome pressed with 1 N, taken from the rig's plant.
-    diagram, station = MakeStation(press_rig_scenario())
+    diagram, station = MakeStation(press_rig_config())
     simulator = Simulator(diagram)
     diagram.GetInputPort("press_rig.actuation").FixValue(simulator.get_mutable_context(),
                                                          [0, 0, -1.0, 0])
@@ -175,6 +174,6 @@ def test_non_positive_period_is_refused_at_construction():
     with pytest.raises(ValueError, match="period must be > 0"):
         OpticalTactileSensor(0, RigidTransform(), None, layout, optics,
                              config.load_calibration(layout, optics), period=0.0)
-    from tactile_drake.scenario import ScenarioError, load_scenario
+    from tactile_drake.experiments.scenario import ScenarioError, load_scenario
     with pytest.raises(ScenarioError, match="'sensor': period must be > 0"):
         load_scenario(overrides=["sensor.period=0"])

@@ -5,12 +5,11 @@ from pydrake.systems.analysis import Simulator
 
 from tactile_drake import arm_geometry as geo
 from tactile_drake.contact_summary import dome_contact_summary
+from tactile_drake.errors import ScenarioError
 from tactile_drake.kinematics import joint_targets
 from tactile_drake.objects import OBJECTS
-from tactile_drake.scenario import Scenario, ScenarioError
 from tactile_drake.station import MakeStation, hydroelastic_geometry_names
-
-from conftest import press_rig_scenario
+from tactile_drake.station_config import StationConfig, press_rig_config
 
 MOVING_RIG_BODIES = ("rig_carriage_z", "rig_dome")  # those that ride the z joint
 
@@ -18,7 +17,7 @@ MOVING_RIG_BODIES = ("rig_carriage_z", "rig_dome")  # those that ride the z join
 def _press(object_name, force_N, duration=0.8):
     """Press the rig's dome down on the object with a constant joint force; return the
     contact summary on the dome and the total downward load (command + rig weight)."""
-    diagram, station = MakeStation(press_rig_scenario(object_name))
+    diagram, station = MakeStation(press_rig_config(object_name))
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     diagram.GetInputPort("press_rig.actuation").FixValue(context, [0, 0, -force_N, 0])
@@ -43,7 +42,7 @@ def test_fingertip_contact_is_hydroelastic_and_matches_the_press(object_name, fo
 
 
 def test_every_collision_geometry_is_hydroelastic():
-    _, station = MakeStation(Scenario())
+    _, station = MakeStation(StationConfig())
     kinds = hydroelastic_geometry_names(station.scene_graph)
     assert set(kinds) >= {"arm::finger1_link3/dome", "arm::finger2_link3/dome",
                           "paper_box::body/collision", "floor::body/collision"}
@@ -52,10 +51,10 @@ def test_every_collision_geometry_is_hydroelastic():
 
 
 def test_object_rests_on_the_floor_at_its_ag_position():
-    scenario = Scenario()
-    scenario.scene.object = "wood_block"
-    scenario.scene.object_position_mm = [240.0, -190.0]
-    diagram, station = MakeStation(scenario)
+    config = StationConfig()
+    config.scene.object = "wood_block"
+    config.scene.object_position_mm = [240.0, -190.0]
+    diagram, station = MakeStation(config)
     context = diagram.CreateDefaultContext()
     plant = station.plant
     X_AG_O = plant.CalcRelativeTransform(plant.GetMyContextFromRoot(context),
@@ -66,25 +65,25 @@ def test_object_rests_on_the_floor_at_its_ag_position():
 
 
 def test_station_exports_dotted_ports():
-    diagram, _ = MakeStation(Scenario())
+    diagram, _ = MakeStation(StationConfig())
     assert diagram.HasInputPort("arm.desired_state")
     for name in ("plant.state", "plant.contact_results", "plant.body_poses"):
         assert diagram.HasOutputPort(name)
 
 
 def test_missing_model_file_is_named():
-    scenario = Scenario(directives=[ModelDirective(add_directives=AddDirectives(
+    config = StationConfig(directives=[ModelDirective(add_directives=AddDirectives(
         file="package://tactile_drake/scenes/no_such_scene.dmd.yaml"))])
     with pytest.raises(ScenarioError, match="no_such_scene"):
-        MakeStation(scenario)
+        MakeStation(config)
 
 
 @pytest.mark.parametrize("object_name", ["paper_box", "wood_block", "aluminium_block",
                                          "paper_cup"])
 def test_objects_rest_on_the_floor_without_drifting(object_name):
-    scenario = Scenario()
-    scenario.scene.object = object_name
-    diagram, station = MakeStation(scenario)
+    config = StationConfig()
+    config.scene.object = object_name
+    diagram, station = MakeStation(config)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     q = joint_targets(np.array([0.18, 0.25, -0.1]), 0.035, 0.035)  # arm well clear
@@ -104,7 +103,7 @@ def test_objects_rest_on_the_floor_without_drifting(object_name):
 def test_finger_joints_carry_their_drives_reflected_inertia():
     """rho^2 I_rotor on every finger joint (the geared micro motors), none on the arm's:
     it is what keeps the contact solver from seeing a fingertip of a few grams."""
-    _, station = MakeStation(Scenario())
+    _, station = MakeStation(StationConfig())
     plant = station.plant
     context = plant.CreateDefaultContext()
     reflected = geo.FINGER_GEAR_RATIO ** 2 * geo.FINGER_ROTOR_INERTIA

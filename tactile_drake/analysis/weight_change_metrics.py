@@ -22,27 +22,10 @@ from tactile_drake.analysis.transfer_metrics import (DROPPED_SLIP_MM, LIFTED_MM,
                                                      object_mass_kg, relative_slip_mm)
 from tactile_drake.control.finger_controller import FingerMode
 from tactile_drake.control.handshake import FingerStatus
+from tactile_drake.experiments.configs import mass_schedule
 from tactile_drake.truth_probe import truth_slices
 
-WATER_KG_PER_ML = 1e-3
 MAX_SLIP_WHILE_HELD_MM = 2.0  # what the issue holds the run to
-
-
-POUR_STEP_S = 0.05  # mass updates while a pour runs
-
-
-def mass_schedule(base_mass_kg, pours, pour_duration_s=0.0):
-    """[(time_s, mass_kg)]: the object's mass from each time on; pours are
-    [time_s, volume_ml] in increasing time, each spread linearly over pour_duration_s."""
-    schedule, mass = [], base_mass_kg
-    for time_s, volume_ml in pours:
-        steps = max(1, int(round(pour_duration_s / POUR_STEP_S)))
-        added = volume_ml * WATER_KG_PER_ML
-        for k in range(1, steps + 1):
-            schedule.append((float(time_s) + (k - 1) * pour_duration_s / steps,
-                             mass + added * k / steps))
-        mass += added
-    return schedule
 
 
 def finger_joint_angles(arm_state, finger):

@@ -3,40 +3,18 @@ sudden weight change, centre / edge push). Each `validate()` checks what the con
 alone can tell; what depends on the rest of the scenario (the run's duration, the
 object's shape) is checked by the experiment's `check_scenario` before it builds.
 
-Kept free of the station and the experiments so `tactile_drake.scenario` can hold them.
+Kept free of the station and the experiment builders so the scenario
+(`tactile_drake.experiments.scenario`) can hold them.
 """
 
 import dataclasses as dc
 import math
 
-from tactile_drake.control.arm_trajectory import ArmTrajectoryConfig
-from tactile_drake.control.finger_controller import FingerControllerConfig
 from tactile_drake.objects import OBJECTS
 
 PUSH_LOCATIONS = ("center", "edge")
-GRASP_POINT_AG = (0.220, 0.250, -0.200)  # m, seed 000 Table 1's grasping point
-
-
-def carry_trajectory(lift_m=0.030, grasp_point_AG=GRASP_POINT_AG):
-    """Arm waypoints of the grasp-and-hold experiments: the hand starts at the grasping
-    point with the fingers open around the object (initial = A = grasping point, so
-    MOVE1-2 are empty, as on seed 001's test jig), grasps there, lifts by `lift_m`
-    (MOVE4, fast speed, to B) and carries the object at B (release=False)."""
-    grasp = list(grasp_point_AG)
-    lifted = [grasp[0] - lift_m, grasp[1], grasp[2]]  # up is -x_AG
-    return ArmTrajectoryConfig(p_AG_initial=grasp, p_AG_A=grasp, p_AG_grasp=grasp,
-                               p_AG_B=lifted, release=False)
-
-
-def carry_scenario(grasp_point_AG=GRASP_POINT_AG, **scenario_fields):
-    """A Scenario for the grasp-and-hold experiments: carry_trajectory() and the fingers
-    starting 5 mm from a 40 mm object's faces (the test jig of seed 001 Fig. 5 starts
-    next to the object; the transfer opens wider, for an object off its nominal place)."""
-    from tactile_drake.scenario import Scenario  # the scenario imports this module
-    return Scenario(arm_trajectory=carry_trajectory(grasp_point_AG=grasp_point_AG),
-                    finger_controller=FingerControllerConfig(
-                        initial_fingertip_x_FG=[0.035, -0.035]),
-                    **scenario_fields)
+WATER_KG_PER_ML = 1e-3
+POUR_STEP_S = 0.05  # mass updates while a pour runs
 
 
 def _finite(value):
@@ -92,6 +70,21 @@ class WeightChangeConfig:
             previous = time_s
         if not (_finite(self.pour_duration_s) and self.pour_duration_s >= 0):
             raise ValueError(f"pour_duration_s must be >= 0 s, got {self.pour_duration_s}")
+
+
+def mass_schedule(base_mass_kg, pours, pour_duration_s=0.0):
+    """[(time_s, mass_kg)]: the object's mass from each time on; pours are
+    [time_s, volume_ml] in increasing time, each spread linearly over pour_duration_s
+    (what the weight-change run sets in the plant and its analysis reads back)."""
+    schedule, mass = [], base_mass_kg
+    for time_s, volume_ml in pours:
+        steps = max(1, int(round(pour_duration_s / POUR_STEP_S)))
+        added = volume_ml * WATER_KG_PER_ML
+        for k in range(1, steps + 1):
+            schedule.append((float(time_s) + (k - 1) * pour_duration_s / steps,
+                             mass + added * k / steps))
+        mass += added
+    return schedule
 
 
 @dc.dataclass

@@ -1,19 +1,20 @@
 """The typed scenario: one dataclass tree of Drake's own config structs and ours, loaded
 with `yaml_load_typed`, dumped with `yaml_dump_typed`, overridden from the command line
-with `--set dotted.key=value`.
+with `--set dotted.key=value`. It composes the station's fields (`station_config()`
+gives the StationConfig), the sensor, the controllers and the experiment configs, at the
+top level of the YAML.
 
 Every field is checked before anything is built, so bad input stops with one message
 naming the field (as a dotted path) and what would be valid.
 """
 
 import dataclasses as dc
-import math
 import typing
 from pathlib import Path
 
 import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
-from pydrake.multibody.parsing import AddDirectives, ModelDirective
+from pydrake.multibody.parsing import ModelDirective
 from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
@@ -21,75 +22,30 @@ from tactile_drake.control.arm_trajectory import ArmTrajectoryConfig
 from tactile_drake.control.exploration import ExplorationExperimentConfig
 from tactile_drake.control.finger_controller import FingerControllerConfig
 from tactile_drake.control.stiffness import StiffnessConfig
+from tactile_drake.errors import ScenarioError, require_positive
 from tactile_drake.experiments.configs import (PushConfig, StiffnessExperimentConfig,
                                                WeightChangeConfig)
 from tactile_drake.kinematics import UnreachableError, arm_ik
-from tactile_drake.objects import OBJECTS
 from tactile_drake.sensor.config import SensorConfig
+from tactile_drake.station_config import (ARM_SCENE, FingertipConfig, MeshcatConfig,
+                                          SceneConfig, StationConfig, default_plant_config,
+                                          scene_directives)
 
-
-class ScenarioError(ValueError):
-    """A scenario field or file is invalid; the message names it and what is valid."""
-
-
-@dc.dataclass
-class FingertipConfig:
-    """Contact properties of the compliant-hydroelastic fingertip domes (silicone rubber
-    feelers over an acrylic dome). They replace the defaults written in the SDF."""
-    hydroelastic_modulus: float = 1.0e6  # Pa
-    hunt_crossley_dissipation: float = 5.0  # s/m
-    friction: float = 0.8  # static = dynamic Coulomb coefficient
-    resolution_hint: float = 0.005  # m, the dome's tetrahedral mesh
-
-
-@dc.dataclass
-class SceneConfig:
-    """What stands in front of the arm (or under the press rig). Positions are in the arm
-    frame AG, in millimetres; no controller reads any of these."""
-    object: str = "paper_box"
-    # (y_AG, z_AG) of the object's centre; it rests on the floor.
-    object_position_mm: list[float] = dc.field(default_factory=lambda: [250.0, -200.0])
-    object_yaw_deg: float = 0.0
-    # Top of the place table above the floor; 0 means no table (release on the floor).
-    place_surface_height_mm: float = 20.0
-    # (y_AG, z_AG) of the place table's centre.
-    place_table_position_mm: list[float] = dc.field(default_factory=lambda: [250.0, -100.0])
-    # Press rig only: tilt of the pressed surface about the rig's y axis.
-    press_tilt_deg: float = 0.0
-
-
-@dc.dataclass
-class MeshcatConfig:
-    """Visualisation (off unless the CLI asks for it)."""
-    show_contact_forces: bool = False
-
-
-def _default_directives():
-    return [ModelDirective(add_directives=AddDirectives(
-        file="package://tactile_drake/scenes/arm_on_floor.dmd.yaml"))]
-
-
-def _default_plant_config():
-    # 10 ms: the scripted squeeze lifts the same 34-35 mm at 1, 5 and 10 ms, and only
-    # 10 ms meets the real-time-factor target (scripts/benchmark.py, one core, 5 mm
-    # dome mesh: RTF 12 at 10 ms, 6 at 5 ms, 1.3 at 1 ms).
-    # Stiction tolerance 10 um/s: the lagged model's friction is regularised with
-    # max(v_s, a solver term), and a held object creeps at about that speed times
-    # r / sqrt(1 - r^2) (r = load / friction limit); with Drake's 0.1 mm/s the held cup
-    # of the weight change crept 0.10-0.16 mm/s, with 10 um/s 0.01-0.03 mm/s.
-    return MultibodyPlantConfig(time_step=0.01,
-                                contact_model="hydroelastic_with_fallback",
-                                discrete_contact_approximation="lagged",
-                                stiction_tolerance=1.0e-5)
+GRASP_POINT_AG = (0.220, 0.250, -0.200)  # m, seed 000 Table 1's grasping point
+_STATION_FIELDS = tuple(f.name for f in dc.fields(StationConfig))
 
 
 @dc.dataclass
 class Scenario:
+    """One run's whole input: the station, the sensor, the controllers and the
+    experiments' own settings."""
     random_seed: int = 0
     duration_s: float = 10.0
     simulator_config: SimulatorConfig = dc.field(default_factory=SimulatorConfig)
-    plant_config: MultibodyPlantConfig = dc.field(default_factory=_default_plant_config)
-    directives: list[ModelDirective] = dc.field(default_factory=_default_directives)
+    # The station's fields (StationConfig), at the top level as in every scenario file.
+    plant_config: MultibodyPlantConfig = dc.field(default_factory=default_plant_config)
+    directives: list[ModelDirective] = dc.field(
+        default_factory=lambda: scene_directives(ARM_SCENE))
     scene: SceneConfig = dc.field(default_factory=SceneConfig)
     fingertip: FingertipConfig = dc.field(default_factory=FingertipConfig)
     meshcat: MeshcatConfig = dc.field(default_factory=MeshcatConfig)
@@ -104,6 +60,31 @@ class Scenario:
     push: PushConfig = dc.field(default_factory=PushConfig)
     exploration: ExplorationExperimentConfig = dc.field(
         default_factory=ExplorationExperimentConfig)
+
+    def station_config(self):
+        """The StationConfig of this scenario (the same objects, not copies)."""
+        return StationConfig(**{name: getattr(self, name) for name in _STATION_FIELDS})
+
+
+def carry_trajectory(lift_m=0.030, grasp_point_AG=GRASP_POINT_AG):
+    """Arm waypoints of the grasp-and-hold experiments: the hand starts at the grasping
+    point with the fingers open around the object (initial = A = grasping point, so
+    MOVE1-2 are empty, as on seed 001's test jig), grasps there, lifts by `lift_m`
+    (MOVE4, fast speed, to B) and carries the object at B (release=False)."""
+    grasp = list(grasp_point_AG)
+    lifted = [grasp[0] - lift_m, grasp[1], grasp[2]]  # up is -x_AG
+    return ArmTrajectoryConfig(p_AG_initial=grasp, p_AG_A=grasp, p_AG_grasp=grasp,
+                               p_AG_B=lifted, release=False)
+
+
+def carry_scenario(grasp_point_AG=GRASP_POINT_AG, **scenario_fields):
+    """A Scenario for the grasp-and-hold experiments: carry_trajectory() and the fingers
+    starting 5 mm from a 40 mm object's faces (the test jig of seed 001 Fig. 5 starts
+    next to the object; the transfer opens wider, for an object off its nominal place)."""
+    return Scenario(arm_trajectory=carry_trajectory(grasp_point_AG=grasp_point_AG),
+                    finger_controller=FingerControllerConfig(
+                        initial_fingertip_x_FG=[0.035, -0.035]),
+                    **scenario_fields)
 
 
 # ---------------------------------------------------------------------------------------
@@ -205,50 +186,10 @@ def dump_scenario(scenario):
 # ---------------------------------------------------------------------------------------
 # Value checks.
 
-def _require(condition, field, message):
-    if not condition:
-        raise ScenarioError(f"'{field}' {message}")
-
-
-def _positive(value, field):
-    _require(isinstance(value, (int, float)) and math.isfinite(value) and value > 0,
-             field, f"must be a positive number, got {value}")
-
-
 def validate(scenario, check_calibration=True):
     """Raise ScenarioError naming the first invalid field."""
-    _positive(scenario.plant_config.time_step, "plant_config.time_step")
-    _positive(scenario.duration_s, "duration_s")
-    valid_models = ("hydroelastic", "hydroelastic_with_fallback")
-    _require(scenario.plant_config.contact_model in valid_models,
-             "plant_config.contact_model",
-             f"must be one of {valid_models} (the sensor reads hydroelastic pressure "
-             f"fields), got '{scenario.plant_config.contact_model}'")
-    # SAP-based approximations that run this arm's implicit joint PD stably at 10 ms;
-    # 'tamsi' fails to converge and 'sap' goes NaN here.
-    valid_approximations = ("lagged", "similar")
-    _require(scenario.plant_config.discrete_contact_approximation in valid_approximations,
-             "plant_config.discrete_contact_approximation",
-             f"must be one of {valid_approximations}, got "
-             f"'{scenario.plant_config.discrete_contact_approximation}'")
-    ft = scenario.fingertip
-    _positive(ft.hydroelastic_modulus, "fingertip.hydroelastic_modulus")
-    _positive(ft.resolution_hint, "fingertip.resolution_hint")
-    _require(ft.hunt_crossley_dissipation >= 0, "fingertip.hunt_crossley_dissipation",
-             f"must be >= 0, got {ft.hunt_crossley_dissipation}")
-    _require(ft.friction > 0, "fingertip.friction", f"must be > 0, got {ft.friction}")
-    scene = scenario.scene
-    _require(scene.object in OBJECTS or scene.object == "", "scene.object",
-             f"must be one of {', '.join(sorted(OBJECTS))} (or '' for none), "
-             f"got '{scene.object}'")
-    for name in ("object_position_mm", "place_table_position_mm"):
-        value = getattr(scene, name)
-        _require(len(value) == 2, f"scene.{name}",
-                 f"must be [y_AG, z_AG] in mm, got {value}")
-    _require(0 <= scene.place_surface_height_mm <= 100, "scene.place_surface_height_mm",
-             f"must be within [0, 100] mm, got {scene.place_surface_height_mm}")
-    _require(-60 <= scene.press_tilt_deg <= 60, "scene.press_tilt_deg",
-             f"must be within [-60, 60] degrees, got {scene.press_tilt_deg}")
+    scenario.station_config().validate()
+    require_positive(scenario.duration_s, "duration_s")
     try:
         scenario.sensor.validate(check_calibration)
     except (ValueError, FileNotFoundError) as e:

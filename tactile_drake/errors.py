@@ -1,0 +1,28 @@
+"""The project's own exceptions: the bottom layer, importing nothing of the project, so
+every layer can raise them and the command line can turn each into one clear message."""
+
+import math
+
+
+class ScenarioError(ValueError):
+    """A scenario field or file is invalid; the message names it and what is valid."""
+
+
+class UnknownExperimentError(ScenarioError):
+    """No experiment of that name is registered; the message lists the valid names."""
+
+
+class RunDirectoryError(ValueError):
+    """A run directory (or a file written beside it) cannot be written or read; the
+    message names the path."""
+
+
+def require(condition, field, message):
+    """Raise ScenarioError "'field' message" unless `condition`."""
+    if not condition:
+        raise ScenarioError(f"'{field}' {message}")
+
+
+def require_positive(value, field):
+    require(isinstance(value, (int, float)) and math.isfinite(value) and value > 0,
+            field, f"must be a positive number, got {value}")

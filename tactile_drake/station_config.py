@@ -1,0 +1,123 @@
+"""What the station is built from: Drake's plant config and model directives, the scene in
+front of the arm, the fingertip domes' contact properties and the Meshcat options — the
+scope of RussTedrake/manipulation's `Scenario` for `MakeHardwareStation`. No controller,
+sensor or experiment setting is here; the composite scenario above
+(`tactile_drake.experiments.scenario`) carries these fields at the same YAML paths."""
+
+import dataclasses as dc
+
+from pydrake.multibody.parsing import AddDirectives, ModelDirective
+from pydrake.multibody.plant import MultibodyPlantConfig
+
+from tactile_drake.errors import require, require_positive
+from tactile_drake.objects import OBJECTS
+
+ARM_SCENE = "package://tactile_drake/scenes/arm_on_floor.dmd.yaml"
+PRESS_RIG_SCENE = "package://tactile_drake/scenes/press_rig.dmd.yaml"
+
+
+@dc.dataclass
+class FingertipConfig:
+    """Contact properties of the compliant-hydroelastic fingertip domes (silicone rubber
+    feelers over an acrylic dome). They replace the defaults written in the SDF."""
+    hydroelastic_modulus: float = 1.0e6  # Pa
+    hunt_crossley_dissipation: float = 5.0  # s/m
+    friction: float = 0.8  # static = dynamic Coulomb coefficient
+    resolution_hint: float = 0.005  # m, the dome's tetrahedral mesh
+
+
+@dc.dataclass
+class SceneConfig:
+    """What stands in front of the arm (or under the press rig). Positions are in the arm
+    frame AG, in millimetres; no controller reads any of these."""
+    object: str = "paper_box"
+    # (y_AG, z_AG) of the object's centre; it rests on the floor.
+    object_position_mm: list[float] = dc.field(default_factory=lambda: [250.0, -200.0])
+    object_yaw_deg: float = 0.0
+    # Top of the place table above the floor; 0 means no table (release on the floor).
+    place_surface_height_mm: float = 20.0
+    # (y_AG, z_AG) of the place table's centre.
+    place_table_position_mm: list[float] = dc.field(default_factory=lambda: [250.0, -100.0])
+    # Press rig only: tilt of the pressed surface about the rig's y axis.
+    press_tilt_deg: float = 0.0
+
+
+@dc.dataclass
+class MeshcatConfig:
+    """Visualisation (off unless the CLI asks for it)."""
+    show_contact_forces: bool = False
+
+
+def scene_directives(url):
+    """The model directives of one packaged scene file."""
+    return [ModelDirective(add_directives=AddDirectives(file=url))]
+
+
+def default_plant_config():
+    # 10 ms: the scripted squeeze lifts the same 34-35 mm at 1, 5 and 10 ms, and only
+    # 10 ms meets the real-time-factor target (scripts/benchmark.py, one core, 5 mm
+    # dome mesh: RTF 12 at 10 ms, 6 at 5 ms, 1.3 at 1 ms).
+    # Stiction tolerance 10 um/s: the lagged model's friction is regularised with
+    # max(v_s, a solver term), and a held object creeps at about that speed times
+    # r / sqrt(1 - r^2) (r = load / friction limit); with Drake's 0.1 mm/s the held cup
+    # of the weight change crept 0.10-0.16 mm/s, with 10 um/s 0.01-0.03 mm/s.
+    return MultibodyPlantConfig(time_step=0.01,
+                                contact_model="hydroelastic_with_fallback",
+                                discrete_contact_approximation="lagged",
+                                stiction_tolerance=1.0e-5)
+
+
+@dc.dataclass
+class StationConfig:
+    """The station's whole input: `AddStation(builder, station_config)`."""
+    plant_config: MultibodyPlantConfig = dc.field(default_factory=default_plant_config)
+    directives: list[ModelDirective] = dc.field(
+        default_factory=lambda: scene_directives(ARM_SCENE))
+    scene: SceneConfig = dc.field(default_factory=SceneConfig)
+    fingertip: FingertipConfig = dc.field(default_factory=FingertipConfig)
+    meshcat: MeshcatConfig = dc.field(default_factory=MeshcatConfig)
+
+    def validate(self):
+        """Raise ScenarioError naming the first invalid field (the directives are
+        checked by Drake when the station is built)."""
+        plant = self.plant_config
+        require_positive(plant.time_step, "plant_config.time_step")
+        valid_models = ("hydroelastic", "hydroelastic_with_fallback")
+        require(plant.contact_model in valid_models, "plant_config.contact_model",
+                f"must be one of {valid_models} (the sensor reads hydroelastic pressure "
+                f"fields), got '{plant.contact_model}'")
+        # SAP-based approximations that run this arm's implicit joint PD stably at 10 ms;
+        # 'tamsi' fails to converge and 'sap' goes NaN here.
+        valid_approximations = ("lagged", "similar")
+        require(plant.discrete_contact_approximation in valid_approximations,
+                "plant_config.discrete_contact_approximation",
+                f"must be one of {valid_approximations}, got "
+                f"'{plant.discrete_contact_approximation}'")
+        ft = self.fingertip
+        require_positive(ft.hydroelastic_modulus, "fingertip.hydroelastic_modulus")
+        require_positive(ft.resolution_hint, "fingertip.resolution_hint")
+        require(ft.hunt_crossley_dissipation >= 0, "fingertip.hunt_crossley_dissipation",
+                f"must be >= 0, got {ft.hunt_crossley_dissipation}")
+        require(ft.friction > 0, "fingertip.friction", f"must be > 0, got {ft.friction}")
+        scene = self.scene
+        require(scene.object in OBJECTS or scene.object == "", "scene.object",
+                f"must be one of {', '.join(sorted(OBJECTS))} (or '' for none), "
+                f"got '{scene.object}'")
+        for name in ("object_position_mm", "place_table_position_mm"):
+            value = getattr(scene, name)
+            require(len(value) == 2, f"scene.{name}",
+                    f"must be [y_AG, z_AG] in mm, got {value}")
+        require(0 <= scene.place_surface_height_mm <= 100, "scene.place_surface_height_mm",
+                f"must be within [0, 100] mm, got {scene.place_surface_height_mm}")
+        require(-60 <= scene.press_tilt_deg <= 60, "scene.press_tilt_deg",
+                f"must be within [-60, 60] degrees, got {scene.press_tilt_deg}")
+
+
+def press_rig_config(object_name="wood_block", tilt_deg=0.0, time_step=0.005):
+    """One dome on the force-driven press rig over `object_name` (sensor tests and the
+    sensor benchmark)."""
+    config = StationConfig(directives=scene_directives(PRESS_RIG_SCENE),
+                           scene=SceneConfig(object=object_name, press_tilt_deg=tilt_deg))
+    config.plant_config.time_step = time_step
+    return config
+
