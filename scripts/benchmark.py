@@ -17,9 +17,7 @@ one core with `taskset -c 1 python scripts/benchmark.py`):
 
 import argparse
 import statistics
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
@@ -29,18 +27,16 @@ from tactile_drake import arm_geometry as geo
 from tactile_drake.contact_summary import dome_contact_summary
 from tactile_drake.experiments import squeeze_demo, transfer
 from tactile_drake.experiments.grasp_loop import add_grasp_systems, simulate_grasp
-from tactile_drake.experiments.runner import simulate
+from tactile_drake.experiments.runner import simulate_diagram
+from tactile_drake.experiments.scenario import load_scenario
 from tactile_drake.kinematics import joint_targets
 from tactile_drake.objects import OBJECTS
 from tactile_drake.profiling import timed_callbacks
-from tactile_drake.scenario import load_scenario
 from tactile_drake.sensor.bench import time_measure
 from tactile_drake.sensor.config import SensorConfig
 from tactile_drake.sensor.system import add_sensor
 from tactile_drake.station import AddStation, MakeStation
-
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
-from conftest import press_rig_scenario  # noqa: E402
+from tactile_drake.station_config import press_rig_config
 
 
 def time_squeeze(scenario, with_sensors=False):
@@ -51,7 +47,7 @@ def time_squeeze(scenario, with_sensors=False):
     def setup(context):
         squeeze_demo.set_initial_arm_state(diagram, station, context, traj.value(0.0)[:, 0])
 
-    simulator, wall = simulate(diagram, scenario, setup, progress=False)
+    simulator, wall = simulate_diagram(diagram, scenario, setup, progress=False)
     return wall, squeeze_demo.summarize(scenario, loggers, simulator.get_context())
 
 
@@ -83,7 +79,7 @@ def bench_sensor(args):
         print(f"  image pipeline, {n:4d} elements all loaded: {median * 1e3:6.3f} ms")
     # The whole sample from the plant's contact results: the dome pressed with 1 N.
     builder = DiagramBuilder()
-    station = AddStation(builder, press_rig_scenario("wood_block"))
+    station = AddStation(builder, press_rig_config("wood_block"))
     sensor = add_sensor(builder, station, "rig_sensor", SensorConfig())
     builder.ExportInput(station.plant.get_actuation_input_port(station.press_rig), "u")
     diagram = builder.Build()
@@ -145,7 +141,7 @@ def bench_hold(args):
             scenario = load_scenario(overrides=[f"scene.object={obj}",
                                                 f"fingertip.resolution_hint={hint}"],
                                      defaults=transfer.default_scenario())
-            diagram, station = MakeStation(scenario)
+            diagram, station = MakeStation(scenario.station_config())
             p_AG = np.array(scenario.arm_trajectory.p_AG_grasp)
             half_width = OBJECTS[obj].half_width + geo.DOME_RADIUS - 0.3e-3
             row = []

@@ -8,20 +8,14 @@ Examples:
 """
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
+from tactile_drake.errors import RunDirectoryError, ScenarioError
+from tactile_drake.experiments.scenario import load_scenario
 from tactile_drake.kinematics import UnreachableError
-from tactile_drake.run_directory import RunDirectoryError, check_target
-from tactile_drake.scenario import ScenarioError, load_scenario
-
-
-def _experiments():
-    """name -> (module with `run(scenario, meshcat, progress)`, scenario defaults)."""
-    from tactile_drake.experiments import (exploration, push, squeeze_demo, stiffness,
-                                           transfer, weight_change)
-    return {"demo": squeeze_demo, "transfer": transfer, "exploration": exploration,
-            "stiffness": stiffness, "weight-change": weight_change, "push": push}
+from tactile_drake.registry import EXPERIMENTS, get_experiment, reanalyze, run_experiment
 
 
 def _add_scenario_arguments(parser, scenario_help="scenario YAML file"):
@@ -36,8 +30,7 @@ def _add_run_parser(subparsers):
         "run", help="run one experiment and write its run directory",
         description="Run one experiment headless and write DIR with scenario.yaml, "
                     "signals.npz, metrics.json and figures/.")
-    run.add_argument("experiment", help="experiment name: "
-                     "transfer, stiffness, weight-change, push, exploration, demo")
+    run.add_argument("experiment", help="experiment name: " + ", ".join(EXPERIMENTS))
     run.add_argument("--out", type=Path, help="run directory (default runs/NAME)")
     _add_scenario_arguments(run)
     run.add_argument("--object", help="the object (scene.object), e.g. paper_box, "
@@ -53,59 +46,26 @@ def _add_run_parser(subparsers):
 
 
 def cmd_run(args):
-    experiments = _experiments()
-    if args.experiment not in experiments:
-        raise ScenarioError(f"unknown experiment '{args.experiment}'; valid: "
-                            f"{', '.join(sorted(experiments))}")
-    module = experiments[args.experiment]
+    experiment = get_experiment(args.experiment)
     overrides = args.overrides + ([f"scene.object={args.object}"] if args.object else [])
-    scenario = load_scenario(args.scenario, overrides, defaults=module.default_scenario())
-    out_dir = args.out or Path("runs") / args.experiment
-    check_target(out_dir, args.overwrite)
-    meshcat = None
-    if args.meshcat or args.html:
-        from pydrake.geometry import StartMeshcat
-        meshcat = StartMeshcat()
-    signals, metrics, make_figures = module.run(scenario, meshcat, progress=not args.quiet)
-    from tactile_drake.experiments.runner import write_run
-    write_run(out_dir, scenario, signals, metrics, make_figures, args.overwrite)
-    if args.html:
-        args.html.write_text(meshcat.StaticHtml())
-        print(f"replay: {args.html}")
-    print(f"wrote {out_dir}/ (real-time factor {metrics['real_time_factor']:.2f})")
+    scenario = load_scenario(args.scenario, overrides, defaults=experiment.default_scenario())
+    out_dir = args.out or Path("runs") / experiment.name
+    result = run_experiment(experiment.name, scenario, out_dir, overwrite=args.overwrite,
+                            meshcat=args.meshcat or None, html=args.html,
+                            progress=not args.quiet)
+    if result.html:
+        print(f"replay: {result.html}")
+    print(f"wrote {result.out_dir}/ (real-time factor "
+          f"{result.metrics['real_time_factor']:.2f})")
     return 0
 
 
 def cmd_analyze(args):
-    """Recompute metrics and figures of a run directory from its signals.npz."""
-    import json
-
-    import numpy as np
-
-    from tactile_drake.run_directory import write_metrics
-    run_dir = args.run_dir
-    for name in ("scenario.yaml", "signals.npz", "metrics.json"):
-        if not (run_dir / name).is_file():
-            raise RunDirectoryError(f"'{run_dir}' is not a complete run directory: "
-                                    f"{name} is missing")
-    old = json.loads((run_dir / "metrics.json").read_text())
-    experiments = _experiments()
-    if old.get("experiment") not in experiments:
-        raise RunDirectoryError(f"{run_dir / 'metrics.json'}: unknown experiment "
-                                f"{old.get('experiment')!r}")
-    scenario = load_scenario(run_dir / "scenario.yaml")
-    with np.load(run_dir / "signals.npz") as data:
-        signals = {k: data[k] for k in data.files}
-    metrics, make_figures = experiments[old["experiment"]].analyze(signals, scenario)
-    # Wall time is a property of the run, not of its signals: keep the recorded timing.
-    timing = {k: old[k] for k in ("sim_time_s", "wall_time_s", "real_time_factor")
-              if k in old}
-    metrics = {**metrics, **timing}
-    (run_dir / "figures").mkdir(exist_ok=True)
-    make_figures(run_dir / "figures")
-    write_metrics(run_dir / "metrics.json", metrics)
-    changed = sorted(k for k in metrics if metrics[k] != old.get(k))
-    print(f"re-analysed {run_dir}: {len(metrics)} metrics"
+    metrics_file = args.run_dir / "metrics.json"
+    before = json.loads(metrics_file.read_text()) if metrics_file.is_file() else {}
+    metrics = reanalyze(args.run_dir)
+    changed = sorted(k for k in metrics if metrics[k] != before.get(k))
+    print(f"re-analysed {args.run_dir}: {len(metrics)} metrics"
           + (f", changed: {', '.join(changed)}" if changed else ", none changed"))
     return 0
 
@@ -118,7 +78,7 @@ def cmd_reproduce(args):
 
 def cmd_models(args):
     from tactile_drake.models_report import describe_models
-    print(describe_models(load_scenario(args.scenario, args.overrides)))
+    print(describe_models(load_scenario(args.scenario, args.overrides).station_config()))
     return 0
 
 

@@ -8,7 +8,8 @@ import json
 import time
 from pathlib import Path
 
-from tactile_drake.run_directory import check_target
+from tactile_drake.experiments.scenario import load_scenario
+from tactile_drake.registry import check_run, get_experiment, run_experiment
 
 
 @dc.dataclass(frozen=True)
@@ -142,23 +143,24 @@ def report_markdown(out_dir, runs, results):
 
 
 def reproduce(out_dir, overwrite=False, progress=True, runs=None):
-    """Run each experiment into out_dir/NAME, then write out_dir/report.md."""
-    from tactile_drake.cli import main as cli_main  # the same code path a user runs
-
+    """Run each experiment into out_dir/NAME (as `tactile-drake run` does: the same
+    `run_experiment`), then write out_dir/report.md. Every scenario and run directory is
+    checked before the first run starts; a failing run raises its own error."""
     out_dir = Path(out_dir)
     runs = RUNS if runs is None else runs
-    if not overwrite:
-        for run in runs:
-            check_target(out_dir / run.name, overwrite)
+    scenarios = {}
+    for run in runs:
+        scenario = load_scenario(
+            overrides=run.overrides, defaults=get_experiment(run.experiment).default_scenario())
+        check_run(run.experiment, scenario, out_dir / run.name, overwrite=overwrite)
+        scenarios[run.name] = scenario
     results, start = {}, time.perf_counter()
     for run in runs:
         print(f"[{time.perf_counter() - start:6.0f} s] {run.name}", flush=True)
-        argv = ["run", run.experiment, "--out", str(out_dir / run.name)]
-        argv += sum((["--set", o] for o in run.overrides), [])
-        argv += ["--overwrite"] if overwrite else []
-        argv += [] if progress else ["--quiet"]
-        if cli_main(argv) != 0:
-            raise RuntimeError(f"reproduce: run {run.name} failed")
+        result = run_experiment(run.experiment, scenarios[run.name], out_dir / run.name,
+                                overwrite=overwrite, progress=progress)
+        print(f"wrote {result.out_dir}/ (real-time factor "
+              f"{result.metrics['real_time_factor']:.2f})")
         results[run.name] = json.loads((out_dir / run.name / "metrics.json").read_text())
     report = out_dir / "report.md"
     report.write_text(report_markdown(out_dir, runs, results))

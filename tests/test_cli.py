@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from tactile_drake.cli import main
+from tactile_drake.registry import EXPERIMENTS
 from tactile_drake.run_directory import PARTIAL_SUFFIX, staged_run_directory
 
 
@@ -81,11 +82,10 @@ def test_analyze_recomputes_metrics_and_figures_from_signals(tmp_path, capsys):
 
 
 def test_run_help_names_every_experiment(capsys):
-    from tactile_drake.cli import _experiments
     with pytest.raises(SystemExit):
         main(["run", "--help"])
     out = capsys.readouterr().out
-    assert all(name in out for name in _experiments())
+    assert all(name in out for name in EXPERIMENTS)
 
 
 def test_html_replay_is_a_self_contained_page(tmp_path):
@@ -102,7 +102,7 @@ def test_calibrate_writes_a_file_the_sensor_then_loads(tmp_path, capsys):
     assert main(["calibrate", "--out", str(path), "--set",
                  "sensor.optics={read_noise_sigma: 0.4}"]) == 0
     assert path.is_file()
-    from tactile_drake.scenario import load_scenario
+    from tactile_drake.experiments.scenario import load_scenario
     scenario = load_scenario(overrides=[f"sensor.calibration_file={path}",
                                         "sensor.optics={read_noise_sigma: 0.4}"])
     assert scenario.sensor.load_calibration(scenario.sensor.make_layout(),

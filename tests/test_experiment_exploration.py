@@ -11,8 +11,10 @@ import pytest
 from tactile_drake.analysis.exploration_metrics import finger_signals
 from tactile_drake.cli import main
 from tactile_drake.control.exploration import ExplorationExperimentConfig
+from tactile_drake.errors import ScenarioError
 from tactile_drake.experiments import exploration
-from tactile_drake.scenario import ScenarioError, load_scenario
+from tactile_drake.experiments.scenario import load_scenario
+from tactile_drake.registry import run_experiment
 from tactile_drake.sinusoid_profile import SinusoidProfile, sinusoid_obj
 from tactile_drake.station import MODELS_DIR, hydroelastic_geometry_names
 from tactile_drake.truth_probe import truth_slices
@@ -138,7 +140,7 @@ def _assert_forces_regulated(metrics):
 
 
 def _assert_full_period_contour(scenario):
-    _, metrics, _ = exploration.run(scenario, progress=False)
+    metrics = run_experiment("exploration", scenario, progress=False).metrics
     profile = scenario.exploration.object.profile()
     assert metrics["explored_length_mm"] >= profile.period * 1e3
     assert metrics["contour_rms_error_mm"] <= CONTOUR_RMS_LIMIT_MM

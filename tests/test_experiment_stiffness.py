@@ -10,8 +10,10 @@ from tactile_drake.analysis.stiffness_metrics import object_signals, replay_clas
 from tactile_drake.cli import main
 from tactile_drake.control.finger_controller import FingerMode
 from tactile_drake.control.stiffness import STIFFNESS_CLASSES, UNCLASSIFIED, StiffnessConfig
+from tactile_drake.errors import ScenarioError
 from tactile_drake.experiments import stiffness
-from tactile_drake.scenario import ScenarioError, load_scenario
+from tactile_drake.experiments.scenario import load_scenario
+from tactile_drake.registry import run_experiment
 
 N = 41
 
@@ -70,7 +72,7 @@ def test_bad_settings_fail_with_a_clear_message(override, message):
 def test_aluminium_is_hard_and_paper_box_soft():
     """7 s per object is enough to classify (contact about 3 s and 5 s in)."""
     scenario = load_scenario(overrides=["duration_s=7"], defaults=stiffness.default_scenario())
-    _, metrics, _ = stiffness.run(scenario, progress=False)
+    metrics = run_experiment("stiffness", scenario, progress=False).metrics
     aluminium, paper = (metrics["objects"][k] for k in ("aluminium_block", "paper_box"))
     assert aluminium["stiffness_class"] == "hard" and aluminium["delta_F_N"] >= 0.08
     assert paper["stiffness_class"] == "soft" and paper["delta_F_N"] < 0.08

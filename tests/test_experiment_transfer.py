@@ -9,7 +9,7 @@ import pytest
 
 from tactile_drake.cli import main
 from tactile_drake.experiments import transfer
-from tactile_drake.scenario import load_scenario
+from tactile_drake.experiments.scenario import load_scenario
 
 F2 = 1.8
 

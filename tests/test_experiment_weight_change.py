@@ -6,12 +6,14 @@ import json
 import numpy as np
 import pytest
 
-from tactile_drake.analysis.weight_change_metrics import (mass_schedule, relative_slip_mm,
-                                                          repush_onsets, slip_samples)
+from tactile_drake.analysis.weight_change_metrics import (relative_slip_mm, repush_onsets,
+                                                          slip_samples)
 from tactile_drake.cli import main
 from tactile_drake.control.finger_controller import FingerMode
 from tactile_drake.experiments import weight_change
-from tactile_drake.scenario import load_scenario
+from tactile_drake.experiments.configs import mass_schedule
+from tactile_drake.experiments.scenario import load_scenario
+from tactile_drake.registry import run_experiment
 from tactile_drake.truth_probe import TRUTH_SIZE, truth_slices
 
 F2 = 1.8
@@ -89,7 +91,7 @@ def test_cup_is_held_through_three_quick_pours():
     scenario = load_scenario(overrides=["duration_s=25",
                                         "weight_change.pours=[[13, 60], [17, 30], [21, 20]]"],
                              defaults=weight_change.default_scenario())
-    _, metrics, _ = weight_change.run(scenario, progress=False)
+    metrics = run_experiment("weight-change", scenario, progress=False).metrics
     _assert_held_through_the_pours(metrics)
 
 
@@ -115,7 +117,7 @@ def test_a_pour_spread_over_a_second_is_too_gradual_for_dr_G():
     scenario = load_scenario(overrides=["duration_s=20", "weight_change.pours=[[13, 60]]",
                                         "weight_change.pour_duration_s=1.0"],
                              defaults=weight_change.default_scenario())
-    _, metrics, _ = weight_change.run(scenario, progress=False)
+    metrics = run_experiment("weight-change", scenario, progress=False).metrics
     (pour,) = metrics["pours"]
     assert not pour["slip_detected"] and pour["grip_tightened"]
     assert not metrics["dropped"] and metrics["max_slip_while_held_mm"] <= 2.0
@@ -129,6 +131,6 @@ def test_a_cup_standing_5_mm_off_the_grasping_point_is_still_held(y_mm):
     centre the 60 ml step tilts it between the fingers (2.7-3.2 mm measured)."""
     scenario = load_scenario(overrides=[f"scene.object_position_mm=[{y_mm}, -200]"],
                              defaults=weight_change.default_scenario())
-    _, metrics, _ = weight_change.run(scenario, progress=False)
+    metrics = run_experiment("weight-change", scenario, progress=False).metrics
     assert metrics["lifted_before_first_pour"] and not metrics["dropped"]
     assert min(metrics["pours"][0]["measured_total_normal_force_before_N"]) >= 0.5

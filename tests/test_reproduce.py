@@ -1,3 +1,4 @@
+from tactile_drake.registry import EXPERIMENTS
 from tactile_drake.reproduce import RUNS, Claim, Run, reproduce
 
 
@@ -17,8 +18,7 @@ def test_reproduce_writes_a_report_with_every_run_and_claim(tmp_path):
 
 
 def test_every_paper_experiment_is_in_the_default_reproduction():
-    from tactile_drake.cli import _experiments
     experiments = {run.experiment for run in RUNS}
-    assert experiments == set(_experiments()) - {"demo"}
+    assert experiments == set(EXPERIMENTS) - {"demo"}
     assert {run.name for run in RUNS} >= {"transfer-paper-box", "transfer-wood-block",
                                           "push-center", "push-edge"}

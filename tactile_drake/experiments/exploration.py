@@ -27,18 +27,18 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from tactile_drake import arm_geometry as geo
-from tactile_drake.analysis import exploration_figures, exploration_metrics
 from tactile_drake.control.arm_interface import ArmInterface
 from tactile_drake.control.exploration import (
     SLIDE_DIRECTION_AG, ExplorationArm, ExplorationController)
+from tactile_drake.errors import ScenarioError
 from tactile_drake.experiments.grasp_loop import (SENSORS, connect_arm_interface,
                                                   simulate_grasp)
-from tactile_drake.experiments.runner import timing_metrics
+from tactile_drake.experiments.scenario import Scenario
 from tactile_drake.kinematics import joint_targets
-from tactile_drake.scenario import Scenario, ScenarioError, SceneConfig
 from tactile_drake.sensor.system import add_sensor
 from tactile_drake.sinusoid_profile import sinusoid_obj
 from tactile_drake.station import MODELS_DIR, AddStation
+from tactile_drake.station_config import SceneConfig
 from tactile_drake.truth_probe import TruthProbe
 
 OBJECT_MODEL_NAME = "sinusoid_object"
@@ -130,10 +130,10 @@ def add_exploration_systems(builder, scenario, model_directory, meshcat=None):
     controller, the sliding arm, the IK interface, the truth probe and their loggers.
     Returns (station, systems by name, loggers by signal name)."""
     config = scenario.exploration
-    station_scenario = dc.replace(
-        scenario, directives=scenario.directives + object_directives(config,
-                                                                     model_directory))
-    station = AddStation(builder, station_scenario, meshcat)
+    station_config = dc.replace(
+        scenario.station_config(),
+        directives=scenario.directives + object_directives(config, model_directory))
+    station = AddStation(builder, station_config, meshcat)
     plant = station.plant
     station.object_instance = plant.GetModelInstanceByName(OBJECT_MODEL_NAME)
     station.object_body = plant.GetBodyByName("body", station.object_instance)
@@ -181,15 +181,8 @@ def add_exploration_systems(builder, scenario, model_directory, meshcat=None):
     return station, systems, loggers
 
 
-def analyze(signals, scenario):
-    """Metrics and figures from the logged signals alone (also `tactile-drake analyze`)."""
-    metrics = {"experiment": "exploration", **exploration_metrics.compute(signals, scenario)}
-    return metrics, lambda d: exploration_figures.plot(signals, scenario, d)
-
-
-def run(scenario, meshcat=None, progress=True):
-    """Simulate the exploration. Returns (signals, metrics, make_figures)."""
-    check_scenario(scenario)
+def simulate(scenario, meshcat=None, progress=True):
+    """Simulate the exploration. Returns (signals, wall_time_s)."""
     config = scenario.exploration
     x1, x2 = config.controller.initial_fingertip_x_FG
     q0 = joint_targets(np.asarray(config.p_AG_FG_start), x1, -x2)
@@ -199,7 +192,4 @@ def run(scenario, meshcat=None, progress=True):
                                                       meshcat)
         diagram = builder.Build()
         diagram.set_name("exploration")
-        signals, wall = simulate_grasp(diagram, station, loggers, scenario, progress,
-                                       q0=q0)
-    metrics, make_figures = analyze(signals, scenario)
-    return signals, {**metrics, **timing_metrics(scenario, wall)}, make_figures
+        return simulate_grasp(diagram, station, loggers, scenario, progress, q0=q0)

@@ -9,6 +9,7 @@ controller, arm trajectory, IK interface, ground-truth probe, and their loggers.
 """
 
 import numpy as np
+from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from tactile_drake import arm_geometry as geo
@@ -16,7 +17,7 @@ from tactile_drake.control.arm_interface import ArmInterface
 from tactile_drake.control.arm_trajectory import ArmTrajectory
 from tactile_drake.control.finger_controller import FingerController
 from tactile_drake.control.stiffness import StiffnessClassifier
-from tactile_drake.experiments.runner import collect_signals, simulate
+from tactile_drake.experiments.runner import collect_signals, simulate_diagram
 from tactile_drake.kinematics import joint_targets
 from tactile_drake.sensor.system import add_sensor
 from tactile_drake.station import AddStation
@@ -44,7 +45,7 @@ def connect_arm_interface(builder, station, interface, p_AG_FG_desired, fingerti
 def add_grasp_systems(builder, scenario, meshcat=None):
     """Add the station and the whole tactile grasp loop to `builder`; return
     (station, systems by name, loggers by signal name)."""
-    station = AddStation(builder, scenario, meshcat)
+    station = AddStation(builder, scenario.station_config(), meshcat)
     plant = station.plant
     sensors = [add_sensor(builder, station, name, scenario.sensor,
                           seed=scenario.random_seed * 2 + k)
@@ -124,7 +125,20 @@ def simulate_grasp(diagram, station, loggers, scenario, progress=True, events=()
     visualizer = station.meshcat_visualizer
     if visualizer is not None:
         visualizer.StartRecording()
-    simulator, wall = simulate(diagram, scenario, setup, progress, events=events)
+    simulator, wall = simulate_diagram(diagram, scenario, setup, progress, events=events)
     if visualizer is not None:
         visualizer.PublishRecording()
     return collect_signals(loggers, simulator.get_context()), wall
+
+
+def run_grasp_diagram(name, scenario, meshcat=None, progress=True, extend=None):
+    """Build the grasp loop as diagram `name` and simulate it; `extend(builder, station,
+    loggers)`, when given, adds an experiment's own systems and loggers before the
+    build and returns its simulation events ((time_s, action) pairs). Returns
+    (signals, wall_time_s)."""
+    builder = DiagramBuilder()
+    station, _, loggers = add_grasp_systems(builder, scenario, meshcat)
+    events = extend(builder, station, loggers) if extend is not None else ()
+    diagram = builder.Build()
+    diagram.set_name(name)
+    return simulate_grasp(diagram, station, loggers, scenario, progress, events)

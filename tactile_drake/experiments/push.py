@@ -16,17 +16,15 @@ import numpy as np
 from pydrake.common.value import Value
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
-from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from pydrake.systems.framework import LeafSystem
 from pydrake.systems.primitives import LogVectorOutput
 
-from tactile_drake.analysis import push_figures, push_metrics
-from tactile_drake.experiments.configs import carry_scenario
-from tactile_drake.experiments.grasp_loop import CONTROL_LOG_PERIOD, add_grasp_systems, \
-    simulate_grasp
-from tactile_drake.experiments.runner import timing_metrics
+from tactile_drake.errors import ScenarioError
+from tactile_drake.experiments.grasp_loop import CONTROL_LOG_PERIOD, run_grasp_diagram
+from tactile_drake.experiments.scenario import carry_scenario
 from tactile_drake.objects import OBJECTS
-from tactile_drake.scenario import SceneConfig, ScenarioError
 from tactile_drake.station import MODELS_DIR
+from tactile_drake.station_config import SceneConfig
 
 NAME = "push"
 PUSH_PERIOD = 0.01  # s, update of the applied force (the default plant step)
@@ -133,30 +131,21 @@ class PushForce(LeafSystem):
             magnitude * self._u_AG)
 
 
-def analyze(signals, scenario):
-    """Metrics and figures from the logged signals alone (also `tactile-drake analyze`)."""
-    metrics = {"experiment": NAME, "object": scenario.scene.object,
-               "where": scenario.push.where, **push_metrics.compute(signals, scenario)}
-    return metrics, lambda figures_dir: push_figures.plot(signals, scenario, figures_dir)
+def simulate(scenario, meshcat=None, progress=True):
+    """Simulate the hold and the push. Returns (signals, wall_time_s)."""
 
+    def add_pusher(builder, station, loggers):
+        plant = station.plant
+        pusher = builder.AddNamedSystem("push", PushForce(
+            station.object_body.index(), np.asarray(scenario.push.point_O_mm) * 1e-3,
+            station.X_W_AG.rotation(), scenario.push))
+        builder.Connect(pusher.GetOutputPort("spatial_forces"),
+                        plant.get_applied_spatial_force_input_port())
+        loggers["push.f_AG"] = LogVectorOutput(pusher.GetOutputPort("f_AG"), builder,
+                                               CONTROL_LOG_PERIOD)
+        loggers["plant.object_state"] = LogVectorOutput(
+            plant.get_state_output_port(station.object_instance), builder,
+            CONTROL_LOG_PERIOD)
+        return ()
 
-def run(scenario, meshcat=None, progress=True):
-    """Simulate the hold and the push. Returns (signals, metrics, make_figures)."""
-    check_scenario(scenario)
-    builder = DiagramBuilder()
-    station, _, loggers = add_grasp_systems(builder, scenario, meshcat)
-    plant = station.plant
-    pusher = builder.AddNamedSystem("push", PushForce(
-        station.object_body.index(), np.asarray(scenario.push.point_O_mm) * 1e-3,
-        station.X_W_AG.rotation(), scenario.push))
-    builder.Connect(pusher.GetOutputPort("spatial_forces"),
-                    plant.get_applied_spatial_force_input_port())
-    loggers["push.f_AG"] = LogVectorOutput(pusher.GetOutputPort("f_AG"), builder,
-                                           CONTROL_LOG_PERIOD)
-    loggers["plant.object_state"] = LogVectorOutput(
-        plant.get_state_output_port(station.object_instance), builder, CONTROL_LOG_PERIOD)
-    diagram = builder.Build()
-    diagram.set_name(NAME)
-    signals, wall = simulate_grasp(diagram, station, loggers, scenario, progress)
-    metrics, make_figures = analyze(signals, scenario)
-    return signals, {**metrics, **timing_metrics(scenario, wall)}, make_figures
+    return run_grasp_diagram(NAME, scenario, meshcat, progress, add_pusher)

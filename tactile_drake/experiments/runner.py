@@ -1,17 +1,17 @@
 """Simulate a built experiment with progress, measure its wall time, and write its run
-directory (scenario.yaml, signals.npz, metrics.json, figures/, optional replay HTML)."""
+directory (scenario.yaml, signals.npz, metrics.json, figures/)."""
 
 import sys
 import time
 
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
+from tactile_drake.experiments.scenario import dump_scenario
 from tactile_drake.run_directory import staged_run_directory, write_metrics, write_signals
-from tactile_drake.scenario import dump_scenario
 
 
-def simulate(diagram, scenario, context_setup=None, progress=True, chunk_s=1.0,
-             events=()):
+def simulate_diagram(diagram, scenario, context_setup=None, progress=True, chunk_s=1.0,
+                     events=()):
     """Run to scenario.duration_s in chunks, printing progress to stderr. `events` are
     (time_s, action(context)) pairs applied between steps at those times (e.g. a mass
     change). Returns (simulator, wall_time_s)."""
@@ -52,9 +52,9 @@ def collect_signals(loggers, context):
     return signals
 
 
-def timing_metrics(scenario, wall_time_s):
-    return {"sim_time_s": scenario.duration_s, "wall_time_s": round(wall_time_s, 3),
-            "real_time_factor": round(scenario.duration_s / wall_time_s, 3)}
+def timing_metrics(sim_time_s, wall_time_s):
+    return {"sim_time_s": sim_time_s, "wall_time_s": round(wall_time_s, 3),
+            "real_time_factor": round(sim_time_s / wall_time_s, 3)}
 
 
 def write_run(out_dir, scenario, signals, metrics, make_figures, overwrite=False):

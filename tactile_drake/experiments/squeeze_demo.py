@@ -12,10 +12,10 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from tactile_drake import arm_geometry as geo
 from tactile_drake.contact_summary import SUMMARY_SIZE, ContactSummary
-from tactile_drake.experiments.runner import collect_signals, simulate, timing_metrics
+from tactile_drake.experiments.runner import collect_signals, simulate_diagram
+from tactile_drake.experiments.scenario import Scenario
 from tactile_drake.kinematics import joint_targets
 from tactile_drake.objects import OBJECTS
-from tactile_drake.scenario import Scenario
 from tactile_drake.sensor.system import add_sensor
 from tactile_drake.station import AddStation
 
@@ -59,7 +59,7 @@ def build_squeeze_demo(scenario, meshcat=None, log_period=0.01, with_sensors=Fal
     """Diagram, station handles, and the loggers {'object_state', 'contact'};
     `with_sensors` adds both fingertips' optical tactile sensors (for the benchmark)."""
     builder = DiagramBuilder()
-    station = AddStation(builder, scenario, meshcat)
+    station = AddStation(builder, scenario.station_config(), meshcat)
     if with_sensors:
         for name in geo.SENSOR_NAMES:
             add_sensor(builder, station, name, scenario.sensor)
@@ -90,11 +90,11 @@ def set_initial_arm_state(diagram, station, context, q_arm):
 
 def summarize(scenario, loggers, context):
     """The demo's metrics straight from the loggers of a finished simulation."""
-    return analyze(collect_signals(loggers, context), scenario)[0]
+    return analyze(collect_signals(loggers, context), scenario)
 
 
-def run(scenario, meshcat=None, progress=True):
-    """Simulate the demo. Returns (signals, metrics, make_figures)."""
+def simulate(scenario, meshcat=None, progress=True):
+    """Simulate the demo. Returns (signals, wall_time_s)."""
     diagram, station, loggers, traj = build_squeeze_demo(scenario, meshcat)
 
     def setup(context):
@@ -102,31 +102,27 @@ def run(scenario, meshcat=None, progress=True):
 
     if station.meshcat_visualizer is not None:
         station.meshcat_visualizer.StartRecording()
-    simulator, wall = simulate(diagram, scenario, setup, progress)
+    simulator, wall = simulate_diagram(diagram, scenario, setup, progress)
     if station.meshcat_visualizer is not None:
         station.meshcat_visualizer.PublishRecording()
-    signals = collect_signals(loggers, simulator.get_context())
-    metrics, make_figures = analyze(signals, scenario)
-    return signals, {**metrics, **timing_metrics(scenario, wall)}, make_figures
+    return collect_signals(loggers, simulator.get_context()), wall
 
 
 def analyze(signals, scenario):
-    """Metrics and figures from the logged signals alone."""
+    """The demo's metrics from the logged signals alone."""
     z = signals["object_state"][:, 6]  # free body: quaternion (4), position (3), ...
     per_dome = signals["contact"].reshape(len(z), -1, SUMMARY_SIZE)
     force = np.linalg.norm(per_dome[:, :, :3], axis=2)
-    metrics = {
-        "experiment": "demo", "object": scenario.scene.object,
+    return {
         "object_lift_mm": float((z.max() - z[0]) * 1e3),
         "object_final_height_change_mm": float((z[-1] - z[0]) * 1e3),
         "peak_fingertip_force_N": [float(f) for f in force.max(axis=0)],
         "max_hydroelastic_faces_per_fingertip": [int(n) for n in per_dome[:, :, 3].max(axis=0)],
         "max_point_contacts_per_fingertip": [int(n) for n in per_dome[:, :, 4].max(axis=0)],
     }
-    return metrics, lambda figures_dir: plot_demo(signals, figures_dir)
 
 
-def plot_demo(signals, figures_dir):
+def plot_demo(signals, scenario, figures_dir):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -10,12 +10,8 @@ object as '<object>.<signal>'.
 
 import dataclasses as dc
 
-from pydrake.systems.framework import DiagramBuilder
-
-from tactile_drake.analysis import stiffness_figures, stiffness_metrics
-from tactile_drake.experiments.configs import carry_scenario
-from tactile_drake.experiments.grasp_loop import add_grasp_systems, simulate_grasp
-from tactile_drake.experiments.runner import timing_metrics
+from tactile_drake.experiments.grasp_loop import run_grasp_diagram
+from tactile_drake.experiments.scenario import carry_scenario
 
 NAME = "stiffness"
 
@@ -25,32 +21,22 @@ def default_scenario():
     return carry_scenario(duration_s=15.0)
 
 
-def analyze(signals, scenario):
-    """Metrics and figures from the logged signals alone (also `tactile-drake analyze`)."""
-    metrics = {"experiment": NAME, **stiffness_metrics.compute(signals, scenario)}
-    return metrics, lambda figures_dir: stiffness_figures.plot(signals, scenario,
-                                                               figures_dir)
+def simulated_time_s(scenario):
+    """One simulation of duration_s per object."""
+    return len(scenario.stiffness_experiment.objects) * scenario.duration_s
 
 
 def simulate_object(scenario, name, meshcat=None, progress=True):
     """One object's grasp: (signals, wall_time_s)."""
     scenario = dc.replace(scenario, scene=dc.replace(scenario.scene, object=name))
-    builder = DiagramBuilder()
-    station, _, loggers = add_grasp_systems(builder, scenario, meshcat)
-    diagram = builder.Build()
-    diagram.set_name(f"{NAME}_{name}")
-    return simulate_grasp(diagram, station, loggers, scenario, progress)
+    return run_grasp_diagram(f"{NAME}_{name}", scenario, meshcat, progress)
 
 
-def run(scenario, meshcat=None, progress=True):
-    """Simulate every object's grasp. Returns (signals, metrics, make_figures)."""
+def simulate(scenario, meshcat=None, progress=True):
+    """Simulate every object's grasp. Returns (signals, wall_time_s)."""
     signals, wall = {}, 0.0
     for name in scenario.stiffness_experiment.objects:
         object_signals, object_wall = simulate_object(scenario, name, meshcat, progress)
         signals.update({f"{name}.{k}": v for k, v in object_signals.items()})
         wall += object_wall
-    metrics, make_figures = analyze(signals, scenario)
-    runs = len(scenario.stiffness_experiment.objects)
-    timing = timing_metrics(dc.replace(scenario, duration_s=runs * scenario.duration_s),
-                            wall)
-    return signals, {**metrics, **timing}, make_figures
+    return signals, wall

@@ -11,15 +11,12 @@ around the cup at the grasping point, grasps (ended about 6 s in), lifts it 30 m
 be running then.
 """
 
-from pydrake.systems.framework import DiagramBuilder
-
-from tactile_drake.analysis import weight_change_figures, weight_change_metrics
-from tactile_drake.analysis.transfer_metrics import object_mass_kg
-from tactile_drake.experiments.configs import carry_scenario
-from tactile_drake.experiments.grasp_loop import add_grasp_systems, simulate_grasp
-from tactile_drake.experiments.runner import timing_metrics
+from tactile_drake.errors import ScenarioError
+from tactile_drake.experiments.configs import mass_schedule
+from tactile_drake.experiments.grasp_loop import run_grasp_diagram
+from tactile_drake.experiments.scenario import carry_scenario
 from tactile_drake.objects import OBJECTS
-from tactile_drake.scenario import SceneConfig, ScenarioError
+from tactile_drake.station_config import SceneConfig
 
 NAME = "weight-change"
 
@@ -47,31 +44,18 @@ def check_scenario(scenario):
                                 f"outside the run (0, duration_s = {scenario.duration_s} s)")
 
 
-def analyze(signals, scenario):
-    """Metrics and figures from the logged signals alone (also `tactile-drake analyze`)."""
-    metrics = {"experiment": NAME, "object": scenario.scene.object,
-               **weight_change_metrics.compute(signals, scenario)}
-    return metrics, lambda figures_dir: weight_change_figures.plot(signals, scenario,
-                                                                   figures_dir)
+def simulate(scenario, meshcat=None, progress=True):
+    """Simulate the grasp and the pours. Returns (signals, wall_time_s)."""
 
+    def add_pours(builder, station, loggers):
+        plant, body = station.plant, station.object_body
 
-def run(scenario, meshcat=None, progress=True):
-    """Simulate the grasp and the pours. Returns (signals, metrics, make_figures)."""
-    check_scenario(scenario)
-    builder = DiagramBuilder()
-    station, _, loggers = add_grasp_systems(builder, scenario, meshcat)
-    diagram = builder.Build()
-    diagram.set_name(NAME)
-    plant, body = station.plant, station.object_body
+        def set_mass(mass_kg):
+            return lambda context: body.SetMass(plant.GetMyMutableContextFromRoot(context),
+                                                mass_kg)
 
-    def set_mass(mass_kg):
-        return lambda context: body.SetMass(plant.GetMyMutableContextFromRoot(context),
-                                            mass_kg)
+        schedule = mass_schedule(body.default_mass(), scenario.weight_change.pours,
+                                 scenario.weight_change.pour_duration_s)
+        return [(time_s, set_mass(mass_kg)) for time_s, mass_kg in schedule]
 
-    schedule = weight_change_metrics.mass_schedule(object_mass_kg(scenario),
-                                                   scenario.weight_change.pours,
-                                                   scenario.weight_change.pour_duration_s)
-    events = [(time_s, set_mass(mass_kg)) for time_s, mass_kg in schedule]
-    signals, wall = simulate_grasp(diagram, station, loggers, scenario, progress, events)
-    metrics, make_figures = analyze(signals, scenario)
-    return signals, {**metrics, **timing_metrics(scenario, wall)}, make_figures
+    return run_grasp_diagram(NAME, scenario, meshcat, progress, add_pours)
