@@ -5,8 +5,6 @@ in a cycle. Read from the source with `ast`, so nothing is imported to check it.
 import ast
 from pathlib import Path
 
-import pytest
-
 PACKAGE_DIR = Path(__file__).resolve().parent.parent / "tactile_drake"
 SCRIPTS_DIR = PACKAGE_DIR.parent / "scripts"
 

@@ -1,7 +1,10 @@
 import pytest
+import yaml
 
-from tactile_drake.experiments.scenario import (Scenario, ScenarioError, dump_scenario, load_scenario,
-                                    parse_override, scenario_from_yaml)
+from tactile_drake.errors import ScenarioError
+from tactile_drake.experiments.scenario import (Scenario, dump_scenario, load_scenario,
+                                                parse_override, scenario_from_yaml)
+from tactile_drake.station_config import StationConfig
 
 
 def test_yaml_round_trip(tmp_path):
@@ -52,3 +55,17 @@ def test_bad_input_names_the_field(text, message):
 def test_missing_scenario_file(tmp_path):
     with pytest.raises(ScenarioError, match="does not exist"):
         load_scenario(tmp_path / "nope.yaml")
+
+
+def test_the_yaml_layout_keeps_the_station_fields_at_the_top_level():
+    data = yaml.safe_load(dump_scenario(Scenario()))
+    assert list(data) == [
+        "random_seed", "duration_s", "simulator_config", "plant_config", "directives",
+        "scene", "fingertip", "meshcat", "sensor", "stiffness", "finger_controller",
+        "arm_trajectory", "stiffness_experiment", "weight_change", "push", "exploration"]
+    scenario = load_scenario(overrides=["scene.object=wood_block",
+                                        "fingertip.friction=0.6"])
+    station = scenario.station_config()
+    assert isinstance(station, StationConfig)
+    assert station.scene is scenario.scene and station.fingertip.friction == 0.6
+    assert station.plant_config is scenario.plant_config

@@ -71,6 +71,20 @@ def test_station_exports_dotted_ports():
         assert diagram.HasOutputPort(name)
 
 
+def test_the_station_takes_a_station_config_and_checks_it_first():
+    from tactile_drake.experiments.scenario import Scenario
+    with pytest.raises(TypeError, match="takes a StationConfig"):
+        MakeStation(Scenario())
+    config = StationConfig()
+    config.fingertip.friction = 0.0
+    with pytest.raises(ScenarioError, match="'fingertip.friction' must be > 0"):
+        MakeStation(config)
+    config = StationConfig()
+    config.plant_config.contact_model = "point"
+    with pytest.raises(ScenarioError, match="'plant_config.contact_model' must be one of"):
+        MakeStation(config)
+
+
 def test_missing_model_file_is_named():
     config = StationConfig(directives=[ModelDirective(add_directives=AddDirectives(
         file="package://tactile_drake/scenes/no_such_scene.dmd.yaml"))])
