@@ -50,6 +50,9 @@ def test_demo_run_writes_a_complete_run_directory(tmp_path, capsys):
     (["run", "demo", "--set", "scene.objekt=x"], "unknown scenario key 'scene.objekt'"),
     (["run", "nonsense"], "unknown experiment 'nonsense'"),
     (["run", "demo", "--scenario", "missing.yaml"], "'missing.yaml' does not exist"),
+    (["run", "demo", "--html", "no_such_folder/replay.html"],
+     "folder 'no_such_folder' does not exist"),
+    (["run", "push", "--set", "push.hold_s=10"], "after the run"),
 ])
 def test_bad_input_fails_early_with_a_clear_message(tmp_path, capsys, argv, message):
     assert main(argv + ["--out", str(tmp_path / "r")]) == 2
