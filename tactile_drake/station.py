@@ -7,7 +7,6 @@ dotted, exported port names for standalone use.
 
 import dataclasses as dc
 import math
-from pathlib import Path
 
 import numpy as np
 from pydrake.geometry import (AddCompliantHydroelasticProperties, AddContactMaterial,
@@ -15,17 +14,16 @@ from pydrake.geometry import (AddCompliantHydroelasticProperties, AddContactMate
                               ProximityProperties, Role, RoleAssign)
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.meshcat import ContactVisualizer, ContactVisualizerParams
-from pydrake.multibody.parsing import ModelDirectives, Parser, ProcessModelDirectives
+from pydrake.multibody.parsing import ModelDirectives, ProcessModelDirectives
 from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction
 from pydrake.multibody.tree import WeldJoint
 from pydrake.systems.framework import DiagramBuilder
 
 from tactile_drake import arm_geometry as geo
+from tactile_drake.model_package import MODELS_DIR, PACKAGE_XML, make_parser  # noqa: F401
 from tactile_drake.objects import OBJECTS
 from tactile_drake.scenario import ScenarioError
 
-MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
-PACKAGE_XML = MODELS_DIR / "package.xml"
 DOME_GEOMETRY_NAME = "dome"
 
 
@@ -42,14 +40,6 @@ class StationHandles:
     sensor_frames: dict = dc.field(default_factory=dict)  # name -> Frame (S)
     X_W_AG: RigidTransform = None
     meshcat_visualizer: object = None
-
-
-def make_parser(plant):
-    parser = Parser(plant)
-    if not PACKAGE_XML.is_file():
-        raise FileNotFoundError(f"model package file '{PACKAGE_XML}' is missing")
-    parser.package_map().AddPackageXml(str(PACKAGE_XML))
-    return parser
 
 
 def AddStation(builder, scenario, meshcat=None):

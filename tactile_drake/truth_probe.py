@@ -4,6 +4,8 @@ and whether the object touches anything other than the fingertips (the ground).
 
 Evaluated only when a logger publishes, never at the plant's step rate."""
 
+import collections
+
 import numpy as np
 from pydrake.common.value import Value
 from pydrake.math import RigidTransform
@@ -17,6 +19,9 @@ TRUTH_FIELDS = {"p_AG_FG": 3, "p_AG_S1": 3, "p_AG_S2": 3, "p_AG_O": 3, "f_W_dome
                 "f_W_dome2": 3, "f_W_object_support": 3}
 TRUTH_SIZE = sum(TRUTH_FIELDS.values())
 
+Truth = collections.namedtuple("Truth", TRUTH_FIELDS)
+Truth.__doc__ = "The `truth` vector by field (see TRUTH_FIELDS), each (..., 3)."
+
 
 def truth_slices():
     """name -> slice into the `truth` vector."""
@@ -25,6 +30,15 @@ def truth_slices():
         slices[name] = slice(start, start + size)
         start += size
     return slices
+
+
+def truth_view(truth):
+    """The logged `truth` (..., TRUTH_SIZE) as a Truth of views (..., 3), no copies."""
+    truth = np.asarray(truth)
+    if truth.shape[-1:] != (TRUTH_SIZE,):
+        raise ValueError(f"truth: expected {TRUTH_SIZE} values per sample, got shape "
+                         f"{truth.shape}")
+    return Truth(**{name: truth[..., s] for name, s in truth_slices().items()})
 
 
 def support_force_on_object(contact_results, object_geometry_ids, dome_geometry_ids):

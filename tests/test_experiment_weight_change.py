@@ -6,11 +6,12 @@ import json
 import numpy as np
 import pytest
 
-from tactile_drake.analysis.weight_change_metrics import (mass_schedule, relative_slip_mm,
-                                                          repush_onsets, slip_samples)
+from tactile_drake.analysis.signals import relative_slip_mm
+from tactile_drake.analysis.weight_change_metrics import repush_onsets, slip_samples
 from tactile_drake.cli import main
 from tactile_drake.control.finger_controller import FingerMode
 from tactile_drake.experiments import weight_change
+from tactile_drake.pours import mass_schedule
 from tactile_drake.scenario import load_scenario
 from tactile_drake.truth_probe import TRUTH_SIZE, truth_slices
 
@@ -39,7 +40,7 @@ def test_slip_samples_compare_the_largest_element_displacement_with_dr():
     d[1, 7] = (3e-6, 3e-6)  # |d| = 4.2 um > 4 um
     d[2, 3] = (3.9e-6, 0.0)
     signals = {f"finger{k}_sensor.displacements": d.reshape(3, -1) for k in (1, 2)}
-    signals["finger1_sensor.displacements.t"] = np.arange(3) * 0.1
+    signals.update({f"finger{k}_sensor.displacements.t": np.arange(3) * 0.1 for k in (1, 2)})
     assert slip_samples(signals, 0.004e-3)[1].tolist() == [False, True, False]
 
 

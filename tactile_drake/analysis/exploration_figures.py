@@ -8,7 +8,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from tactile_drake.analysis.exploration_metrics import (  # noqa: E402
-    SENSORS, exploring_mask, finger_signals, true_centre_x_FG)
+    exploring_mask, finger_signals, true_centre_x_FG)
+from tactile_drake.analysis.signals import SENSORS, element_signal  # noqa: E402
 
 ELEMENTS_SHOWN = 17  # seed 002 Fig. 7 shows the central element and the first two rings
 
@@ -21,8 +22,8 @@ def _position_and_forces(ax, signals, finger, k, scenario):
     ax.set_ylabel("finger x position [mm]")
     twin = ax.twinx()
     name = SENSORS[k - 1]
-    t_s = signals[f"{name}.measured_forces.t"]
-    F = signals[f"{name}.measured_forces"].reshape(len(t_s), -1, 3)[:, :ELEMENTS_SHOWN, 2]
+    t_s, F = element_signal(signals, name, "measured_forces")
+    F = F[:, :ELEMENTS_SHOWN, 2]
     for i in range(F.shape[1]):
         loaded = F[:, i] > 1e-3
         twin.scatter(t_s[loaded], F[loaded, i], s=2, alpha=0.6)

@@ -26,13 +26,12 @@ import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 
 from tactile_drake import arm_geometry as geo
-from tactile_drake.analysis.signals import sample_at
+from tactile_drake.analysis.signals import SENSORS, sample_at
 from tactile_drake.control.exploration import (SLIDE_DIRECTION_AG, contour_errors,
                                                reconstruct_contour, share_in_band)
 from tactile_drake.control.stiffness import total_normal_force
-from tactile_drake.station import make_parser
+from tactile_drake.model_package import make_parser
 
-SENSORS = geo.SENSOR_NAMES
 SETTLE_DISTANCE = 0.001  # m slid before the window opens
 
 

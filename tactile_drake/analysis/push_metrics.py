@@ -31,10 +31,8 @@ import numpy as np
 
 from tactile_drake import arm_geometry as geo
 from tactile_drake import frames
-from tactile_drake.analysis.signals import sample_at
-from tactile_drake.analysis.transfer_metrics import SENSORS
-from tactile_drake.analysis.weight_change_metrics import (finger_joint_angles,
-                                                          relative_slip_mm)
+from tactile_drake.analysis.signals import (SENSORS, element_signal, finger_joint_angles,
+                                            relative_slip_mm, sample_at)
 
 BASELINE_S = 1.0
 LOADED_FORCE_N = 0.02
@@ -47,15 +45,15 @@ def finger_pose(signals, finger, t):
     """(R_AG_FG (3, 3), finger joint angles (3,) rad) logged at time t."""
     R = sample_at(signals["arm_interface.R_AG_FG.t"], signals["arm_interface.R_AG_FG"], t)
     q = sample_at(signals["plant.arm_state.t"], signals["plant.arm_state"], t)
-    return R.reshape(3, 3), finger_joint_angles(q[None, :], finger)[0]
+    return R.reshape(3, 3), finger_joint_angles(q, finger)
 
 
 def element_displacements_under_push(signals, scenario, finger):
     """(Delta_E (N, 2) m along x_E, y_E; mean F_z before the push (N,) N)."""
     push, name = scenario.push, SENSORS[finger - 1]
-    t = signals[f"{name}.displacements.t"] - scenario.sensor.period
-    d = signals[f"{name}.displacements"].reshape(len(t), -1, 2)
-    F_z = signals[f"{name}.measured_forces"].reshape(len(t), -1, 3)[:, :, 2]
+    t, d = element_signal(signals, name, "displacements")
+    t = t - scenario.sensor.period
+    F_z = element_signal(signals, name, "measured_forces")[1][:, :, 2]
     track = np.cumsum(d, axis=0)
     before = (t >= push.start_s - BASELINE_S) & (t < push.start_s)
     plateau = (t >= push.end_s - push.hold_s / 2) & (t < push.end_s)

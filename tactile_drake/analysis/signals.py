@@ -1,6 +1,21 @@
-"""Small helpers over logged signals (sample times t, values per sample)."""
+"""What every analysis reads from logged signals (sample times t, values per sample):
+sampling helpers, the sensors and the shapes of their signals, named views of the
+truth and arm-state logs, the object's true motion relative to the fingertips, and the
+thresholds the grasp analyses share. Analyses import this module, not one another."""
 
 import numpy as np
+
+from tactile_drake import arm_geometry as geo
+from tactile_drake.control.arm_interface import FINGER_Q
+from tactile_drake.truth_probe import truth_view
+
+SENSORS = geo.SENSOR_NAMES
+LIFTED_MM = 20.0  # the object's rise that counts as lifted
+DROPPED_SLIP_MM = 10.0  # relative motion to the hand that counts as dropped
+
+# A sensor's per-element signals: port -> the components of each element's row.
+ELEMENT_COMPONENTS = {"measured_forces": ("x", "y", "z"), "true_loads": ("x", "y", "z"),
+                      "displacements": ("x", "y")}
 
 
 def first_time(t, mask):
@@ -13,3 +28,33 @@ def sample_at(t_source, values, t):
     """values sampled at the times t (zero-order hold of the last sample <= t)."""
     i = np.clip(np.searchsorted(t_source, t, side="right") - 1, 0, len(t_source) - 1)
     return values[i]
+
+
+def element_signal(signals, sensor, port):
+    """(t (T,) s, values (T, N, k)): a sensor's per-element port (ELEMENT_COMPONENTS)
+    with each sample's flat row split into its N elements."""
+    t = signals[f"{sensor}.{port}.t"]
+    k = len(ELEMENT_COMPONENTS[port])
+    return t, signals[f"{sensor}.{port}"].reshape(len(t), -1, k)
+
+
+def truth(signals):
+    """(t (T,) s, Truth of (T, 3) arrays by field) of the logged `truth`."""
+    return signals["truth.t"], truth_view(signals["truth"])
+
+
+def finger_joint_angles(arm_state, finger):
+    """(..., 3) joint angles theta1..3 of finger 1 or 2 from logged arm states (rad)."""
+    return arm_state[..., FINGER_Q[finger]]
+
+
+def relative_slip_mm(signals, start, end):
+    """(t (T,) s, |r(t) - r(start)| (T,) mm) over [start, end]: r = p_AG_O - p_AG_M,
+    the object's origin relative to M, the midpoint of the two dome centres (the
+    fingertips; the hand's FG origin would add the fingers' own sag under load)."""
+    t = signals["truth.t"]
+    keep = (t >= start) & (t <= end)
+    held = truth_view(signals["truth"][keep])
+    p_AG_M = (held.p_AG_S1 + held.p_AG_S2) / 2
+    r = held.p_AG_O - p_AG_M
+    return t[keep], np.linalg.norm(r - r[0], axis=1) * 1e3

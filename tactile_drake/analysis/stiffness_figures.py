@@ -8,9 +8,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from tactile_drake.analysis.stiffness_metrics import (SENSORS, compute,  # noqa: E402
-                                                     object_signals)
-from tactile_drake.truth_probe import truth_slices  # noqa: E402
+from tactile_drake.analysis.signals import SENSORS, element_signal, truth  # noqa: E402
+from tactile_drake.analysis.stiffness_metrics import compute, object_signals  # noqa: E402
 
 SHOWN_FORCE_N = 0.01  # elements whose normal force never reaches this are not drawn
 LEAD_S = 1.0  # time shown before the first contact
@@ -18,8 +17,8 @@ LEAD_S = 1.0  # time shown before the first contact
 
 def _element_forces(ax, signals, metrics, scenario):
     name = SENSORS[0]
-    t = signals[f"{name}.measured_forces.t"]
-    F_z = signals[f"{name}.measured_forces"].reshape(len(t), -1, 3)[:, :, 2]
+    t, F = element_signal(signals, name, "measured_forces")
+    F_z = F[:, :, 2]
     ring = scenario.sensor.make_layout().ring_index
     colours = plt.cm.viridis(np.linspace(0.0, 0.85, ring.max() + 1))
     shown = np.flatnonzero(F_z.max(axis=0) >= SHOWN_FORCE_N)
@@ -35,8 +34,9 @@ def _element_forces(ax, signals, metrics, scenario):
     tc = signals["finger_controller.fingertip_targets.t"]
     twin.plot(tc, signals["finger_controller.fingertip_targets"][:, 0] * 1e3, color="tab:red",
               label="fingertip target x_FG (finger 1)")
-    p_AG_FG = signals["truth"][:, truth_slices()["p_AG_FG"]]
-    twin.plot(signals["truth.t"], (p_AG_FG[0, 0] - p_AG_FG[:, 0]) * 1e3, color="tab:orange",
+    t_truth, true = truth(signals)
+    p_AG_FG = true.p_AG_FG
+    twin.plot(t_truth, (p_AG_FG[0, 0] - p_AG_FG[:, 0]) * 1e3, color="tab:orange",
               label="hand rise -Δx_AG")
     twin.set_ylabel("fingertip position [mm]")
     lines, labels = ax.get_legend_handles_labels()

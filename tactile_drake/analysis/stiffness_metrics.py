@@ -15,17 +15,14 @@ t_ref the first sample with the request set, t_latch the next one.
 import numpy as np
 
 from tactile_drake import arm_geometry as geo
-from tactile_drake.analysis.signals import first_time, sample_at
-from tactile_drake.analysis.transfer_metrics import LIFTED_MM
+from tactile_drake.analysis.signals import LIFTED_MM, SENSORS, first_time, sample_at, truth
 from tactile_drake.control.finger_controller import FingerMode
 from tactile_drake.control.handshake import FingerStatus
 from tactile_drake.control.stiffness import (STIFFNESS_CLASSES, UNCLASSIFIED,
                                              ClassifierState, total_normal_force,
                                              update_classifier)
 from tactile_drake.objects import OBJECTS
-from tactile_drake.truth_probe import truth_slices
 
-SENSORS = geo.SENSOR_NAMES
 TIME_TOLERANCE_S = 1e-6  # log times and classifier times are the same grid up to rounding
 
 
@@ -73,10 +70,9 @@ def object_metrics(signals, scenario, name):
     tc = signals["finger_controller.mode.t"]
     mode = signals["finger_controller.mode"][:, 0]
     status = signals["finger_controller.status"][:, 0]
-    s = truth_slices()
-    p_AG_O = signals["truth"][:, s["p_AG_O"]]
-    rise_mm = (p_AG_O[0, 0] - p_AG_O[:, 0]) * 1e3  # up is -x_AG
-    peak_true = [float(np.linalg.norm(signals["truth"][:, s[f"f_W_dome{k}"]], axis=1).max())
+    _, true = truth(signals)
+    rise_mm = (true.p_AG_O[0, 0] - true.p_AG_O[:, 0]) * 1e3  # up is -x_AG
+    peak_true = [float(np.linalg.norm(getattr(true, f"f_W_dome{k}"), axis=1).max())
                  for k in geo.FINGER_NAMES]
     peak_measured = [float(finger_total_normal_forces(signals, k)[1].max())
                      for k in geo.FINGER_NAMES]

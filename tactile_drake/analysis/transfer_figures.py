@@ -8,14 +8,14 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from tactile_drake.analysis.transfer_metrics import SENSORS, compute, slip_x_AG  # noqa: E402
-from tactile_drake.truth_probe import truth_slices  # noqa: E402
+from tactile_drake.analysis.signals import SENSORS, element_signal, truth  # noqa: E402
+from tactile_drake.analysis.transfer_metrics import compute, slip_x_AG  # noqa: E402
 
 
 def _slip_and_position(ax, signals, scenario, window=None):
     t_slip, x_slip = slip_x_AG(signals, scenario, finger=1)
-    t = signals["truth.t"]
-    x_tip = signals["truth"][:, truth_slices()["p_AG_S1"]][:, 0] * 1e3
+    t, true = truth(signals)
+    x_tip = true.p_AG_S1[:, 0] * 1e3
     if window is not None:
         keep, keep_slip = (t >= window[0]) & (t <= window[1]), \
             (t_slip >= window[0]) & (t_slip <= window[1])
@@ -54,16 +54,14 @@ def plot(signals, scenario, figures_dir):
     plt.close(fig)
 
     fig, axes = plt.subplots(2, 1, sharex=True, figsize=(9, 5.5))
-    s = truth_slices()
+    t_truth, true = truth(signals)
     for k, (ax, name) in enumerate(zip(axes, SENSORS), start=1):
-        F = signals[f"{name}.measured_forces"]
-        t = signals[f"{name}.measured_forces.t"]
-        ax.plot(t, F.reshape(len(t), -1, 3)[:, :, 2].sum(axis=1), label="measured ΣF_z")
-        true_loads = signals[f"{name}.true_loads"]
-        ax.plot(t, true_loads.reshape(len(t), -1, 3)[:, :, 2].sum(axis=1), "--",
-                label="true Σ element normal")
-        ax.plot(signals["truth.t"], np.linalg.norm(signals["truth"][:, s[f"f_W_dome{k}"]],
-                                                     axis=1), ":", label="plant |f| on dome")
+        t, F = element_signal(signals, name, "measured_forces")
+        ax.plot(t, F[:, :, 2].sum(axis=1), label="measured ΣF_z")
+        _, true_loads = element_signal(signals, name, "true_loads")
+        ax.plot(t, true_loads[:, :, 2].sum(axis=1), "--", label="true Σ element normal")
+        ax.plot(t_truth, np.linalg.norm(getattr(true, f"f_W_dome{k}"), axis=1), ":",
+                label="plant |f| on dome")
         ax.axhline(scenario.finger_controller.max_force, color="r", lw=0.6, label="F2")
         ax.set_ylabel(f"finger {k} normal force [N]")
         ax.legend(fontsize=7, loc="upper right")

@@ -5,44 +5,19 @@ Truth (plant) and measurement (sensor) are kept apart: forces named `true_*` or 
 come from the plant's contact results, `measured_*` from the sensor's calibrated output.
 """
 
-import xml.etree.ElementTree as ET
-
 import numpy as np
 
 from tactile_drake import arm_geometry as geo
-from tactile_drake.analysis.signals import first_time, sample_at
+from tactile_drake.analysis.signals import (DROPPED_SLIP_MM, LIFTED_MM, SENSORS,
+                                            element_signal, finger_joint_angles,
+                                            first_time, relative_slip_mm, sample_at, truth)
 from tactile_drake.control.arm_trajectory import ArmPhase
 from tactile_drake.control.finger_controller import FingerMode, select_slip_AG
 from tactile_drake.control.handshake import FingerStatus
 from tactile_drake.control.stiffness import STIFFNESS_CLASSES
 from tactile_drake.objects import OBJECTS
-from tactile_drake.station import MODELS_DIR
-from tactile_drake.truth_probe import truth_slices
 
 GRAVITY = 9.81
-LIFTED_MM = 20.0  # the object's rise that counts as lifted
-DROPPED_SLIP_MM = 10.0  # relative motion to the hand that counts as dropped
-SENSORS = geo.SENSOR_NAMES
-
-
-def object_mass_kg(scenario):
-    """The object's mass from its SDF (the one number the metrics need from a model)."""
-    name = scenario.scene.object
-    tree = ET.parse(MODELS_DIR / "objects" / f"{name}.sdf")
-    return float(tree.find(".//inertial/mass").text)
-
-
-def relative_slip_mm(signals, start, end):
-    """(t (T,) s, |r(t) - r(start)| (T,) mm) over [start, end]: r = p_AG_O - p_AG_M,
-    the object's origin relative to M, the midpoint of the two dome centres (the
-    fingertips; the hand's FG origin would add the fingers' own sag under load)."""
-    s = truth_slices()
-    t = signals["truth.t"]
-    keep = (t >= start) & (t <= end)
-    truth = signals["truth"][keep]
-    p_AG_M = (truth[:, s["p_AG_S1"]] + truth[:, s["p_AG_S2"]]) / 2
-    r = truth[:, s["p_AG_O"]] - p_AG_M
-    return t[keep], np.linalg.norm(r - r[0], axis=1) * 1e3
 
 
 def slip_x_AG(signals, scenario, finger):
@@ -50,12 +25,11 @@ def slip_x_AG(signals, scenario, finger):
     of the finger's max-normal-force slipping element (0 when none slips)."""
     layout = scenario.sensor.make_layout()
     name = SENSORS[finger - 1]
-    t = signals[f"{name}.displacements.t"]
-    d = signals[f"{name}.displacements"].reshape(len(t), -1, 2)
-    F = signals[f"{name}.measured_forces"].reshape(len(t), -1, 3)
+    t, d = element_signal(signals, name, "displacements")
+    _, F = element_signal(signals, name, "measured_forces")
     q = sample_at(signals["plant.arm_state.t"], signals["plant.arm_state"], t)
     R = sample_at(signals["arm_interface.R_AG_FG.t"], signals["arm_interface.R_AG_FG"], t)
-    joints = q[:, 5:8] if finger == 1 else q[:, 8:11]
+    joints = finger_joint_angles(q, finger)
     mount = geo.FINGER_MOUNT_ANGLES[finger]
     threshold = scenario.finger_controller.slip_threshold_grasp
     x = np.array([select_slip_AG(d[i], F[i], layout.theta, layout.phi, joints[i], mount,
@@ -75,13 +49,11 @@ def _first_sign(t, x, threshold, start, end=None):
 
 
 def compute(signals, scenario):
-    s = truth_slices()
-    t = signals["truth.t"]
-    truth = signals["truth"]
-    p_AG_O = truth[:, s["p_AG_O"]]
-    support = np.linalg.norm(truth[:, s["f_W_object_support"]], axis=1)
-    dome = [np.linalg.norm(truth[:, s[f"f_W_dome{k}"]], axis=1) for k in geo.FINGER_NAMES]
-    weight = GRAVITY * object_mass_kg(scenario)
+    t, true = truth(signals)
+    p_AG_O = true.p_AG_O
+    support = np.linalg.norm(true.f_W_object_support, axis=1)
+    dome = [np.linalg.norm(getattr(true, f"f_W_dome{k}"), axis=1) for k in geo.FINGER_NAMES]
+    weight = GRAVITY * OBJECTS[scenario.scene.object].mass_kg
 
     tc = signals["finger_controller.status.t"]
     status = signals["finger_controller.status"][:, 0]
@@ -126,8 +98,7 @@ def compute(signals, scenario):
     F2 = scenario.finger_controller.max_force
     measured_totals, peak_element = [], []
     for name in SENSORS:
-        F = signals[f"{name}.measured_forces"]
-        F = F.reshape(len(F), -1, 3)
+        _, F = element_signal(signals, name, "measured_forces")
         measured_totals.append(float(F[:, :, 2].sum(axis=1).max()))
         peak_element.append(float(F[:, :, 2].max()))
     cls = int(signals["stiffness_classifier.stiffness_class"][-1, 0])

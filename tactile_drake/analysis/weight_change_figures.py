@@ -9,9 +9,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from tactile_drake.analysis.weight_change_metrics import (SENSORS, compute,  # noqa: E402
-                                                          element_displacements_AG,
-                                                          relative_slip_mm)
+from tactile_drake.analysis.signals import (SENSORS, element_signal,  # noqa: E402
+                                            relative_slip_mm)
+from tactile_drake.analysis.weight_change_metrics import (compute,  # noqa: E402
+                                                          element_displacements_AG)
 
 RIGHT_FINGER = 2
 SHOWN_FORCE_N = 0.02  # elements whose normal force never reaches this are not drawn
@@ -32,7 +33,7 @@ def plot(signals, scenario, figures_dir):
     fig, (ax, ax_force) = plt.subplots(2, 1, sharex=True, figsize=(10, 7))
 
     t, d_AG = element_displacements_AG(signals, scenario, RIGHT_FINGER)
-    F_z = signals[f"{SENSORS[RIGHT_FINGER - 1]}.measured_forces"].reshape(len(t), -1, 3)
+    _, F_z = element_signal(signals, SENSORS[RIGHT_FINGER - 1], "measured_forces")
     shown = np.flatnonzero(F_z[:, :, 2].max(axis=0) >= SHOWN_FORCE_N)
     for i in shown:
         ax.plot(t, d_AG[:, i, 0] * 1e6, lw=0.6)
@@ -52,7 +53,7 @@ def plot(signals, scenario, figures_dir):
     ax.legend(lines + lines2, labels + labels2, loc="lower left", fontsize=7)
 
     for k, name in enumerate(SENSORS, start=1):
-        F = signals[f"{name}.measured_forces"].reshape(len(t), -1, 3)[:, :, 2].sum(axis=1)
+        F = element_signal(signals, name, "measured_forces")[1][:, :, 2].sum(axis=1)
         ax_force.plot(t, F, label=f"finger {k} measured ΣF_z")
     ax_force.axhline(scenario.finger_controller.max_force, color="r", lw=0.6, label="F2")
     ax_force.set_ylabel("normal force [N]")

@@ -17,38 +17,15 @@ import numpy as np
 
 from tactile_drake import arm_geometry as geo
 from tactile_drake import frames
-from tactile_drake.analysis.signals import first_time, sample_at
-from tactile_drake.analysis.transfer_metrics import (DROPPED_SLIP_MM, LIFTED_MM, SENSORS,
-                                                     object_mass_kg, relative_slip_mm)
+from tactile_drake.analysis.signals import (DROPPED_SLIP_MM, LIFTED_MM, SENSORS,
+                                            element_signal, finger_joint_angles,
+                                            first_time, relative_slip_mm, sample_at, truth)
 from tactile_drake.control.finger_controller import FingerMode
 from tactile_drake.control.handshake import FingerStatus
-from tactile_drake.truth_probe import truth_slices
+from tactile_drake.objects import OBJECTS
+from tactile_drake.pours import mass_schedule
 
-WATER_KG_PER_ML = 1e-3
 MAX_SLIP_WHILE_HELD_MM = 2.0  # what the issue holds the run to
-
-
-POUR_STEP_S = 0.05  # mass updates while a pour runs
-
-
-def mass_schedule(base_mass_kg, pours, pour_duration_s=0.0):
-    """[(time_s, mass_kg)]: the object's mass from each time on; pours are
-    [time_s, volume_ml] in increasing time, each spread linearly over pour_duration_s."""
-    schedule, mass = [], base_mass_kg
-    for time_s, volume_ml in pours:
-        steps = max(1, int(round(pour_duration_s / POUR_STEP_S)))
-        added = volume_ml * WATER_KG_PER_ML
-        for k in range(1, steps + 1):
-            schedule.append((float(time_s) + (k - 1) * pour_duration_s / steps,
-                             mass + added * k / steps))
-        mass += added
-    return schedule
-
-
-def finger_joint_angles(arm_state, finger):
-    """(T, 3) joint angles theta1..3 of finger 1 or 2 from logged arm states (rad)."""
-    start = geo.ALL_JOINTS.index(geo.finger_joint_names(finger)[0])
-    return arm_state[:, start:start + 3]
 
 
 def element_displacements_AG(signals, scenario, finger):
@@ -56,8 +33,7 @@ def element_displacements_AG(signals, scenario, finger):
     carried to AG (seed 000 eqs. 3-10) with the finger's pose at that sample."""
     layout = scenario.sensor.make_layout()
     name = SENSORS[finger - 1]
-    t = signals[f"{name}.displacements.t"]
-    d = signals[f"{name}.displacements"].reshape(len(t), -1, 2)
+    t, d = element_signal(signals, name, "displacements")
     q = sample_at(signals["plant.arm_state.t"], signals["plant.arm_state"], t)
     R = sample_at(signals["arm_interface.R_AG_FG.t"], signals["arm_interface.R_AG_FG"], t)
     joints = finger_joint_angles(q, finger)
@@ -73,7 +49,7 @@ def slip_samples(signals, threshold):
     t = signals[f"{SENSORS[0]}.displacements.t"]
     slipping = np.zeros(len(t), dtype=bool)
     for name in SENSORS:
-        d = signals[f"{name}.displacements"].reshape(len(t), -1, 2)
+        _, d = element_signal(signals, name, "displacements")
         slipping |= np.hypot(d[..., 0], d[..., 1]).max(axis=1) > threshold
     return t, slipping
 
@@ -95,8 +71,8 @@ def pour_metrics(signals, scenario, start, end, t_slip, slipping, t_c, onset, ga
     in_slip = (t_slip >= start) & (t_slip < end)
     in_control = (t_c >= start) & (t_c < end)
     closed = gap[in_control]
-    totals = [signals[f"{name}.measured_forces"].reshape(len(t_slip), -1, 3)[:, :, 2]
-              .sum(axis=1) for name in SENSORS]
+    totals = [element_signal(signals, name, "measured_forces")[1][:, :, 2].sum(axis=1)
+              for name in SENSORS]
     before = [float(sample_at(t_slip, F, start)) for F in totals]
     after = [float(F[in_slip][-1]) for F in totals]
     _, slip = relative_slip_mm(signals, start, end)
@@ -119,9 +95,8 @@ def pour_metrics(signals, scenario, start, end, t_slip, slipping, t_c, onset, ga
 def compute(signals, scenario):
     pours = scenario.weight_change.pours
     end = scenario.duration_s
-    s = truth_slices()
-    t = signals["truth.t"]
-    p_AG_O = signals["truth"][:, s["p_AG_O"]]
+    t, true = truth(signals)
+    p_AG_O = true.p_AG_O
     rise_mm = (p_AG_O[0, 0] - p_AG_O[:, 0]) * 1e3  # up is -x_AG
     tc = signals["finger_controller.status.t"]
     status = signals["finger_controller.status"][:, 0]
@@ -141,12 +116,12 @@ def compute(signals, scenario):
     lifted_at_first_pour = bool(sample_at(t, rise_mm, starts[0]) > LIFTED_MM)
     dropped = bool(max_slip is None or max_slip > DROPPED_SLIP_MM
                    or (lifted_at_first_pour and rise_mm[-1] < LIFTED_MM))
-    peak_true = [float(np.linalg.norm(signals["truth"][:, s[f"f_W_dome{k}"]], axis=1).max())
+    peak_true = [float(np.linalg.norm(getattr(true, f"f_W_dome{k}"), axis=1).max())
                  for k in geo.FINGER_NAMES]
-    peak_measured = [float(signals[f"{name}.measured_forces"].reshape(len(t_slip), -1, 3)
-                           [:, :, 2].sum(axis=1).max()) for name in SENSORS]
+    peak_measured = [float(element_signal(signals, name, "measured_forces")[1][:, :, 2]
+                           .sum(axis=1).max()) for name in SENSORS]
     F2 = scenario.finger_controller.max_force
-    base = object_mass_kg(scenario)
+    base = OBJECTS[scenario.scene.object].mass_kg
     success = bool(lifted_at_first_pour and not dropped and emergency is None
                    and all(p["slip_detected"] and p["grip_tightened"] for p in per_pour)
                    and max_slip <= MAX_SLIP_WHILE_HELD_MM and max(peak_true) <= F2)

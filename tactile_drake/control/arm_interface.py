@@ -7,27 +7,38 @@ updated every 25 ms; the measured outputs are computed on demand, i.e. only when
 25 ms finger controller reads them.
 """
 
-import math
-
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from tactile_drake import arm_geometry as geo
+from tactile_drake.frames import R_y, R_z
 from tactile_drake.kinematics import R_AG_FG_GRASP, joint_targets
 
 NUM_JOINTS = len(geo.ALL_JOINTS)
+
+
+def joint_slice(names):
+    """The slice of a joint vector in arm_geometry.ALL_JOINTS order (the plant's arm
+    positions, or velocities) holding the consecutive joints `names`."""
+    start = geo.ALL_JOINTS.index(names[0])
+    if geo.ALL_JOINTS[start:start + len(names)] != tuple(names):
+        raise ValueError(f"joints {names} are not consecutive in {geo.ALL_JOINTS}")
+    return slice(start, start + len(names))
+
+
+# Named views of the arm's q (and of the logged `plant.arm_state`, q then v).
+ARM_Q = joint_slice(geo.ARM_JOINTS)
+FINGER_Q = {k: joint_slice(geo.finger_joint_names(k)) for k in geo.FINGER_NAMES}
+FINGERS_Q = joint_slice(sum((geo.finger_joint_names(k) for k in geo.FINGER_NAMES), ()))
 
 
 def R_AG_FG_from_arm_joints(q_arm):
     """R_AG_FG from the 5 arm joint angles (closed-form forward kinematics):
     R_T_hand = R_z(yaw) R_y(-(pitch sum)) R_z(roll), R_hand_FG = R_x(pi)."""
     yaw, pitch_1, pitch_2, pitch_3, roll = q_arm
-    c, s = math.cos, math.sin
     p = -(pitch_1 + pitch_2 + pitch_3)  # the pitch joints turn about -y
-    R_z = lambda a: np.array([[c(a), -s(a), 0], [s(a), c(a), 0], [0, 0, 1]])  # noqa: E731
-    R_y = np.array([[c(p), 0, s(p)], [0, 1, 0], [-s(p), 0, c(p)]])
     R_hand_FG = np.diag([1.0, -1.0, -1.0])
-    return geo.R_TORSO_AG.T @ R_z(yaw) @ R_y @ R_z(roll) @ R_hand_FG
+    return geo.R_TORSO_AG.T @ R_z(yaw) @ R_y(p) @ R_z(roll) @ R_hand_FG
 
 
 class ArmInterface(LeafSystem):
@@ -59,8 +70,8 @@ class ArmInterface(LeafSystem):
             np.concatenate([q, np.zeros(NUM_JOINTS)]))
 
     def CalcR_AG_FG(self, context, output: BasicVector):
-        q = self._state_port.Eval(context)[:5]
+        q = self._state_port.Eval(context)[ARM_Q]
         output.SetFromVector(R_AG_FG_from_arm_joints(q).reshape(-1))
 
     def CalcFingerJointAngles(self, context, output: BasicVector):
-        output.SetFromVector(self._state_port.Eval(context)[5:NUM_JOINTS])
+        output.SetFromVector(self._state_port.Eval(context)[FINGERS_Q])

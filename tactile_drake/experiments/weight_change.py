@@ -14,11 +14,11 @@ be running then.
 from pydrake.systems.framework import DiagramBuilder
 
 from tactile_drake.analysis import weight_change_figures, weight_change_metrics
-from tactile_drake.analysis.transfer_metrics import object_mass_kg
 from tactile_drake.experiments.configs import carry_scenario
 from tactile_drake.experiments.grasp_loop import add_grasp_systems, simulate_grasp
 from tactile_drake.experiments.runner import timing_metrics
 from tactile_drake.objects import OBJECTS
+from tactile_drake.pours import mass_schedule
 from tactile_drake.scenario import SceneConfig, ScenarioError
 
 NAME = "weight-change"
@@ -68,9 +68,9 @@ def run(scenario, meshcat=None, progress=True):
         return lambda context: body.SetMass(plant.GetMyMutableContextFromRoot(context),
                                             mass_kg)
 
-    schedule = weight_change_metrics.mass_schedule(object_mass_kg(scenario),
-                                                   scenario.weight_change.pours,
-                                                   scenario.weight_change.pour_duration_s)
+    schedule = mass_schedule(OBJECTS[scenario.scene.object].mass_kg,
+                             scenario.weight_change.pours,
+                             scenario.weight_change.pour_duration_s)
     events = [(time_s, set_mass(mass_kg)) for time_s, mass_kg in schedule]
     signals, wall = simulate_grasp(diagram, station, loggers, scenario, progress, events)
     metrics, make_figures = analyze(signals, scenario)

@@ -1,0 +1,18 @@
+"""Where the models live: the `tactile_drake` package of SDFs and scenes, and a Parser
+that resolves its `package://tactile_drake/...` URLs (for the station, the object
+catalogue and any analysis that rebuilds a model)."""
+
+from pathlib import Path
+
+from pydrake.multibody.parsing import Parser
+
+MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
+PACKAGE_XML = MODELS_DIR / "package.xml"
+
+
+def make_parser(plant):
+    parser = Parser(plant)
+    if not PACKAGE_XML.is_file():
+        raise FileNotFoundError(f"model package file '{PACKAGE_XML}' is missing")
+    parser.package_map().AddPackageXml(str(PACKAGE_XML))
+    return parser
