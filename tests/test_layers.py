@@ -11,9 +11,10 @@ SCRIPTS_DIR = PACKAGE_DIR.parent / "scripts"
 # Bottom to top. A name is a module or a package prefix (every module under it).
 LAYERS = (
     # No project imports but each other's: exceptions, geometry, the paper's frames, the
-    # object table, closed-form IK, the profile, contact bookkeeping, timing, models.
+    # object table, closed-form IK, the profile, contact bookkeeping, timing, models,
+    # the pours' mass schedule.
     ("base", ("errors", "arm_geometry", "frames", "objects", "sinusoid_profile",
-              "kinematics", "contact_summary", "profiling", "model_package")),
+              "kinematics", "contact_summary", "profiling", "model_package", "pours")),
     # Pure maths and thin LeafSystems; the truth probe is one more LeafSystem.
     ("systems", ("sensor", "control", "truth_probe")),
     # The station and its config (and the plain-text account of what it loads).

@@ -13,8 +13,6 @@ import math
 from tactile_drake.objects import OBJECTS
 
 PUSH_LOCATIONS = ("center", "edge")
-WATER_KG_PER_ML = 1e-3
-POUR_STEP_S = 0.05  # mass updates while a pour runs
 
 
 def _finite(value):
@@ -70,21 +68,6 @@ class WeightChangeConfig:
             previous = time_s
         if not (_finite(self.pour_duration_s) and self.pour_duration_s >= 0):
             raise ValueError(f"pour_duration_s must be >= 0 s, got {self.pour_duration_s}")
-
-
-def mass_schedule(base_mass_kg, pours, pour_duration_s=0.0):
-    """[(time_s, mass_kg)]: the object's mass from each time on; pours are
-    [time_s, volume_ml] in increasing time, each spread linearly over pour_duration_s
-    (what the weight-change run sets in the plant and its analysis reads back)."""
-    schedule, mass = [], base_mass_kg
-    for time_s, volume_ml in pours:
-        steps = max(1, int(round(pour_duration_s / POUR_STEP_S)))
-        added = volume_ml * WATER_KG_PER_ML
-        for k in range(1, steps + 1):
-            schedule.append((float(time_s) + (k - 1) * pour_duration_s / steps,
-                             mass + added * k / steps))
-        mass += added
-    return schedule
 
 
 @dc.dataclass

@@ -12,10 +12,10 @@ be running then.
 """
 
 from tactile_drake.errors import ScenarioError
-from tactile_drake.experiments.configs import mass_schedule
 from tactile_drake.experiments.grasp_loop import run_grasp_diagram
 from tactile_drake.experiments.scenario import carry_scenario
 from tactile_drake.objects import OBJECTS
+from tactile_drake.pours import mass_schedule
 from tactile_drake.station_config import SceneConfig
 
 NAME = "weight-change"
