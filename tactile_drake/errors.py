@@ -17,6 +17,10 @@ class RunDirectoryError(ValueError):
     message names the path."""
 
 
+class RunDataError(RunDirectoryError):
+    """A run directory cannot be read as asked; the message names the file or signal."""
+
+
 def require(condition, field, message):
     """Raise ScenarioError "'field' message" unless `condition`."""
     if not condition:

@@ -10,26 +10,24 @@ builder.
 """
 
 import dataclasses as dc
-import json
 import types
 import typing
 from pathlib import Path
 
-import numpy as np
 
 from tactile_drake.analysis import (exploration_figures, exploration_metrics, push_figures,
                                     push_metrics, stiffness_figures, stiffness_metrics,
                                     transfer_figures, transfer_metrics,
                                     weight_change_figures, weight_change_metrics)
+from tactile_drake.analysis.run_data import load_run
 from tactile_drake.errors import RunDirectoryError, UnknownExperimentError
 from tactile_drake.experiments import (exploration, push, squeeze_demo, stiffness, transfer,
                                        weight_change)
 from tactile_drake.experiments.runner import timing_metrics, write_run
-from tactile_drake.experiments.scenario import Scenario, load_scenario, validate
+from tactile_drake.experiments.scenario import Scenario, validate
 from tactile_drake.run_directory import check_file_target, check_target, write_metrics
 
 TIMING_KEYS = ("sim_time_s", "wall_time_s", "real_time_factor")
-RUN_FILES = ("scenario.yaml", "signals.npz", "metrics.json")
 
 
 def _no_check(scenario):
@@ -191,26 +189,12 @@ def run_experiment(name, scenario, out_dir=None, *, overwrite=False, meshcat=Non
     return RunResult(name, scenario, metrics, signals, out_dir, html)
 
 
-def _read_run(run_dir):
-    """(scenario, recorded metrics, signals) of a run directory: the one place the
-    registry reads run files."""
-    for file_name in RUN_FILES:
-        if not (run_dir / file_name).is_file():
-            raise RunDirectoryError(f"'{run_dir}' is not a complete run directory: "
-                                    f"{file_name} is missing")
-    recorded = json.loads((run_dir / "metrics.json").read_text())
-    scenario = load_scenario(run_dir / "scenario.yaml")
-    with np.load(run_dir / "signals.npz") as data:
-        signals = {k: data[k] for k in data.files}
-    return scenario, recorded, signals
-
-
 def reanalyze(run_dir):
     """Recompute metrics.json and figures/ of a run directory from its signals.npz and
     scenario.yaml, without simulating; return the new metrics. The recorded timing is
     kept: wall time is a property of the run, not of its signals."""
-    run_dir = Path(run_dir)
-    scenario, recorded, signals = _read_run(run_dir)
+    run = load_run(run_dir)
+    run_dir, scenario, recorded, signals = run.path, run.scenario, run.metrics, run.signals
     name = recorded.get("experiment")
     if name not in _EXPERIMENTS:
         raise RunDirectoryError(f"{run_dir / 'metrics.json'}: unknown experiment {name!r}")

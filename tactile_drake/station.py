@@ -21,7 +21,7 @@ from pydrake.multibody.tree import WeldJoint
 from pydrake.systems.framework import DiagramBuilder
 
 from tactile_drake import arm_geometry as geo
-from tactile_drake.model_package import MODELS_DIR, PACKAGE_XML, make_parser  # noqa: F401
+from tactile_drake.model_package import make_parser
 from tactile_drake.objects import OBJECTS
 from tactile_drake.errors import ScenarioError
 from tactile_drake.station_config import StationConfig

@@ -16,7 +16,8 @@ from tactile_drake.experiments import exploration
 from tactile_drake.experiments.scenario import load_scenario
 from tactile_drake.registry import run_experiment
 from tactile_drake.sinusoid_profile import SinusoidProfile, sinusoid_obj
-from tactile_drake.station import MODELS_DIR, hydroelastic_geometry_names
+from tactile_drake.model_package import MODELS_DIR
+from tactile_drake.station import hydroelastic_geometry_names
 from tactile_drake.truth_probe import truth_slices
 
 CONTOUR_RMS_LIMIT_MM = 0.5

@@ -20,6 +20,7 @@ import numpy as np
 
 from tactile_drake import arm_geometry as geo
 from tactile_drake.analysis.signals import ELEMENT_COMPONENTS
+from tactile_drake.errors import RunDataError  # noqa: F401 (raised here, re-exported)
 from tactile_drake.run_directory import PARTIAL_SUFFIX
 from tactile_drake.experiments.scenario import load_scenario
 from tactile_drake.truth_probe import TRUTH_FIELDS, truth_view
@@ -32,10 +33,6 @@ NAMED_LAYOUTS = {
     "arm_interface.R_AG_FG": (("row", XYZ), ("column", XYZ)),  # logged row-major
     "truth": (("field", tuple(TRUTH_FIELDS)), ("component", XYZ)),
 }
-
-
-class RunDataError(ValueError):
-    """A run directory cannot be read as asked; the message names the file or signal."""
 
 
 class Signals(dict):

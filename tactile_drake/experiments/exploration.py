@@ -37,7 +37,8 @@ from tactile_drake.experiments.scenario import Scenario
 from tactile_drake.kinematics import joint_targets
 from tactile_drake.sensor.system import add_sensor
 from tactile_drake.sinusoid_profile import sinusoid_obj
-from tactile_drake.station import MODELS_DIR, AddStation
+from tactile_drake.model_package import MODELS_DIR
+from tactile_drake.station import AddStation
 from tactile_drake.station_config import SceneConfig
 from tactile_drake.truth_probe import TruthProbe
 

@@ -10,7 +10,6 @@ the push at 10 s.
 """
 
 import math
-import xml.etree.ElementTree as ET
 
 import numpy as np
 from pydrake.common.value import Value
@@ -23,7 +22,6 @@ from tactile_drake.errors import ScenarioError
 from tactile_drake.experiments.grasp_loop import CONTROL_LOG_PERIOD, run_grasp_diagram
 from tactile_drake.experiments.scenario import carry_scenario
 from tactile_drake.objects import OBJECTS
-from tactile_drake.station import MODELS_DIR
 from tactile_drake.station_config import SceneConfig
 
 NAME = "push"
@@ -37,17 +35,12 @@ def default_scenario():
 
 def object_half_extents(name):
     """The object's collision shape in its body frame O: ('box', (3,) half sizes) or
-    ('cylinder', (radius, half length along z_O)), m, read from its SDF."""
-    geometry = ET.parse(MODELS_DIR / "objects" / f"{name}.sdf").find(".//collision/geometry")
-    box = geometry.find("box")
-    if box is not None:
-        return "box", np.array([float(v) for v in box.find("size").text.split()]) / 2
-    cylinder = geometry.find("cylinder")
-    if cylinder is not None:
-        return "cylinder", np.array([float(cylinder.find("radius").text),
-                                     float(cylinder.find("length").text) / 2])
-    raise ScenarioError(f"'scene.object': the push needs a box or cylinder object, "
-                        f"'{name}' is neither")
+    ('cylinder', (radius, half length along z_O)), m, from the object catalogue."""
+    spec = OBJECTS[name]
+    if spec.shape not in ("box", "cylinder"):
+        raise ScenarioError(f"'scene.object': the push needs a box or cylinder object, "
+                            f"'{name}' is neither")
+    return spec.shape, np.asarray(spec.half_extents, dtype=float)
 
 
 def point_in_object(p_OQ, shape, half_extents, tolerance=ON_SURFACE_TOLERANCE_M):
