@@ -11,7 +11,9 @@ from tactile_drake.sensor.calibration import (CALIBRATED_SHEAR_N, DEFAULT_PATH,
                                               load_default_calibration, run_calibration)
 from tactile_drake.sensor.camera import OpticsParams
 from tactile_drake.sensor.dome import DomeLayout
+from tactile_drake.sensor.image_processing import noise_stays_dark, process_image
 from tactile_drake.sensor.measurement import measure
+from tactile_drake.sensor.optics import render_image
 
 LAYOUT = DomeLayout()
 OPTICS = OpticsParams()
@@ -111,8 +113,8 @@ def test_no_contact_reads_zero(calibration):
 def test_no_contact_noiseless_image_is_background():
     optics = dataclasses.replace(OPTICS, read_noise_sigma=0.0)
     calibration = run_calibration(optics, n_frames=1, n_normal=4, n_shear=2)
+    assert np.all(render_image(LAYOUT, optics, np.zeros((41, 3))) == optics.background_level)
     out = measure(LAYOUT, optics, calibration, np.zeros((41, 3)), None, None)
-    assert np.all(out["image"] == optics.background_level)
     assert not out["forces_E"].any() and not out["displacement_mm"].any()
 
 
@@ -162,3 +164,46 @@ def test_non_monotone_curve_is_rejected(tmp_path, calibration):
 
 def test_packaged_file_exists():
     assert DEFAULT_PATH.is_file()
+
+
+def _measure_through_the_image(optics, calibration, loads_E, previous, seed):
+    """The reference chain: the whole image rendered, every window processed."""
+    image = render_image(LAYOUT, optics, loads_E, np.random.default_rng(seed))
+    out = process_image(image, LAYOUT, optics, previous)
+    out["forces_E"] = np.column_stack([calibration.shear_force(out["centroid_mm"]),
+                                       calibration.normal_force(out["G"])])
+    return out
+
+
+@pytest.mark.parametrize("n_loaded", [0, 1, 9, 41])
+def test_measure_from_the_loaded_windows_equals_processing_the_whole_image(calibration,
+                                                                          n_loaded):
+    """The default read noise never passes the pixel threshold, so measure() renders
+    and processes only the loaded windows: the results must be bit-identical."""
+    assert noise_stays_dark(OPTICS)
+    rng = np.random.default_rng(n_loaded)
+    previous = None
+    for seed in range(6):
+        true = np.zeros((41, 3))
+        loaded = rng.permutation(41)[:n_loaded]
+        true[loaded] = rng.uniform([-0.3, -0.3, 1e-4], [0.3, 0.3, 2.0], (n_loaded, 3))
+        fast = measure(LAYOUT, OPTICS, calibration, true, previous,
+                       np.random.default_rng(seed))
+        full = _measure_through_the_image(OPTICS, calibration, true, previous, seed)
+        for key in ("G", "detected", "centroid_mm", "displacement_mm", "forces_E"):
+            np.testing.assert_array_equal(fast[key], full[key], err_msg=key)
+        previous = fast["centroid_mm"]
+
+
+def test_noise_that_can_pass_the_threshold_processes_the_whole_image():
+    loud = dataclasses.replace(OPTICS, read_noise_sigma=2.0)
+    assert not noise_stays_dark(loud)
+    calibration = run_calibration(loud, n_frames=1, n_normal=4, n_shear=2)
+    true = np.zeros((41, 3))
+    true[3] = (0.1, 0.0, 0.5)
+    fast = measure(LAYOUT, loud, calibration, true, None, np.random.default_rng(1))
+    full = _measure_through_the_image(loud, calibration, true, None, 1)
+    for key in ("G", "centroid_mm", "forces_E"):
+        np.testing.assert_array_equal(fast[key], full[key], err_msg=key)
+    # Noise reaches unloaded windows, whose G is read (and is below detection).
+    assert fast["detected"][3] and fast["detected"].sum() == 1

@@ -10,6 +10,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from tactile_drake.sensor.config import SensorConfig
+from tactile_drake.sensor.image_processing import process_image
 from tactile_drake.sensor.system import OpticalTactileSensor, add_sensor
 from tactile_drake.station import AddStation, MakeStation
 
@@ -79,6 +80,23 @@ def test_contract_and_one_update_with_fixed_inputs():
     assert F[:, 2].sum() == pytest.approx(truth[:, 2].sum(), rel=0.05)
     f_S = sensor.GetOutputPort("true_wrench").Eval(context)[:3]
     assert np.allclose(f_S, [0, 0, -(1.0 + 9.81 * 0.002)], atol=1e-3)  # + the rig's weight
+
+
+def test_image_port_is_the_image_the_sample_was_measured_from():
+    diagram, station, sensor, simulator = _rig()
+    context = sensor.GetMyContextFromRoot(simulator.get_context())
+    background = sensor.GetOutputPort("image").Eval(context)
+    assert background.dtype == np.uint8 and background.shape == (200, 200)
+    assert np.all(background == SensorConfig().make_optics().background_level)
+    _press(simulator, diagram, [0, 0, -1.0, 0], 0.45)
+    out = _outputs(sensor, simulator)
+    config = SensorConfig()
+    layout, optics = config.make_layout(), config.make_optics()
+    processed = process_image(out["image"], layout, optics)
+    np.testing.assert_array_equal(processed["G"], out["G"])
+    np.testing.assert_array_equal(processed["centroid_mm"] * 1e-3,
+                                  out["centroids"].reshape(N, 2))
+    assert (out["G"] > 0).sum() >= 5
 
 
 def test_no_contact_reads_zero():

@@ -13,6 +13,7 @@ about the dome centre So.
 """
 
 import dataclasses as dc
+import functools
 
 import numpy as np
 
@@ -36,6 +37,7 @@ class DomeContactSamples:
                                   np.zeros(3), 0)
 
 
+@functools.lru_cache(maxsize=4)
 def _barycentric_grid(level):
     """Barycentric centroids (K, 3) of the level² sub-triangles of a triangle, equal areas."""
     coords = []
@@ -46,42 +48,54 @@ def _barycentric_grid(level):
             if i + j < level - 1:  # downward sub-triangle (i+1, j), (i, j+1), (i+1, j+1)
                 coords.append(((3 * i + 2) / 3, (3 * j + 2) / 3))
     a = np.array(coords) / level
-    return np.column_stack([1.0 - a.sum(axis=1), a[:, 0], a[:, 1]])
+    bary = np.column_stack([1.0 - a.sum(axis=1), a[:, 0], a[:, 1]])
+    bary.setflags(write=False)  # shared by the cache
+    return bary
+
+
+def _vertex_data(mesh, field):
+    """(V, 3) vertex positions in W and (V,) field values at them. pydrake 1.51 has no
+    bulk accessor for a polygon mesh's vertices, so this is two bound calls per vertex,
+    as few Python steps around them as possible (map, one bytes join)."""
+    n_v = mesh.num_vertices()
+    V = np.frombuffer(b"".join(map(mesh.vertex, range(n_v)))).reshape(-1, 3)
+    return V, np.fromiter(map(field.EvaluateAtVertex, range(n_v)), float, n_v)
 
 
 def _surface_triangles(surface):
-    """(T, 3, 3) triangle vertices in W and (T, 3) pressures at them."""
+    """(a, b, C, e_a, e_b, e_C): the (T, 3) corners of the surface's triangles in W and
+    their (T,) pressures; C is the third corner."""
     if surface.is_triangle():
-        mesh, field = surface.tri_mesh_W(), surface.tri_e_MN()
-    else:
-        mesh, field = surface.poly_mesh_W(), surface.poly_e_MN()
-    n_v = mesh.num_vertices()
-    V = np.array([mesh.vertex(i) for i in range(n_v)]).reshape(-1, 3)
-    e = np.array([field.EvaluateAtVertex(i) for i in range(n_v)])
-    if surface.is_triangle():
+        mesh = surface.tri_mesh_W()
+        V, e = _vertex_data(mesh, surface.tri_e_MN())
         idx = np.array([[mesh.element(f).vertex(k) for k in range(3)]
                         for f in range(mesh.num_elements())]).reshape(-1, 3)
-        return V[idx], e[idx]
+        return V[idx[:, 0]], V[idx[:, 1]], V[idx[:, 2]], e[idx[:, 0]], e[idx[:, 1]], e[idx[:, 2]]
+    mesh = surface.poly_mesh_W()
+    V, e = _vertex_data(mesh, surface.poly_e_MN())
     # face_data: [n, v_0, ..., v_{n-1}, n, ...]. Fan every (convex) polygon about the
     # mean of its vertices; the field is linear over the face, so its value there is the
     # mean of the vertex values.
     data = mesh.face_data()
-    a, b, face, sizes = [], [], [], []
+    starts = []
     i = 0
     while i < len(data):
-        n = data[i]
-        ring = data[i + 1:i + 1 + n]
-        a += ring
-        b += ring[1:] + ring[:1]
-        face += [len(sizes)] * n
-        sizes.append(n)
-        i += n + 1
-    a, b, face = np.array(a), np.array(b), np.array(face)
-    counts = np.array(sizes, dtype=float)
+        starts.append(i)
+        i += data[i] + 1
+    data = np.array(data)
+    sizes = data[starts]
+    in_ring = np.ones(data.size, dtype=bool)
+    in_ring[starts] = False
+    # Each ring entry's position in data, and its successor's around the ring.
+    position = np.flatnonzero(in_ring)
+    successor = position + 1
+    successor[np.cumsum(sizes) - 1] = np.array(starts) + 1
+    a, b = data[position], data[successor]
+    face = np.repeat(np.arange(sizes.size), sizes)
+    counts = sizes.astype(float)
     C = np.stack([np.bincount(face, V[a, k]) for k in range(3)], axis=1) / counts[:, None]
     e_C = np.bincount(face, e[a]) / counts
-    return (np.stack([V[a], V[b], C[face]], axis=1),
-            np.column_stack([e[a], e[b], e_C[face]]))
+    return V[a], V[b], C[face], e[a], e[b], e_C[face]
 
 
 def sample_dome_contact(contact_results, dome_geometry_id, X_WS, level=2):
@@ -91,6 +105,8 @@ def sample_dome_contact(contact_results, dome_geometry_id, X_WS, level=2):
     R_SW = X_WS.rotation().inverse()
     p_WS = X_WS.translation()
     bary = _barycentric_grid(level)
+    k = len(bary)
+    w0, w1, w2 = bary.T  # (k,) weights of the corners A, B, C
     pieces = []
     f_W, m_W_about_S, faces = np.zeros(3), np.zeros(3), 0
     for i in range(contact_results.num_hydroelastic_contacts()):
@@ -108,22 +124,28 @@ def sample_dome_contact(contact_results, dome_geometry_id, X_WS, level=2):
         p_WC = np.asarray(surface.centroid())
         f_W += f
         m_W_about_S += sign * F.rotational() + cross(p_WC - p_WS, f)
-        tris, values = _surface_triangles(surface)
-        if len(tris) == 0:
+        A, B, C, e_A, e_B, e_C = _surface_triangles(surface)
+        if len(A) == 0:
             continue
         # Face normal points into M; out of the dome when the dome is N.
-        n = cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
+        n = cross(B - A, C - A)
         area = 0.5 * np.linalg.norm(n, axis=1)
         keep = area > 0
-        tris, values, n, area = tris[keep], values[keep], n[keep], area[keep]
+        if not keep.all():
+            A, B, C, e_A, e_B, e_C, n, area = (x[keep] for x in (A, B, C, e_A, e_B, e_C,
+                                                                 n, area))
         n_W = -sign * n / (2 * area[:, None])
-        p_WQ = np.einsum("kv,tvd->tkd", bary, tris).reshape(-1, 3)
-        pressure = np.einsum("kv,tv->tk", bary, values).reshape(-1)
-        k = len(bary)
-        pieces.append((p_WQ, pressure, np.repeat(area / k, k), np.repeat(n_W, k, axis=0)))
+        # Barycentric sums, in the order numpy.einsum took them (bit-identical signals).
+        p_WQ = (w0[:, None] * A[:, None] + w1[:, None] * B[:, None]) + w2[:, None] * C[:, None]
+        pressure = (w0 * e_A[:, None] + w2 * e_C[:, None]) + w1 * e_B[:, None]
+        pieces.append((p_WQ.reshape(-1, 3), pressure.reshape(-1), np.repeat(area / k, k),
+                       np.repeat(n_W, k, axis=0)))
     if not pieces:
         return DomeContactSamples.empty()
-    p_WQ, pressure, area, n_W = (np.concatenate(x) for x in zip(*pieces))
+    if len(pieces) == 1:
+        p_WQ, pressure, area, n_W = pieces[0]
+    else:
+        p_WQ, pressure, area, n_W = (np.concatenate(x) for x in zip(*pieces))
     R = R_SW.matrix()
     p_SQ = (p_WQ - p_WS) @ R.T
     return DomeContactSamples(p_SQ, np.maximum(pressure, 0.0), area, n_W @ R.T, R @ f_W,

@@ -66,7 +66,8 @@ class DomeLayout:
 
     Derived read-only arrays (N = number of elements, ordered ring by ring,
     increasing phi within a ring): theta (N,) [rad], phi (N,) [rad],
-    p_SE (N, 3) element centres on the sphere [m], R_S_E (N, 3, 3),
+    p_SE (N, 3) element centres on the sphere [m], R_S_E (N, 3, 3), z_SE (N, 3) the
+    elements' outward normals (R_S_E[:, :, 2]),
     ring_index (N,), cap_polar_rad: polar angle beyond which the dome is not
     sensed (last ring + half the last ring spacing).
     """
@@ -82,6 +83,7 @@ class DomeLayout:
     p_SE: np.ndarray = dataclasses.field(init=False, repr=False, compare=False)
     R_S_E: np.ndarray = dataclasses.field(init=False, repr=False, compare=False)
     ring_index: np.ndarray = dataclasses.field(init=False, repr=False, compare=False)
+    z_SE: np.ndarray = dataclasses.field(init=False, repr=False, compare=False)
     cap_polar_rad: float = dataclasses.field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
@@ -110,6 +112,14 @@ class DomeLayout:
             value.setflags(write=False)
             object.__setattr__(self, name, value)
         object.__setattr__(self, "cap_polar_rad", float(cap))
+        # assign_to_elements' constants (it runs per sensor sample).
+        u_SE_unit = self.p_SE / self.radius_m
+        u_SE_unit.setflags(write=False)
+        object.__setattr__(self, "_u_SE", u_SE_unit)
+        object.__setattr__(self, "_cos_cap", np.cos(self.cap_polar_rad))
+        z_SE = np.ascontiguousarray(self.R_S_E[:, :, 2])
+        z_SE.setflags(write=False)
+        object.__setattr__(self, "z_SE", z_SE)
         self._validate_overlap(u_SE)
 
     def _validate_scalars(self, polar, counts, phase):
@@ -161,8 +171,8 @@ class DomeLayout:
         p_SQ = np.atleast_2d(np.asarray(p_SQ, dtype=float))
         norm = np.linalg.norm(p_SQ, axis=1)
         u = p_SQ / np.where(norm > 0.0, norm, 1.0)[:, None]
-        index = np.argmax(u @ (self.p_SE / self.radius_m).T, axis=1)
-        outside = (norm == 0.0) | (u[:, 2] < np.cos(self.cap_polar_rad))
+        index = np.argmax(u @ self._u_SE.T, axis=1)
+        outside = (norm == 0.0) | (u[:, 2] < self._cos_cap)
         return np.where(outside, -1, index)
 
 

@@ -73,7 +73,8 @@ def element_loads(layout: DomeLayout, p_SQ, pressure_Pa, area_m2, n_S, f_S,
 
     # Lumped pressure: along the owning element's inward normal, or the sample's
     # own normal outside the cap.
-    z_S = np.where((owner >= 0)[:, None], layout.R_S_E[owner, :, 2], n_S)
+    sensed = owner >= 0
+    z_S = np.where(sensed[:, None], np.take(layout.z_SE, owner, axis=0), n_S)
     f_pressure_SQ = -pA[:, None] * z_S
 
     c = (pA[:, None] * p_SQ).sum(axis=0) / total
@@ -90,9 +91,9 @@ def element_loads(layout: DomeLayout, p_SQ, pressure_Pa, area_m2, n_S, f_S,
     k = torsion / polar_moment if polar_moment > 0.0 else 0.0
     f_SQ = f_pressure_SQ + pA[:, None] * (a + k * cross(n_bar, r))
 
-    sensed = owner >= 0
-    f_S_elements = np.zeros((n, 3))
-    np.add.at(f_S_elements, owner[sensed], f_SQ[sensed])
+    # Per-element sums in sample order (bincount is np.add.at's order, and faster).
+    f_S_elements = np.stack([np.bincount(owner[sensed], f_SQ[sensed, i], minlength=n)
+                             for i in range(3)], axis=1)
     f_E = np.einsum("nji,nj->ni", layout.R_S_E, f_S_elements)
     loads_E = np.stack([f_E[:, 0], f_E[:, 1], -f_E[:, 2]], axis=1)
     return {"loads_E": loads_E, "f_S_elements": f_S_elements,

@@ -33,6 +33,7 @@ import numpy as np
 
 from tactile_drake.sensor.camera import OpticsParams, camera_geometry
 from tactile_drake.sensor.dome import DomeLayout
+from tactile_drake.sensor.optics import noise_tables
 
 
 @functools.lru_cache(maxsize=8)
@@ -41,6 +42,16 @@ def _increment_table(optics: OpticsParams):
     grey = np.arange(256, dtype=np.float32)
     return np.maximum(grey - np.float32(optics.background_level + optics.pixel_threshold),
                       np.float32(0.0))
+
+
+@functools.lru_cache(maxsize=8)
+def noise_stays_dark(optics: OpticsParams) -> bool:
+    """Whether read noise alone never passes the pixel threshold (dg = 0 on every
+    unlit pixel): then an unloaded element's window reads G = 0 and no spot, and
+    only the loaded elements' windows need processing."""
+    if optics.read_noise_sigma == 0.0:
+        return True
+    return not _increment_table(optics)[noise_tables(optics)[1]].any()
 
 
 def process_image(image, layout: DomeLayout, optics: OpticsParams,
@@ -68,20 +79,46 @@ def process_image(image, layout: DomeLayout, optics: OpticsParams,
     buffer[:-1] = image.ravel()
     buffer[-1] = optics.background_level
     # np.take is markedly faster than fancy indexing for these gathers.
-    dg = np.take(_increment_table(optics), np.take(buffer, geometry.flat_index))
+    return process_windows(np.take(buffer, geometry.flat_index), None, layout, optics,
+                           previous_centroids_mm)
+
+
+def process_windows(windows, rows, layout: DomeLayout, optics: OpticsParams,
+                    previous_centroids_mm=None) -> dict:
+    """process_image from the window pixels (camera.py) of the elements `rows`, the
+    others' windows being dark (G = 0, no spot).
+
+    Args:
+        windows: (L, K) uint8 grey values of the windows' pixels, in
+            CameraGeometry.flat_index order (padding at background level).
+        rows: (L,) element indices of the windows, or None for all N in order.
+        layout, optics, previous_centroids_mm: as process_image.
+    Returns process_image's dict.
+    """
+    geometry = camera_geometry(layout, optics)
+    e_mm, pixel_area = geometry.e_mm, geometry.element_pixel_area_mm2
+    if rows is not None:
+        e_mm, pixel_area = e_mm[:, rows], pixel_area[rows]
+    dg = np.take(_increment_table(optics), windows)
     # float32 sums: their rounding (< 1e-5 relative, < 0.01 um on a centroid)
     # is far below the read noise, and they cost a third of float64 ones.
     grey_px = dg.sum(axis=1).astype(np.float64)
-    G = grey_px * geometry.element_pixel_area_mm2
+    G = grey_px * pixel_area
     detected = G >= optics.detection_threshold
-    # Eqs. (6)-(7) for all windows at once (one (2, N) contraction).
-    moment = np.einsum("nk,cnk->nc", dg, geometry.e_mm).astype(np.float64)
+    # Eqs. (6)-(7) for all windows at once (one (2, L) contraction).
+    moment = np.einsum("nk,cnk->nc", dg, e_mm).astype(np.float64)
     centroid = np.divide(moment, grey_px[:, None], out=np.full_like(moment, np.nan),
                          where=detected[:, None])
+    G[~detected] = 0.0
+    if rows is not None:
+        n = layout.n_elements
+        G_rows, detected_rows, centroid_rows = G, detected, centroid
+        G, detected = np.zeros(n), np.zeros(n, dtype=bool)
+        centroid = np.full((n, 2), np.nan)
+        G[rows], detected[rows], centroid[rows] = G_rows, detected_rows, centroid_rows
     if previous_centroids_mm is None:
         displacement = np.zeros_like(centroid)
     else:
         displacement = np.nan_to_num(centroid - previous_centroids_mm, nan=0.0)
-    G[~detected] = 0.0
     return {"G": G, "detected": detected,
             "centroid_mm": centroid, "displacement_mm": displacement}

@@ -5,10 +5,11 @@ from __future__ import annotations
 import numpy as np
 
 from tactile_drake.sensor.calibration import Calibration
-from tactile_drake.sensor.camera import OpticsParams
+from tactile_drake.sensor.camera import OpticsParams, camera_geometry
 from tactile_drake.sensor.dome import DomeLayout
-from tactile_drake.sensor.image_processing import process_image
-from tactile_drake.sensor.optics import render_image
+from tactile_drake.sensor.image_processing import (noise_stays_dark, process_image,
+                                                   process_windows)
+from tactile_drake.sensor.optics import read_noise_draws, render_image, render_spots
 
 
 def measure(layout: DomeLayout, optics: OpticsParams, calibration: Calibration,
@@ -30,14 +31,37 @@ def measure(layout: DomeLayout, optics: OpticsParams, calibration: Calibration,
             a spot (pass it back as previous_centroids_mm);
         "displacement_mm": (N, 2) (dx_G, dy_G) [mm] (eqs. 8-9), 0 unless the spot
             exists on both samples;
-        "G": (N,) [grey level * mm^2]; "detected": (N,) bool;
-        "image": (H, W) uint8 CCD image.
+        "G": (N,) [grey level * mm^2]; "detected": (N,) bool.
+    The CCD image is render_image(layout, optics, true_loads_E, rng) for rng in the
+    state it had here. When the read noise never passes the pixel threshold (the
+    default optics) only the loaded elements' windows are rendered and processed:
+    the image holds the same values there, and dg = 0 everywhere else.
     """
     calibration.check_compatible(layout, optics)
-    image = render_image(layout, optics, true_loads_E, rng)
-    result = process_image(image, layout, optics, previous_centroids_mm)
+    if noise_stays_dark(optics):
+        result = _measure_loaded_windows(layout, optics, true_loads_E,
+                                         previous_centroids_mm, rng)
+    else:
+        result = process_image(render_image(layout, optics, true_loads_E, rng), layout,
+                               optics, previous_centroids_mm)
     forces_E = np.empty((layout.n_elements, 3))
     forces_E[:, :2] = calibration.shear_force(result["centroid_mm"])
     forces_E[:, 2] = calibration.normal_force(result["G"])
-    result.update(forces_E=forces_E, image=image)
+    result["forces_E"] = forces_E
     return result
+
+
+def _measure_loaded_windows(layout, optics, true_loads_E, previous_centroids_mm, rng):
+    """process_image of render_image's image, from the loaded elements' windows
+    alone (valid when noise_stays_dark: every other pixel reads dg = 0)."""
+    geometry = camera_geometry(layout, optics)
+    size = optics.image_size_px
+    draw = (read_noise_draws(rng, size * size + 1) if optics.read_noise_sigma > 0.0
+            else None)
+    loaded, index, grey = render_spots(layout, optics, true_loads_E, draw)
+    # Unrendered pixels and the padding read as background (dg = 0), like the image's.
+    windows = np.full((loaded.size, geometry.flat_index.shape[1]),
+                      optics.background_level, dtype=np.uint8)
+    windows[:, :index.shape[1]] = np.where(index < size * size, grey,
+                                           np.uint8(optics.background_level))
+    return process_windows(windows, loaded, layout, optics, previous_centroids_mm)

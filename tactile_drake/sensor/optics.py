@@ -146,6 +146,76 @@ def noise_tables(optics: OpticsParams):
     return offset.astype(np.float32), background.astype(np.uint8), bool(clip)
 
 
+def read_noise_draws(rng, n):
+    """The first n uniform 16-bit read-noise draws of an image, in flat pixel order
+    (the H*W pixels, then the scratch pixel): the generator's raw 64-bit words split
+    into four (twice as fast as rng.integers)."""
+    return rng.bit_generator.random_raw((n + 3) // 4).view(np.uint16)[:n]
+
+
+def render_spots(layout: DomeLayout, optics: OpticsParams, loads_E, draw=None):
+    """The loaded elements' windows of the CCD image.
+
+    Args:
+        layout, optics, loads_E: as render_image.
+        draw: the image's read-noise draws (read_noise_draws, H*W + 1 of them), or
+            None when optics.read_noise_sigma == 0.
+    Returns (loaded, index, grey):
+        loaded: (L,) indices of the elements with a normal load > 0;
+        index: (L, k) flat pixel indices of their windows' first k pixels (those
+            within reach of the widest spot; H*W for the windows' padding);
+        grey: (L, k) uint8 grey values there. Every other pixel of the image is
+            background (with read noise).
+    """
+    geometry = camera_geometry(layout, optics)
+    loads_E = np.asarray(loads_E, dtype=float)
+    loaded = np.flatnonzero(loads_E[:, 2] > 0.0)
+    if not loaded.size:
+        return loaded, np.zeros((0, 0), dtype=int), np.zeros((0, 0), dtype=np.uint8)
+    if optics.read_noise_sigma > 0.0:
+        offset, _, clip = noise_tables(optics)
+    else:
+        clip = optics.background_level + 0.5 + optics.spot_brightness >= 256.0
+    every = loaded.size == layout.n_elements
+    load = loads_E if every else loads_E[loaded]
+    # The three laws for positive loads, in one pass (this runs per sample).
+    normal = load[:, 2]
+    tip2 = optics.spot_tip_radius_mm ** 2
+    radius = np.sqrt(tip2 + (optics.spot_radius_max_mm ** 2 - tip2) * normal
+                     / (normal + optics.collapse_force_N)).astype(np.float32)
+    peak = (optics.spot_brightness * -np.expm1(normal * (-1.0 / optics.contact_force_N))
+            ).astype(np.float32)
+    u_mm = (optics.shear_u_max_mm * np.tanh(load[:, :2] * (
+        1.0 / optics.shear_force_scale_N))).astype(np.float32)
+    # Pixels are sorted by radius: beyond the largest reach every window stays
+    # background (the spot is exactly 0 there), so skip them.
+    reach = optics.spot_reach_mm(radius) + np.hypot(u_mm[:, 0], u_mm[:, 1])
+    step = min(int(np.ceil(reach.max() / geometry.radius_step_mm)),
+               geometry.pixels_within.size - 1)
+    k = int(geometry.pixels_within[step])
+    if every:
+        index = geometry.flat_index[:, :k]
+        e_x, e_y = geometry.e_mm[:, :, :k]
+    else:
+        index = np.take(geometry.flat_index[:, :k], loaded, axis=0)
+        e_x, e_y = np.take(geometry.e_mm[:, :, :k], loaded, axis=1)
+    dx, dy = e_x - u_mm[:, 0, None], e_y - u_mm[:, 1, None]
+    dx *= dx
+    dy *= dy
+    dx += dy
+    d_mm = np.sqrt(dx, out=dx)  # np.hypot is several times slower
+    lit = spot_intensity(d_mm, radius[:, None], optics, peak[:, None])
+    # Background, read noise and + 1/2, so that truncation rounds.
+    if optics.read_noise_sigma > 0.0:
+        lit += np.take(offset, np.take(draw, index))
+    else:
+        lit += np.float32(optics.background_level + 0.5)
+    if clip:
+        np.maximum(lit, np.float32(0.0), out=lit)
+        np.minimum(lit, np.float32(255.0), out=lit)
+    return loaded, index, lit.astype(np.uint8)
+
+
 def render_image(layout: DomeLayout, optics: OpticsParams, loads_E, rng=None):
     """The CCD image for the given true element loads.
 
@@ -161,59 +231,16 @@ def render_image(layout: DomeLayout, optics: OpticsParams, loads_E, rng=None):
         Only windows of loaded elements are rendered; with no load and no noise
         the image equals the background level exactly.
     """
-    geometry = camera_geometry(layout, optics)
-    loads_E = np.asarray(loads_E, dtype=float)
     size = optics.image_size_px
     # One scratch pixel past the image absorbs the windows' padding (camera.py).
+    draw = None
     if optics.read_noise_sigma > 0.0:
-        offset, background, clip = noise_tables(optics)
-        # Raw 64-bit words of the generator split into four uniform 16-bit draws
-        # (twice as fast as rng.integers); np.take is faster than fancy indexing.
-        words = (size * size + 4) // 4
-        draw = rng.bit_generator.random_raw(words).view(np.uint16)[: size * size + 1]
-        image = np.take(background, draw)
+        draw = read_noise_draws(rng, size * size + 1)
+        # An unlit pixel is one table look-up (np.take is faster than fancy indexing).
+        image = np.take(noise_tables(optics)[1], draw)
     else:
         image = np.full(size * size + 1, optics.background_level, dtype=np.uint8)
-        clip = optics.background_level + 0.5 + optics.spot_brightness >= 256.0
-    loaded = np.flatnonzero(loads_E[:, 2] > 0.0)
-    if loaded.size:
-        every = loaded.size == layout.n_elements
-        load = loads_E if every else loads_E[loaded]
-        # The three laws for positive loads, in one pass (this runs per sample).
-        normal = load[:, 2]
-        tip2 = optics.spot_tip_radius_mm ** 2
-        radius = np.sqrt(tip2 + (optics.spot_radius_max_mm ** 2 - tip2) * normal
-                         / (normal + optics.collapse_force_N)).astype(np.float32)
-        peak = (optics.spot_brightness * -np.expm1(normal * (-1.0 / optics.contact_force_N))
-                ).astype(np.float32)
-        u_mm = (optics.shear_u_max_mm * np.tanh(load[:, :2] * (
-            1.0 / optics.shear_force_scale_N))).astype(np.float32)
-        # Pixels are sorted by radius: beyond the largest reach every window stays
-        # background (the spot is exactly 0 there), so skip them.
-        reach = optics.spot_reach_mm(radius) + np.hypot(u_mm[:, 0], u_mm[:, 1])
-        step = min(int(np.ceil(reach.max() / geometry.radius_step_mm)),
-                   geometry.pixels_within.size - 1)
-        k = int(geometry.pixels_within[step])
-        if every:
-            index = geometry.flat_index[:, :k]
-            e_x, e_y = geometry.e_mm[:, :, :k]
-        else:
-            index = np.take(geometry.flat_index[:, :k], loaded, axis=0)
-            e_x, e_y = np.take(geometry.e_mm[:, :, :k], loaded, axis=1)
-        dx, dy = e_x - u_mm[:, 0, None], e_y - u_mm[:, 1, None]
-        dx *= dx
-        dy *= dy
-        dx += dy
-        d_mm = np.sqrt(dx, out=dx)  # np.hypot is several times slower
-        lit = spot_intensity(d_mm, radius[:, None], optics, peak[:, None])
-        # Background, read noise and + 1/2, so that truncation rounds.
-        if optics.read_noise_sigma > 0.0:
-            lit += np.take(offset, np.take(draw, index))
-        else:
-            lit += np.float32(optics.background_level + 0.5)
-        if clip:
-            np.maximum(lit, np.float32(0.0), out=lit)
-            np.minimum(lit, np.float32(255.0), out=lit)
-        # In-window pixels are unique across elements; padding hits the scratch pixel.
-        image[index] = lit.astype(np.uint8)
+    _, index, grey = render_spots(layout, optics, loads_E, draw)
+    # In-window pixels are unique across elements; padding hits the scratch pixel.
+    image[index] = grey
     return image[:-1].reshape(size, size)

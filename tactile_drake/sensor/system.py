@@ -18,7 +18,9 @@ Output ports (N elements, element frames E of seed 000 eq. 3; SI units):
     true_wrench        (6)  the plant's force on the dome f_S (N) and moment about the
                        dome centre m_S_So (N·m), in S
     sample_index       (1)  number of samples taken (a change marks a new sample)
-    image              abstract: the last CCD image, (H, W) uint8
+    image              abstract: the last sample's CCD image, (H, W) uint8; rendered
+                       again from the state (true loads, sample index) only when
+                       evaluated, since the sample itself needs only the loaded windows
 """
 
 import numpy as np
@@ -30,6 +32,7 @@ from pydrake.systems.framework import LeafSystem
 from tactile_drake.sensor.contact_sampling import sample_dome_contact
 from tactile_drake.sensor.element_loads import element_loads
 from tactile_drake.sensor.measurement import measure
+from tactile_drake.sensor.optics import render_image
 
 
 class OpticalTactileSensor(LeafSystem):
@@ -56,11 +59,11 @@ class OpticalTactileSensor(LeafSystem):
                        "G": n, "true_loads": 3 * n, "true_wrench": 6, "sample_index": 1}
         self._index = {name: self.DeclareDiscreteState(size)
                        for name, size in self._sizes.items()}
-        self._image_index = self.DeclareAbstractState(
-            AbstractValue.Make(self._background()))
         for name, index in self._index.items():
             self.DeclareStateOutputPort(name, index)
-        self.DeclareStateOutputPort("image", self._image_index)
+        self.DeclareAbstractOutputPort(
+            "image", lambda: AbstractValue.Make(self._background()), self._calc_image,
+            prerequisites_of_calc={self.xd_ticket()})
         self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=period, offset_sec=0.0,
                                                     update=self._update)
 
@@ -68,15 +71,31 @@ class OpticalTactileSensor(LeafSystem):
         size = self._optics.image_size_px
         return np.full((size, size), self._optics.background_level, dtype=np.uint8)
 
+    def _rng(self, sample_index):
+        return np.random.default_rng([self._seed, sample_index])
+
     def sample(self, contact_results, X_WS, previous_centroids_mm, sample_index):
         """One sample as pure data (also used by the tests and the benchmark)."""
         s = sample_dome_contact(contact_results, self._dome_id, X_WS, self._samples_per_edge)
         truth = element_loads(self._layout, s.p_SQ, s.pressure, s.area, s.n_S, s.f_S,
                               s.m_S_So)
-        rng = np.random.default_rng([self._seed, sample_index])
         measured = measure(self._layout, self._optics, self._calibration, truth["loads_E"],
-                           previous_centroids_mm, rng)
+                           previous_centroids_mm, self._rng(sample_index))
         return s, truth, measured
+
+    def image(self, true_loads_E, sample_index):
+        """The CCD image of sample `sample_index` (0, 1, ...) with these true loads."""
+        return render_image(self._layout, self._optics, true_loads_E,
+                            self._rng(sample_index))
+
+    def _calc_image(self, context, output):
+        discrete = context.get_discrete_state()
+        taken = int(discrete.get_vector(self._index["sample_index"]).GetAtIndex(0))
+        if taken == 0:
+            output.set_value(self._background())
+            return
+        loads = discrete.get_vector(self._index["true_loads"]).CopyToVector()
+        output.set_value(self.image(loads.reshape(-1, 3), taken - 1))
 
     def _update(self, context, state):
         poses = self._poses_port.Eval(context)
@@ -98,7 +117,6 @@ class OpticalTactileSensor(LeafSystem):
         for name, value in values.items():
             discrete.get_mutable_vector(self._index[name]).SetFromVector(
                 np.asarray(value, dtype=float).reshape(-1))
-        state.get_mutable_abstract_state(self._image_index).set_value(measured["image"])
 
 
 def add_sensor(builder, station, sensor_name, config, seed=0):
