@@ -44,10 +44,7 @@ def measure(layout: DomeLayout, optics: OpticsParams, calibration: Calibration,
     else:
         result = process_image(render_image(layout, optics, true_loads_E, rng), layout,
                                optics, previous_centroids_mm)
-    forces_E = np.empty((layout.n_elements, 3))
-    forces_E[:, :2] = calibration.shear_force(result["centroid_mm"])
-    forces_E[:, 2] = calibration.normal_force(result["G"])
-    result["forces_E"] = forces_E
+    result["forces_E"] = calibration.forces(result["G"], result["centroid_mm"])
     return result
 
 
@@ -56,8 +53,9 @@ def _measure_loaded_windows(layout, optics, true_loads_E, previous_centroids_mm,
     alone (valid when noise_stays_dark: every other pixel reads dg = 0)."""
     geometry = camera_geometry(layout, optics)
     size = optics.image_size_px
-    draw = (read_noise_draws(rng, size * size + 1) if optics.read_noise_sigma > 0.0
-            else None)
+    # Nothing loaded: no spot to render, so no noise to draw.
+    noisy = optics.read_noise_sigma > 0.0 and np.any(np.asarray(true_loads_E)[:, 2] > 0.0)
+    draw = read_noise_draws(rng, size * size + 1) if noisy else None
     loaded, index, grey = render_spots(layout, optics, true_loads_E, draw)
     # Unrendered pixels and the padding read as background (dg = 0), like the image's.
     windows = np.full((loaded.size, geometry.flat_index.shape[1]),
