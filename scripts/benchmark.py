@@ -102,8 +102,10 @@ def bench_sensor(args):
         times.append(time.perf_counter() - start)
         previous = measured["centroid_mm"]
     loaded = int((truth["loads_E"][:, 2] > 0).sum())
+    sample_ms = statistics.median(times) * 1e3
     print(f"  whole sample from Drake contact, 41 elements ({loaded} loaded, 1 N press): "
-          f"{statistics.median(times) * 1e3:6.3f} ms")
+          f"{sample_ms:6.3f} ms  (target <= 0.25 ms: "
+          f"{'holds' if sample_ms <= 0.25 else 'not met'})")
     scenario = load_scenario(overrides=[f"scene.object={args.object}",
                                         f"duration_s={args.duration}"])
     for with_sensors in (False, True):

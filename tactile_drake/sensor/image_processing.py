@@ -119,6 +119,7 @@ def process_windows(windows, rows, layout: DomeLayout, optics: OpticsParams,
     if previous_centroids_mm is None:
         displacement = np.zeros_like(centroid)
     else:
-        displacement = np.nan_to_num(centroid - previous_centroids_mm, nan=0.0)
+        displacement = centroid - previous_centroids_mm
+        displacement[np.isnan(displacement)] = 0.0
     return {"G": G, "detected": detected,
             "centroid_mm": centroid, "displacement_mm": displacement}

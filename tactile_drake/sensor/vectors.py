@@ -7,6 +7,9 @@ import numpy as np
 def cross(a, b):
     """a × b along the last axis, broadcasting like numpy.cross."""
     a, b = np.asarray(a), np.asarray(b)
+    if a.shape == b.shape == (3,):  # Python floats: the same IEEE operations, no array calls
+        (a0, a1, a2), (b0, b1, b2) = a.tolist(), b.tolist()
+        return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
     out = np.empty(np.broadcast_shapes(a.shape, b.shape))
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
