@@ -92,7 +92,10 @@ def element_loads(layout: DomeLayout, p_SQ, pressure_Pa, area_m2, n_S, f_S,
     f_SQ = f_pressure_SQ + pA[:, None] * (a + k * cross(n_bar, r))
 
     # Per-element sums in sample order (bincount is np.add.at's order, and faster).
-    f_S_elements = np.stack([np.bincount(owner[sensed], f_SQ[sensed, i], minlength=n)
+    every = sensed.all()
+    owner_sensed = owner if every else owner[sensed]
+    f_sensed = (f_SQ if every else f_SQ[sensed]).T
+    f_S_elements = np.stack([np.bincount(owner_sensed, f_sensed[i], minlength=n)
                              for i in range(3)], axis=1)
     f_E = np.einsum("nji,nj->ni", layout.R_S_E, f_S_elements)
     loads_E = np.stack([f_E[:, 0], f_E[:, 1], -f_E[:, 2]], axis=1)
