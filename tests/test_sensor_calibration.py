@@ -12,7 +12,7 @@ from tactile_drake.sensor.calibration import (CALIBRATED_SHEAR_N, DEFAULT_PATH,
 from tactile_drake.sensor.camera import OpticsParams
 from tactile_drake.sensor.dome import DomeLayout
 from tactile_drake.sensor.image_processing import noise_stays_dark, process_image
-from tactile_drake.sensor.measurement import measure
+from tactile_drake.sensor.measurement import draws_noise, measure
 from tactile_drake.sensor.optics import render_image
 
 LAYOUT = DomeLayout()
@@ -187,8 +187,10 @@ def test_measure_from_the_loaded_windows_equals_processing_the_whole_image(calib
         true = np.zeros((41, 3))
         loaded = rng.permutation(41)[:n_loaded]
         true[loaded] = rng.uniform([-0.3, -0.3, 1e-4], [0.3, 0.3, 2.0], (n_loaded, 3))
-        fast = measure(LAYOUT, OPTICS, calibration, true, previous,
-                       np.random.default_rng(seed))
+        # With nothing loaded no noise is drawn, and no generator is needed.
+        assert draws_noise(OPTICS, true) == (n_loaded > 0)
+        noise = np.random.default_rng(seed) if n_loaded else None
+        fast = measure(LAYOUT, OPTICS, calibration, true, previous, noise)
         full = _measure_through_the_image(OPTICS, calibration, true, previous, seed)
         for key in ("G", "detected", "centroid_mm", "displacement_mm", "forces_E"):
             np.testing.assert_array_equal(fast[key], full[key], err_msg=key)

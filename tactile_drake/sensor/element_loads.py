@@ -64,13 +64,15 @@ def element_loads(layout: DomeLayout, p_SQ, pressure_Pa, area_m2, n_S, f_S,
     f_S = np.asarray(f_S, dtype=float)
     m_S_So = np.asarray(m_S_So, dtype=float)
     n = layout.n_elements
-    owner = layout.assign_to_elements(p_SQ)
     total = pA.sum()
     if not total > 0.0:
+        owner = (layout.assign_to_elements(p_SQ) if len(p_SQ)
+                 else np.zeros(0, dtype=np.int64))  # no contact: the common case
         return {"loads_E": np.zeros((n, 3)), "f_S_elements": np.zeros((n, 3)),
                 "f_S_unsensed": np.zeros(3), "element_of_sample": owner,
                 "torsion_Nm": 0.0}
 
+    owner = layout.assign_to_elements(p_SQ)
     # Lumped pressure: along the owning element's inward normal, or the sample's
     # own normal outside the cap.
     sensed = owner >= 0

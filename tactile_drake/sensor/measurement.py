@@ -23,7 +23,8 @@ def measure(layout: DomeLayout, optics: OpticsParams, calibration: Calibration,
             (element_loads.element_loads()["loads_E"]).
         previous_centroids_mm: (N, 2) "centroid_mm" of the previous sample, or
             None on the first sample.
-        rng: numpy.random.Generator for the read noise.
+        rng: numpy.random.Generator for the read noise (may be None when
+            draws_noise(optics, true_loads_E) is False).
     Returns dict with
         "forces_E": (N, 3) measured (F_x, F_y, F_z) in each element frame [N]
             (eq. 2); all 0 for elements without a spot;
@@ -39,6 +40,8 @@ def measure(layout: DomeLayout, optics: OpticsParams, calibration: Calibration,
     """
     calibration.check_compatible(layout, optics)
     if noise_stays_dark(optics):
+        if not np.any(np.asarray(true_loads_E)[:, 2] > 0.0):
+            return _no_spots(layout.n_elements)
         result = _measure_loaded_windows(layout, optics, true_loads_E,
                                          previous_centroids_mm, rng)
     else:
@@ -48,14 +51,29 @@ def measure(layout: DomeLayout, optics: OpticsParams, calibration: Calibration,
     return result
 
 
+def draws_noise(optics: OpticsParams, true_loads_E) -> bool:
+    """Whether measure() draws read noise for these loads: not without noise, nor
+    when no element is loaded and the noise alone never passes the pixel threshold
+    (every window is dark, nothing needs rendering)."""
+    if optics.read_noise_sigma == 0.0:
+        return False
+    return not noise_stays_dark(optics) or bool(np.any(np.asarray(true_loads_E)[:, 2] > 0.0))
+
+
+def _no_spots(n):
+    """measure()'s result when every window is dark."""
+    return {"G": np.zeros(n), "detected": np.zeros(n, dtype=bool),
+            "centroid_mm": np.full((n, 2), np.nan), "displacement_mm": np.zeros((n, 2)),
+            "forces_E": np.zeros((n, 3))}
+
+
 def _measure_loaded_windows(layout, optics, true_loads_E, previous_centroids_mm, rng):
     """process_image of render_image's image, from the loaded elements' windows
     alone (valid when noise_stays_dark: every other pixel reads dg = 0)."""
     geometry = camera_geometry(layout, optics)
     size = optics.image_size_px
-    # Nothing loaded: no spot to render, so no noise to draw.
-    noisy = optics.read_noise_sigma > 0.0 and np.any(np.asarray(true_loads_E)[:, 2] > 0.0)
-    draw = read_noise_draws(rng, size * size + 1) if noisy else None
+    draw = (read_noise_draws(rng, size * size + 1) if optics.read_noise_sigma > 0.0
+            else None)
     loaded, index, grey = render_spots(layout, optics, true_loads_E, draw)
     # Unrendered pixels and the padding read as background (dg = 0), like the image's.
     windows = np.full((loaded.size, geometry.flat_index.shape[1]),

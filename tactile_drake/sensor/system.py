@@ -31,7 +31,7 @@ from pydrake.systems.framework import LeafSystem
 
 from tactile_drake.sensor.contact_sampling import sample_dome_contact
 from tactile_drake.sensor.element_loads import element_loads
-from tactile_drake.sensor.measurement import measure
+from tactile_drake.sensor.measurement import draws_noise, measure
 from tactile_drake.sensor.optics import render_image
 
 
@@ -79,8 +79,11 @@ class OpticalTactileSensor(LeafSystem):
         s = sample_dome_contact(contact_results, self._dome_id, X_WS, self._samples_per_edge)
         truth = element_loads(self._layout, s.p_SQ, s.pressure, s.area, s.n_S, s.f_S,
                               s.m_S_So)
+        # No generator (its seeding costs) when nothing needs noise (no contact).
+        rng = (self._rng(sample_index) if draws_noise(self._optics, truth["loads_E"])
+               else None)
         measured = measure(self._layout, self._optics, self._calibration, truth["loads_E"],
-                           previous_centroids_mm, self._rng(sample_index))
+                           previous_centroids_mm, rng)
         return s, truth, measured
 
     def image(self, true_loads_E, sample_index):
