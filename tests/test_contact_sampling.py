@@ -9,10 +9,12 @@ from tactile_drake.station import MakeStation
 from conftest import press_rig_scenario
 
 
-def _pressed(actuation, object_name="wood_block", hint=None):
+def _pressed(actuation, object_name="wood_block", hint=None, representation=None):
     scenario = press_rig_scenario(object_name)
     if hint is not None:
         scenario.fingertip.resolution_hint = hint
+    if representation is not None:
+        scenario.plant_config.contact_surface_representation = representation
     diagram, station = MakeStation(scenario)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
@@ -34,9 +36,10 @@ def test_barycentric_grid_tiles_the_triangle():
         assert np.allclose(b.mean(axis=0), 1 / 3)
 
 
-@pytest.mark.parametrize("hint", [0.005, 0.002])
-def test_sampled_pressure_matches_the_plant_normal_force(hint):
-    s = _pressed([0.0, 0.0, -1.0, 0.0], hint=hint)
+@pytest.mark.parametrize("hint, representation",
+                         [(0.005, None), (0.002, None), (0.005, "triangle")])
+def test_sampled_pressure_matches_the_plant_normal_force(hint, representation):
+    s = _pressed([0.0, 0.0, -1.0, 0.0], hint=hint, representation=representation)
     assert s.num_faces > 0
     # The pressure samples lie on the dome, near its surface, under the pole (z_S down).
     r = np.linalg.norm(s.p_SQ, axis=1)

@@ -63,14 +63,15 @@ def _vertex_data(mesh, field):
 
 
 def _surface_triangles(surface):
-    """(a, b, C, e_a, e_b, e_C): the (T, 3) corners of the surface's triangles in W and
-    their (T,) pressures; C is the third corner."""
+    """(A, B, C, e_A, e_B, e_C): the (T, 3) corners of the surface's triangles in W
+    and the (T,) pressures at them."""
     if surface.is_triangle():
         mesh = surface.tri_mesh_W()
         V, e = _vertex_data(mesh, surface.tri_e_MN())
         idx = np.array([[mesh.element(f).vertex(k) for k in range(3)]
                         for f in range(mesh.num_elements())]).reshape(-1, 3)
-        return V[idx[:, 0]], V[idx[:, 1]], V[idx[:, 2]], e[idx[:, 0]], e[idx[:, 1]], e[idx[:, 2]]
+        a, b, c = idx.T
+        return V[a], V[b], V[c], e[a], e[b], e[c]
     mesh = surface.poly_mesh_W()
     V, e = _vertex_data(mesh, surface.poly_e_MN())
     # face_data: [n, v_0, ..., v_{n-1}, n, ...]. Fan every (convex) polygon about the
@@ -136,7 +137,8 @@ def sample_dome_contact(contact_results, dome_geometry_id, X_WS, level=2):
                                                                  n, area))
         n_W = -sign * n / (2 * area[:, None])
         # Barycentric sums, in the order numpy.einsum took them (bit-identical signals).
-        p_WQ = (w0[:, None] * A[:, None] + w1[:, None] * B[:, None]) + w2[:, None] * C[:, None]
+        p_WQ = ((w0[:, None] * A[:, None] + w1[:, None] * B[:, None])
+                + w2[:, None] * C[:, None])
         pressure = (w0 * e_A[:, None] + w2 * e_C[:, None]) + w1 * e_B[:, None]
         pieces.append((p_WQ.reshape(-1, 3), pressure.reshape(-1), np.repeat(area / k, k),
                        np.repeat(n_W, k, axis=0)))

@@ -5,8 +5,9 @@ Every `period` (100 ms) it reads the plant's contact results and body poses, and
     → true element loads (element_loads)
     → CCD image → grey-scale G, centroids, per-sample displacements → calibrated
       forces (measurement.measure)
-and keeps the results in its state; every output is a state output, so nothing here
-runs at the plant's step rate.
+and keeps the results in its state; every output but the image is a state output and
+the image is computed from that state when asked for, so nothing here runs at the
+plant's step rate.
 
 Output ports (N elements, element frames E of seed 000 eq. 3; SI units):
     measured_forces    (3N) N, row-major (F_x, F_y, F_z) per element, eq. (2)
