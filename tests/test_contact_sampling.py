@@ -8,10 +8,12 @@ from tactile_drake.station import MakeStation
 from tactile_drake.station_config import press_rig_config
 
 
-def _pressed(actuation, object_name="wood_block", hint=None):
+def _pressed(actuation, object_name="wood_block", hint=None, representation=None):
     config = press_rig_config(object_name)
     if hint is not None:
         config.fingertip.resolution_hint = hint
+    if representation is not None:
+        config.plant_config.contact_surface_representation = representation
     diagram, station = MakeStation(config)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
@@ -33,9 +35,10 @@ def test_barycentric_grid_tiles_the_triangle():
         assert np.allclose(b.mean(axis=0), 1 / 3)
 
 
-@pytest.mark.parametrize("hint", [0.005, 0.002])
-def test_sampled_pressure_matches_the_plant_normal_force(hint):
-    s = _pressed([0.0, 0.0, -1.0, 0.0], hint=hint)
+@pytest.mark.parametrize("hint, representation",
+                         [(0.005, None), (0.002, None), (0.005, "triangle")])
+def test_sampled_pressure_matches_the_plant_normal_force(hint, representation):
+    s = _pressed([0.0, 0.0, -1.0, 0.0], hint=hint, representation=representation)
     assert s.num_faces > 0
     # The pressure samples lie on the dome, near its surface, under the pole (z_S down).
     r = np.linalg.norm(s.p_SQ, axis=1)
