@@ -11,7 +11,8 @@ from pydrake.systems.framework import LeafSystem
 
 
 SYSTEM_MODULES = ("contact_summary", "control.arm_interface", "control.arm_trajectory",
-                  "control.exploration", "control.finger_controller", "control.stiffness",
+                  "control.exploration", "control.exploration_arm",
+                  "control.finger_controller", "control.periodic_step", "control.stiffness",
                   "sensor.system", "truth_probe")
 
 
@@ -29,20 +30,20 @@ def _our_leaf_systems():
 @contextlib.contextmanager
 def timed_callbacks():
     """Yield a dict {'Class.method': seconds} filled while systems built inside the
-    block run; restores the classes afterwards."""
+    block run; restores the classes afterwards. Class is the system's own class, also
+    for a method it inherits (the PeriodicStep controllers share one `_update`)."""
     totals = {}
     patched = []
     for cls in _our_leaf_systems():
         for name, member in list(vars(cls).items()):
             if callable(member) and (name.startswith("Calc") or name == "_update"):
-                key = f"{cls.__name__}.{name}"
-
-                def wrapper(*args, _f=member, _key=key, **kwargs):
+                def wrapper(self, *args, _f=member, _name=name, **kwargs):
                     start = time.perf_counter()
                     try:
-                        return _f(*args, **kwargs)
+                        return _f(self, *args, **kwargs)
                     finally:
-                        totals[_key] = totals.get(_key, 0.0) + time.perf_counter() - start
+                        key = f"{type(self).__name__}.{_name}"
+                        totals[key] = totals.get(key, 0.0) + time.perf_counter() - start
 
                 setattr(cls, name, functools.wraps(member)(wrapper))
                 patched.append((cls, name, member))

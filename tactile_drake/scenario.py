@@ -18,7 +18,7 @@ from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
 from tactile_drake.control.arm_trajectory import ArmTrajectoryConfig
-from tactile_drake.control.exploration import ExplorationExperimentConfig
+from tactile_drake.experiments.exploration_config import ExplorationExperimentConfig
 from tactile_drake.control.finger_controller import FingerControllerConfig
 from tactile_drake.control.stiffness import StiffnessConfig
 from tactile_drake.experiments.configs import (PushConfig, StiffnessExperimentConfig,

@@ -5,7 +5,8 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from tactile_drake.control.arm_trajectory import (
-    PHASE_COMMAND, ArmPhase, ArmTrajectory, ArmTrajectoryConfig, arm_step, move_toward)
+    PHASE_COMMAND, ArmPhase, ArmTrajectory, ArmTrajectoryConfig, ArmTrajectoryState,
+    arm_step, move_toward)
 from tactile_drake.control.handshake import ArmCommand, FingerStatus
 
 CONFIG = ArmTrajectoryConfig()
@@ -120,9 +121,25 @@ def test_system_contract():
     assert system.GetOutputPort("arm_command").size() == 1
     assert system.GetOutputPort("phase").size() == 1
     context = system.CreateDefaultContext()
-    assert context.num_discrete_state_groups() == 3
+    assert system.get_step_state(context).phase == ArmPhase.MOVE1
     np.testing.assert_allclose(system.GetOutputPort("p_AG_FG_desired").Eval(context),
                                CONFIG.p_AG_initial)
+
+
+def test_system_one_update_from_a_set_state():
+    system = ArmTrajectory()
+    simulator = Simulator(system)
+    context = simulator.get_mutable_context()
+    system.set_step_state(context, ArmTrajectoryState(
+        ArmPhase.WAIT_GRASP, np.asarray(CONFIG.p_AG_grasp, float)))
+    assert system.GetOutputPort("arm_command").Eval(context)[0] == ArmCommand.START_GRASP
+    system.GetInputPort("finger_status").FixValue(context, [FingerStatus.GRASPING_ENDED])
+    simulator.AdvanceTo(DT / 2)  # the update at t = 0
+    assert system.GetOutputPort("phase").Eval(context)[0] == ArmPhase.MOVE3
+    assert system.GetOutputPort("arm_command").Eval(context)[0] == ArmCommand.NONE
+    assert system.get_step_state(context).phase == ArmPhase.MOVE3
+    np.testing.assert_allclose(system.GetOutputPort("p_AG_FG_desired").Eval(context),
+                               system.get_step_state(context).p_AG_FG)
 
 
 def test_system_runs_move1_and_move2_then_commands_start_grasp():

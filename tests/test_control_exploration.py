@@ -1,17 +1,18 @@
 """Exploration controller (seed 002): the LeafSystem's contract, the Touch block and the
-CLOSE / HOLD / OPEN regulation of the pure step, the contour metrics, and a closed loop
-against a scripted spring world that slides a sinusoidal profile past the fingers."""
+CLOSE / HOLD / OPEN regulation of the pure step, and a closed loop against a scripted
+spring world that slides a sinusoidal profile past the fingers, scored by the contour
+metrics."""
 
 import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
 from tactile_drake import arm_geometry as geo
+from tactile_drake.analysis.exploration_metrics import (contour_errors,
+                                                       reconstruct_contour, share_in_band)
 from tactile_drake.control.exploration import (
-    SLIDE_DIRECTION_AG, ExplorationArm, ExplorationConfig, ExplorationController,
-    ExplorationExperimentConfig, ExplorationFlag, ExplorationInputs, ExplorationState,
-    contour_errors, exploration_arm_path, exploration_step, reconstruct_contour,
-    share_in_band, surface_gap)
+    ExplorationConfig, ExplorationController, ExplorationFlag, ExplorationInputs,
+    ExplorationState, exploration_step, surface_gap)
 from tactile_drake.sinusoid_profile import SinusoidProfile
 
 N = 41
@@ -116,27 +117,27 @@ def test_config_validation(kwargs, field):
 def test_approach_closes_both_fingers_at_the_approach_speed():
     state = ExplorationState.initial(CONFIG)
     for _ in range(3):
-        state, out = _step(state)
-    assert out.flags == (ExplorationFlag.APPROACH,) * 2 and not out.touched
-    np.testing.assert_allclose(out.fingertip_x_FG, [0.035 - 3 * STEP, -0.035 + 3 * STEP],
+        state = _step(state)
+    assert state.flags == (ExplorationFlag.APPROACH,) * 2 and not state.touched
+    np.testing.assert_allclose(state.fingertip_x_FG, [0.035 - 3 * STEP, -0.035 + 3 * STEP],
                                atol=1e-15)
 
 
 def test_touch_from_displacement_above_dr_on_a_new_sample_only():
     dr = CONFIG.touch_displacement
-    state, _ = _step(ExplorationState.initial(CONFIG), sample=0.0)
-    state, out = _step(state, displacements=(2 * dr, 0.9 * dr), sample=0.0)
-    assert out.flags == (ExplorationFlag.APPROACH,) * 2  # same sample: no event
-    state, out = _step(state, displacements=(2 * dr, 0.9 * dr), sample=1.0)
-    assert out.flags == (ExplorationFlag.CLOSE, ExplorationFlag.APPROACH)
-    assert not out.touched
-    _, out = _step(state, displacements=(0.0, 1.1 * dr), sample=2.0)
+    state = _step(ExplorationState.initial(CONFIG), sample=0.0)
+    state = _step(state, displacements=(2 * dr, 0.9 * dr), sample=0.0)
+    assert state.flags == (ExplorationFlag.APPROACH,) * 2  # same sample: no event
+    state = _step(state, displacements=(2 * dr, 0.9 * dr), sample=1.0)
+    assert state.flags == (ExplorationFlag.CLOSE, ExplorationFlag.APPROACH)
+    assert not state.touched
+    out = _step(state, displacements=(0.0, 1.1 * dr), sample=2.0)
     assert out.flags == (ExplorationFlag.CLOSE,) * 2 and out.touched
 
 
 def test_touch_from_force_above_F1():
     state = ExplorationState.initial(CONFIG)
-    _, out = _step(state, forces=(CONFIG.lower_force, 1.01 * CONFIG.lower_force))
+    out = _step(state, forces=(CONFIG.lower_force, 1.01 * CONFIG.lower_force))
     assert out.flags == (ExplorationFlag.APPROACH, ExplorationFlag.HOLD)
 
 
@@ -150,7 +151,7 @@ def test_after_touch_the_force_band_sets_each_fingers_motion(force, flag, closin
     """The finger with `force` moves as its flag says; the other one, in band, holds."""
     forces = [IN_BAND, IN_BAND]
     forces[finger - 1] = force
-    _, out = _step(_touched(), forces=forces)
+    out = _step(_touched(), forces=forces)
     expected_flags = [ExplorationFlag.HOLD] * 2
     expected_flags[finger - 1] = flag
     assert out.flags == tuple(expected_flags)
@@ -164,18 +165,18 @@ def test_closing_stops_at_the_minimum_width():
     staying CLOSE; a lone closing finger takes all of it. The pair is off-centre."""
     x2 = 0.004 - R  # finger 2's dome surface at x_FG = +4 mm
     state = _touched(x=(x2 + 2 * R + CONFIG.min_width + 1.5 * STEP, x2))
-    state, out = _step(state, forces=(0.0, 0.0))
-    np.testing.assert_allclose(out.fingertip_x_FG,
+    state = _step(state, forces=(0.0, 0.0))
+    np.testing.assert_allclose(state.fingertip_x_FG,
                                [x2 + 2 * R + CONFIG.min_width + 0.75 * STEP,
                                 x2 + 0.75 * STEP], atol=1e-15)
-    state, out = _step(state, forces=(0.0, 0.0))
-    assert surface_gap(*out.fingertip_x_FG, R) == pytest.approx(CONFIG.min_width)
-    assert out.flags == (ExplorationFlag.CLOSE,) * 2
-    _, opened = _step(state, forces=(0.0, 1.5 * CONFIG.upper_force))
+    state = _step(state, forces=(0.0, 0.0))
+    assert surface_gap(*state.fingertip_x_FG, R) == pytest.approx(CONFIG.min_width)
+    assert state.flags == (ExplorationFlag.CLOSE,) * 2
+    opened = _step(state, forces=(0.0, 1.5 * CONFIG.upper_force))
     np.testing.assert_allclose(opened.fingertip_x_FG,
-                               out.fingertip_x_FG + [0.0, -STEP], atol=1e-15)
+                               state.fingertip_x_FG + [0.0, -STEP], atol=1e-15)
     lone = _touched(x=(x2 + 2 * R + CONFIG.min_width + 0.5 * STEP, x2))
-    _, out = _step(lone, forces=(0.0, IN_BAND))
+    out = _step(lone, forces=(0.0, IN_BAND))
     np.testing.assert_allclose(out.fingertip_x_FG, [x2 + 2 * R + CONFIG.min_width, x2],
                                atol=1e-15)
 
@@ -185,80 +186,8 @@ def test_closing_stops_at_the_minimum_width_during_approach():
         (ExplorationFlag.APPROACH,) * 2,
         np.array([R + 0.5 * CONFIG.min_width + 0.4 * STEP,
                   -R - 0.5 * CONFIG.min_width - 0.4 * STEP]))
-    _, out = _step(state)
+    out = _step(state)
     assert surface_gap(*out.fingertip_x_FG, R) == pytest.approx(CONFIG.min_width)
-
-
-def test_exploration_arm_path():
-    p = exploration_arm_path([0.2, 0.25, -0.1], [0.0, 0.0, -2.0], 0.0005, 10.0)
-    np.testing.assert_allclose(p, [0.2, 0.25, -0.105])
-    np.testing.assert_allclose(
-        exploration_arm_path([0.2, 0.25, -0.1], [0.0, 0.0, 1.0], 0.0005, -1.0),
-        [0.2, 0.25, -0.1])
-    np.testing.assert_allclose(
-        exploration_arm_path([0.2, 0.25, -0.1], [0.0, 0.0, -1.0], 0.0005, 10.0, 0.002),
-        [0.2, 0.25, -0.102])
-    with pytest.raises(ValueError, match="direction_AG"):
-        exploration_arm_path([0, 0, 0], [0, 0, 0], 0.0005, 1.0)
-
-
-def test_exploration_arm_holds_until_touched_then_slides_its_length():
-    config = ExplorationExperimentConfig(explored_length=0.001)
-    system = ExplorationArm(config)
-    assert system.num_input_ports() == 1 and system.GetInputPort("touched").size() == 1
-    assert system.GetOutputPort("p_AG_FG_desired").size() == 3
-    assert system.GetOutputPort("slide_distance").size() == 1
-    simulator = Simulator(system)
-    context = simulator.get_mutable_context()
-    touched = system.GetInputPort("touched")
-    p = system.GetOutputPort("p_AG_FG_desired")
-    distance = system.GetOutputPort("slide_distance")
-    touched.FixValue(context, [0.0])
-    simulator.AdvanceTo(1.0)
-    np.testing.assert_array_equal(p.Eval(context), config.p_AG_FG_start)
-    touched.FixValue(context, [1.0])  # first seen by the update at t = 1 s
-    simulator.AdvanceTo(1.0 + 40.5 * DT)
-    expected = 40 * DT * config.arm_speed
-    assert distance.Eval(context)[0] == pytest.approx(expected)
-    np.testing.assert_allclose(
-        p.Eval(context), np.asarray(config.p_AG_FG_start)
-        + expected * np.asarray(SLIDE_DIRECTION_AG), atol=1e-15)
-    touched.FixValue(context, [0.0])  # the touch is latched
-    simulator.AdvanceTo(10.0)
-    assert distance.Eval(context)[0] == pytest.approx(config.explored_length)
-
-
-def test_experiment_config_validation():
-    ExplorationExperimentConfig().validate()
-    config = ExplorationExperimentConfig()
-    config.object.min_width = 0.009
-    with pytest.raises(ValueError, match="below the fingers' minimum width"):
-        config.validate()
-
-
-def test_reconstruct_contour_and_errors():
-    profile = SinusoidProfile()
-    s = np.linspace(0.0, profile.period, 50)
-    half = profile.half_width(s)
-    offset = 0.002  # object centre at x_FG = +2 mm; widths are offset-free
-    surfaces = reconstruct_contour(offset + half + R, offset - half - R, R)
-    np.testing.assert_allclose(surfaces, [offset + half, half - offset])
-    width = surfaces.sum(axis=0)
-    width[10] += 0.0003
-    mask = np.zeros(50, bool)
-    mask[5:20] = True
-    errors = contour_errors(s, width, profile, mask)
-    assert errors["max_mm"] == pytest.approx(0.3)
-    assert errors["rms_mm"] == pytest.approx(0.3 / np.sqrt(15))
-    assert errors["explored_length_mm"] == pytest.approx(1e3 * (s[19] - s[5]))
-    with pytest.raises(ValueError, match="no samples"):
-        contour_errors(s, width, profile, np.zeros(50, bool))
-
-
-def test_share_in_band():
-    assert share_in_band([0.05, 0.08, 0.1, 0.2, 0.21], 0.08, 0.2) == pytest.approx(0.4)
-    with pytest.raises(ValueError):
-        share_in_band([], 0.08, 0.2)
 
 
 def _world_forces(s, x_FG, profile, centre, stiffness):
@@ -292,10 +221,10 @@ def test_closed_loop_follows_a_sinusoidal_profile():
             forces = new_forces
             inputs = ExplorationInputs(_forces(*forces), _displacements(*displacement),
                                        float(tick))
-        state, out = exploration_step(state, inputs, CONFIG)
-        if out.touched and t_touch is None:
+        state = exploration_step(state, inputs, CONFIG)
+        if state.touched and t_touch is None:
             t_touch = t
-        log.append((s, *out.fingertip_x_FG, *forces, t_touch is not None))
+        log.append((s, *state.fingertip_x_FG, *forces, t_touch is not None))
     s, x1, x2, F1, F2, touched = np.array(log).T
     settled = touched.astype(bool) & (s > 0.002)
     assert s[settled].max() > 0.99 * profile.period

@@ -77,26 +77,26 @@ def test_config_validation(kwargs):
 
 
 def test_standby_waits_for_start_grasp():
-    state, out = _step(FingerControllerState.initial(CONFIG))
-    assert out.mode == FingerMode.STANDBY and out.status == FingerStatus.STANDBY
-    np.testing.assert_array_equal(out.fingertip_x_FG, CONFIG.initial_fingertip_x_FG)
+    state = _step(FingerControllerState.initial(CONFIG))
+    assert state.mode == FingerMode.STANDBY and state.status == FingerStatus.STANDBY
+    np.testing.assert_array_equal(state.fingertip_x_FG, CONFIG.initial_fingertip_x_FG)
 
 
 def test_start_grasp_closes_both_fingers_at_v0():
-    state, out = _step(FingerControllerState.initial(CONFIG),
-                       arm_command=ArmCommand.START_GRASP)
-    assert out.mode == FingerMode.GRASP and out.status == FingerStatus.GRASPING
-    np.testing.assert_allclose(out.fingertip_x_FG - CONFIG.initial_fingertip_x_FG,
+    state = _step(FingerControllerState.initial(CONFIG),
+                  arm_command=ArmCommand.START_GRASP)
+    assert state.mode == FingerMode.GRASP and state.status == FingerStatus.GRASPING
+    np.testing.assert_allclose(state.fingertip_x_FG - CONFIG.initial_fingertip_x_FG,
                                [-0.002 * DT, 0.002 * DT], atol=1e-15)
 
 
 def test_contact_by_force_on_a_new_sample():
     state = _state(FingerMode.GRASP, last_sample=3.0)
-    _, out = _step(state, element_forces=_forces(0.06, 0.0), sample=3.0)
+    out = _step(state, element_forces=_forces(0.06, 0.0), sample=3.0)
     assert out.mode == FingerMode.GRASP  # same sample: already judged
-    _, out = _step(state, element_forces=_forces(0.04, 0.04), sample=4.0)
+    out = _step(state, element_forces=_forces(0.04, 0.04), sample=4.0)
     assert out.mode == FingerMode.GRASP  # below contact_force on each finger
-    _, out = _step(state, element_forces=_forces(0.06, 0.0), sample=4.0)
+    out = _step(state, element_forces=_forces(0.06, 0.0), sample=4.0)
     assert out.mode == FingerMode.CLASSIFY and out.classify_request
     assert out.status == FingerStatus.GRASPING
 
@@ -104,25 +104,25 @@ def test_contact_by_force_on_a_new_sample():
 def test_contact_by_displacement():
     displacements = np.zeros((2, N, 2))
     displacements[1, 7] = (0.003e-3, 0.003e-3)  # |d| = 0.0042 mm > dr
-    _, out = _step(_state(FingerMode.GRASP), displacements=displacements, sample=1.0)
+    out = _step(_state(FingerMode.GRASP), displacements=displacements, sample=1.0)
     assert out.mode == FingerMode.CLASSIFY
 
 
 def test_classify_keeps_pushing_at_v0_until_the_class_latches():
     state = _state(FingerMode.CLASSIFY)
-    _, out = _step(state, element_forces=_forces(0.1, 0.1))
+    out = _step(state, element_forces=_forces(0.1, 0.1))
     assert out.mode == FingerMode.CLASSIFY
     np.testing.assert_allclose(out.fingertip_x_FG - state.fingertip_x_FG,
                                [-0.002 * DT, 0.002 * DT], atol=1e-15)
-    _, out = _step(state, stiffness_class=HARD, velocity_ratio=1.25)
+    out = _step(state, stiffness_class=HARD, velocity_ratio=1.25)
     assert out.mode == FingerMode.REPUSH and not out.classify_request
 
 
 @pytest.mark.parametrize("ratio", [0.25, 1.0, 1.25])
 def test_repush_speed_is_vp_times_ratio(ratio):
     state = _state(FingerMode.REPUSH)
-    _, out = _step(state, element_forces=_forces(0.2, 0.2), stiffness_class=HARD,
-                   velocity_ratio=ratio)
+    out = _step(state, element_forces=_forces(0.2, 0.2), stiffness_class=HARD,
+                velocity_ratio=ratio)
     np.testing.assert_allclose(out.fingertip_x_FG - state.fingertip_x_FG,
                                [-0.002 * ratio * DT, 0.002 * ratio * DT], atol=1e-15)
 
@@ -136,24 +136,24 @@ def _steady(mode, forces):
 def test_soft_repush_stops_at_F1():
     soft = dict(stiffness_class=SOFT, velocity_ratio=0.25)
     state = _steady(FingerMode.REPUSH, (0.49, 0.6))
-    _, out = _step(state, element_forces=_forces(0.49, 0.6), **soft)
+    out = _step(state, element_forces=_forces(0.49, 0.6), **soft)
     assert out.mode == FingerMode.REPUSH
     # finger 2 reached F1 and waits; finger 1 keeps closing
     np.testing.assert_allclose(out.fingertip_x_FG - state.fingertip_x_FG,
                                [-0.002 * 0.25 * DT, 0.0], atol=1e-15)
     state = _steady(FingerMode.REPUSH, (0.5, 0.6))
-    _, out = _step(state, element_forces=_forces(0.5, 0.6), **soft)
+    out = _step(state, element_forces=_forces(0.5, 0.6), **soft)
     assert out.mode == FingerMode.HOLD and out.status == FingerStatus.GRASPING_ENDED
     np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
 
 
 def test_hard_repush_goes_past_F1_to_the_firm_target():
     hard = dict(stiffness_class=HARD, velocity_ratio=1.25)
-    _, out = _step(_steady(FingerMode.REPUSH, (0.9, 0.9)), element_forces=_forces(0.9, 0.9),
-                   **hard)
+    out = _step(_steady(FingerMode.REPUSH, (0.9, 0.9)), element_forces=_forces(0.9, 0.9),
+                **hard)
     assert out.mode == FingerMode.REPUSH
-    _, out = _step(_steady(FingerMode.REPUSH, (1.2, 1.3)), element_forces=_forces(1.2, 1.3),
-                   **hard)
+    out = _step(_steady(FingerMode.REPUSH, (1.2, 1.3)), element_forces=_forces(1.2, 1.3),
+                **hard)
     assert out.mode == FingerMode.HOLD
 
 
@@ -162,12 +162,12 @@ def test_repush_stops_a_sample_early_when_the_force_is_climbing():
     finger stops now, while a finger whose force is steady at 1.0 N keeps closing."""
     hard = dict(stiffness_class=HARD, velocity_ratio=1.25)
     state = _state(FingerMode.REPUSH, sample_forces=np.array([0.6, 1.0]))
-    next_state, out = _step(state, element_forces=_forces(1.0, 1.0), **hard)
-    assert out.mode == FingerMode.REPUSH
-    np.testing.assert_allclose(out.fingertip_x_FG - state.fingertip_x_FG,
+    next_state = _step(state, element_forces=_forces(1.0, 1.0), **hard)
+    assert next_state.mode == FingerMode.REPUSH
+    np.testing.assert_allclose(next_state.fingertip_x_FG - state.fingertip_x_FG,
                                [0.0, 0.002 * 1.25 * DT], atol=1e-15)
     # Between samples the extrapolation holds: no new sample, same decision.
-    _, out = _step(next_state, element_forces=_forces(1.0, 1.0), **hard)
+    out = _step(next_state, element_forces=_forces(1.0, 1.0), **hard)
     np.testing.assert_allclose(out.fingertip_x_FG - next_state.fingertip_x_FG,
                                [0.0, 0.002 * 1.25 * DT], atol=1e-15)
 
@@ -176,37 +176,37 @@ def test_a_hold_that_settled_below_the_grasp_force_is_topped_up():
     """HOLD began on the extrapolated force; the grip then read 0.45 N < F1 = 0.5 N."""
     soft = dict(stiffness_class=SOFT, velocity_ratio=0.25)
     state = _state(FingerMode.HOLD, last_sample=0.0, sample_forces=np.array([0.45, 0.6]))
-    state, out = _step(state, element_forces=_forces(0.45, 0.6), sample=1.0, **soft)
-    assert out.mode == FingerMode.HOLD
+    state = _step(state, element_forces=_forces(0.45, 0.6), sample=1.0, **soft)
+    assert state.mode == FingerMode.HOLD
     assert state.repush_remaining > 0.0  # one hold re-push step has begun
     state = _state(FingerMode.HOLD, last_sample=0.0, sample_forces=np.array([0.5, 0.6]))
-    state, _ = _step(state, element_forces=_forces(0.5, 0.6), sample=1.0, **soft)
+    state = _step(state, element_forces=_forces(0.5, 0.6), sample=1.0, **soft)
     assert state.repush_remaining == 0.0
 
 
 @pytest.mark.parametrize("mode", [FingerMode.GRASP, FingerMode.CLASSIFY, FingerMode.REPUSH])
 def test_F2_is_an_emergency_stop_while_closing(mode):
     state = _state(mode)
-    _, out = _step(state, element_forces=_forces(0.3, 1.8), stiffness_class=HARD,
-                   velocity_ratio=1.25)
+    out = _step(state, element_forces=_forces(0.3, 1.8), stiffness_class=HARD,
+                velocity_ratio=1.25)
     assert out.mode == FingerMode.EMERGENCY_STOP
     assert out.status == FingerStatus.EMERGENCY_STOP
     np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
     # final: nothing moves afterwards
-    state, out = _step(state=dc.replace(state, mode=out.mode),
-                       arm_command=ArmCommand.START_GRASP)
-    assert out.mode == FingerMode.EMERGENCY_STOP
+    state = _step(state=dc.replace(state, mode=out.mode),
+                  arm_command=ArmCommand.START_GRASP)
+    assert state.mode == FingerMode.EMERGENCY_STOP
 
 
 @pytest.mark.parametrize("mode", [FingerMode.HOLD, FingerMode.RELEASE_WATCH])
 def test_F2_caps_a_hold_repush(mode):
     state = _state(mode, repush_remaining=1e-4)
-    new, out = _step(state, element_forces=_forces(1.85, 1.0), velocity_ratio=1.0)
-    assert out.mode == mode and new.repush_remaining == 0.0
-    np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
+    new = _step(state, element_forces=_forces(1.85, 1.0), velocity_ratio=1.0)
+    assert new.mode == mode and new.repush_remaining == 0.0
+    np.testing.assert_array_equal(new.fingertip_x_FG, state.fingertip_x_FG)
     # A (+x_AG) slip seen at F2 does not tighten the grip either.
-    _, out = _step(state, element_forces=_forces(1.0, 1.8), displacements=_slip(+SLIP),
-                   sample=1.0, velocity_ratio=1.0)
+    out = _step(state, element_forces=_forces(1.0, 1.8), displacements=_slip(+SLIP),
+                sample=1.0, velocity_ratio=1.0)
     np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
 
 
@@ -216,15 +216,15 @@ def test_slip_during_hold_repushes_one_step_once_per_sample():
     displacements[0, 12] = (0.0, 0.005e-3)  # one element above dr_G
     x0 = state.fingertip_x_FG.copy()
     for _ in range(6):  # the same sample, seen every tick
-        state, out = _step(state, displacements=displacements, sample=1.0,
-                           velocity_ratio=1.0)
-        assert out.mode == FingerMode.HOLD
-    closed = (x0 - out.fingertip_x_FG) * [1, -1]
+        state = _step(state, displacements=displacements, sample=1.0,
+                      velocity_ratio=1.0)
+        assert state.mode == FingerMode.HOLD
+    closed = (x0 - state.fingertip_x_FG) * [1, -1]
     np.testing.assert_allclose(closed, CONFIG.hold_repush_distance, rtol=1e-12)
     assert state.repush_remaining == 0.0
     # Below dr_G: no re-push.
     displacements[0, 12] = (0.0, 0.003e-3)
-    _, out = _step(state, displacements=displacements, sample=2.0, velocity_ratio=1.0)
+    out = _step(state, displacements=displacements, sample=2.0, velocity_ratio=1.0)
     np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
 
 
@@ -234,8 +234,8 @@ def test_no_hold_repush_starts_above_the_hold_force_limit():
     displacements[0, 12] = (0.0, SLIP)
     for F, moves in ((CONFIG.hold_max_force - 0.01, True), (CONFIG.hold_max_force, False)):
         state = _state(FingerMode.HOLD, last_sample=0.0)
-        _, out = _step(state, displacements=displacements, sample=1.0, velocity_ratio=1.0,
-                       element_forces=_forces(F, F))
+        out = _step(state, displacements=displacements, sample=1.0, velocity_ratio=1.0,
+                    element_forces=_forces(F, F))
         assert np.any(out.fingertip_x_FG != state.fingertip_x_FG) == moves
 
 
@@ -245,14 +245,14 @@ def test_a_grip_short_of_its_friction_margin_re_pushes_without_slip():
     forces = _forces(0.5, 0.5)
     state = _state(FingerMode.HOLD, last_sample=0.0)
     forces[0, 0, :2] = (0.2, 0.0)  # T_1 = 0.2 N: 0.5 N >= 2 x 0.2 N, enough
-    _, out = _step(state, element_forces=forces, sample=1.0, velocity_ratio=1.0)
+    out = _step(state, element_forces=forces, sample=1.0, velocity_ratio=1.0)
     np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
     forces[0, 0, :2] = (0.3, 0.0)  # 0.5 N < 2 x 0.3 N: tighten
-    _, out = _step(state, element_forces=forces, sample=1.0, velocity_ratio=1.0)
+    out = _step(state, element_forces=forces, sample=1.0, velocity_ratio=1.0)
     assert np.all(out.fingertip_x_FG * [1, -1] < state.fingertip_x_FG * [1, -1])
     off = dc.replace(CONFIG, grip_margin=0.0)
-    _, out = step(state, _inputs(element_forces=forces, sample=1.0, velocity_ratio=1.0),
-                  off, THETA, PHI)
+    out = step(state, _inputs(element_forces=forces, sample=1.0, velocity_ratio=1.0),
+               off, THETA, PHI)
     np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
 
 
@@ -263,47 +263,47 @@ def test_a_sample_taken_while_the_fingers_moved_is_not_slip():
     displacements = np.zeros((2, N, 2))
     displacements[0, 12] = (0.0, 0.005e-3)
     x0 = state.fingertip_x_FG.copy()
-    state, out = _step(state, displacements=displacements, sample=1.0, velocity_ratio=1.0)
-    np.testing.assert_array_equal(out.fingertip_x_FG, x0)  # ignored, and now settled
+    state = _step(state, displacements=displacements, sample=1.0, velocity_ratio=1.0)
+    np.testing.assert_array_equal(state.fingertip_x_FG, x0)  # ignored, and now settled
     assert not state.moved
-    state, out = _step(state, displacements=displacements, sample=2.0, velocity_ratio=1.0)
-    assert np.all(out.fingertip_x_FG * [1, -1] < x0 * [1, -1])  # this one re-pushes
+    state = _step(state, displacements=displacements, sample=2.0, velocity_ratio=1.0)
+    assert np.all(state.fingertip_x_FG * [1, -1] < x0 * [1, -1])  # this one re-pushes
     assert state.moved
     # A -x_AG slip seen on a sample after motion does not release either.
     state = _state(FingerMode.RELEASE_WATCH, last_sample=0.0, moved=True)
-    state, out = _step(state, displacements=_slip(-SLIP), sample=1.0)
-    assert out.mode == FingerMode.RELEASE_WATCH
+    state = _step(state, displacements=_slip(-SLIP), sample=1.0)
+    assert state.mode == FingerMode.RELEASE_WATCH
 
 
 def test_start_release_starts_watching():
-    _, out = _step(_state(FingerMode.HOLD), arm_command=ArmCommand.START_RELEASE)
+    out = _step(_state(FingerMode.HOLD), arm_command=ArmCommand.START_RELEASE)
     assert out.mode == FingerMode.RELEASE_WATCH and out.status == FingerStatus.RELEASING
 
 
 @pytest.mark.parametrize("finger", geo.FINGER_NAMES)
 def test_minus_x_AG_slip_during_release_loosens(finger):
     state = _state(FingerMode.RELEASE_WATCH)
-    state, out = _step(state, displacements=_slip(-SLIP, finger), sample=1.0,
-                       arm_command=ArmCommand.START_RELEASE)
-    assert out.mode == FingerMode.LOOSEN and out.status == FingerStatus.STAND_BY_ARM
-    np.testing.assert_allclose(out.slip_AG[finger - 1], [-SLIP, 0, 0], atol=1e-15)
-    np.testing.assert_allclose(out.fingertip_x_FG, [0.02 + 0.002 * DT, -0.02 - 0.002 * DT],
+    state = _step(state, displacements=_slip(-SLIP, finger), sample=1.0,
+                  arm_command=ArmCommand.START_RELEASE)
+    assert state.mode == FingerMode.LOOSEN and state.status == FingerStatus.STAND_BY_ARM
+    np.testing.assert_allclose(state.slip_AG[finger - 1], [-SLIP, 0, 0], atol=1e-15)
+    np.testing.assert_allclose(state.fingertip_x_FG, [0.02 + 0.002 * DT, -0.02 - 0.002 * DT],
                                atol=1e-15)
     ticks = 1
-    while out.mode == FingerMode.LOOSEN:
-        state, out = _step(state, sample=1.0)
+    while state.mode == FingerMode.LOOSEN:
+        state = _step(state, sample=1.0)
         ticks += 1
-    assert out.mode == FingerMode.RELEASE_ENDED
-    assert out.status == FingerStatus.RELEASE_ENDED
+    assert state.mode == FingerMode.RELEASE_ENDED
+    assert state.status == FingerStatus.RELEASE_ENDED
     assert ticks == round(CONFIG.loosen_distance / (CONFIG.loosen_speed * DT))
-    np.testing.assert_allclose(out.fingertip_x_FG, [0.03, -0.03], atol=1e-12)
-    _, out = _step(state, arm_command=ArmCommand.RETURN)
+    np.testing.assert_allclose(state.fingertip_x_FG, [0.03, -0.03], atol=1e-12)
+    out = _step(state, arm_command=ArmCommand.RETURN)
     assert out.mode == FingerMode.STANDBY
 
 
 def test_plus_x_AG_slip_during_release_does_not_release():
     state = _state(FingerMode.RELEASE_WATCH)
-    _, out = _step(state, displacements=_slip(+SLIP, 1), sample=1.0, velocity_ratio=1.0)
+    out = _step(state, displacements=_slip(+SLIP, 1), sample=1.0, velocity_ratio=1.0)
     assert out.mode == FingerMode.RELEASE_WATCH
     np.testing.assert_allclose(out.slip_AG[0], [SLIP, 0, 0], atol=1e-15)
     # It tightens the grip instead, as in HOLD.
@@ -314,15 +314,15 @@ def test_sideways_slip_while_watching_for_the_ground_does_not_move_the_fingers()
     displacements = np.zeros((2, N, 2))
     displacements[0, 0] = _pole_displacement_for([0.0, SLIP, 0.0], 1)  # sideways: y_AG
     state = _state(FingerMode.RELEASE_WATCH)
-    new, out = _step(state, displacements=displacements, sample=1.0, velocity_ratio=1.0)
-    assert out.mode == FingerMode.RELEASE_WATCH
-    np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
+    new = _step(state, displacements=displacements, sample=1.0, velocity_ratio=1.0)
+    assert new.mode == FingerMode.RELEASE_WATCH
+    np.testing.assert_array_equal(new.fingertip_x_FG, state.fingertip_x_FG)
     assert not new.moved  # the next sample still counts
 
 
 def test_small_minus_x_AG_slip_does_not_release():
-    _, out = _step(_state(FingerMode.RELEASE_WATCH), displacements=_slip(-0.003e-3),
-                   sample=1.0)
+    out = _step(_state(FingerMode.RELEASE_WATCH), displacements=_slip(-0.003e-3),
+                sample=1.0)
     assert out.mode == FingerMode.RELEASE_WATCH
 
 
@@ -341,7 +341,7 @@ def test_release_slip_is_read_from_the_max_force_slipping_element():
 
 def test_fingers_never_cross_the_minimum_separation():
     half = CONFIG.min_fingertip_separation / 2
-    _, out = _step(_state(FingerMode.GRASP, x=(half + 1e-5, -half - 1e-5)))
+    out = _step(_state(FingerMode.GRASP, x=(half + 1e-5, -half - 1e-5)))
     np.testing.assert_allclose(out.fingertip_x_FG, [half, -half])
 
 
@@ -362,7 +362,7 @@ def test_system_contract():
     for name, size in OUTPUTS.items():
         assert system.GetOutputPort(name).size() == size
     context = system.CreateDefaultContext()
-    assert context.num_discrete_state_groups() == 6
+    assert system.get_step_state(context).mode == FingerMode.STANDBY
     np.testing.assert_array_equal(system.GetOutputPort("fingertip_targets").Eval(context),
                                   CONFIG.initial_fingertip_x_FG)
     with pytest.raises(ValueError, match="finger controller"):
@@ -384,7 +384,9 @@ def test_system_one_update_releases_on_minus_x_AG_slip():
     for name, value in values.items():
         system.GetInputPort(name).FixValue(context, value)
     mode_port = system.GetOutputPort("mode")
-    context.get_mutable_discrete_state(3).SetFromVector([float(FingerMode.HOLD)])
+    system.set_step_state(context, dc.replace(system.get_step_state(context),
+                                              mode=FingerMode.HOLD))
+    assert mode_port.Eval(context)[0] == FingerMode.HOLD
     simulator.AdvanceTo(0.0)  # applies the update at t = 0
     assert mode_port.Eval(context)[0] == FingerMode.RELEASE_WATCH
     assert system.GetOutputPort("status").Eval(context)[0] == FingerStatus.RELEASING

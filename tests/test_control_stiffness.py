@@ -73,7 +73,7 @@ def test_system_contract():
     assert system.GetOutputPort("stiffness_class").size() == 1
     assert system.GetOutputPort("velocity_ratio").size() == 1
     context = system.CreateDefaultContext()
-    assert context.num_discrete_state_groups() == 3
+    assert system.get_step_state(context) == ClassifierState()
     assert system.GetOutputPort("stiffness_class").Eval(context)[0] == UNCLASSIFIED
     assert system.GetOutputPort("velocity_ratio").Eval(context)[0] == 0.0
 

@@ -10,7 +10,7 @@ import pytest
 
 from tactile_drake.analysis.exploration_metrics import finger_signals
 from tactile_drake.cli import main
-from tactile_drake.control.exploration import ExplorationExperimentConfig
+from tactile_drake.experiments.exploration_config import ExplorationExperimentConfig
 from tactile_drake.experiments import exploration
 from tactile_drake.scenario import ScenarioError, load_scenario
 from tactile_drake.sinusoid_profile import SinusoidProfile, sinusoid_obj

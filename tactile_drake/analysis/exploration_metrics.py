@@ -27,13 +27,51 @@ from pydrake.multibody.plant import MultibodyPlant
 
 from tactile_drake import arm_geometry as geo
 from tactile_drake.analysis.signals import sample_at
-from tactile_drake.control.exploration import (SLIDE_DIRECTION_AG, contour_errors,
-                                               reconstruct_contour, share_in_band)
+from tactile_drake.control.exploration_arm import SLIDE_DIRECTION_AG
 from tactile_drake.control.stiffness import total_normal_force
 from tactile_drake.station import make_parser
 
 SENSORS = geo.SENSOR_NAMES
 SETTLE_DISTANCE = 0.001  # m slid before the window opens
+
+
+def reconstruct_contour(fingertip_x1, fingertip_x2, dome_radius):
+    """Object surface seen by each finger, as distances from the FG origin (m).
+
+    fingertip_x1, fingertip_x2: (n,) dome-centre x_FG of fingers 1, 2 (m).
+    Returns (2, n): x1 - R and -x2 - R, each finger's dome centre minus the dome radius
+    (the pole assumed to face the object); their sum is the estimated object width.
+    On a slope of angle alpha the dome touches off its pole, which biases that estimate
+    outward by about R alpha^2 / 2 (0.23 mm for R = 10 mm on the steepest part of the
+    default SinusoidProfile), and the dome's penetration F_k / k biases it inward.
+    """
+    return np.stack([np.asarray(fingertip_x1, float) - dome_radius,
+                     -np.asarray(fingertip_x2, float) - dome_radius])
+
+
+def contour_errors(s_positions, estimated_width, profile, mask):
+    """Width error against profile.width(s) over the samples where mask is true.
+
+    s_positions: (n,) position along the object (m); estimated_width: (n,) m;
+    profile: SinusoidProfile; mask: (n,) bool. Returns dict of rms_mm and max_mm (the
+    rms and largest absolute error, mm) and explored_length_mm (span of s, mm).
+    """
+    mask = np.asarray(mask, dtype=bool)
+    if not mask.any():
+        raise ValueError("contour_errors: mask selects no samples")
+    s = np.asarray(s_positions, dtype=float)[mask]
+    error = np.asarray(estimated_width, dtype=float)[mask] - profile.width(s)
+    return dict(rms_mm=1e3 * float(np.sqrt(np.mean(error ** 2))),
+                max_mm=1e3 * float(np.abs(error).max()),
+                explored_length_mm=1e3 * float(s.max() - s.min()))
+
+
+def share_in_band(normal_forces, lower_force, upper_force):
+    """Fraction of normal forces F (N) in the HOLD band lower_force < F <= upper_force."""
+    forces = np.asarray(normal_forces, dtype=float)
+    if forces.size == 0:
+        raise ValueError("share_in_band: no forces given")
+    return float(np.mean((forces > lower_force) & (forces <= upper_force)))
 
 
 def forward_kinematics(q):

@@ -21,11 +21,12 @@ so a waypoint is reached within one period of distance / speed.
 
 import dataclasses as dc
 import enum
+from typing import NamedTuple
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
 
 from tactile_drake.control.handshake import ArmCommand, FingerStatus
+from tactile_drake.control.periodic_step import PeriodicStep
 
 
 class ArmPhase(enum.IntEnum):
@@ -147,12 +148,18 @@ def arm_step(phase, p_AG_FG, finger_status, config):
     return NEXT_PHASE[phase], p_new
 
 
-class ArmTrajectory(LeafSystem):
+class ArmTrajectoryState(NamedTuple):
+    """The planner's state: its phase and the desired FG origin p_AG_FG (3,) m."""
+    phase: ArmPhase
+    p_AG_FG: np.ndarray
+
+
+class ArmTrajectory(PeriodicStep):
     """Task-space arm planner, updated every config.period s (seed 000: 25 ms).
 
     Input port:
         finger_status (1): FingerStatus from the FingerController.
-    Output ports (from discrete state):
+    Output ports (latched from the ArmTrajectoryState):
         p_AG_FG_desired (3): desired FG origin in AG (m); the station's IK maps it to
             arm joint targets, keeping the holding orientation.
         arm_command (1): ArmCommand, to the FingerController.
@@ -160,28 +167,16 @@ class ArmTrajectory(LeafSystem):
     """
 
     def __init__(self, config=None):
-        super().__init__()
         self._config = config if config is not None else ArmTrajectoryConfig()
+        super().__init__(
+            self._config.period,
+            ArmTrajectoryState(ArmPhase.MOVE1,
+                               np.asarray(self._config.p_AG_initial, dtype=float)),
+            outputs={"p_AG_FG_desired": lambda s: s.p_AG_FG,
+                     "arm_command": lambda s: [float(PHASE_COMMAND[s.phase])],
+                     "phase": lambda s: [float(s.phase)]})
         self._status_port = self.DeclareVectorInputPort(name="finger_status", size=1)
-        self._position_index = self.DeclareDiscreteState(
-            np.asarray(self._config.p_AG_initial, dtype=float))
-        self._command_index = self.DeclareDiscreteState(
-            [float(PHASE_COMMAND[ArmPhase.MOVE1])])
-        self._phase_index = self.DeclareDiscreteState([float(ArmPhase.MOVE1)])
-        self.DeclareStateOutputPort("p_AG_FG_desired", self._position_index)
-        self.DeclareStateOutputPort("arm_command", self._command_index)
-        self.DeclareStateOutputPort("phase", self._phase_index)
-        self.DeclarePeriodicUnrestrictedUpdateEvent(
-            period_sec=self._config.period, offset_sec=0.0, update=self._update)
 
-    def _update(self, context, state):
-        discrete = context.get_discrete_state()
-        phase = ArmPhase(int(round(discrete.get_vector(self._phase_index).value()[0])))
+    def next_state(self, context, state):
         status = FingerStatus.from_port_value(self._status_port.Eval(context)[0])
-        phase, p = arm_step(phase, discrete.get_vector(self._position_index).value().copy(),
-                            status, self._config)
-        groups = state.get_mutable_discrete_state()
-        groups.get_mutable_vector(self._position_index).SetFromVector(p)
-        groups.get_mutable_vector(self._command_index).SetFromVector(
-            [float(PHASE_COMMAND[phase])])
-        groups.get_mutable_vector(self._phase_index).SetFromVector([float(phase)])
+        return ArmTrajectoryState(*arm_step(*state, status, self._config))

@@ -36,11 +36,11 @@ import dataclasses as dc
 import enum
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
 
 from tactile_drake import arm_geometry as geo
 from tactile_drake import frames
 from tactile_drake.control.handshake import ArmCommand, FingerStatus
+from tactile_drake.control.periodic_step import PeriodicStep
 from tactile_drake.control.stiffness import STIFFNESS_CLASSES, UNCLASSIFIED
 
 CLOSING_DIRECTION_FG = np.array([-1.0, 1.0])  # sign of x_FG motion closing finger 1, 2
@@ -166,7 +166,8 @@ class FingerControllerState:
     in the current hold re-push step; loosen_remaining: m still to open; moved: the
     fingers moved since the last sensor sample (that sample's displacements are then the
     fingers' own doing, not slip); sample_forces, previous_sample_forces (2,): each
-    finger's F_k at the last sample and at the one before it (N)."""
+    finger's F_k at the last sample and at the one before it (N); slip_AG (2, 3): each
+    finger's selected slip in AG at the last tick, zero if none or no new sample (m)."""
     mode: FingerMode
     fingertip_x_FG: np.ndarray
     last_sample: float = -np.inf
@@ -175,10 +176,21 @@ class FingerControllerState:
     moved: bool = False
     sample_forces: np.ndarray = dc.field(default_factory=lambda: np.zeros(2))
     previous_sample_forces: np.ndarray = dc.field(default_factory=lambda: np.zeros(2))
+    slip_AG: np.ndarray = dc.field(default_factory=lambda: np.zeros((2, 3)))
 
     @classmethod
     def initial(cls, config):
         return cls(FingerMode.STANDBY, np.array(config.initial_fingertip_x_FG, float))
+
+    @property
+    def status(self):
+        """The FingerStatus the arm is told."""
+        return MODE_STATUS[self.mode]
+
+    @property
+    def classify_request(self):
+        """True while waiting for the stiffness class."""
+        return self.mode == FingerMode.CLASSIFY
 
 
 @dc.dataclass(frozen=True)
@@ -195,17 +207,6 @@ class FingerControllerInputs:
     arm_command: ArmCommand
     R_AG_FG: np.ndarray
     finger_joint_angles: np.ndarray
-
-
-@dc.dataclass(frozen=True)
-class FingerControllerOutputs:
-    """fingertip_x_FG (2,) m; status: FingerStatus; classify_request: bool;
-    mode: FingerMode; slip_AG (2, 3) m: each finger's selected slip in AG (zero if none)."""
-    fingertip_x_FG: np.ndarray
-    status: FingerStatus
-    classify_request: bool
-    mode: FingerMode
-    slip_AG: np.ndarray
 
 
 def select_slip_AG(displacements, element_forces, theta, phi, joint_angles, mount,
@@ -234,7 +235,7 @@ def _remaining(distance):
 
 
 def step(state, inputs, config, element_theta, element_phi):
-    """One 25 ms tick: returns (next FingerControllerState, FingerControllerOutputs)."""
+    """One 25 ms tick: returns the next FingerControllerState."""
     dt = config.period
     forces = inputs.element_forces[:, :, 2].sum(axis=1)
     max_displacement = np.hypot(inputs.displacements[..., 0],
@@ -319,21 +320,11 @@ def step(state, inputs, config, element_theta, element_phi):
     x = state.fingertip_x_FG + CLOSING_DIRECTION_FG * close
     x = np.array([max(x[0], half_gap), min(x[1], -half_gap)])
     moved = bool(np.any(close != 0.0)) or (state.moved and not new_sample)
-    new_state = FingerControllerState(mode, x, inputs.sample, repush, loosen, moved,
-                                      sample_forces, previous_sample_forces)
-    outputs = FingerControllerOutputs(x, MODE_STATUS[mode], mode == FingerMode.CLASSIFY,
-                                      mode, slip_AG)
-    return new_state, outputs
+    return FingerControllerState(mode, x, inputs.sample, repush, loosen, moved,
+                                 sample_forces, previous_sample_forces, slip_AG)
 
 
-def _memory(state):
-    """The state's scalars and force history as one discrete-state vector."""
-    return np.concatenate([[state.last_sample, state.repush_remaining,
-                            state.loosen_remaining, float(state.moved)],
-                           state.sample_forces, state.previous_sample_forces])
-
-
-class FingerController(LeafSystem):
+class FingerController(PeriodicStep):
     """Both fingers' controller, updated every config.period s (seed 000: 25 ms).
 
     Args:
@@ -349,7 +340,7 @@ class FingerController(LeafSystem):
         arm_command (1): ArmCommand.
         R_AG_FG (9): orientation of FG in AG, row-major 3x3.
         finger_joint_angles (6): finger1_theta1..3, finger2_theta1..3 (rad).
-    Output ports (all from discrete state):
+    Output ports (latched from the FingerControllerState):
         fingertip_targets (2): target dome-centre x_FG of fingers 1, 2 (m).
         status (1): FingerStatus, to the arm.
         classify_request (1): 1 in CLASSIFY, to StiffnessClassifier's `grasping`.
@@ -358,13 +349,19 @@ class FingerController(LeafSystem):
     """
 
     def __init__(self, element_theta, element_phi, config=None):
-        super().__init__()
         self._config = config if config is not None else FingerControllerConfig()
         self._theta = np.asarray(element_theta, dtype=float)
         self._phi = np.asarray(element_phi, dtype=float)
         if self._theta.shape != self._phi.shape or self._theta.ndim != 1:
             raise ValueError("finger controller: element_theta and element_phi must be "
                              "1-D arrays of equal length")
+        super().__init__(
+            self._config.period, FingerControllerState.initial(self._config), outputs={
+                "fingertip_targets": lambda s: s.fingertip_x_FG,
+                "status": lambda s: [float(s.status)],
+                "classify_request": lambda s: [float(s.classify_request)],
+                "mode": lambda s: [float(s.mode)],
+                "slip_AG": lambda s: s.slip_AG.ravel()})
         n = self._theta.size
         self._n = n
         self._force_ports = [self.DeclareVectorInputPort(
@@ -378,36 +375,11 @@ class FingerController(LeafSystem):
         self._R_AG_FG_port = self.DeclareVectorInputPort(name="R_AG_FG", size=9)
         self._joint_port = self.DeclareVectorInputPort(name="finger_joint_angles", size=6)
 
-        initial = FingerControllerState.initial(self._config)
-        self._targets_index = self.DeclareDiscreteState(initial.fingertip_x_FG)
-        self._status_index = self.DeclareDiscreteState([float(FingerStatus.STANDBY)])
-        self._request_index = self.DeclareDiscreteState([0.0])
-        self._mode_index = self.DeclareDiscreteState([float(initial.mode)])
-        self._slip_index = self.DeclareDiscreteState(np.zeros(6))
-        # [last_sample, repush_remaining (m), loosen_remaining (m), moved (0/1),
-        #  sample_forces (2) N, previous_sample_forces (2) N]
-        self._memory_index = self.DeclareDiscreteState(_memory(initial))
-        self.DeclareStateOutputPort("fingertip_targets", self._targets_index)
-        self.DeclareStateOutputPort("status", self._status_index)
-        self.DeclareStateOutputPort("classify_request", self._request_index)
-        self.DeclareStateOutputPort("mode", self._mode_index)
-        self.DeclareStateOutputPort("slip_AG", self._slip_index)
-        self.DeclarePeriodicUnrestrictedUpdateEvent(
-            period_sec=self._config.period, offset_sec=0.0, update=self._update)
-
-    def _update(self, context, state):
-        discrete = context.get_discrete_state()
-        memory = discrete.get_vector(self._memory_index).value()
-        last_sample, repush, loosen, moved = memory[:4]
-        current = FingerControllerState(
-            FingerMode(int(round(discrete.get_vector(self._mode_index).value()[0]))),
-            discrete.get_vector(self._targets_index).value().copy(),
-            last_sample, repush, loosen, bool(moved), memory[4:6].copy(),
-            memory[6:8].copy())
+    def next_state(self, context, state):
         sample = self._sample_port.Eval(context)[0]
         # The frame chain is only used on a new sensor sample: read the arm only then.
         R_AG_FG, joint_angles = np.eye(3), np.zeros((2, 3))
-        if sample != last_sample:
+        if sample != state.last_sample:
             R_AG_FG = self._R_AG_FG_port.Eval(context).reshape(3, 3)
             joint_angles = self._joint_port.Eval(context).reshape(2, 3)
         inputs = FingerControllerInputs(
@@ -420,12 +392,4 @@ class FingerController(LeafSystem):
             velocity_ratio=self._ratio_port.Eval(context)[0],
             arm_command=ArmCommand.from_port_value(self._command_port.Eval(context)[0]),
             R_AG_FG=R_AG_FG, finger_joint_angles=joint_angles)
-        new, out = step(current, inputs, self._config, self._theta, self._phi)
-        groups = state.get_mutable_discrete_state()
-        groups.get_mutable_vector(self._targets_index).SetFromVector(out.fingertip_x_FG)
-        groups.get_mutable_vector(self._status_index).SetFromVector([float(out.status)])
-        groups.get_mutable_vector(self._request_index).SetFromVector(
-            [float(out.classify_request)])
-        groups.get_mutable_vector(self._mode_index).SetFromVector([float(out.mode)])
-        groups.get_mutable_vector(self._slip_index).SetFromVector(out.slip_AG.ravel())
-        groups.get_mutable_vector(self._memory_index).SetFromVector(_memory(new))
+        return step(state, inputs, self._config, self._theta, self._phi)

@@ -10,7 +10,8 @@ medium band is empty: Delta F < 0.08 N is soft, Delta F >= 0.08 N is hard. Set
 import dataclasses as dc
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+
+from tactile_drake.control.periodic_step import PeriodicStep
 
 STIFFNESS_CLASSES = ("soft", "medium", "hard")
 UNCLASSIFIED = -1  # class index before the classifier has latched
@@ -103,48 +104,32 @@ def update_classifier(state, finger_normal_forces, grasping, config):
                       velocity_ratio=config.velocity_ratios[index])
 
 
-class StiffnessClassifier(LeafSystem):
-    """Latches the object's stiffness class at incipient grasp.
+class StiffnessClassifier(PeriodicStep):
+    """Latches the object's stiffness class at incipient grasp, updated every
+    config.progress_time s.
 
     Input ports:
         finger1_element_forces, finger2_element_forces (3 * num_elements): measured
             element forces, row-major (num_elements, 3), (F_x, F_y, F_z) in N.
         grasping (1): > 0.5 while the finger controller waits for a class (its
             `classify_request` output).
-    Output ports (from discrete state, updated every config.progress_time s):
+    Output ports (latched from the ClassifierState):
         stiffness_class (1): UNCLASSIFIED (-1) or index into STIFFNESS_CLASSES.
         velocity_ratio (1): re-push velocity ratio, 0 while unclassified.
     """
 
     def __init__(self, config=None, num_elements=41):
-        super().__init__()
         self._config = config if config is not None else StiffnessConfig()
+        super().__init__(self._config.progress_time, ClassifierState(), outputs={
+            "stiffness_class": lambda s: [float(s.class_index)],
+            "velocity_ratio": lambda s: [s.velocity_ratio]})
         self._force_ports = [
             self.DeclareVectorInputPort(name=f"finger{k}_element_forces",
                                         size=3 * num_elements)
             for k in (1, 2)]
         self._grasping_port = self.DeclareVectorInputPort(name="grasping", size=1)
-        self._class_index = self.DeclareDiscreteState([float(UNCLASSIFIED)])
-        self._ratio_index = self.DeclareDiscreteState([0.0])
-        # [reference force finger 1, finger 2 (N), has_reference (0/1)]
-        self._reference_index = self.DeclareDiscreteState(np.zeros(3))
-        self.DeclareStateOutputPort("stiffness_class", self._class_index)
-        self.DeclareStateOutputPort("velocity_ratio", self._ratio_index)
-        self.DeclarePeriodicUnrestrictedUpdateEvent(
-            period_sec=self._config.progress_time, offset_sec=0.0, update=self._update)
 
-    def _update(self, context, state):
-        reference = context.get_discrete_state(self._reference_index).value()
-        current = ClassifierState(
-            class_index=int(context.get_discrete_state(self._class_index).value()[0]),
-            velocity_ratio=context.get_discrete_state(self._ratio_index).value()[0],
-            reference_forces=tuple(reference[:2]) if reference[2] > 0.5 else None)
+    def next_state(self, context, state):
         forces = [total_normal_force(port.Eval(context)) for port in self._force_ports]
         grasping = self._grasping_port.Eval(context)[0] > 0.5
-        new = update_classifier(current, forces, grasping, self._config)
-        state.get_mutable_discrete_state(self._class_index).SetFromVector(
-            [float(new.class_index)])
-        state.get_mutable_discrete_state(self._ratio_index).SetFromVector(
-            [new.velocity_ratio])
-        state.get_mutable_discrete_state(self._reference_index).SetFromVector(
-            [*(new.reference_forces or (0.0, 0.0)), float(new.reference_forces is not None)])
+        return update_classifier(state, forces, grasping, self._config)

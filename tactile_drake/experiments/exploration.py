@@ -29,8 +29,8 @@ from pydrake.systems.primitives import LogVectorOutput
 from tactile_drake import arm_geometry as geo
 from tactile_drake.analysis import exploration_figures, exploration_metrics
 from tactile_drake.control.arm_interface import ArmInterface
-from tactile_drake.control.exploration import (
-    SLIDE_DIRECTION_AG, ExplorationArm, ExplorationController)
+from tactile_drake.control.exploration import ExplorationController
+from tactile_drake.control.exploration_arm import SLIDE_DIRECTION_AG, ExplorationArm
 from tactile_drake.experiments.grasp_loop import (SENSORS, connect_arm_interface,
                                                   simulate_grasp)
 from tactile_drake.experiments.runner import timing_metrics

@@ -1,0 +1,80 @@
+"""A pure step run every period, as a LeafSystem: the controllers' common wrapper.
+
+A controller is a pure function `state -> next state` of its inputs and config; its
+state is one immutable value (a frozen dataclass or NamedTuple) kept whole as the
+system's abstract state, so adding a field is one edit. A subclass declares its input
+ports, calls `PeriodicStep.__init__` with the period, the initial state and one output
+extractor per output port, and implements `next_state(context, state)`: read the inputs,
+call the pure step.
+
+    class ArmTrajectory(PeriodicStep):
+        def __init__(self, config):
+            super().__init__(config.period, ArmState(...), outputs={
+                "p_AG_FG_desired": lambda s: s.p_AG_FG, "phase": lambda s: [s.phase]})
+            self._status_port = self.DeclareVectorInputPort("finger_status", 1)
+
+        def next_state(self, context, state):
+            return arm_step(state, self._status_port.Eval(context)[0], self._config)
+
+The update is an unrestricted event: a discrete update cannot change an abstract state,
+and the Simulator applies unrestricted updates before discrete ones at the same time, so
+the plant and the discrete systems stepping on a controller tick read its new outputs.
+
+The outputs are latched: each extractor runs once per step, on the new state, into a
+discrete-state vector that a state output port exposes. Reading them then runs no Python,
+which matters because the plant's inputs are re-read at each of its 10 ms steps and the
+loggers read them again. Set a state only through `set_step_state`, which keeps the
+latched outputs in step with it.
+"""
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem
+
+
+class PeriodicStep(LeafSystem):
+    """Runs `next_state` every `period` s from t = 0 (see the module docstring).
+
+    Args:
+        period: s, > 0.
+        initial_state: the state before the first step (immutable: steps return a new one).
+        outputs: {port name: extract}, extract(state) -> the port's value, a sequence of
+            floats (its size is taken from the initial state's).
+    """
+
+    def __init__(self, period, initial_state, outputs):
+        super().__init__()
+        if not period > 0:
+            raise ValueError(f"{type(self).__name__}: period must be > 0 s, got {period}")
+        self._state_index = self.DeclareAbstractState(AbstractValue.Make(initial_state))
+        self._outputs = []
+        for name, extract in outputs.items():
+            index = self.DeclareDiscreteState(self._extracted(extract, initial_state))
+            self.DeclareStateOutputPort(name, index)
+            self._outputs.append((index, extract))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=period, offset_sec=0.0,
+                                                    update=self._update)
+
+    def next_state(self, context, state):
+        """The state after one step from `state`, reading the inputs from `context`."""
+        raise NotImplementedError(f"{type(self).__name__} must implement next_state")
+
+    def get_step_state(self, context):
+        """The current state value."""
+        return context.get_abstract_state(self._state_index).get_value()
+
+    def set_step_state(self, context, state):
+        """Replace the state, and the outputs latched from it."""
+        context.SetAbstractState(self._state_index, state)
+        for index, extract in self._outputs:
+            context.SetDiscreteState(index, self._extracted(extract, state))
+
+    @staticmethod
+    def _extracted(extract, state):
+        return np.asarray(extract(state), dtype=float).reshape(-1)
+
+    def _update(self, context, state):
+        new = self.next_state(context, self.get_step_state(context))
+        state.get_mutable_abstract_state(self._state_index).set_value(new)
+        for index, extract in self._outputs:
+            state.get_mutable_discrete_state(index).SetFromVector(extract(new))

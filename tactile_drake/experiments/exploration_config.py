@@ -1,0 +1,89 @@
+"""The exploration run's configuration (seed 002, DESIGN §6): the sinusoidal object and
+where and how far the arm slides the fingers along it."""
+
+import dataclasses as dc
+
+from tactile_drake.control.exploration import ExplorationConfig, surface_gap
+from tactile_drake.control.exploration_arm import SLIDE_DIRECTION_AG, exploration_arm_path
+from tactile_drake.kinematics import arm_ik, finger_ik
+from tactile_drake.sinusoid_profile import SinusoidProfile
+
+
+@dc.dataclass
+class SinusoidObjectConfig:
+    """The sinusoidal wooden object of seed 002 (Fig. 5): its SinusoidProfile (length,
+    min_width, max_width in m; periods) and its thickness (m, along x_AG). Hard: rigid
+    hydroelastic, welded to the arm's torso."""
+    length: float = SinusoidProfile.length
+    min_width: float = SinusoidProfile.min_width
+    max_width: float = SinusoidProfile.max_width
+    periods: float = SinusoidProfile.periods
+    thickness: float = 0.030
+
+    def profile(self):
+        return SinusoidProfile(length=self.length, min_width=self.min_width,
+                               max_width=self.max_width, periods=self.periods)
+
+
+@dc.dataclass
+class ExplorationExperimentConfig:
+    """The exploration run (DESIGN §6). Lengths m, speeds m/s.
+
+    object: the SinusoidObjectConfig.
+    p_AG_FG_start: the FG origin at the start (AG); the object's centre line passes
+        through it, level with the dome centres, at start_s along the object.
+    start_s: position along the object where the fingers start.
+    explored_length: how far the arm slides FG along SLIDE_DIRECTION_AG once both
+        fingers have touched.
+    arm_speed: the sliding speed (0.5 mm/s in seed 002).
+    controller: the fingers' ExplorationConfig.
+    """
+    object: SinusoidObjectConfig = dc.field(default_factory=SinusoidObjectConfig)
+    p_AG_FG_start: list[float] = dc.field(default_factory=lambda: [0.200, 0.250, 0.150])
+    start_s: float = 0.015
+    explored_length: float = 0.255
+    arm_speed: float = 0.0005
+    controller: ExplorationConfig = dc.field(default_factory=lambda: ExplorationConfig(
+        initial_fingertip_x_FG=[0.028, -0.028]))
+
+    def p_AG_FG_end(self):
+        """The FG origin once the arm has slid explored_length (m, AG)."""
+        return exploration_arm_path(self.p_AG_FG_start, SLIDE_DIRECTION_AG, 1.0,
+                                    self.explored_length)
+
+    def validate(self):
+        """Raise ValueError naming the first bad field, before anything is built."""
+        self.controller.validate()
+        profile = self.object.profile()
+        c = self.controller
+        if not self.object.thickness > 2 * c.dome_radius:
+            raise ValueError("object.thickness must exceed the dome diameter "
+                             f"{2 * c.dome_radius} m, got {self.object.thickness}")
+        if not profile.min_width >= c.min_width:
+            raise ValueError(
+                f"object.min_width = {profile.min_width * 1e3:g} mm is below the "
+                f"fingers' minimum width controller.min_width = {c.min_width * 1e3:g} "
+                "mm: the fingers would stop before touching the narrow parts")
+        if not surface_gap(*c.initial_fingertip_x_FG, c.dome_radius) > profile.max_width:
+            raise ValueError("controller.initial_fingertip_x_FG must open the dome "
+                             "surfaces wider than object.max_width = "
+                             f"{profile.max_width * 1e3:g} mm, got "
+                             f"{c.initial_fingertip_x_FG}")
+        for name in ("explored_length", "arm_speed"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        end_s = self.start_s + self.explored_length
+        if not c.dome_radius <= self.start_s < end_s <= profile.length - c.dome_radius:
+            raise ValueError(
+                f"start_s = {self.start_s} m and explored_length = "
+                f"{self.explored_length} m must keep the domes on the object: within "
+                f"[{c.dome_radius}, {profile.length - c.dome_radius}] m along it")
+        if len(self.p_AG_FG_start) != 3:
+            raise ValueError(f"p_AG_FG_start must be 3 numbers (m), got "
+                             f"{self.p_AG_FG_start}")
+        arm_ik(self.p_AG_FG_start, what="p_AG_FG_start")
+        arm_ik(self.p_AG_FG_end(), what="the end of the slide (p_AG_FG_start + "
+                                        "explored_length along -z_AG)")
+        for x in (c.initial_fingertip_x_FG[0], -c.initial_fingertip_x_FG[1],
+                  c.dome_radius + 0.5 * c.min_width):
+            finger_ik(x, what="controller fingertip x_FG")
