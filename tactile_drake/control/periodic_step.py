@@ -9,22 +9,26 @@ call the pure step.
 
     class ArmTrajectory(PeriodicStep):
         def __init__(self, config):
-            super().__init__(config.period, ArmState(...), outputs={
-                "p_AG_FG_desired": lambda s: s.p_AG_FG, "phase": lambda s: [s.phase]})
+            self._config = config
+            super().__init__(config.period, ArmTrajectoryState(ArmPhase.MOVE1, p0),
+                             outputs={"p_AG_FG_desired": lambda s: s.p_AG_FG,
+                                      "phase": lambda s: [float(s.phase)]})
             self._status_port = self.DeclareVectorInputPort("finger_status", 1)
 
         def next_state(self, context, state):
-            return arm_step(state, self._status_port.Eval(context)[0], self._config)
+            status = FingerStatus.from_port_value(self._status_port.Eval(context)[0])
+            return ArmTrajectoryState(*arm_step(*state, status, self._config))
 
 The update is an unrestricted event: a discrete update cannot change an abstract state,
 and the Simulator applies unrestricted updates before discrete ones at the same time, so
-the plant and the discrete systems stepping on a controller tick read its new outputs.
+the discrete systems updating on a controller tick (the IK interface, the exploration
+arm, the plant) read its new outputs.
 
 The outputs are latched: each extractor runs once per step, on the new state, into a
-discrete-state vector that a state output port exposes. Reading them then runs no Python,
-which matters because the plant's inputs are re-read at each of its 10 ms steps and the
-loggers read them again. Set a state only through `set_step_state`, which keeps the
-latched outputs in step with it.
+discrete-state vector that a state output port exposes. Reading them then runs no Python
+however often they are read (by the IK interface, the other controllers, the loggers; a
+port feeding the plant is evaluated at each plant step). Set a state only through
+`set_step_state`, which keeps the latched outputs in step with it.
 """
 
 import numpy as np
