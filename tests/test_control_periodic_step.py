@@ -89,3 +89,10 @@ def test_a_bad_period_and_a_missing_step_are_named():
     system = NoStep(PERIOD, CounterState(0, 0.0), outputs={})
     with pytest.raises(NotImplementedError, match="NoStep must implement next_state"):
         Simulator(system).AdvanceTo(0.0)
+
+
+def test_copies_of_the_context_share_the_state_instead_of_deep_copying_it():
+    system = Counter()
+    context = system.CreateDefaultContext()
+    system.set_step_state(context, CounterState(1, 2.0))
+    assert system.get_step_state(context.Clone()) is system.get_step_state(context)

@@ -29,6 +29,11 @@ discrete-state vector that a state output port exposes. Reading them then runs n
 however often they are read (by the IK interface, the other controllers, the loggers; a
 port feeding the plant is evaluated at each plant step). Set a state only through
 `set_step_state`, which keeps the latched outputs in step with it.
+
+The state is shared, never copied: pydrake deep-copies an abstract value each time Drake
+copies a state (twice per unrestricted update: into the update's scratch state and
+back), which would cost more than the step itself. A step must therefore return new
+arrays and never modify those of the state it was given.
 """
 
 import numpy as np
@@ -36,12 +41,24 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
 
+class _Shared:
+    """An immutable state, held so that deep copies of it share it."""
+    __slots__ = ("value",)
+
+    def __init__(self, value):
+        self.value = value
+
+    def __deepcopy__(self, memo):
+        return self
+
+
 class PeriodicStep(LeafSystem):
     """Runs `next_state` every `period` s from t = 0 (see the module docstring).
 
     Args:
         period: s, > 0.
-        initial_state: the state before the first step (immutable: steps return a new one).
+        initial_state: the state before the first step (immutable: steps return a new
+            one, with new arrays).
         outputs: {port name: extract}, extract(state) -> the port's value, a sequence of
             floats (its size is taken from the initial state's).
     """
@@ -50,7 +67,8 @@ class PeriodicStep(LeafSystem):
         super().__init__()
         if not period > 0:
             raise ValueError(f"{type(self).__name__}: period must be > 0 s, got {period}")
-        self._state_index = self.DeclareAbstractState(AbstractValue.Make(initial_state))
+        self._state_index = self.DeclareAbstractState(
+            AbstractValue.Make(_Shared(initial_state)))
         self._outputs = []
         for name, extract in outputs.items():
             index = self.DeclareDiscreteState(self._extracted(extract, initial_state))
@@ -65,11 +83,11 @@ class PeriodicStep(LeafSystem):
 
     def get_step_state(self, context):
         """The current state value."""
-        return context.get_abstract_state(self._state_index).get_value()
+        return context.get_abstract_state(self._state_index).get_value().value
 
     def set_step_state(self, context, state):
         """Replace the state, and the outputs latched from it."""
-        context.SetAbstractState(self._state_index, state)
+        context.SetAbstractState(self._state_index, _Shared(state))
         for index, extract in self._outputs:
             context.SetDiscreteState(index, self._extracted(extract, state))
 
@@ -79,6 +97,6 @@ class PeriodicStep(LeafSystem):
 
     def _update(self, context, state):
         new = self.next_state(context, self.get_step_state(context))
-        state.get_mutable_abstract_state(self._state_index).set_value(new)
+        state.get_mutable_abstract_state(self._state_index).set_value(_Shared(new))
         for index, extract in self._outputs:
             state.get_mutable_discrete_state(index).SetFromVector(extract(new))
