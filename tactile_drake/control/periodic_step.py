@@ -32,8 +32,9 @@ port feeding the plant is evaluated at each plant step). Set a state only throug
 
 The state is shared, never copied: pydrake deep-copies an abstract value each time Drake
 copies a state (twice per unrestricted update: into the update's scratch state and
-back), which would cost more than the step itself. A step must therefore return new
-arrays and never modify those of the state it was given.
+back); that measured 10 us per tick for the arm trajectory's state, 25 us for the finger
+controller's, as much as the arm's whole step. A step must therefore return new arrays
+and never modify those of the state it was given.
 """
 
 import numpy as np
