@@ -10,8 +10,8 @@ import pytest
 
 from tactile_drake.analysis.exploration_metrics import finger_signals
 from tactile_drake.cli import main
-from tactile_drake.control.exploration import ExplorationExperimentConfig
 from tactile_drake.errors import ScenarioError
+from tactile_drake.experiments.exploration_config import ExplorationExperimentConfig
 from tactile_drake.experiments import exploration
 from tactile_drake.experiments.scenario import load_scenario
 from tactile_drake.registry import run_experiment
