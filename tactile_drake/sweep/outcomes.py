@@ -1,0 +1,48 @@
+"""One outcome per trial: success, or the first failure cause that applies (the sweep's
+failure taxonomy). Pure functions of a trial's metrics, so `analyze` can redo them."""
+
+FAILURE_CAUSES = (
+    "error",  # the trial raised, aborted, hung past its timeout or produced NaN
+    "emergency_stop",  # the finger controller stopped at F2 (measured)
+    "crushed",  # a true fingertip force passed F2
+    "not_lifted",  # the object never rose 20 mm
+    "dropped",  # it slid > 10 mm in the hand or met something before the descent
+    "never_released",  # the fingers never loosened
+    "released_in_air",  # loosened before the object touched the place surface
+    "released_late",  # loosened more than 1 s after it touched
+    "not_on_ground",  # released in time but not left resting, free and still
+    "misclassified",  # the stiffness class is not the object's
+)
+RELEASE_DEADLINE_S = 1.0
+
+
+def transfer_outcome(metrics, max_force_N, expected_class=""):
+    """(success, cause): cause is None on success, else the first FAILURE_CAUSES entry
+    that applies (in that order: the earliest, most basic failure names the trial)."""
+    delay = metrics.get("release_delay_s")
+    checks = (  # each a test of the metrics, evaluated in order
+        ("emergency_stop", lambda: metrics.get("emergency_stop_time_s") is not None),
+        ("crushed", lambda: max(metrics["peak_total_normal_force_N"]) > max_force_N),
+        ("not_lifted", lambda: not metrics["lifted"]),
+        ("dropped", lambda: metrics["dropped"]),
+        ("never_released", lambda: metrics.get("release_time_s") is None),
+        ("released_in_air", lambda: delay is None or delay < 0.0),
+        ("released_late", lambda: delay > RELEASE_DEADLINE_S),
+        ("not_on_ground", lambda: not metrics["released_on_ground"]),
+        ("misclassified", lambda: bool(expected_class)
+         and metrics.get("stiffness_class") != expected_class),
+    )
+    for cause, failed in checks:
+        if failed():
+            return False, cause
+    return True, None
+
+
+def generic_outcome(metrics):
+    """Experiments without a taxonomy of their own: their `success` flag, when they
+    report one, else 'dropped' when they report that; otherwise a finished run counts."""
+    if "success" in metrics:
+        return bool(metrics["success"]), None if metrics["success"] else "failed"
+    if metrics.get("dropped"):
+        return False, "dropped"
+    return True, None

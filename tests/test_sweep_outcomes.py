@@ -1,0 +1,49 @@
+"""The failure taxonomy: each cause from the metrics that define it."""
+
+import pytest
+
+from tactile_drake.sweep.outcomes import FAILURE_CAUSES, transfer_outcome
+
+F2 = 1.8
+
+
+def good_metrics(**changes):
+    metrics = {"emergency_stop_time_s": None, "peak_total_normal_force_N": [0.7, 0.6],
+               "lifted": True, "dropped": False, "release_time_s": 90.0,
+               "release_delay_s": 0.2, "released_on_ground": True,
+               "stiffness_class": "soft"}
+    return {**metrics, **changes}
+
+
+def test_a_good_transfer_succeeds():
+    assert transfer_outcome(good_metrics(), F2, "soft") == (True, None)
+
+
+@pytest.mark.parametrize("changes,cause", [
+    ({"emergency_stop_time_s": 12.0}, "emergency_stop"),
+    ({"peak_total_normal_force_N": [1.9, 0.5]}, "crushed"),
+    ({"lifted": False}, "not_lifted"),
+    ({"dropped": True}, "dropped"),
+    ({"release_time_s": None, "release_delay_s": None}, "never_released"),
+    ({"release_delay_s": -0.6}, "released_in_air"),
+    ({"release_delay_s": None}, "released_in_air"),  # released, never touched
+    ({"release_delay_s": 1.4}, "released_late"),
+    ({"released_on_ground": False}, "not_on_ground"),
+    ({"stiffness_class": "hard"}, "misclassified"),
+])
+def test_each_failure_names_its_cause(changes, cause):
+    assert transfer_outcome(good_metrics(**changes), F2, "soft") == (False, cause)
+
+
+def test_the_earliest_failure_names_the_trial():
+    metrics = good_metrics(peak_total_normal_force_N=[2.5, 2.0], dropped=True,
+                           release_delay_s=3.0)
+    assert transfer_outcome(metrics, F2, "soft") == (False, "crushed")
+
+
+def test_no_expected_class_means_no_misclassification():
+    assert transfer_outcome(good_metrics(stiffness_class="hard"), F2, "") == (True, None)
+
+
+def test_the_causes_are_unique():
+    assert len(set(FAILURE_CAUSES)) == len(FAILURE_CAUSES)

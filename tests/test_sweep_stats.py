@@ -1,0 +1,53 @@
+"""Intervals and tests of the sweep report against closed forms."""
+
+import math
+
+import numpy as np
+import pytest
+
+from tactile_drake.sweep.stats import (binned_success, mcnemar_exact,
+                                       paired_difference_interval, wilson_interval)
+
+
+def wilson_closed_form(k, n, z=1.959963984540054):
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return centre - half, centre + half
+
+
+@pytest.mark.parametrize("k,n", [(0, 10), (9, 24), (95, 100), (100, 100)])
+def test_wilson_interval_matches_the_closed_form(k, n):
+    assert wilson_interval(k, n) == pytest.approx(wilson_closed_form(k, n), abs=1e-9)
+
+
+def test_wilson_interval_of_no_trials_is_undefined():
+    assert all(math.isnan(v) for v in wilson_interval(0, 0))
+
+
+def test_mcnemar_counts_discordant_pairs_and_gives_the_exact_p():
+    a = np.array([1, 1, 1, 1, 1, 1, 0, 1], bool)
+    b = np.array([0, 0, 0, 0, 0, 1, 0, 1], bool)
+    result = mcnemar_exact(a, b)
+    assert (result["a_only"], result["b_only"]) == (5, 0)
+    assert result["p_value"] == pytest.approx(2 * 0.5 ** 5)
+    assert mcnemar_exact(a, a)["p_value"] == 1.0
+
+
+def test_paired_difference_interval_brackets_the_mean_difference():
+    rng = np.random.default_rng(3)
+    a = rng.random(200) < 0.8
+    b = rng.random(200) < 0.5
+    mean, low, high = paired_difference_interval(a, b)
+    assert mean == pytest.approx(a.mean() - b.mean())
+    assert low < mean < high and high - low < 0.3
+    assert paired_difference_interval(a, a) == (0.0, 0.0, 0.0)
+
+
+def test_binned_success_counts_every_value_once():
+    values = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0]
+    success = [1, 1, 0, 1, 0, 0]
+    bins = binned_success(values, success, bins=3)
+    assert [b["n"] for b in bins] == [2, 2, 2]
+    assert [b["successes"] for b in bins] == [2, 1, 0]
+    assert bins[0]["low"] == 0.0 and bins[-1]["high"] == 5.0
