@@ -1,15 +1,13 @@
-"""The sweep's view of the experiments: default scenarios, scenario loading, running."""
+"""The sweep's view of the experiments: the registry's default scenarios, scenario
+loading with a trial's overrides, and `run_experiment` writing nothing (or, with
+--keep-signals, the trial's own run directory)."""
 
-from tactile_drake.scenario import load_scenario
-
-
-def _experiments():
-    from tactile_drake.cli import _experiments as experiments
-    return experiments()
+from tactile_drake.experiments.scenario import load_scenario
+from tactile_drake.registry import get_experiment, run_experiment
 
 
 def default_scenario(name):
-    return _experiments()[name].default_scenario()
+    return get_experiment(name).default_scenario()
 
 
 def load_trial_scenario(spec, overrides):
@@ -18,9 +16,5 @@ def load_trial_scenario(spec, overrides):
 
 
 def run(name, scenario, out_dir=None):
-    module = _experiments()[name]
-    signals, metrics, make_figures = module.run(scenario, None, progress=False)
-    if out_dir is not None:
-        from tactile_drake.experiments.runner import write_run
-        write_run(out_dir, scenario, signals, metrics, make_figures)
-    return metrics
+    """The trial's metrics (timing included)."""
+    return run_experiment(name, scenario, out_dir, progress=False).metrics

@@ -10,8 +10,10 @@ same samples.
 
 import dataclasses as dc
 import hashlib
+import importlib.util
 import json
 import math
+import sys
 import typing
 from pathlib import Path
 
@@ -19,7 +21,8 @@ import numpy as np
 import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
-from tactile_drake.scenario import ScenarioError
+from tactile_drake.errors import ScenarioError
+from tactile_drake.experiments.scenario import parse_override  # one parser for both --set's
 
 SPECS_DIR = Path(__file__).resolve().parent.parent.parent / "sweeps"
 
@@ -112,6 +115,9 @@ class SweepSpec:
     parameters: dotted scenario key -> distribution, drawn per trial.
     variants: name -> overrides applied on top of the trial's draws (controller settings);
         at least one (`default: []` runs the scenario as it is).
+    plugins: Python files (relative to the spec's folder) imported by every process
+        before it runs a trial, to register experiments of one's own
+        (`tactile_drake.registry.register`).
     """
     experiment: str = "transfer"
     scenario_file: str = ""
@@ -121,6 +127,7 @@ class SweepSpec:
     trial_timeout_s: float = 900.0
     parameters: dict[str, Distribution] = dc.field(default_factory=dict)
     variants: dict[str, list[str]] = dc.field(default_factory=dict)
+    plugins: list[str] = dc.field(default_factory=list)
 
     def variant_names(self):
         return list(self.variants)
@@ -182,7 +189,6 @@ def load_spec(path_or_name, overrides=()):
     """The spec from a file (or a shipped name), then `dotted.key=value` overrides (as
     `--set` on the spec), validated for its own fields. The scenario-dependent checks
     (keys exist, every draw valid) are `check_spec`'s."""
-    from tactile_drake.scenario import parse_override  # one parser for both --set's
     path = resolve_spec_path(path_or_name)
     text = path.read_text(encoding="utf-8")
     spec = _load_text(text, SweepSpec(), f"sweep spec '{path}'")
@@ -191,8 +197,9 @@ def load_spec(path_or_name, overrides=()):
             _override_parameter(spec, item)
         else:
             spec = _load_text(yaml.safe_dump(parse_override(item)), spec, f"--set {item}")
-    if spec.scenario_file and not Path(spec.scenario_file).is_absolute():
+    if spec.scenario_file:
         spec.scenario_file = str((path.parent / spec.scenario_file).resolve())
+    spec.plugins = [str((path.parent / p).resolve()) for p in spec.plugins]
     validate_spec_fields(spec)
     return spec
 
@@ -269,6 +276,9 @@ def validate_spec_fields(spec):
     if not spec.variants:
         raise SweepSpecError("'variants' must name at least one variant (e.g. "
                              "default: [])")
+    for i, plugin in enumerate(spec.plugins):
+        if not Path(plugin).is_file():
+            raise SweepSpecError(f"'plugins[{i}]': no such file '{plugin}'")
     for key, dist in spec.parameters.items():
         where = f"parameters.{key}"
         if isinstance(dist, Choice):
@@ -286,6 +296,18 @@ def validate_spec_fields(spec):
             raise SweepSpecError(f"'{where}': needs finite min <= max, got [{low}, {high}]")
         if isinstance(dist, LogUniform) and not low > 0:
             raise SweepSpecError(f"'{where}': !LogUniform needs min > 0, got {low}")
+
+
+def load_plugins(spec):
+    """Import the spec's plugin files into this process (each once)."""
+    for plugin in spec.plugins:
+        name = "tactile_drake_sweep_plugin_" + hashlib.sha256(plugin.encode()).hexdigest()[:12]
+        if name in sys.modules:
+            continue
+        module_spec = importlib.util.spec_from_file_location(name, plugin)
+        module = importlib.util.module_from_spec(module_spec)
+        sys.modules[name] = module
+        module_spec.loader.exec_module(module)
 
 
 def check_spec(spec, default_scenario, load_scenario):

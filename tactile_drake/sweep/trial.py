@@ -10,7 +10,7 @@ import time
 import traceback
 
 from tactile_drake.sweep.outcomes import generic_outcome, transfer_outcome
-from tactile_drake.sweep.spec import draw_trial, trial_overrides
+from tactile_drake.sweep.spec import draw_trial, load_plugins, trial_overrides
 
 # Columns that depend on the machine, not on the trial (left out when comparing sweeps).
 TIMING_COLUMNS = ("wall_time_s", "simulation_wall_time_s", "overhead_s", "worker")
@@ -66,6 +66,7 @@ def run_trial(spec, index, variant, signals_dir=None):
     from tactile_drake.sweep import experiments_api as api
     start = time.perf_counter()
     try:
+        load_plugins(spec)
         scenario = api.load_trial_scenario(spec, trial_overrides(spec, index, variant))
         metrics = api.run(spec.experiment, scenario, signals_dir)
         bad = non_finite_metrics(metrics)

@@ -1,0 +1,121 @@
+"""Sweeps through a real Dask LocalCluster: rows on disk, the same rows whatever the
+worker count, resume after a kill, trials that raise, abort, hang or give NaN."""
+
+import json
+import shutil
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from tactile_drake.sweep.execution import ROWS_FILE, TABLE_FILE, read_rows, run_sweep
+from tactile_drake.sweep.spec import SweepSpecError, load_spec
+from tactile_drake.sweep.trial import TIMING_COLUMNS
+
+FAULTS = Path(__file__).resolve().parent / "sweep_faults.py"
+
+SPEC = """
+experiment: transfer
+trials: 3
+seed: 11
+overrides: ["duration_s=1.0"]
+parameters:
+  scene.object: !Choice {values: [paper_box, wood_block]}
+  scene.object_yaw_deg: !Uniform {min: -15, max: 15}
+variants:
+  paper: []
+  slippery: ["fingertip.friction=0.6"]
+"""
+
+
+def spec_file(tmp_path, text=SPEC):
+    path = tmp_path / "spec.yaml"
+    path.write_text(text)
+    return path
+
+
+def comparable(table):
+    return table.drop(columns=[c for c in TIMING_COLUMNS if c in table]).reset_index(
+        drop=True)
+
+
+@pytest.fixture(scope="module")
+def two_worker_sweep(tmp_path_factory):
+    root = tmp_path_factory.mktemp("sweep")
+    spec = load_spec(spec_file(root))
+    table = run_sweep(spec, root / "out", workers=2, progress=False)
+    return spec, root, table
+
+
+def test_a_sweep_writes_one_row_per_trial_and_variant(two_worker_sweep):
+    spec, root, table = two_worker_sweep
+    out = root / "out"
+    assert len(table) == 6 and set(table["variant"]) == {"paper", "slippery"}
+    assert (table["cause"] != "error").all(), table["error"].tolist()
+    assert len(read_rows(out)) == 6
+    assert pd.read_parquet(out / TABLE_FILE).shape == table.shape
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["variants"]["paper"]["trials"] == 3
+    assert "slippery vs paper" in summary["paired"]
+    assert "Wilson" in (out / "report.md").read_text()
+    assert table["worker"].nunique() == 2  # both workers took trials
+
+
+def test_the_rows_do_not_depend_on_the_worker_count(two_worker_sweep, tmp_path):
+    spec, _, table = two_worker_sweep
+    one = run_sweep(spec, tmp_path / "one", workers=1, progress=False)
+    pd.testing.assert_frame_equal(comparable(one), comparable(table))
+
+
+def test_resume_runs_only_the_missing_trials(two_worker_sweep, tmp_path):
+    spec, root, table = two_worker_sweep
+    out = tmp_path / "killed"
+    shutil.copytree(root / "out", out)
+    lines = (out / ROWS_FILE).read_text().splitlines()
+    # As a kill leaves it: two rows on disk and a torn third.
+    (out / ROWS_FILE).write_text("\n".join(lines[:2]) + "\n" + lines[2][:40])
+    (out / TABLE_FILE).unlink()
+    kept = [json.loads(line) for line in lines[:2]]
+    resumed = run_sweep(spec, out, workers=1, resume=True, progress=False)
+    assert len(resumed) == 6
+    pd.testing.assert_frame_equal(comparable(resumed), comparable(table))
+    again = {(r["trial"], r["variant"]): r["wall_time_s"] for r in read_rows(out)}
+    assert all(again[(r["trial"], r["variant"])] == r["wall_time_s"] for r in kept)
+
+
+def test_resume_refuses_a_changed_spec(two_worker_sweep):
+    spec, root, _ = two_worker_sweep
+    changed = load_spec(spec_file(root / "out", SPEC.replace("seed: 11", "seed: 12")))
+    with pytest.raises(SweepSpecError, match="spec differs"):
+        run_sweep(changed, root / "out", resume=True, progress=False)
+
+
+def test_a_new_sweep_refuses_a_used_directory(two_worker_sweep):
+    spec, root, _ = two_worker_sweep
+    with pytest.raises(SweepSpecError, match="not empty; pass --resume"):
+        run_sweep(spec, root / "out", progress=False)
+
+
+def test_failing_trials_are_recorded_and_the_sweep_goes_on(tmp_path):
+    spec = load_spec(spec_file(tmp_path, f"""
+experiment: faults
+plugins: ["{FAULTS}"]
+trials: 1
+trial_timeout_s: 8
+variants:
+  ok: [random_seed=0]
+  raises: [random_seed=1]
+  aborts: [random_seed=2]
+  hangs: [random_seed=3]
+  nan: [random_seed=4]
+"""))
+    table = run_sweep(spec, tmp_path / "out", workers=2, progress=False)
+    by_variant = table.set_index("variant")
+    assert by_variant.loc["ok", "cause"] is None or pd.isna(by_variant.loc["ok", "cause"])
+    assert bool(by_variant.loc["ok", "success"])
+    for variant, message in (("raises", "RuntimeError: this trial raises"),
+                             ("aborts", "trial process died (signal 6)"),
+                             ("hangs", "timeout: still running after 8 s"),
+                             ("nan", "non-finite metrics: value")):
+        assert by_variant.loc[variant, "cause"] == "error"
+        assert message in by_variant.loc[variant, "error"]
