@@ -5,6 +5,7 @@ Examples:
     tactile-drake run transfer --out runs/transfer
     tactile-drake run transfer --set scene.object=wood_block
     tactile-drake calibrate --out /tmp/calibration.json
+    tactile-drake sweep transfer-robustness --out runs/sweep --set trials=20
 """
 
 import argparse
@@ -60,7 +61,48 @@ def cmd_run(args):
     return 0
 
 
+def cmd_sweep(args):
+    from tactile_drake.sweep.execution import sweep_from_spec
+    command = "tactile-drake " + " ".join(sys.argv[1:])
+    table = sweep_from_spec(args.spec, args.out, args.overrides, workers=args.workers,
+                            scheduler=args.scheduler, resume=args.resume,
+                            keep_signals=args.keep_signals, progress=not args.quiet,
+                            command=command)
+    print(f"wrote {args.out}/ ({len(table)} rows: trials.parquet, summary.json, report.md)")
+    return 0
+
+
+def _add_sweep_parser(subparsers):
+    sweep = subparsers.add_parser(
+        "sweep", help="run a Monte Carlo sweep of an experiment on Dask",
+        description="Draw the spec's trials, run each once per variant on Dask (a local "
+                    "cluster of single-threaded worker processes, one per core, or an "
+                    "existing cluster with --scheduler) and write DIR with trials.parquet, "
+                    "summary.json and report.md. SPEC is a file or a shipped spec name: "
+                    "transfer-robustness, weight-change-pours, exploration-profiles.")
+    sweep.add_argument("spec", metavar="SPEC")
+    sweep.add_argument("--out", type=Path, required=True, help="sweep directory")
+    sweep.add_argument("--set", dest="overrides", action="append", default=[],
+                       metavar="KEY=VALUE", help="override one spec field, e.g. trials=20 "
+                       "or parameters.scene.object_yaw_deg.max=5")
+    sweep.add_argument("--workers", type=int, help="local worker processes (default: cores)")
+    sweep.add_argument("--scheduler", metavar="ADDRESS",
+                       help="an existing Dask scheduler, e.g. tcp://HOST:8786")
+    sweep.add_argument("--resume", action="store_true",
+                       help="finish a sweep directory without redoing its done trials")
+    sweep.add_argument("--keep-signals", action="store_true",
+                       help="keep every trial's run directory under DIR/signals/")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar")
+    sweep.set_defaults(func=cmd_sweep)
+    return sweep
+
+
 def cmd_analyze(args):
+    from tactile_drake.sweep.execution import is_sweep_directory, reanalyze_sweep
+    if is_sweep_directory(args.run_dir):
+        summary = reanalyze_sweep(args.run_dir)
+        print(f"re-analysed sweep {args.run_dir}: {summary['rows']} rows")
+        return 0
     metrics_file = args.run_dir / "metrics.json"
     before = json.loads(metrics_file.read_text()) if metrics_file.is_file() else {}
     metrics = reanalyze(args.run_dir)
@@ -100,6 +142,7 @@ def build_parser():
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     subparsers = parser.add_subparsers(dest="command", required=True)
     _add_run_parser(subparsers).set_defaults(func=cmd_run)
+    _add_sweep_parser(subparsers)
     models = subparsers.add_parser(
         "models", help="print each model's joints, dofs and hydroelastic geometries")
     _add_scenario_arguments(models)
@@ -116,7 +159,8 @@ def build_parser():
     analyze = subparsers.add_parser(
         "analyze", help="recompute a run directory's metrics and figures from signals.npz",
         description="Recompute metrics.json and figures/ of RUN_DIR from its signals.npz "
-                    "and scenario.yaml, without re-simulating.")
+                    "and scenario.yaml, without re-simulating; for a sweep directory, "
+                    "rebuild its summary.json and report.md from its trial rows.")
     analyze.add_argument("run_dir", type=Path, metavar="RUN_DIR")
     analyze.set_defaults(func=cmd_analyze)
     calibrate = subparsers.add_parser(

@@ -69,3 +69,16 @@ def test_the_yaml_layout_keeps_the_station_fields_at_the_top_level():
     assert isinstance(station, StationConfig)
     assert station.scene is scenario.scene and station.fingertip.friction == 0.6
     assert station.plant_config is scenario.plant_config
+
+
+def test_set_changes_one_element_of_a_list_field():
+    from tactile_drake.experiments.scenario import load_scenario
+    scenario = load_scenario(None, ["scene.object_position_mm[1]=-190.5",
+                                    "weight_change.pours[1][1]=33"])
+    assert scenario.scene.object_position_mm == [250.0, -190.5]
+    assert scenario.weight_change.pours[1] == [55.0, 33.0]
+    for bad, message in (("scene.object_position_mm[2]=1", r"object_position_mm\[2\]' is not"),
+                         ("scene.nokey[0]=1", "unknown scenario key 'scene.nokey'"),
+                         ("scene.object_yaw_deg[0]=1", "is not an element of a list")):
+        with pytest.raises(ScenarioError, match=message):
+            load_scenario(None, [bad])

@@ -119,3 +119,19 @@ variants:
                              ("nan", "non-finite metrics: value")):
         assert by_variant.loc[variant, "cause"] == "error"
         assert message in by_variant.loc[variant, "error"]
+
+
+def test_the_command_line_runs_a_sweep_and_analyze_rebuilds_its_report(tmp_path, capsys):
+    from tactile_drake.cli import main
+    spec = spec_file(tmp_path, SPEC.replace("trials: 3", "trials: 1"))
+    out = tmp_path / "cli"
+    assert main(["sweep", str(spec), "--out", str(out), "--workers", "1", "--quiet",
+                 "--set", "parameters.scene.object_yaw_deg.max=0"]) == 0
+    table = pd.read_parquet(out / TABLE_FILE)
+    assert len(table) == 2 and (table["param.scene.object_yaw_deg"] <= 0).all()
+    assert "Made with:" in (out / "report.md").read_text()
+    (out / "report.md").unlink()
+    assert main(["analyze", str(out)]) == 0
+    assert "re-analysed sweep" in capsys.readouterr().out
+    assert (out / "report.md").is_file()
+    assert main(["sweep", str(spec), "--out", str(out), "--quiet"]) == 2  # not empty

@@ -8,7 +8,10 @@ Every field is checked before anything is built, so bad input stops with one mes
 naming the field (as a dotted path) and what would be valid.
 """
 
+import copy
 import dataclasses as dc
+import json
+import re
 import typing
 from pathlib import Path
 
@@ -156,9 +159,43 @@ def parse_override(text):
     return value
 
 
+_INDEXED_KEY = re.compile(r"^(?P<key>[^\[\]=]+)(?P<indices>(\[\d+\])+)$")
+
+
+def expand_indexed(text, scenario):
+    """'a.b[1]=v' (or 'a.b[0][1]=v') -> 'a.b=[...]': the whole list as it stands in
+    `scenario` with that one element replaced, so --set can change one element of a
+    list field. Other overrides pass through unchanged."""
+    key, sep, raw = text.partition("=")
+    match = _INDEXED_KEY.match(key.strip())
+    if not sep or not match:
+        return text
+    dotted = match["key"]
+    indices = [int(i) for i in re.findall(r"\[(\d+)\]", match["indices"])]
+    value = scenario
+    for part in dotted.split("."):
+        if not hasattr(value, part):
+            raise ScenarioError(f"--set {text}: unknown scenario key '{dotted}'")
+        value = getattr(value, part)
+    whole = copy.deepcopy(value)
+    target = whole
+    for depth, i in enumerate(indices):
+        if not isinstance(target, list) or not 0 <= i < len(target):
+            where = dotted + "".join(f"[{j}]" for j in indices[:depth + 1])
+            raise ScenarioError(f"--set {text}: '{where}' is not an element of a list "
+                                f"(the value there is {target!r})")
+        if depth < len(indices) - 1:
+            target = target[i]
+    try:
+        target[indices[-1]] = yaml.safe_load(raw)
+    except yaml.YAMLError as e:
+        raise ScenarioError(f"--set {key}: value '{raw}' is not valid YAML: {e}") from None
+    return f"{dotted}={json.dumps(whole)}"
+
+
 def load_scenario(path=None, overrides=(), defaults=None, check_calibration=True):
     """The scenario from `defaults` (or Scenario()), then the YAML file at `path`, then each
-    `dotted.key=value` override; validated."""
+    `dotted.key=value` override (`key[i]=value` sets one element of a list); validated."""
     scenario = defaults if defaults is not None else Scenario()
     if path is not None:
         path = Path(path)
@@ -166,8 +203,8 @@ def load_scenario(path=None, overrides=(), defaults=None, check_calibration=True
             raise ScenarioError(f"scenario file '{path}' does not exist")
         scenario = _load_into(path.read_text(), scenario, f"scenario file '{path}'")
     for text in overrides:
-        scenario = _load_into(yaml.safe_dump(parse_override(text)), scenario,
-                              f"--set {text}")
+        scenario = _load_into(yaml.safe_dump(parse_override(expand_indexed(text, scenario))),
+                              scenario, f"--set {text}")
     validate(scenario, check_calibration)
     return scenario
 

@@ -59,7 +59,7 @@ def _append_row(handle, row):
     os.fsync(handle.fileno())
 
 
-def prepare_directory(spec, out_dir, resume):
+def prepare_directory(spec, out_dir, resume, command=""):
     """Create the sweep directory (or check it for --resume); return the done pairs."""
     out_dir = Path(out_dir)
     fingerprint = spec_fingerprint(spec)
@@ -73,13 +73,18 @@ def prepare_directory(spec, out_dir, resume):
             raise SweepSpecError(f"--resume: the spec differs from the one '{out_dir}' was "
                                  f"started with (see {out_dir / SPEC_FILE}); run it into "
                                  "another --out")
-        return {(r["trial"], r["variant"]) for r in read_rows(out_dir)}
+        rows = read_rows(out_dir)
+        # Drop a torn last line (a kill mid-write) so the next row starts a line of its own.
+        staged = out_dir / (ROWS_FILE + ".tmp")
+        staged.write_text("".join(json.dumps(r) + "\n" for r in rows))
+        staged.replace(out_dir / ROWS_FILE)
+        return {(r["trial"], r["variant"]) for r in rows}
     if out_dir.exists() and any(out_dir.iterdir()):
         raise SweepSpecError(f"sweep directory '{out_dir}' exists and is not empty; pass "
                              "--resume to finish it or choose another --out")
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / SPEC_FILE).write_text(dump_spec(spec))
-    meta_path.write_text(json.dumps({"fingerprint": fingerprint,
+    meta_path.write_text(json.dumps({"fingerprint": fingerprint, "command": command,
                                      "experiment": spec.experiment}, indent=2) + "\n")
     return set()
 
@@ -105,7 +110,7 @@ def write_table(out_dir):
 
 
 def run_sweep(spec, out_dir, workers=None, scheduler=None, resume=False,
-              keep_signals=False, progress=True):
+              keep_signals=False, progress=True, command=""):
     """Run every (trial, variant) pair not yet done; return the trial table."""
     from distributed import as_completed
     from tqdm import tqdm
@@ -113,7 +118,7 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, resume=False,
     from tactile_drake.sweep.report import write_report
 
     out_dir = Path(out_dir)
-    done = prepare_directory(spec, out_dir, resume)
+    done = prepare_directory(spec, out_dir, resume, command)
     pending = [(i, v) for i in range(spec.trials) for v in spec.variants
                if (i, v) not in done]
     previous = read_rows(out_dir)
@@ -140,5 +145,34 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, resume=False,
         if cluster is not None:
             cluster.close()
     table = write_table(out_dir)
-    write_report(out_dir, table, spec)
+    meta = json.loads((out_dir / META_FILE).read_text())
+    write_report(out_dir, table, spec, meta.get("command", command))
     return table
+
+
+def is_sweep_directory(path):
+    return (Path(path) / META_FILE).is_file()
+
+
+def sweep_from_spec(spec_ref, out_dir, overrides=(), *, workers=None, scheduler=None,
+                    resume=False, keep_signals=False, progress=True, command=""):
+    """Load the spec (a file or a shipped name, `--set` overrides), check it against
+    the experiment's scenario before any trial, and run it; return the trial table."""
+    from tactile_drake.sweep import experiments_api as api
+    from tactile_drake.sweep.spec import check_spec, load_plugins, load_spec
+    spec = load_spec(spec_ref, overrides)
+    load_plugins(spec)
+    check_spec(spec, lambda: api.default_scenario(spec.experiment), api.load_scenario)
+    return run_sweep(spec, out_dir, workers, scheduler, resume, keep_signals, progress,
+                     command)
+
+
+def reanalyze_sweep(out_dir):
+    """Rebuild trials.parquet, summary.json and report.md from the rows on disk."""
+    from tactile_drake.sweep.report import write_report
+    from tactile_drake.sweep.spec import load_spec_text
+    out_dir = Path(out_dir)
+    spec = load_spec_text((out_dir / SPEC_FILE).read_text())
+    table = write_table(out_dir)
+    meta = json.loads((out_dir / META_FILE).read_text())
+    return write_report(out_dir, table, spec, meta.get("command", ""))

@@ -13,7 +13,8 @@ from tactile_drake.sweep.outcomes import generic_outcome, transfer_outcome
 from tactile_drake.sweep.spec import draw_trial, load_plugins, trial_overrides
 
 # Columns that depend on the machine, not on the trial (left out when comparing sweeps).
-TIMING_COLUMNS = ("wall_time_s", "simulation_wall_time_s", "overhead_s", "worker")
+TIMING_COLUMNS = ("wall_time_s", "simulation_wall_time_s", "overhead_s", "worker",
+                  "metric.wall_time_s", "metric.real_time_factor")
 
 
 def flatten(metrics, prefix="metric."):
