@@ -10,7 +10,9 @@ one core with `taskset -c 1 python scripts/benchmark.py`):
   transfer  the 120 s transfer runs: whole-diagram real-time factor and the share of wall
             time spent in our own Python systems, per system;
   hold      the plant alone with the fingers open vs closed on each object: what the
-            dome-object hydroelastic contact costs per step (not in the default set).
+            dome-object hydroelastic contact costs per step (not in the default set);
+  sweep     the same sweep trials (transfers of --duration s) on 1 and 2 local Dask
+            workers: throughput ratio and per-trial overhead (not in the default set).
 
     python scripts/benchmark.py [station sensor transfer hold] [--repeats 3] ...
 """
@@ -167,11 +169,49 @@ def bench_hold(args):
                   f"{str(faces):>11}")
 
 
+def bench_sweep(args):
+    """The same sweep trials with 1 and 2 local workers: throughput ratio (target >= 1.8x)
+    and the median per-trial overhead beyond the simulation (target <= 1 s)."""
+    import tempfile
+
+    from tactile_drake.sweep.execution import run_sweep
+    from tactile_drake.sweep.spec import load_spec
+    with tempfile.TemporaryDirectory() as root:
+        spec_path = Path(root) / "spec.yaml"
+        spec_path.write_text(f"""
+experiment: transfer
+trials: {args.sweep_trials}
+overrides: ["duration_s={args.duration:g}"]
+parameters:
+  scene.object: !Choice {{values: [paper_box, wood_block]}}
+  scene.object_yaw_deg: !Uniform {{min: -15, max: 15}}
+variants:
+  default: []
+""")
+        spec = load_spec(spec_path)
+        walls, overheads = {}, []
+        for workers in (1, 2):
+            start = time.perf_counter()
+            table = run_sweep(spec, Path(root) / f"w{workers}", workers=workers,
+                              progress=False)
+            walls[workers] = time.perf_counter() - start
+            overheads += list(table["overhead_s"])
+    ratio = walls[1] / walls[2]
+    overhead = statistics.median(overheads)
+    print(f"Sweep: {args.sweep_trials} transfers of {args.duration:g} s, cluster start "
+          f"included: 1 worker {walls[1]:.1f} s, 2 workers {walls[2]:.1f} s")
+    print(f"  throughput 2 vs 1 workers: {ratio:.2f}x (target >= 1.8x: "
+          f"{'holds' if ratio >= 1.8 else 'not met'})")
+    print(f"  per-trial overhead beyond simulation, median: {overhead:.2f} s (target <= 1 s: "
+          f"{'holds' if overhead <= 1.0 else 'not met'})")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("which", nargs="*", default=["station", "sensor", "transfer"],
-                        choices=["station", "sensor", "transfer", "hold"])
+                        choices=["station", "sensor", "transfer", "hold", "sweep"])
+    parser.add_argument("--sweep-trials", type=int, default=8)
     parser.add_argument("--objects", nargs="+", default=["paper_box", "wood_block"])
     parser.add_argument("--time-steps", type=float, nargs="+", default=[0.001, 0.005, 0.01])
     parser.add_argument("--hints", type=float, nargs="+", default=[0.005, 0.002])
@@ -182,7 +222,7 @@ def main():
     start = time.perf_counter()
     for which in args.which:
         {"station": bench_station, "sensor": bench_sensor, "transfer": bench_transfer,
-         "hold": bench_hold}[which](args)
+         "hold": bench_hold, "sweep": bench_sweep}[which](args)
     print(f"(benchmark took {time.perf_counter() - start:.0f} s)")
 
 
