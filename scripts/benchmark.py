@@ -20,6 +20,7 @@ one core with `taskset -c 1 python scripts/benchmark.py`):
 import argparse
 import statistics
 import time
+from pathlib import Path
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
