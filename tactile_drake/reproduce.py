@@ -4,10 +4,10 @@ run measured, and whether it holds. Every number in the report is read from the 
 metrics.json files."""
 
 import dataclasses as dc
-import json
 import time
 from pathlib import Path
 
+from tactile_drake.analysis.run_data import load_run
 from tactile_drake.experiments.scenario import load_scenario
 from tactile_drake.registry import check_run, get_experiment, run_experiment
 
@@ -161,7 +161,7 @@ def reproduce(out_dir, overwrite=False, progress=True, runs=None):
                                 overwrite=overwrite, progress=progress)
         print(f"wrote {result.out_dir}/ (real-time factor "
               f"{result.metrics['real_time_factor']:.2f})")
-        results[run.name] = json.loads((out_dir / run.name / "metrics.json").read_text())
+        results[run.name] = load_run(result.out_dir).metrics  # as written, checked whole
     report = out_dir / "report.md"
     report.write_text(report_markdown(out_dir, runs, results))
     print(f"wrote {report} ({time.perf_counter() - start:.0f} s)")
