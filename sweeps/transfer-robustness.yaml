@@ -11,6 +11,7 @@ parameters:
   scene.object_position_mm[0]: !Uniform {min: 238, max: 262}
   scene.object_position_mm[1]: !Uniform {min: -212, max: -188}
   scene.object_yaw_deg: !Uniform {min: -15, max: 15}
+  scene.object_mass_scale: !Uniform {min: 0.5, max: 3.0}
   fingertip.friction: !Uniform {min: 0.5, max: 1.0}
   random_seed: !IntegerRange {min: 0, max: 1000000}
 variants:

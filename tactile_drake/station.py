@@ -8,6 +8,7 @@ dotted, exported port names for standalone use.
 
 import dataclasses as dc
 import math
+import xml.etree.ElementTree as ET
 
 import numpy as np
 from pydrake.geometry import (AddCompliantHydroelasticProperties, AddContactMaterial,
@@ -153,7 +154,7 @@ def _add_arm_scene(parser, plant, scene, handles):
                          RigidTransform(p_W))
     if scene.object:
         spec = OBJECTS[scene.object]
-        handles.object_instance = parser.AddModels(url=spec.url)[0]
+        handles.object_instance = _add_object(parser, spec, scene.object_mass_scale)
         handles.object_body = plant.GetBodyByName("body", handles.object_instance)
         if spec.welded:
             plant.WeldFrames(plant.world_frame(), handles.object_body.body_frame(),
@@ -166,6 +167,21 @@ def _object_pose(scene, handles):
     p_W = handles.X_W_AG @ _point_on_floor_in_AG(handles, y, z, spec.base_depth)
     return RigidTransform(RotationMatrix.MakeZRotation(math.radians(scene.object_yaw_deg)),
                           p_W)
+
+
+def _add_object(parser, spec, mass_scale):
+    """The object's model instance; with its mass and inertia scaled when mass_scale
+    is not 1 (its SDF rewritten in memory: the same shape and material, lighter or
+    heavier)."""
+    if mass_scale == 1.0:
+        return parser.AddModels(url=spec.url)[0]
+    tree = ET.parse(spec.sdf_path)
+    ET.register_namespace("drake", "http://drake.mit.edu")
+    inertial = tree.find(".//link/inertial")
+    for element in [inertial.find("mass"), *inertial.find("inertia")]:
+        element.text = repr(float(element.text) * mass_scale)
+    return parser.AddModelsFromString(ET.tostring(tree.getroot(), encoding="unicode"),
+                                      "sdf")[0]
 
 
 def _add_press_rig_scene(parser, plant, scene, handles):

@@ -34,6 +34,9 @@ class SceneConfig:
     # (y_AG, z_AG) of the object's centre; it rests on the floor.
     object_position_mm: list[float] = dc.field(default_factory=lambda: [250.0, -200.0])
     object_yaw_deg: float = 0.0
+    # The object's mass (and rotational inertia) times this: a lighter or heavier object
+    # of the same shape and material; free objects only.
+    object_mass_scale: float = 1.0
     # Top of the place table above the floor; 0 means no table (release on the floor).
     place_surface_height_mm: float = 20.0
     # (y_AG, z_AG) of the place table's centre.
@@ -107,6 +110,12 @@ class StationConfig:
             value = getattr(scene, name)
             require(len(value) == 2, f"scene.{name}",
                     f"must be [y_AG, z_AG] in mm, got {value}")
+        require(isinstance(scene.object_mass_scale, (int, float))
+                and 0.1 <= scene.object_mass_scale <= 10, "scene.object_mass_scale",
+                f"must be within [0.1, 10], got {scene.object_mass_scale}")
+        require(scene.object_mass_scale == 1.0 or not scene.object
+                or not OBJECTS[scene.object].welded, "scene.object_mass_scale",
+                f"must be 1 for '{scene.object}', which is welded to the world")
         require(0 <= scene.place_surface_height_mm <= 100, "scene.place_surface_height_mm",
                 f"must be within [0, 100] mm, got {scene.place_surface_height_mm}")
         require(-60 <= scene.press_tilt_deg <= 60, "scene.press_tilt_deg",

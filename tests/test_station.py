@@ -126,3 +126,25 @@ def test_finger_joints_carry_their_drives_reflected_inertia():
         actuator = plant.GetJointActuatorByName(name)
         expected = reflected if name.startswith("finger") else 0.0
         assert actuator.calc_reflected_inertia(context) == pytest.approx(expected), name
+
+
+def test_the_object_mass_scale_scales_mass_and_inertia():
+    config = StationConfig()
+    config.scene.object = "wood_block"
+    config.scene.object_mass_scale = 2.5
+    diagram, station = MakeStation(config)
+    context = station.plant.GetMyContextFromRoot(diagram.CreateDefaultContext())
+    spec = OBJECTS["wood_block"]
+    assert station.object_body.default_mass() == pytest.approx(2.5 * spec.mass_kg)
+    inertia = station.object_body.CalcSpatialInertiaInBodyFrame(context)
+    assert inertia.CalcRotationalInertia().CopyToFullMatrix3()[0, 0] == pytest.approx(
+        2.5 * 1.01e-5)
+
+
+@pytest.mark.parametrize("scale,message", [(0.0, r"within \[0.1, 10\]"),
+                                           (float("nan"), r"within \[0.1, 10\]")])
+def test_a_bad_mass_scale_is_refused(scale, message):
+    config = StationConfig()
+    config.scene.object_mass_scale = scale
+    with pytest.raises(ScenarioError, match="scene.object_mass_scale"):
+        config.validate()

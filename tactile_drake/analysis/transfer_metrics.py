@@ -53,7 +53,7 @@ def compute(signals, scenario):
     p_AG_O = true.p_AG_O
     support = np.linalg.norm(true.f_W_object_support, axis=1)
     dome = [np.linalg.norm(getattr(true, f"f_W_dome{k}"), axis=1) for k in geo.FINGER_NAMES]
-    weight = GRAVITY * OBJECTS[scenario.scene.object].mass_kg
+    weight = GRAVITY * OBJECTS[scenario.scene.object].mass_kg * scenario.scene.object_mass_scale
 
     tc = signals["finger_controller.status.t"]
     status = signals["finger_controller.status"][:, 0]

@@ -121,7 +121,7 @@ def compute(signals, scenario):
     peak_measured = [float(element_signal(signals, name, "measured_forces")[1][:, :, 2]
                            .sum(axis=1).max()) for name in SENSORS]
     F2 = scenario.finger_controller.max_force
-    base = OBJECTS[scenario.scene.object].mass_kg
+    base = OBJECTS[scenario.scene.object].mass_kg * scenario.scene.object_mass_scale
     success = bool(lifted_at_first_pour and not dropped and emergency is None
                    and all(p["slip_detected"] and p["grip_tightened"] for p in per_pour)
                    and max_slip <= MAX_SLIP_WHILE_HELD_MM and max(peak_true) <= F2)
