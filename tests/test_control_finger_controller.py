@@ -40,7 +40,7 @@ def _inputs(**kwargs):
     values = dict(element_forces=_forces(), displacements=np.zeros((2, N, 2)), sample=0.0,
                   stiffness_class=UNCLASSIFIED, velocity_ratio=0.0,
                   arm_command=ArmCommand.NONE, R_AG_FG=R_AG_FG,
-                  finger_joint_angles=GRASP_Q)
+                  finger_joint_angles=GRASP_Q, p_AG_FG=np.array([0.22, 0.25, -0.2]))
     values.update(kwargs)
     return FingerControllerInputs(**values)
 
@@ -70,7 +70,10 @@ def _slip(x_AG, finger=1):
 @pytest.mark.parametrize("kwargs", [
     dict(grasp_speed=0.0), dict(max_force=-1.0), dict(slip_threshold_release=0.0),
     dict(firm_target_force=2.0), dict(soft_target_force=1.9),
-    dict(contact_force=0.6), dict(initial_fingertip_x_FG=(0.005, -0.035))])
+    dict(contact_force=0.6), dict(initial_fingertip_x_FG=(0.005, -0.035)),
+    dict(release="force"), dict(grip="none"), dict(force_drop_fraction=1.0),
+    dict(believed_place_surface_height_mm=float("nan")), dict(fixed_grip_force=1.9),
+    dict(fixed_grip_force=0.01)])
 def test_config_validation(kwargs):
     with pytest.raises(ValueError, match="finger controller"):
         FingerControllerConfig(**kwargs)
@@ -348,7 +351,7 @@ def test_fingers_never_cross_the_minimum_separation():
 INPUTS = {"finger1_element_forces": 3 * N, "finger2_element_forces": 3 * N,
           "finger1_displacements": 2 * N, "finger2_displacements": 2 * N,
           "sensor_sample": 1, "stiffness_class": 1, "velocity_ratio": 1,
-          "arm_command": 1, "R_AG_FG": 9, "finger_joint_angles": 6}
+          "arm_command": 1, "R_AG_FG": 9, "finger_joint_angles": 6, "p_AG_FG": 3}
 OUTPUTS = {"fingertip_targets": 2, "status": 1, "classify_request": 1, "mode": 1,
            "slip_AG": 6}
 
@@ -380,7 +383,7 @@ def test_system_one_update_releases_on_minus_x_AG_slip():
                   finger2_displacements=np.zeros(2 * N),
                   sensor_sample=[0.0], stiffness_class=[SOFT], velocity_ratio=[0.25],
                   arm_command=[ArmCommand.START_RELEASE], R_AG_FG=R_AG_FG.ravel(),
-                  finger_joint_angles=GRASP_Q.ravel())
+                  finger_joint_angles=GRASP_Q.ravel(), p_AG_FG=[0.2, 0.25, -0.1])
     for name, value in values.items():
         system.GetInputPort(name).FixValue(context, value)
     mode_port = system.GetOutputPort("mode")
@@ -400,3 +403,129 @@ def test_system_one_update_releases_on_minus_x_AG_slip():
     np.testing.assert_allclose(system.GetOutputPort("fingertip_targets").Eval(context),
                                np.array(CONFIG.initial_fingertip_x_FG) + [0.002 * DT, -0.002 * DT],
                                atol=1e-15)
+
+
+# ---------------------------------------------------------------------------------------
+# The baselines (finger_rules.py) wired into the state machine.
+
+def _config(**kwargs):
+    return dc.replace(CONFIG, **kwargs)
+
+
+def test_the_rule_settings_are_validated_by_name():
+    with pytest.raises(ValueError, match="release must be one of slip_direction, "
+                                         "force_drop, known_height, got 'height'"):
+        FingerControllerConfig(release="height")
+    with pytest.raises(ValueError, match="grip must be one of classified, fixed"):
+        FingerControllerConfig(grip="firm")
+
+
+def test_start_grasp_remembers_the_hand_height():
+    out = _step(FingerControllerState.initial(CONFIG), arm_command=ArmCommand.START_GRASP,
+                p_AG_FG=np.array([0.221, 0.25, -0.2]))
+    assert out.x_AG_at_grasp == 0.221
+
+
+def test_known_height_releases_at_the_believed_table_without_slip():
+    config = _config(release="known_height", believed_place_surface_height_mm=20.0)
+    state = _state(FingerMode.RELEASE_WATCH, x_AG_at_grasp=0.220)
+    for x_AG, mode in ((0.1995, FingerMode.RELEASE_WATCH), (0.2, FingerMode.LOOSEN)):
+        out = step(state, _inputs(p_AG_FG=np.array([x_AG, 0.25, -0.1])), config, THETA, PHI)
+        assert out.mode == mode
+    # ... and a -x_AG slip above it does not release
+    out = step(state, _inputs(p_AG_FG=np.array([0.19, 0.25, -0.1]),
+                              displacements=_slip(-SLIP), sample=1.0), config, THETA, PHI)
+    assert out.mode == FingerMode.RELEASE_WATCH
+
+
+def test_force_drop_remembers_the_load_and_releases_when_the_ground_takes_it():
+    config = _config(release="force_drop", force_drop_fraction=0.5)
+    forces = _forces(0.5, 0.5)
+    forces[:, 0, 0] = 0.05  # each finger carries 0.05 N of shear
+    watching = step(_state(FingerMode.HOLD), _inputs(element_forces=forces,
+                                                     arm_command=ArmCommand.START_RELEASE),
+                    config, THETA, PHI)
+    assert watching.mode == FingerMode.RELEASE_WATCH
+    np.testing.assert_allclose(watching.release_reference, [1.0, 0.1], atol=1e-12)
+    # A -x_AG slip with the load still carried does not release.
+    out = step(watching, _inputs(element_forces=forces, displacements=_slip(-SLIP),
+                                 sample=1.0, arm_command=ArmCommand.START_RELEASE),
+               config, THETA, PHI)
+    assert out.mode == FingerMode.RELEASE_WATCH
+    forces[:, 0, 0] = 0.02  # the ground carries most of the weight
+    out = step(watching, _inputs(element_forces=forces, sample=1.0,
+                                 arm_command=ArmCommand.START_RELEASE), config, THETA, PHI)
+    assert out.mode == FingerMode.LOOSEN
+    # ... judged once per new sample
+    out = step(watching, _inputs(element_forces=forces, sample=watching.last_sample,
+                                 arm_command=ArmCommand.START_RELEASE), config, THETA, PHI)
+    assert out.mode == FingerMode.RELEASE_WATCH
+
+
+def test_the_default_release_ignores_the_load_and_the_hand_height():
+    state = _state(FingerMode.RELEASE_WATCH, x_AG_at_grasp=0.220,
+                   release_reference=np.array([10.0, 10.0]))
+    out = _step(state, p_AG_FG=np.array([0.23, 0.25, -0.1]), sample=1.0)
+    assert out.mode == FingerMode.RELEASE_WATCH
+
+
+def test_fixed_grip_skips_classification_and_repushes_at_vp_to_its_force():
+    config = _config(grip="fixed", fixed_grip_force=1.2)
+    out = step(_state(FingerMode.GRASP), _inputs(element_forces=_forces(0.06, 0.0),
+                                                 sample=1.0), config, THETA, PHI)
+    assert out.mode == FingerMode.REPUSH and not out.classify_request
+    # A soft class and ratio 0.25 would stop at F1 = 0.5 N, at v_p x 0.25: fixed ignores it.
+    state = _steady(FingerMode.REPUSH, (0.9, 0.9))
+    out = step(state, _inputs(element_forces=_forces(0.9, 0.9), stiffness_class=SOFT,
+                              velocity_ratio=0.25), config, THETA, PHI)
+    assert out.mode == FingerMode.REPUSH
+    np.testing.assert_allclose(out.fingertip_x_FG - state.fingertip_x_FG,
+                               [-0.002 * DT, 0.002 * DT], atol=1e-15)
+    state = _steady(FingerMode.REPUSH, (1.2, 1.25))
+    out = step(state, _inputs(element_forces=_forces(1.2, 1.25)), config, THETA, PHI)
+    assert out.mode == FingerMode.HOLD
+
+
+@pytest.mark.parametrize("mode", [FingerMode.HOLD, FingerMode.RELEASE_WATCH])
+def test_fixed_grip_does_not_repush_on_slip_or_margin(mode):
+    config = _config(grip="fixed")
+    forces = _forces(1.2, 1.2)
+    forces[0, 0, :2] = (0.6, 0.0)  # far short of the shear margin
+    displacements = _slip(+SLIP)
+    state = _state(mode, last_sample=0.0)
+    out = step(state, _inputs(element_forces=forces, displacements=displacements,
+                              sample=1.0, velocity_ratio=1.0), config, THETA, PHI)
+    assert out.mode == mode and out.repush_remaining == 0.0
+    np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
+    # The classified grip does.
+    out = step(state, _inputs(element_forces=forces, displacements=displacements,
+                              sample=1.0, velocity_ratio=1.0), CONFIG, THETA, PHI)
+    assert np.any(out.fingertip_x_FG != state.fingertip_x_FG)
+
+
+def test_fixed_grip_tops_up_to_its_force_in_hold():
+    config = _config(grip="fixed")
+    out = step(_state(FingerMode.HOLD, last_sample=0.0),
+               _inputs(element_forces=_forces(1.1, 1.3), sample=1.0), config, THETA, PHI)
+    assert out.repush_remaining > 0.0
+
+
+def test_system_known_height_release_reads_the_hand_port():
+    """RELEASE_WATCH -> LOOSEN through the p_AG_FG port, one update."""
+    system = FingerController(THETA, PHI, _config(release="known_height"))
+    simulator = Simulator(system)
+    context = simulator.get_mutable_context()
+    for k in (1, 2):
+        system.GetInputPort(f"finger{k}_element_forces").FixValue(
+            context, _forces(0.6, 0.6)[k - 1].ravel())
+        system.GetInputPort(f"finger{k}_displacements").FixValue(context, np.zeros(2 * N))
+    for name, value in dict(sensor_sample=[0.0], stiffness_class=[SOFT],
+                            velocity_ratio=[0.25], arm_command=[ArmCommand.START_RELEASE],
+                            R_AG_FG=R_AG_FG.ravel(), finger_joint_angles=GRASP_Q.ravel(),
+                            p_AG_FG=[0.2, 0.25, -0.1]).items():
+        system.GetInputPort(name).FixValue(context, value)
+    system.set_step_state(context, dc.replace(system.get_step_state(context),
+                                              mode=FingerMode.RELEASE_WATCH,
+                                              x_AG_at_grasp=0.22))
+    simulator.AdvanceTo(0.0)
+    assert system.GetOutputPort("mode").Eval(context)[0] == FingerMode.LOOSEN

@@ -1,15 +1,21 @@
 """The finger controller of seed 000 §IV (steps 1-6) and seed 001 §IV: grasp slowly,
 classify stiffness, re-push to the grasp force, hold against slip, and release when the
-slip seen in the arm frame AG turns toward -x_AG (the object touched the ground).
+slip seen in the arm frame AG turns toward -x_AG (the object touched the ground). The
+release and grip rules are exchangeable (config `release`, `grip`; finger_rules.py): the
+papers' rules are the defaults, the others are baselines to compare them against.
 
 Modes (FingerMode) and the transitions `step` makes:
     STANDBY       --arm START_GRASP-->                                  GRASP
     GRASP         --contact (new sample)-->                             CLASSIFY
+                  (grip fixed: no classification, straight to           REPUSH)
     CLASSIFY      --stiffness class latched-->                          REPUSH
     REPUSH        --every finger at its grasp force (early ones wait)-->  HOLD
     HOLD          --slip (new sample)--> re-push one step, stays        HOLD
     HOLD          --arm START_RELEASE-->                                RELEASE_WATCH
-    RELEASE_WATCH --selected slip toward -x_AG (new sample)-->          LOOSEN
+    RELEASE_WATCH --the release rule fires-->                           LOOSEN
+                  (slip_direction: selected slip toward -x_AG, on a new settled sample;
+                  force_drop: the grip's load fell, on a new sample; known_height: the
+                  commanded hand position reached the believed table top, any tick)
     RELEASE_WATCH --+x_AG slip (new sample)--> re-push one step, stays  RELEASE_WATCH
     LOOSEN        --opened by loosen_distance (on that tick)-->          RELEASE_ENDED
     RELEASE_ENDED --arm RETURN-->                                       STANDBY
@@ -39,6 +45,7 @@ import numpy as np
 
 from tactile_drake import arm_geometry as geo
 from tactile_drake import frames
+from tactile_drake.control import finger_rules as rules
 from tactile_drake.control.handshake import ArmCommand, FingerStatus
 from tactile_drake.control.periodic_step import PeriodicStep
 from tactile_drake.control.stiffness import STIFFNESS_CLASSES, UNCLASSIFIED
@@ -101,6 +108,18 @@ class FingerControllerConfig:
         slip_threshold_grasp  dr_G: slip while holding if any |d_i| > dr_G
         slip_threshold_release dr_L: elements with |d_i| > dr_L are candidates; the one
             with the largest F_z is taken to AG and releases if its x_AG < -dr_L.
+    Rules (finger_rules.py):
+        release             slip_direction (the papers'), force_drop or known_height
+        force_drop_fraction force_drop releases once the summed F_k or the summed T_k
+                            is below (1 - this) x its value when the watch started
+        believed_place_surface_height_mm  known_height releases at the hand's x_AG at
+                            grasp minus this (mm): the nominal scene's table, what a robot
+                            without touch believes; never the true scene's
+        grip                classified (the papers') or fixed
+        fixed_grip_force    grip fixed: the grasp force for every object (N). The firm
+                            target: the force the classified grip puts on the medium and
+                            hard objects, so it holds every object the papers' grip holds,
+                            squeezing the soft ones harder
     """
     period: float = 0.025
     grasp_speed: float = 0.002
@@ -121,6 +140,11 @@ class FingerControllerConfig:
     # nominal grasping point by 10 mm along the closing direction.
     initial_fingertip_x_FG: list[float] = dc.field(default_factory=lambda: [0.045, -0.045])
     min_fingertip_separation: float = 2 * geo.DOME_RADIUS
+    release: str = "slip_direction"
+    force_drop_fraction: float = 0.5
+    believed_place_surface_height_mm: float = 20.0  # SceneConfig's nominal default
+    grip: str = "classified"
+    fixed_grip_force: float = 1.2
 
     def __post_init__(self):
         self.validate()
@@ -137,12 +161,24 @@ class FingerControllerConfig:
             if not getattr(self, name) > 0:
                 raise ValueError(f"finger controller: {name} must be > 0, got "
                                  f"{getattr(self, name)}")
+        for name, valid in (("release", rules.RELEASE_RULES), ("grip", rules.GRIP_RULES)):
+            if getattr(self, name) not in valid:
+                raise ValueError(f"finger controller: {name} must be one of "
+                                 f"{', '.join(valid)}, got '{getattr(self, name)}'")
+        if not 0 < self.force_drop_fraction < 1:
+            raise ValueError(f"finger controller: force_drop_fraction must be in (0, 1), "
+                             f"got {self.force_drop_fraction}")
+        if not np.isfinite(self.believed_place_surface_height_mm):
+            raise ValueError("finger controller: believed_place_surface_height_mm must be "
+                             f"finite (mm), got {self.believed_place_surface_height_mm}")
         if not self.grip_margin >= 0:
             raise ValueError(f"finger controller: grip_margin must be >= 0 (0 turns it "
                              f"off), got {self.grip_margin}")
-        if not self.contact_force < self.soft_target_force:
-            raise ValueError("finger controller: need contact_force < soft_target_force")
-        for name in ("soft_target_force", "firm_target_force", "hold_max_force"):
+        for name in ("soft_target_force", "fixed_grip_force"):
+            if not self.contact_force < getattr(self, name):
+                raise ValueError(f"finger controller: need contact_force < {name}")
+        for name in ("soft_target_force", "firm_target_force", "hold_max_force",
+                     "fixed_grip_force"):
             if getattr(self, name) > self.max_force:
                 raise ValueError(f"finger controller: {name} = {getattr(self, name)} N "
                                  f"exceeds max_force F2 = {self.max_force} N")
@@ -154,7 +190,8 @@ class FingerControllerConfig:
                              f"x <= -min_fingertip_separation/2, got {(x1, x2)}")
 
     def target_force(self, stiffness_class):
-        """Grasp force F_k at which REPUSH stops, for a class index (N)."""
+        """Grasp force F_k of the classified grip at which REPUSH stops, for a class
+        index (N)."""
         soft = STIFFNESS_CLASSES.index("soft")
         return self.soft_target_force if stiffness_class == soft else self.firm_target_force
 
@@ -167,7 +204,10 @@ class FingerControllerState:
     fingers moved since the last sensor sample (that sample's displacements are then the
     fingers' own doing, not slip); sample_forces, previous_sample_forces (2,): each
     finger's F_k at the last sample and at the one before it (N); slip_AG (2, 3): each
-    finger's selected slip in AG at the last tick, zero if none or no new sample (m)."""
+    finger's selected slip in AG at the last tick, zero if none or no new sample (m);
+    x_AG_at_grasp: the commanded hand x_AG when the grasp started (m; known_height);
+    release_reference (2,): the grip's load [sum F_k, sum T_k] when the watch for the
+    ground started (N; force_drop)."""
     mode: FingerMode
     fingertip_x_FG: np.ndarray
     last_sample: float = -np.inf
@@ -177,6 +217,8 @@ class FingerControllerState:
     sample_forces: np.ndarray = dc.field(default_factory=lambda: np.zeros(2))
     previous_sample_forces: np.ndarray = dc.field(default_factory=lambda: np.zeros(2))
     slip_AG: np.ndarray = dc.field(default_factory=lambda: np.zeros((2, 3)))
+    x_AG_at_grasp: float = np.nan
+    release_reference: np.ndarray = dc.field(default_factory=lambda: np.zeros(2))
 
     @classmethod
     def initial(cls, config):
@@ -198,7 +240,8 @@ class FingerControllerInputs:
     """element_forces (2, N, 3) N; displacements (2, N, 2) m, per sample, along x_E, y_E;
     sample: sensor sample index or time (a change means a new sample);
     stiffness_class: UNCLASSIFIED or index into STIFFNESS_CLASSES; velocity_ratio;
-    arm_command: ArmCommand; R_AG_FG (3, 3); finger_joint_angles (2, 3) rad."""
+    arm_command: ArmCommand; R_AG_FG (3, 3); finger_joint_angles (2, 3) rad;
+    p_AG_FG (3,): the arm's commanded FG origin in AG (m)."""
     element_forces: np.ndarray
     displacements: np.ndarray
     sample: float
@@ -207,6 +250,7 @@ class FingerControllerInputs:
     arm_command: ArmCommand
     R_AG_FG: np.ndarray
     finger_joint_angles: np.ndarray
+    p_AG_FG: np.ndarray
 
 
 def select_slip_AG(displacements, element_forces, theta, phi, joint_angles, mount,
@@ -234,6 +278,19 @@ def _remaining(distance):
     return distance if distance > 1e-9 else 0.0
 
 
+def _release(state, inputs, config, forces, shear, slip_AG, new_sample, settled):
+    """Whether the configured release rule fires on this RELEASE_WATCH tick."""
+    if config.release == "force_drop":
+        return new_sample and rules.force_drop_release(
+            rules.grip_load(forces, shear()), state.release_reference,
+            config.force_drop_fraction)
+    if config.release == "known_height":
+        return rules.known_height_release(inputs.p_AG_FG[0], state.x_AG_at_grasp,
+                                          config.believed_place_surface_height_mm * 1e-3)
+    return settled and rules.slip_direction_release(slip_AG,
+                                                    config.slip_threshold_release)
+
+
 def step(state, inputs, config, element_theta, element_phi):
     """One 25 ms tick: returns the next FingerControllerState."""
     dt = config.period
@@ -253,14 +310,22 @@ def step(state, inputs, config, element_theta, element_phi):
     # spreading), not slip: re-pushing on it would feed back on itself.
     settled = new_sample and not state.moved
     slipping = settled and max_displacement > config.slip_threshold_grasp
+
+    def shear():
+        return carried_shear(inputs.element_forces, element_theta, element_phi)
+
     # Force-based, so the fingers' own motion does not blind it: checked every sample.
-    short_of_margin = new_sample and np.any(
-        forces < config.grip_margin * carried_shear(inputs.element_forces, element_theta,
-                                                    element_phi))
+    short_of_margin = new_sample and np.any(forces < config.grip_margin * shear())
     mode, repush, loosen = state.mode, state.repush_remaining, state.loosen_remaining
-    target_force = config.target_force(inputs.stiffness_class)
-    # The grasp force exists once the class is known (it sets F1 or the firm target).
-    below_target = (new_sample and inputs.stiffness_class != UNCLASSIFIED
+    x_AG_at_grasp, release_reference = state.x_AG_at_grasp, state.release_reference
+    classified = config.grip == "classified"
+    target_force, velocity_ratio = rules.grip_setpoint(
+        config.grip, config.target_force(inputs.stiffness_class), config.fixed_grip_force,
+        inputs.velocity_ratio)
+    # A classified grasp force exists once the class is known (it sets F1 or the firm
+    # target).
+    below_target = (new_sample
+                    and (not classified or inputs.stiffness_class != UNCLASSIFIED)
                     and np.any(forces < target_force))
     sample_forces, previous_sample_forces = state.sample_forces, state.previous_sample_forces
     if new_sample:
@@ -268,34 +333,39 @@ def step(state, inputs, config, element_theta, element_phi):
     forces_ahead = 2.0 * sample_forces - previous_sample_forces
 
     if mode == FingerMode.STANDBY and inputs.arm_command == ArmCommand.START_GRASP:
-        mode = FingerMode.GRASP
+        mode, x_AG_at_grasp = FingerMode.GRASP, float(inputs.p_AG_FG[0])
     elif mode == FingerMode.GRASP and new_sample and (
             forces.max() > config.contact_force
             or max_displacement > config.contact_displacement):
-        mode = FingerMode.CLASSIFY
+        mode = FingerMode.CLASSIFY if classified else FingerMode.REPUSH
     elif mode == FingerMode.CLASSIFY and inputs.stiffness_class != UNCLASSIFIED:
         mode = FingerMode.REPUSH
     elif mode == FingerMode.REPUSH and np.all(forces_ahead >= target_force):
         mode = FingerMode.HOLD
     elif mode == FingerMode.HOLD and inputs.arm_command == ArmCommand.START_RELEASE:
         mode = FingerMode.RELEASE_WATCH
-    elif mode == FingerMode.RELEASE_WATCH and settled and np.any(
-            slip_AG[:, 0] < -config.slip_threshold_release):
+        if config.release == "force_drop":
+            release_reference = rules.grip_load(forces, shear())
+    elif mode == FingerMode.RELEASE_WATCH and _release(
+            state, inputs, config, forces, shear, slip_AG, new_sample, settled):
         mode, repush, loosen = FingerMode.LOOSEN, 0.0, config.loosen_distance
     elif mode == FingerMode.RELEASE_ENDED and inputs.arm_command == ArmCommand.RETURN:
         mode = FingerMode.STANDBY
     # Hold: any slip re-pushes (seed 000 §IV step 3), and so does a grip short of its
     # shear margin or relaxed below the grasp force. Watching for the ground: only slip
     # toward +x_AG (the object sliding out of the grip) does; other slip would move the
-    # fingers and so blind the next samples, where the ground contact shows.
+    # fingers and so blind the next samples, where the ground contact shows. A fixed
+    # grip only tops up to its force.
+    slip_repush = rules.repushes_on_slip(config.grip)
     slipping_out = settled and np.any(slip_AG[:, 0] > config.slip_threshold_release)
-    if ((mode == FingerMode.HOLD and (slipping or short_of_margin or below_target))
-            or (mode == FingerMode.RELEASE_WATCH and slipping_out)):
+    if ((mode == FingerMode.HOLD
+         and (below_target or (slip_repush and (slipping or short_of_margin))))
+            or (mode == FingerMode.RELEASE_WATCH and slip_repush and slipping_out)):
         if forces.max() < config.hold_max_force:
             repush = config.hold_repush_distance
 
     # Closing distance of each finger this tick (m; negative opens).
-    repush_step = config.repush_speed * inputs.velocity_ratio * dt
+    repush_step = config.repush_speed * velocity_ratio * dt
     if mode in (FingerMode.GRASP, FingerMode.CLASSIFY):
         close = np.full(2, config.grasp_speed * dt)
     elif mode == FingerMode.REPUSH:
@@ -321,7 +391,8 @@ def step(state, inputs, config, element_theta, element_phi):
     x = np.array([max(x[0], half_gap), min(x[1], -half_gap)])
     moved = bool(np.any(close != 0.0)) or (state.moved and not new_sample)
     return FingerControllerState(mode, x, inputs.sample, repush, loosen, moved,
-                                 sample_forces, previous_sample_forces, slip_AG)
+                                 sample_forces, previous_sample_forces, slip_AG,
+                                 x_AG_at_grasp, release_reference)
 
 
 class FingerController(PeriodicStep):
@@ -340,6 +411,10 @@ class FingerController(PeriodicStep):
         arm_command (1): ArmCommand.
         R_AG_FG (9): orientation of FG in AG, row-major 3x3.
         finger_joint_angles (6): finger1_theta1..3, finger2_theta1..3 (rad).
+        p_AG_FG (3): the arm trajectory's commanded FG origin in AG (m). Only the
+            known_height release uses it: it is what a robot without touch knows of its
+            hand (the arm planner's command, which the IK tracks), and reading it here
+            keeps every release rule in this one state machine, the handshake unchanged.
     Output ports (latched from the FingerControllerState):
         fingertip_targets (2): target dome-centre x_FG of fingers 1, 2 (m).
         status (1): FingerStatus, to the arm.
@@ -374,6 +449,7 @@ class FingerController(PeriodicStep):
         self._command_port = self.DeclareVectorInputPort(name="arm_command", size=1)
         self._R_AG_FG_port = self.DeclareVectorInputPort(name="R_AG_FG", size=9)
         self._joint_port = self.DeclareVectorInputPort(name="finger_joint_angles", size=6)
+        self._p_AG_FG_port = self.DeclareVectorInputPort(name="p_AG_FG", size=3)
 
     def next_state(self, context, state):
         sample = self._sample_port.Eval(context)[0]
@@ -391,5 +467,6 @@ class FingerController(PeriodicStep):
             stiffness_class=int(round(self._class_port.Eval(context)[0])),
             velocity_ratio=self._ratio_port.Eval(context)[0],
             arm_command=ArmCommand.from_port_value(self._command_port.Eval(context)[0]),
-            R_AG_FG=R_AG_FG, finger_joint_angles=joint_angles)
+            R_AG_FG=R_AG_FG, finger_joint_angles=joint_angles,
+            p_AG_FG=self._p_AG_FG_port.Eval(context))
         return step(state, inputs, self._config, self._theta, self._phi)

@@ -73,6 +73,7 @@ def add_grasp_systems(builder, scenario, meshcat=None):
     for name in ("stiffness_class", "velocity_ratio"):
         builder.Connect(classifier.GetOutputPort(name), fingers.GetInputPort(name))
     builder.Connect(arm.GetOutputPort("arm_command"), fingers.GetInputPort("arm_command"))
+    builder.Connect(arm.GetOutputPort("p_AG_FG_desired"), fingers.GetInputPort("p_AG_FG"))
     builder.Connect(fingers.GetOutputPort("status"), arm.GetInputPort("finger_status"))
     connect_arm_interface(builder, station, interface, arm.GetOutputPort("p_AG_FG_desired"),
                           fingers.GetOutputPort("fingertip_targets"))

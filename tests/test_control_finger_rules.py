@@ -1,0 +1,52 @@
+"""The finger controller's exchangeable rules (finger_rules.py), each on fixed inputs."""
+
+import numpy as np
+import pytest
+
+from tactile_drake.control import finger_rules as rules
+
+DR = 0.004e-3  # m, dr_L
+
+
+@pytest.mark.parametrize("x_AG, fires", [(-0.005e-3, True), (-0.003e-3, False),
+                                         (+0.005e-3, False), (0.0, False)])
+def test_slip_direction_releases_on_minus_x_AG_slip_beyond_dr_L(x_AG, fires):
+    slip_AG = np.zeros((2, 3))
+    slip_AG[1] = (x_AG, 0.01e-3, 0.0)  # a sideways part never counts
+    assert rules.slip_direction_release(slip_AG, DR) is fires
+
+
+def test_grip_load_sums_both_fingers():
+    np.testing.assert_allclose(rules.grip_load([0.5, 0.6], [0.04, 0.06]), [1.1, 0.1])
+
+
+@pytest.mark.parametrize("load, fires", [
+    ((1.1, 0.1), False),    # the load when the watch started
+    ((0.56, 0.051), False),  # both still above half
+    ((0.54, 0.1), True),     # the squeeze fell by more than half
+    ((1.1, 0.049), True),    # the ground took the weight: the shear fell
+    ((1.3, 0.2), False)])    # a re-push or more load: no
+def test_force_drop_releases_when_normal_or_shear_falls_by_the_fraction(load, fires):
+    assert rules.force_drop_release(load, np.array([1.1, 0.1]), 0.5) is fires
+
+
+def test_force_drop_with_no_reference_load_never_fires():
+    assert not rules.force_drop_release((0.0, 0.0), np.zeros(2), 0.5)
+
+
+@pytest.mark.parametrize("x_AG, fires", [(0.180, False), (0.1999, False), (0.200, True),
+                                         (0.215, True)])
+def test_known_height_releases_at_the_believed_table_top(x_AG, fires):
+    """Grasped at x_AG = 0.220 m (on the floor), table believed 20 mm high: x_AG 0.200."""
+    assert rules.known_height_release(x_AG, 0.220, 0.020) is fires
+
+
+def test_known_height_on_the_floor_releases_back_at_the_grasp_height():
+    assert not rules.known_height_release(0.2199, 0.220, 0.0)
+    assert rules.known_height_release(0.220, 0.220, 0.0)
+
+
+def test_grip_setpoints():
+    assert rules.grip_setpoint("classified", 0.5, 1.2, 0.25) == (0.5, 0.25)
+    assert rules.grip_setpoint("fixed", 0.5, 1.2, 0.25) == (1.2, 1.0)
+    assert rules.repushes_on_slip("classified") and not rules.repushes_on_slip("fixed")
