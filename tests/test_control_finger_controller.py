@@ -456,6 +456,11 @@ def test_force_drop_remembers_the_load_and_releases_when_the_ground_takes_it():
     out = step(watching, _inputs(element_forces=forces, sample=1.0,
                                  arm_command=ArmCommand.START_RELEASE), config, THETA, PHI)
     assert out.mode == FingerMode.LOOSEN
+    # The ground pushing the object up reverses the shear: as large, but it releases.
+    forces[:, 0, 0] = -0.08
+    out = step(watching, _inputs(element_forces=forces, sample=1.0,
+                                 arm_command=ArmCommand.START_RELEASE), config, THETA, PHI)
+    assert out.mode == FingerMode.LOOSEN
     # ... judged once per new sample
     out = step(watching, _inputs(element_forces=forces, sample=watching.last_sample,
                                  arm_command=ArmCommand.START_RELEASE), config, THETA, PHI)

@@ -16,8 +16,14 @@ def test_slip_direction_releases_on_minus_x_AG_slip_beyond_dr_L(x_AG, fires):
     assert rules.slip_direction_release(slip_AG, DR) is fires
 
 
-def test_grip_load_sums_both_fingers():
-    np.testing.assert_allclose(rules.grip_load([0.5, 0.6], [0.04, 0.06]), [1.1, 0.1])
+def test_grip_load_sums_normal_forces_and_the_shear_along_its_reference():
+    reference = np.array([[0.0, -0.05, 0.0], [0.0, 0.0, 0.0]])  # finger 2 carried none
+    shear_S = np.array([[0.01, -0.04, 0.0], [0.0, -0.03, 0.0]])
+    np.testing.assert_allclose(rules.grip_load([0.5, 0.6], shear_S, reference), [1.1, 0.04])
+    np.testing.assert_allclose(rules.grip_load([0.5, 0.6], reference, reference), [1.1, 0.05])
+    # The ground pushing the object up through the grip reverses the shear: negative.
+    np.testing.assert_allclose(rules.grip_load([0.5, 0.6], -2 * reference, reference),
+                               [1.1, -0.1])
 
 
 @pytest.mark.parametrize("load, fires", [

@@ -66,6 +66,28 @@ def test_blind_to_ground_height_and_object_position(tmp_path_factory, overrides)
     _assert_successful(metrics)
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("setting", ["release=force_drop", "release=known_height",
+                                     "grip=fixed"])
+def test_each_baseline_transfers_the_paper_box_in_the_nominal_scene(tmp_path_factory,
+                                                                   setting):
+    metrics, _ = _run(tmp_path_factory, f"finger_controller.{setting}")
+    _assert_successful(metrics)
+    if setting == "grip=fixed":  # no classification; squeezed to the firm 1.2 N, not F1
+        assert metrics["stiffness_class"] == "unclassified"
+        assert min(metrics["peak_measured_total_normal_force_N"]) > 1.1
+
+
+@pytest.mark.slow
+def test_known_height_releases_in_the_air_when_the_table_is_not_where_it_believes(
+        tmp_path_factory):
+    """No table (the floor, 20 mm lower than believed): it lets go 20 mm up."""
+    metrics, _ = _run(tmp_path_factory, "finger_controller.release=known_height",
+                      "scene.place_surface_height_mm=0")
+    assert metrics["release_time_s"] < metrics["ground_contact_time_s"]
+    assert not metrics["success"]
+
+
 @pytest.mark.parametrize("overrides, message", [
     (["finger_controller.soft_target_force=1.9"], "exceeds max_force F2"),
     (["arm_trajectory.p_AG_C=[0.7, 0.25, -0.1]"], "out of the arm's reach"),

@@ -110,8 +110,9 @@ class FingerControllerConfig:
             with the largest F_z is taken to AG and releases if its x_AG < -dr_L.
     Rules (finger_rules.py):
         release             slip_direction (the papers'), force_drop or known_height
-        force_drop_fraction force_drop releases once the summed F_k or the summed T_k
-                            is below (1 - this) x its value when the watch started
+        force_drop_fraction force_drop releases once the summed F_k, or the summed shear
+                            carried along each finger's shear direction when the watch
+                            started, is below (1 - this) x its value then
         believed_place_surface_height_mm  known_height releases at the hand's x_AG at
                             grasp minus this (mm): the nominal scene's table, what a robot
                             without touch believes; never the true scene's
@@ -206,8 +207,8 @@ class FingerControllerState:
     finger's F_k at the last sample and at the one before it (N); slip_AG (2, 3): each
     finger's selected slip in AG at the last tick, zero if none or no new sample (m);
     x_AG_at_grasp: the commanded hand x_AG when the grasp started (m; known_height);
-    release_reference (2,): the grip's load [sum F_k, sum T_k] when the watch for the
-    ground started (N; force_drop)."""
+    watch_shear_S (2, 3): each finger's summed measured shear in S when the watch for the
+    ground started, release_reference (2,): the grip's load then (N; force_drop)."""
     mode: FingerMode
     fingertip_x_FG: np.ndarray
     last_sample: float = -np.inf
@@ -218,6 +219,7 @@ class FingerControllerState:
     previous_sample_forces: np.ndarray = dc.field(default_factory=lambda: np.zeros(2))
     slip_AG: np.ndarray = dc.field(default_factory=lambda: np.zeros((2, 3)))
     x_AG_at_grasp: float = np.nan
+    watch_shear_S: np.ndarray = dc.field(default_factory=lambda: np.zeros((2, 3)))
     release_reference: np.ndarray = dc.field(default_factory=lambda: np.zeros(2))
 
     @classmethod
@@ -267,10 +269,15 @@ def select_slip_AG(displacements, element_forces, theta, phi, joint_angles, moun
         R_AG_FG)[0]
 
 
+def summed_shear_S(element_forces, theta, phi):
+    """(2, 3): each finger's summed measured element shear, in S (N)."""
+    return np.array([frames.element_displacements_to_S(f[:, :2], theta, phi).sum(axis=0)
+                     for f in element_forces])
+
+
 def carried_shear(element_forces, theta, phi):
     """T_k (2,): magnitude of each finger's summed measured element shear, in S (N)."""
-    return np.array([np.linalg.norm(frames.element_displacements_to_S(
-        f[:, :2], theta, phi).sum(axis=0)) for f in element_forces])
+    return np.array([np.linalg.norm(s) for s in summed_shear_S(element_forces, theta, phi)])
 
 
 def _remaining(distance):
@@ -278,12 +285,12 @@ def _remaining(distance):
     return distance if distance > 1e-9 else 0.0
 
 
-def _release(state, inputs, config, forces, shear, slip_AG, new_sample, settled):
+def _release(state, inputs, config, forces, shear_S, slip_AG, new_sample, settled):
     """Whether the configured release rule fires on this RELEASE_WATCH tick."""
     if config.release == "force_drop":
         return new_sample and rules.force_drop_release(
-            rules.grip_load(forces, shear()), state.release_reference,
-            config.force_drop_fraction)
+            rules.grip_load(forces, shear_S(), state.watch_shear_S),
+            state.release_reference, config.force_drop_fraction)
     if config.release == "known_height":
         return rules.known_height_release(inputs.p_AG_FG[0], state.x_AG_at_grasp,
                                           config.believed_place_surface_height_mm * 1e-3)
@@ -310,14 +317,17 @@ def step(state, inputs, config, element_theta, element_phi):
     # spreading), not slip: re-pushing on it would feed back on itself.
     settled = new_sample and not state.moved
     slipping = settled and max_displacement > config.slip_threshold_grasp
-
-    def shear():
-        return carried_shear(inputs.element_forces, element_theta, element_phi)
-
     # Force-based, so the fingers' own motion does not blind it: checked every sample.
-    short_of_margin = new_sample and np.any(forces < config.grip_margin * shear())
+    short_of_margin = new_sample and np.any(
+        forces < config.grip_margin * carried_shear(inputs.element_forces, element_theta,
+                                                    element_phi))
+
+    def shear_S():
+        return summed_shear_S(inputs.element_forces, element_theta, element_phi)
+
     mode, repush, loosen = state.mode, state.repush_remaining, state.loosen_remaining
-    x_AG_at_grasp, release_reference = state.x_AG_at_grasp, state.release_reference
+    x_AG_at_grasp = state.x_AG_at_grasp
+    watch_shear_S, release_reference = state.watch_shear_S, state.release_reference
     classified = config.grip == "classified"
     target_force, velocity_ratio = rules.grip_setpoint(
         config.grip, config.target_force(inputs.stiffness_class), config.fixed_grip_force,
@@ -345,9 +355,10 @@ def step(state, inputs, config, element_theta, element_phi):
     elif mode == FingerMode.HOLD and inputs.arm_command == ArmCommand.START_RELEASE:
         mode = FingerMode.RELEASE_WATCH
         if config.release == "force_drop":
-            release_reference = rules.grip_load(forces, shear())
+            watch_shear_S = shear_S()
+            release_reference = rules.grip_load(forces, watch_shear_S, watch_shear_S)
     elif mode == FingerMode.RELEASE_WATCH and _release(
-            state, inputs, config, forces, shear, slip_AG, new_sample, settled):
+            state, inputs, config, forces, shear_S, slip_AG, new_sample, settled):
         mode, repush, loosen = FingerMode.LOOSEN, 0.0, config.loosen_distance
     elif mode == FingerMode.RELEASE_ENDED and inputs.arm_command == ArmCommand.RETURN:
         mode = FingerMode.STANDBY
@@ -392,7 +403,7 @@ def step(state, inputs, config, element_theta, element_phi):
     moved = bool(np.any(close != 0.0)) or (state.moved and not new_sample)
     return FingerControllerState(mode, x, inputs.sample, repush, loosen, moved,
                                  sample_forces, previous_sample_forces, slip_AG,
-                                 x_AG_at_grasp, release_reference)
+                                 x_AG_at_grasp, watch_shear_S, release_reference)
 
 
 class FingerController(PeriodicStep):

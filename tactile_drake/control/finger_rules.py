@@ -6,9 +6,14 @@ machine (finger_controller.step) picks one of each by the config's `release` and
 Release rules, asked while watching for the ground (RELEASE_WATCH):
     slip_direction  seed 000 §IV step 5: the selected slip, taken to AG, points toward
                     -x_AG (the ground pushes the object up in the grip)
-    force_drop      the grip's measured load falls: the summed normal force or the summed
-                    carried shear of both fingers drops by a fraction below its value when
-                    the watch started (the ground takes the load); no frame chain
+    force_drop      the grip's measured load falls: the summed normal force, or the shear
+                    the fingers carry along the direction they carried it when the watch
+                    started, drops by a fraction below its value then (the ground takes
+                    the load); sensor frames only, no frame chain. Along that direction,
+                    not its magnitude: the ground takes the weight within one 100 ms
+                    sample and then pushes the object up through the grip, so the shear
+                    reverses and its magnitude never falls (measured on the paper box:
+                    summed shear along y_S -0.045 N, then +0.117 N one sample later)
     known_height    no touch: the hand has descended to where the ground is believed to be,
                     the hand's x_AG at grasp (the object stood on the floor there) minus
                     the believed table height
@@ -32,10 +37,15 @@ def slip_direction_release(slip_AG, threshold):
     return bool(np.any(slip_AG[:, 0] < -threshold))
 
 
-def grip_load(forces, shear):
-    """The grip's load [sum of F_k, sum of T_k] (N) from each finger's total measured
-    normal force F_k (2,) and carried shear T_k (2,)."""
-    return np.array([np.sum(forces), np.sum(shear)])
+def grip_load(forces, shear_S, reference_shear_S):
+    """The grip's load [sum of F_k, sum of the shear carried along the reference] (N):
+    F_k (2,) each finger's total measured normal force, shear_S (2, 3) its summed
+    measured element shear in its sensor frame S, projected on the direction of
+    reference_shear_S (2, 3), the shear when the watch started (a zero one counts 0)."""
+    norms = np.linalg.norm(reference_shear_S, axis=1, keepdims=True)
+    directions = np.divide(reference_shear_S, norms, out=np.zeros((2, 3)),
+                           where=norms > 0)
+    return np.array([np.sum(forces), np.sum(shear_S * directions)])
 
 
 def force_drop_release(load, reference, fraction):
