@@ -98,6 +98,7 @@ def test_grasp_lift_move_release_handshake():
     connect(fingers.GetOutputPort("fingertip_targets"),
             world.GetInputPort("fingertip_targets"))
     connect(arm.GetOutputPort("p_AG_FG_desired"), world.GetInputPort("p_AG_FG"))
+    connect(arm.GetOutputPort("p_AG_FG_desired"), fingers.GetInputPort("p_AG_FG"))
     diagram = builder.Build()
 
     simulator = Simulator(diagram)

@@ -322,7 +322,7 @@ def step(state, inputs, config, element_theta, element_phi):
         forces < config.grip_margin * carried_shear(inputs.element_forces, element_theta,
                                                     element_phi))
 
-    def shear_S():
+    def shear_S():  # only force_drop needs it, on two transitions
         return summed_shear_S(inputs.element_forces, element_theta, element_phi)
 
     mode, repush, loosen = state.mode, state.repush_remaining, state.loosen_remaining
