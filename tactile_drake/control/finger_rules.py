@@ -1,0 +1,73 @@
+"""The finger controller's exchangeable rules, each a pure decision on fixed inputs: when
+to release (the papers' slip direction, or a baseline without the frame chain or without
+touch) and how to grip (the papers' classified grasp force, or a fixed one). The state
+machine (finger_controller.step) picks one of each by the config's `release` and `grip`.
+
+Release rules, asked while watching for the ground (RELEASE_WATCH):
+    slip_direction  seed 000 §IV step 5: the selected slip, taken to AG, points toward
+                    -x_AG (the ground pushes the object up in the grip)
+    force_drop      the grip's measured load falls: the summed normal force, or the shear
+                    the fingers carry along the direction they carried it when the watch
+                    started, drops by a fraction below its value then (the ground takes
+                    the load); sensor frames only, no frame chain. Along that direction,
+                    not its magnitude: the ground takes the weight within one 100 ms
+                    sample and then pushes the object up through the grip, so the shear
+                    reverses and its magnitude never falls (measured on the paper box:
+                    summed shear along y_S -0.045 N, then +0.117 N one sample later)
+    known_height    no touch: the hand has descended to where the ground is believed to be,
+                    the hand's x_AG at grasp (the object stood on the floor there) minus
+                    the believed table height
+Grip rules:
+    classified      seed 001 §IV: the stiffness class sets the grasp force (F1 or the firm
+                    target) and the re-push speed ratio; slip and a short shear margin
+                    re-push while holding
+    fixed           one grasp force for every object, re-push at v_p x 1, and no re-push on
+                    slip or margin while holding (only the top-up to the grasp force)
+"""
+
+import numpy as np
+
+RELEASE_RULES = ("slip_direction", "force_drop", "known_height")
+GRIP_RULES = ("classified", "fixed")
+
+
+def slip_direction_release(slip_AG, threshold):
+    """Release when either finger's selected slip in AG, slip_AG (2, 3) m, has an x_AG
+    component below -threshold (m)."""
+    return bool(np.any(slip_AG[:, 0] < -threshold))
+
+
+def grip_load(forces, shear_S, reference_shear_S):
+    """The grip's load [sum of F_k, sum of the shear carried along the reference] (N):
+    F_k (2,) each finger's total measured normal force, shear_S (2, 3) its summed
+    measured element shear in its sensor frame S, projected on the direction of
+    reference_shear_S (2, 3), the shear when the watch started (a zero one counts 0)."""
+    norms = np.linalg.norm(reference_shear_S, axis=1, keepdims=True)
+    directions = np.divide(reference_shear_S, norms, out=np.zeros((2, 3)),
+                           where=norms > 0)
+    return np.array([np.sum(forces), np.sum(shear_S * directions)])
+
+
+def force_drop_release(load, reference, fraction):
+    """Release when either component of the grip's load (2,) N has fallen below
+    (1 - fraction) x its reference (2,) N, the load when the watch started."""
+    return bool(np.any(np.asarray(load) < (1.0 - fraction) * np.asarray(reference)))
+
+
+def known_height_release(x_AG_hand, x_AG_at_grasp, believed_height):
+    """Release when the hand's x_AG (m, down) has reached x_AG_at_grasp - believed_height:
+    the believed table top (m above the floor the object stood on at grasp)."""
+    return bool(x_AG_hand >= x_AG_at_grasp - believed_height)
+
+
+def grip_setpoint(grip, stiffness_class_force, fixed_force, velocity_ratio):
+    """(grasp force N, re-push velocity ratio) of a grip rule: `classified` takes the
+    class's force and the classifier's ratio, `fixed` the fixed force and ratio 1."""
+    if grip == "fixed":
+        return fixed_force, 1.0
+    return stiffness_class_force, velocity_ratio
+
+
+def repushes_on_slip(grip):
+    """Whether the grip re-pushes on slip or a short shear margin while holding."""
+    return grip == "classified"
