@@ -14,5 +14,9 @@ parameters:
   scene.object_mass_scale: !Uniform {min: 0.5, max: 3.0}
   fingertip.friction: !Uniform {min: 0.5, max: 1.0}
   random_seed: !IntegerRange {min: 0, max: 1000000}
+# The papers' rule first: every other variant is compared with it pair by pair.
 variants:
   slip_direction: []
+  force_drop: ["finger_controller.release=force_drop"]
+  known_height: ["finger_controller.release=known_height"]
+  fixed_grip: ["finger_controller.grip=fixed"]

@@ -44,7 +44,9 @@ def outcome(experiment, metrics, scenario):
     """(success, cause) of a finished trial."""
     if experiment == "transfer":
         from tactile_drake.objects import OBJECTS
-        expected = OBJECTS[scenario.scene.object].stiffness
+        # A fixed grip classifies nothing, so it cannot misclassify.
+        classifies = scenario.finger_controller.grip == "classified"
+        expected = OBJECTS[scenario.scene.object].stiffness if classifies else ""
         return transfer_outcome(metrics, scenario.finger_controller.max_force, expected)
     return generic_outcome(metrics)
 
