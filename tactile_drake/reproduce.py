@@ -16,7 +16,7 @@ from tactile_drake.registry import check_run, get_experiment, run_experiment
 class Claim:
     statement: str  # what the paper states (or the issue holds us to)
     keys: tuple  # metrics.json keys shown as "measured" (dotted for nested ones)
-    holds: object  # metrics -> bool
+    holds: object  # metrics -> bool; None for a line that is reported, not claimed
 
 
 @dc.dataclass(frozen=True)
@@ -30,6 +30,11 @@ class Run:
 
 def _le(key, limit):
     return lambda m: m.get(key) is not None and m[key] <= limit
+
+
+def _at_every_concave_peak(key):
+    """Holds at every concave peak, for both fingers (and there is one)."""
+    return lambda m: bool(m[key]) and all(all(peak) for peak in m[key])
 
 
 TRANSFER_CLAIMS = (
@@ -94,6 +99,27 @@ RUNS = [
         Claim("the normal force stays mostly between F1 = 0.08 N and F2 = 0.2 N",
               ("share_in_band_measured", "share_in_band_true"),
               lambda m: min(m["share_in_band_measured"]) >= 0.75),
+        # Every 100 ms sample of the slide: a single lost sample is lost touch.
+        Claim("contact is kept along the whole explored length (every 100 ms sample: "
+              "some element's measured F_z > 5 mN)",
+              ("share_in_contact_measured", "share_in_contact_true", "stop_engaged_s_mm"),
+              lambda m: min(m["share_in_contact_measured"]) == 1.0),
+        Claim("the representative (largest-force) element changes at the concave part",
+              ("representative_element_changes_at_concave",),
+              _at_every_concave_peak("representative_element_changes_at_concave")),
+        Claim("the elements measuring higher values alternate at the concave part, the "
+              "contact point changing side: read as the largest-force element of the "
+              "first ring (20° around the pole, whose element stays largest) changing, "
+              "and the force-weighted contact angle changing sign",
+              ("ring1_representative_element_changes_at_concave",
+               "contact_side_flips_at_concave"),
+              lambda m: _at_every_concave_peak(
+                  "ring1_representative_element_changes_at_concave")(m)
+              and _at_every_concave_peak("contact_side_flips_at_concave")(m)),
+        Claim("reported only: the force at the concave peak is higher than before it "
+              "(seed 002 observed it; largest element's mean and max over the quarter "
+              "period at vs before the peak)",
+              ("concave_peak_force_higher_than_before",), None),
     )),
 ]
 
@@ -116,6 +142,16 @@ def _format(value):
     return str(value)
 
 
+def _verdict(claim, metrics):
+    """'yes', '**no**' (also when its metrics are missing), or 'reported'."""
+    if claim.holds is None:
+        return "reported"
+    try:
+        return "yes" if claim.holds(metrics) else "**no**"
+    except (KeyError, TypeError):
+        return "**no**"
+
+
 def report_markdown(out_dir, runs, results):
     lines = ["# tactile_drake: reproduction of Yussof, Ohka et al.", "",
              "Every number below is read from the runs' `metrics.json`.", "",
@@ -124,12 +160,8 @@ def report_markdown(out_dir, runs, results):
         metrics = results[run.name]
         for claim in run.claims:
             measured = "; ".join(f"{k} = {_format(metric(metrics, k))}" for k in claim.keys)
-            try:
-                holds = bool(claim.holds(metrics))
-            except (KeyError, TypeError):
-                holds = False
             lines.append(f"| {run.name} | {run.source} | {claim.statement} | {measured} | "
-                         f"{'yes' if holds else '**no**'} |")
+                         f"{_verdict(claim, metrics)} |")
     for run in runs:
         metrics = results[run.name]
         lines += ["", f"## {run.name} ({run.source})", "",

@@ -1,5 +1,5 @@
 from tactile_drake.registry import EXPERIMENTS
-from tactile_drake.reproduce import RUNS, Claim, Run, reproduce
+from tactile_drake.reproduce import RUNS, Claim, Run, _verdict, reproduce
 
 
 def test_reproduce_writes_a_report_with_every_run_and_claim(tmp_path):
@@ -8,11 +8,13 @@ def test_reproduce_writes_a_report_with_every_run_and_claim(tmp_path):
                 (Claim("the object is lifted", ("object_lift_mm",),
                        lambda m: m["object_lift_mm"] > 5),
                  Claim("an impossible claim", ("object_lift_mm",),
-                       lambda m: m["object_lift_mm"] > 1e6)))]
+                       lambda m: m["object_lift_mm"] > 1e6),
+                 Claim("a reported line", ("object_lift_mm",), None)))]
     results = reproduce(tmp_path, progress=False, runs=runs)
     report = (tmp_path / "report.md").read_text()
     assert "| demo-wood | station smoke test | the object is lifted |" in report
     assert "| yes |" in report and "| **no** |" in report
+    assert "| a reported line | object_lift_mm = " in report and "| reported |" in report
     assert "![squeeze_demo](demo-wood/figures/squeeze_demo.png)" in report
     assert results["demo-wood"]["object_lift_mm"] > 5
 
@@ -22,3 +24,23 @@ def test_every_paper_experiment_is_in_the_default_reproduction():
     assert experiments == set(EXPERIMENTS) - {"demo"}
     assert {run.name for run in RUNS} >= {"transfer-paper-box", "transfer-wood-block",
                                           "push-center", "push-edge"}
+
+
+def test_exploration_touch_claims_read_their_metrics():
+    """The touch claims on metrics shaped like a run's (two concave peaks, two fingers):
+    contact in every sample or not, elements changing at every peak or not."""
+    (run,) = [r for r in RUNS if r.name == "exploration"]
+    claims = {c.keys[0]: c for c in run.claims}
+    kept = claims["share_in_contact_measured"]
+    largest = claims["representative_element_changes_at_concave"]
+    ring = claims["ring1_representative_element_changes_at_concave"]
+    metrics = {"share_in_contact_measured": [1.0, 1.0],
+               "representative_element_changes_at_concave": [[False, False]] * 2,
+               "ring1_representative_element_changes_at_concave": [[True, True]] * 2,
+               "contact_side_flips_at_concave": [[True, True], [True, True]]}
+    assert [_verdict(c, metrics) for c in (kept, largest, ring)] == ["yes", "**no**", "yes"]
+    metrics.update(share_in_contact_measured=[1.0, 0.999],
+                   contact_side_flips_at_concave=[[True, True], [True, False]])
+    assert [_verdict(c, metrics) for c in (kept, ring)] == ["**no**", "**no**"]
+    metrics["ring1_representative_element_changes_at_concave"] = []  # no concave peak
+    assert _verdict(ring, metrics) == "**no**"
