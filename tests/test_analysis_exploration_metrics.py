@@ -66,6 +66,7 @@ def test_profile_segments():
     np.testing.assert_allclose([(a, b) for _, a, b in segments],
                                [(0.01, 0.05), (0.05, 0.10), (0.10, 0.15), (0.15, 0.16)])
     assert [k for k, _, _ in profile_segments(profile, 0.06, 0.09)] == ["widening"]
+    assert profile_segments(profile, 0.1, 0.1) == []
 
 
 def test_representative_element():

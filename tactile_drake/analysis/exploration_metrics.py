@@ -185,7 +185,8 @@ def profile_segments(profile, s_min, s_max):
     kind 'narrowing' (towards a concave peak, at an odd multiple of period / 2) or
     'widening' (away from one)."""
     half = profile.period / 2
-    k = np.arange(np.floor(s_min / half), np.ceil(s_max / half))
+    first = np.floor(s_min / half)
+    k = np.arange(first, max(np.ceil(s_max / half), first + 1))
     cuts = np.clip(np.append(k, k[-1] + 1) * half, s_min, s_max)
     return [("narrowing" if int(k_i) % 2 == 0 else "widening", float(a), float(b))
             for k_i, a, b in zip(k, cuts[:-1], cuts[1:]) if b > a]
