@@ -35,8 +35,8 @@ def test_override_parsing():
     ("plant_config: {time_stepp: 0.01}", r"'plant_config.time_stepp'.*time_step"),
     ("fingertip: {friction: slippery}", r"could not convert|friction"),
     ("random_seed: 1.5", r"random_seed"),
-    ("plant_config: {time_step: 0.0}", r"'plant_config.time_step' must be a positive"),
-    ("plant_config: {time_step: -0.001}", r"'plant_config.time_step' must be a positive"),
+    ("plant_config: {time_step: 0.0}", r"'plant_config.time_step' must be a number within \(0, "),
+    ("plant_config: {time_step: -0.001}", r"'plant_config.time_step' must be a number within"),
     ("scene: {object: rubber_duck}", r"'scene.object' must be one of .*paper_box"),
     ("scene: {object_position_mm: [1, 2, 3]}", r"scene.object_position_mm"),
     ("scene: [1, 2]", r"scene: expected a mapping"),
@@ -45,7 +45,7 @@ def test_override_parsing():
      r"'plant_config.discrete_contact_approximation' must be one of"),
     ("arm_trajectory: {p_AG_C: [0.6, 0.25, -0.1]}", r"'arm_trajectory.p_AG_C'.*out of the"),
     ("finger_controller: {soft_target_force: 2.0}", r"exceeds max_force F2"),
-    ("stiffness: {soft_below: -1}", r"'stiffness'"),
+    ("stiffness: {soft_below: -1}", r"'stiffness.soft_below'"),
 ])
 def test_bad_input_names_the_field(text, message):
     with pytest.raises(ScenarioError, match=message):

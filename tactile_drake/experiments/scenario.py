@@ -22,7 +22,8 @@ from tactile_drake.control.arm_trajectory import ArmTrajectoryConfig
 from tactile_drake.experiments.exploration_config import ExplorationExperimentConfig
 from tactile_drake.control.finger_controller import FingerControllerConfig
 from tactile_drake.control.stiffness import StiffnessConfig
-from tactile_drake.errors import ScenarioError, require_positive
+from tactile_drake.errors import ScenarioError
+from tactile_drake.experiments.field_ranges import fields_of, check_field_ranges
 from tactile_drake.experiments.configs import (PushConfig, StiffnessExperimentConfig,
                                                WeightChangeConfig)
 from tactile_drake.kinematics import UnreachableError, arm_ik
@@ -90,18 +91,8 @@ def carry_scenario(grasp_point_AG=GRASP_POINT_AG, **scenario_fields):
 # ---------------------------------------------------------------------------------------
 # Structure check: unknown keys and wrong kinds, with dotted names.
 
-def _fields_of(schema):
-    """(name, type) of a dataclass or a Drake config struct, or None for a leaf."""
-    if dc.is_dataclass(schema):
-        hints = typing.get_type_hints(schema)
-        return [(f.name, hints[f.name]) for f in dc.fields(schema)]
-    if hasattr(schema, "__fields__") and isinstance(schema.__fields__, tuple):
-        return [(f.name, f.type) for f in schema.__fields__]
-    return None
-
-
 def _check_structure(data, schema, path):
-    fields = _fields_of(schema)
+    fields = fields_of(schema)
     if fields is None or schema is ModelDirective:
         return  # leaves are type-checked by yaml_load_typed; directives by Drake
     where = path or "the scenario"
@@ -125,9 +116,24 @@ def _check_structure(data, schema, path):
             _check_structure(value, child, dotted)
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """yaml.SafeLoader that refuses a key given twice in one mapping (plain YAML keeps
+    the last silently, so a typo'd second entry would override the first unseen)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key '{key}'", key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep)
+
+
 def _load_into(text, defaults, source):
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_UniqueKeyLoader)
     except yaml.YAMLError as e:
         raise ScenarioError(f"{source}: not valid YAML: {e}") from None
     if data is None:
@@ -162,9 +168,19 @@ def load_scenario(path=None, overrides=(), defaults=None, check_calibration=True
     scenario = defaults if defaults is not None else Scenario()
     if path is not None:
         path = Path(path)
+        if path.is_dir():
+            raise ScenarioError(f"scenario file '{path}' is a directory, not a YAML file")
         if not path.is_file():
             raise ScenarioError(f"scenario file '{path}' does not exist")
-        scenario = _load_into(path.read_text(), scenario, f"scenario file '{path}'")
+        try:
+            text = path.read_text(encoding="utf-8")
+        except UnicodeDecodeError as e:
+            raise ScenarioError(f"scenario file '{path}' is not UTF-8 text (byte "
+                                f"{e.start}); is it a YAML file?") from None
+        except OSError as e:
+            raise ScenarioError(f"scenario file '{path}' cannot be read: "
+                                f"{e.strerror}") from None
+        scenario = _load_into(text, scenario, f"scenario file '{path}'")
     for text in overrides:
         scenario = _load_into(yaml.safe_dump(parse_override(text)), scenario,
                               f"--set {text}")
@@ -188,8 +204,8 @@ def dump_scenario(scenario):
 
 def validate(scenario, check_calibration=True):
     """Raise ScenarioError naming the first invalid field."""
+    check_field_ranges(scenario)
     scenario.station_config().validate()
-    require_positive(scenario.duration_s, "duration_s")
     try:
         scenario.sensor.validate(check_calibration)
     except (ValueError, FileNotFoundError) as e:
