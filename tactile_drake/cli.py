@@ -5,17 +5,26 @@ Examples:
     tactile-drake run transfer --out runs/transfer
     tactile-drake run transfer --set scene.object=wood_block
     tactile-drake calibrate --out /tmp/calibration.json
+
+Exit status: 0 done; 2 bad input (a scenario field, a file or a run directory; one line
+on stderr names it); 130 interrupted (Ctrl-C; nothing half-written is left); 1 a bug in
+tactile-drake (one line says so; set TACTILE_DRAKE_TRACEBACK=1 to see the traceback).
 """
 
 import argparse
 import json
+import os
 import sys
+import traceback
 from pathlib import Path
 
 from tactile_drake.errors import RunDirectoryError, ScenarioError
 from tactile_drake.experiments.scenario import load_scenario
 from tactile_drake.kinematics import UnreachableError
 from tactile_drake.registry import EXPERIMENTS, get_experiment, reanalyze, run_experiment
+from tactile_drake.run_directory import check_file_target
+
+TRACEBACK_VARIABLE = "TACTILE_DRAKE_TRACEBACK"
 
 
 def _add_scenario_arguments(parser, scenario_help="scenario YAML file"):
@@ -36,7 +45,8 @@ def _add_run_parser(subparsers):
     run.add_argument("--object", help="the object (scene.object), e.g. paper_box, "
                      "wood_block")
     run.add_argument("--overwrite", action="store_true",
-                     help="replace an existing run directory")
+                     help="replace an existing run directory (only one holding just a "
+                          "run's files; any other directory is refused)")
     run.add_argument("--meshcat", action="store_true",
                      help="start Meshcat and show the run live")
     run.add_argument("--html", type=Path,
@@ -47,6 +57,9 @@ def _add_run_parser(subparsers):
 
 def cmd_run(args):
     experiment = get_experiment(args.experiment)
+    if args.object is not None and not args.object.strip():
+        raise ScenarioError("--object must name an object, e.g. paper_box (for no object "
+                            "use --set scene.object='')")
     overrides = args.overrides + ([f"scene.object={args.object}"] if args.object else [])
     scenario = load_scenario(args.scenario, overrides, defaults=experiment.default_scenario())
     out_dir = args.out or Path("runs") / experiment.name
@@ -62,7 +75,10 @@ def cmd_run(args):
 
 def cmd_analyze(args):
     metrics_file = args.run_dir / "metrics.json"
-    before = json.loads(metrics_file.read_text()) if metrics_file.is_file() else {}
+    try:
+        before = json.loads(metrics_file.read_text())
+    except (OSError, ValueError):
+        before = {}  # reanalyze names what is wrong with it
     metrics = reanalyze(args.run_dir)
     changed = sorted(k for k in metrics if metrics[k] != before.get(k))
     print(f"re-analysed {args.run_dir}: {len(metrics)} metrics"
@@ -88,10 +104,15 @@ def cmd_calibrate(args):
     config = scenario.sensor
     layout, optics = config.make_layout(), config.make_optics()
     out = args.out or Path(config.calibration_file or DEFAULT_PATH)
+    check_file_target(out, "calibration file", make_folder=True)
     print(f"calibrating {layout.n_elements} elements (known loads pressed on every "
           "element, images rendered and processed) ...", file=sys.stderr)
     calibration = run_calibration(optics=optics, seed=args.seed, layout=layout)
-    print(f"wrote {calibration.save(out)}")
+    try:
+        print(f"wrote {calibration.save(out)}")
+    except OSError as e:
+        raise RunDirectoryError(f"cannot write calibration file '{out}': "
+                                f"{e.strerror or e}") from None
     return 0
 
 
@@ -137,11 +158,22 @@ def main(argv=None):
     try:
         return args.func(args)
     except (ScenarioError, RunDirectoryError, UnreachableError, FileNotFoundError) as e:
-        print(f"tactile-drake: error: {e}", file=sys.stderr)
+        print(f"tactile-drake: error: {' '.join(str(e).split())}", file=sys.stderr)
+        return 2
+    except OSError as e:  # a file the command reads or writes, named by the OS
+        where = f"'{e.filename}': " if e.filename else ""
+        print(f"tactile-drake: error: {where}{e.strerror or e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("\ntactile-drake: interrupted; no run directory was written", file=sys.stderr)
         return 130
+    except Exception as e:
+        if os.environ.get(TRACEBACK_VARIABLE):
+            traceback.print_exc()
+        print(f"tactile-drake: internal error (a bug in tactile-drake, not your input): "
+              f"{type(e).__name__}: {e}".splitlines()[0]
+              + f" — set {TRACEBACK_VARIABLE}=1 for the traceback", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -20,12 +20,13 @@ from tactile_drake.analysis import (exploration_figures, exploration_metrics, pu
                                     transfer_figures, transfer_metrics,
                                     weight_change_figures, weight_change_metrics)
 from tactile_drake.analysis.run_data import load_run
-from tactile_drake.errors import RunDirectoryError, UnknownExperimentError
+from tactile_drake.errors import RunDataError, RunDirectoryError, UnknownExperimentError
 from tactile_drake.experiments import (exploration, push, squeeze_demo, stiffness, transfer,
                                        weight_change)
 from tactile_drake.experiments.runner import timing_metrics, write_run
 from tactile_drake.experiments.scenario import Scenario, validate
-from tactile_drake.run_directory import check_file_target, check_target, write_metrics
+from tactile_drake.run_directory import (check_file_target, check_target, write_file,
+                                         write_metrics)
 
 TIMING_KEYS = ("sim_time_s", "wall_time_s", "real_time_factor")
 
@@ -185,7 +186,7 @@ def run_experiment(name, scenario, out_dir=None, *, overwrite=False, meshcat=Non
                   lambda figures_dir: experiment.figures(signals, scenario, figures_dir),
                   overwrite)
     if html is not None:
-        html.write_text(meshcat.StaticHtml())
+        write_file(html, meshcat.StaticHtml(), "replay file")
     return RunResult(name, scenario, metrics, signals, out_dir, html)
 
 
@@ -199,9 +200,20 @@ def reanalyze(run_dir):
     if name not in _EXPERIMENTS:
         raise RunDirectoryError(f"{run_dir / 'metrics.json'}: unknown experiment {name!r}")
     experiment = _EXPERIMENTS[name]
-    metrics = {**experiment.metrics(signals, scenario),
-               **{k: recorded[k] for k in TIMING_KEYS if k in recorded}}
-    (run_dir / "figures").mkdir(exist_ok=True)
-    experiment.figures(signals, scenario, run_dir / "figures")
-    write_metrics(run_dir / "metrics.json", metrics)
+    try:
+        metrics = {**experiment.metrics(signals, scenario),
+                   **{k: recorded[k] for k in TIMING_KEYS if k in recorded}}
+    except (IndexError, ValueError, KeyError, TypeError) as e:
+        if isinstance(e, RunDirectoryError):
+            raise
+        # The arrays were read, but they are not what a '<name>' run logs.
+        raise RunDataError(f"{run_dir / 'signals.npz'}: the signals do not fit a '{name}' "
+                           f"run ({type(e).__name__}: {e})") from None
+    try:
+        (run_dir / "figures").mkdir(exist_ok=True)
+        experiment.figures(signals, scenario, run_dir / "figures")
+        write_metrics(run_dir / "metrics.json", metrics)
+    except OSError as e:
+        raise RunDirectoryError(f"cannot write into run directory '{run_dir}': "
+                                f"{e.strerror or e}") from None
     return metrics

@@ -10,6 +10,7 @@ from pathlib import Path
 
 from tactile_drake.experiments.scenario import load_scenario
 from tactile_drake.registry import check_run, get_experiment, run_experiment
+from tactile_drake.run_directory import check_file_target, write_file
 
 
 @dc.dataclass(frozen=True)
@@ -148,6 +149,8 @@ def reproduce(out_dir, overwrite=False, progress=True, runs=None):
     checked before the first run starts; a failing run raises its own error."""
     out_dir = Path(out_dir)
     runs = RUNS if runs is None else runs
+    report = out_dir / "report.md"
+    check_file_target(report, "report", make_folder=True)
     scenarios = {}
     for run in runs:
         scenario = load_scenario(
@@ -162,7 +165,6 @@ def reproduce(out_dir, overwrite=False, progress=True, runs=None):
         print(f"wrote {result.out_dir}/ (real-time factor "
               f"{result.metrics['real_time_factor']:.2f})")
         results[run.name] = json.loads((out_dir / run.name / "metrics.json").read_text())
-    report = out_dir / "report.md"
-    report.write_text(report_markdown(out_dir, runs, results))
+    write_file(report, report_markdown(out_dir, runs, results), "report")
     print(f"wrote {report} ({time.perf_counter() - start:.0f} s)")
     return results

@@ -131,11 +131,18 @@ class _UniqueKeyLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep)
 
 
+def _one_line(error):
+    """A YAML error as 'problem (line L, column C)'."""
+    mark = getattr(error, "problem_mark", None)
+    where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
+    return f"{getattr(error, 'problem', None) or error}{where}"
+
+
 def _load_into(text, defaults, source):
     try:
         data = yaml.load(text, Loader=_UniqueKeyLoader)
     except yaml.YAMLError as e:
-        raise ScenarioError(f"{source}: not valid YAML: {e}") from None
+        raise ScenarioError(f"{source}: not valid YAML: {_one_line(e)}") from None
     if data is None:
         return defaults
     _check_structure(data, Scenario, "")
@@ -156,7 +163,8 @@ def parse_override(text):
     try:
         value = yaml.safe_load(raw)
     except yaml.YAMLError as e:
-        raise ScenarioError(f"--set {key}: value '{raw}' is not valid YAML: {e}") from None
+        raise ScenarioError(f"--set {key}: value '{raw}' is not valid YAML: "
+                            f"{_one_line(e)}") from None
     for part in reversed(parts):
         value = {part: value}
     return value

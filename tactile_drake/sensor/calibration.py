@@ -191,6 +191,9 @@ class Calibration:
         format/version, or made for other parameters), naming the file.
         """
         path = pathlib.Path(path)
+        if path.is_dir():
+            raise ValueError(f"calibration file {path} is a directory, not a calibration "
+                             "file")
         if not path.is_file():
             raise FileNotFoundError(
                 f"calibration file {path} not found; create it with "
