@@ -85,7 +85,7 @@ def test_station_has_the_welded_rigid_hydroelastic_object(tmp_path):
     ("exploration.object.max_width=0.040", "wider than object.max_width = 40 mm"),
     ("exploration.explored_length=0.4", "must keep the domes on the object"),
     ("exploration.object.thickness=0.015", "object.thickness must exceed"),
-    ("exploration.arm_speed=0", "arm_speed must be > 0"),
+    ("exploration.arm_speed=0", "'exploration.arm_speed' must be a number within (0,"),
     ("exploration.p_AG_FG_start=[0.2, 0.25, 0.4]", "out of the arm's reach"),
 ])
 def test_bad_settings_fail_before_simulating(tmp_path, capsys, override, message):

@@ -52,9 +52,9 @@ def test_application_point_on_or_in_the_object():
 
 
 @pytest.mark.parametrize("overrides, message", [
-    (["push.where=top"], "where must be one of"),
+    (["push.where=top"], "'push.where' must be one of 'center', 'edge'"),
     (["push.where=edge", "push.edge_point_O_mm=[0, 0, 25]"], "is off the wood_block"),
-    (["push.magnitude_N=-1"], "magnitude_N must be > 0"),
+    (["push.magnitude_N=-1"], "'push.magnitude_N' must be a number within (0, 10] N"),
     (["push.direction_AG=[0, 0, 0]"], "direction_AG must not be zero"),
     (["push.hold_s=10"], "after the run"),
 ])

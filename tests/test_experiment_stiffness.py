@@ -59,9 +59,11 @@ def test_object_signals_strip_the_prefix():
 
 
 @pytest.mark.parametrize("override, message", [
-    ("stiffness_experiment.objects=[rubber_duck]", "'rubber_duck' is not one of"),
-    ("stiffness_experiment.objects=[sinusoid_object]", "'sinusoid_object' is not one of"),
-    ("stiffness_experiment.objects=[]", "at least one object"),
+    ("stiffness_experiment.objects=[rubber_duck]",
+     r"'stiffness_experiment.objects\[0\]' must be one of 'aluminium_block'"),
+    ("stiffness_experiment.objects=[sinusoid_object]", "got 'sinusoid_object'"),
+    ("stiffness_experiment.objects=[]",
+     r"'stiffness_experiment.objects' must be a list of 1 to \d values"),
     ("stiffness_experiment.objects=[paper_box, paper_box]", "must not repeat"),
 ])
 def test_bad_settings_fail_with_a_clear_message(override, message):

@@ -59,10 +59,10 @@ def test_relative_slip_is_the_object_motion_against_the_fingertips():
 
 
 @pytest.mark.parametrize("overrides, message", [
-    (["weight_change.pours=[[40, -60]]"], "volume must be > 0 ml"),
+    (["weight_change.pours=[[40, -60]]"], "'weight_change.pours[0][1]' must be a number"),
     (["weight_change.pours=[[55, 30], [40, 60]]"], "times must increase"),
     (["weight_change.pours=[[40]]"], "must be [time_s, volume_ml]"),
-    (["weight_change.pours=[]"], "at least one"),
+    (["weight_change.pours=[]"], "'weight_change.pours' must be a list of 1 to 20"),
     (["weight_change.pours=[[90, 20]]"], "outside the run"),
     (["scene.object=sinusoid_object"], "an object the fingers can lift"),
 ])

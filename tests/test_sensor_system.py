@@ -193,5 +193,6 @@ def test_non_positive_period_is_refused_at_construction():
         OpticalTactileSensor(0, RigidTransform(), None, layout, optics,
                              config.load_calibration(layout, optics), period=0.0)
     from tactile_drake.experiments.scenario import ScenarioError, load_scenario
-    with pytest.raises(ScenarioError, match="'sensor': period must be > 0"):
+    with pytest.raises(ScenarioError,
+                       match=r"'sensor.period' must be a number within \[0.005, 1\] s"):
         load_scenario(overrides=["sensor.period=0"])
