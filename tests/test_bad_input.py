@@ -14,6 +14,7 @@ import pytest
 
 from tactile_drake import registry, run_directory
 from tactile_drake.cli import TRACEBACK_VARIABLE, main
+from tactile_drake.errors import RunDirectoryError
 from tactile_drake.experiments.field_ranges import missing_entries
 from tactile_drake.experiments.scenario import Scenario
 from tactile_drake.run_directory import PARTIAL_SUFFIX, STAGING_MARKER
@@ -160,13 +161,13 @@ def test_an_os_error_while_writing_leaves_nothing_that_looks_finished(tmp_path, 
     assert list(tmp_path.iterdir()) == []
 
 
-def test_an_os_error_writing_the_replay_names_it(tmp_path, capsys, monkeypatch):
-    def fail(path, text, what):
+def test_an_os_error_writing_the_replay_names_it(tmp_path, monkeypatch):
+    def read_only(path, text):
         raise OSError(errno.EROFS, "Read-only file system")
-    monkeypatch.setattr(Path, "write_text", lambda self, text: fail(self, text, ""))
-    with pytest.raises(registry.RunDirectoryError, match="cannot write replay file"):
+    monkeypatch.setattr(Path, "write_text", read_only)
+    with pytest.raises(RunDirectoryError, match="cannot write replay file .*Read-only"):
         run_directory.write_file(tmp_path / "r.html", "x", "replay file")
-    assert not (tmp_path / ("r.html" + PARTIAL_SUFFIX)).exists()
+    assert list(tmp_path.iterdir()) == []
 
 
 # --- numbers -------------------------------------------------------------------------------
