@@ -97,6 +97,19 @@ def test_stops_descending_on_stand_by_arm_and_returns_after_release_ended():
     assert abs((ticks + 1) * DT - _distance(stopped_at, CONFIG.p_AG_B) / 0.002) <= DT
 
 
+@pytest.mark.parametrize("phase", [ArmPhase.MOVE3, ArmPhase.MOVE4])
+def test_carry_contact_stops_the_carry_and_returns_after_release_ended(phase):
+    p = np.array(CONFIG.p_AG_A)
+    phase, p = arm_step(phase, p, FingerStatus.GRASPING_ENDED, CONFIG)
+    stopped_at = p.copy()
+    for _ in range(50):
+        phase, p = arm_step(phase, p, FingerStatus.CARRY_CONTACT, CONFIG)
+        assert phase == ArmPhase.WAIT_RELEASE
+        np.testing.assert_array_equal(p, stopped_at)
+    phase, p = arm_step(phase, p, FingerStatus.RELEASE_ENDED, CONFIG)
+    assert phase == ArmPhase.MOVE6 and PHASE_COMMAND[phase] == ArmCommand.RETURN
+
+
 def test_reaching_C_without_release_waits_there():
     _, phase, p = _run_until(ArmPhase.MOVE5, np.array(CONFIG.p_AG_B),
                              FingerStatus.RELEASING, ArmPhase.WAIT_RELEASE)

@@ -534,3 +534,95 @@ def test_system_known_height_release_reads_the_hand_port():
                                               x_AG_at_grasp=0.22))
     simulator.AdvanceTo(0.0)
     assert system.GetOutputPort("mode").Eval(context)[0] == FingerMode.LOOSEN
+
+
+# ---------------------------------------------------------------------------------------
+# The robust rules (force_limit=predicted, carry_contact=set_down) in the state machine.
+
+PREDICTED = _config(force_limit="predicted")
+
+
+def test_the_robust_rule_settings_are_validated_by_name():
+    with pytest.raises(ValueError, match="force_limit must be one of measured, predicted"):
+        FingerControllerConfig(force_limit="true")
+    with pytest.raises(ValueError, match="carry_contact must be one of ignore, set_down"):
+        FingerControllerConfig(carry_contact="stop")
+    with pytest.raises(ValueError, match="force_slowdown_band must be > 0"):
+        FingerControllerConfig(force_slowdown_band=0.0)
+
+
+def test_predicted_limit_slows_the_repush_near_F2():
+    # Finger 1 rose 0.95 -> 1.05 N: predicted 1.25 N, past the firm target 1.2 N (the
+    # papers' one-sample extrapolation, 1.15 N, is not), so it stops; finger 2 rose
+    # 0.3 -> 0.5 N: predicted 0.9 N, below the band, full speed.
+    state = _state(FingerMode.REPUSH, last_sample=0.0,
+                   sample_forces=np.array([0.95, 0.3]))
+    out = step(state, _inputs(element_forces=_forces(1.05, 0.5), sample=1.0,
+                              stiffness_class=HARD, velocity_ratio=1.0), PREDICTED,
+               THETA, PHI)
+    closed = (state.fingertip_x_FG - out.fingertip_x_FG) * [1, -1]
+    np.testing.assert_allclose(closed, [0.0, CONFIG.repush_speed * DT], rtol=1e-12)
+    # Closing in GRASP with a steep rise toward F2: 1.2 -> 1.35 N predicts 1.65 N, a
+    # quarter of the band left, so a quarter of v0.
+    state = _state(FingerMode.GRASP, last_sample=0.0, sample_forces=np.array([1.2, 0.0]))
+    out = step(state, _inputs(element_forces=_forces(1.35, 0.0), sample=1.0), PREDICTED,
+               THETA, PHI)
+    closed = (state.fingertip_x_FG - out.fingertip_x_FG) * [1, -1]
+    np.testing.assert_allclose(closed, np.array([0.25, 1.0]) * CONFIG.grasp_speed * DT,
+                               rtol=1e-9)
+
+
+@pytest.mark.parametrize("mode", [FingerMode.REPUSH, FingerMode.HOLD,
+                                  FingerMode.RELEASE_WATCH])
+def test_predicted_limit_opens_rather_than_pass_F2(mode):
+    """1.5 -> 1.7 N predicts 2.1 N > F2: that finger opens, no emergency stop."""
+    state = _state(mode, last_sample=0.0, sample_forces=np.array([1.5, 1.0]),
+                   repush_remaining=1e-4)
+    out = step(state, _inputs(element_forces=_forces(1.7, 1.0), sample=1.0,
+                              stiffness_class=HARD, velocity_ratio=1.0), PREDICTED,
+               THETA, PHI)
+    assert out.mode == mode
+    opened = (out.fingertip_x_FG - state.fingertip_x_FG) * [1, -1]
+    np.testing.assert_allclose(opened[0], CONFIG.loosen_speed * DT, rtol=1e-12)
+    # The same forces with the papers' limit: no opening (measured 1.7 N < F2).
+    paper = step(state, _inputs(element_forces=_forces(1.7, 1.0), sample=1.0,
+                                stiffness_class=HARD, velocity_ratio=1.0), CONFIG,
+                 THETA, PHI)
+    assert ((paper.fingertip_x_FG - state.fingertip_x_FG) * [1, -1])[0] <= 0.0
+
+
+def test_predicted_limit_starts_no_hold_repush_whose_prediction_is_high():
+    # Measured 1.3 N < hold_max_force 1.4 N, but rising 0.1 N a sample: predicted 1.5 N.
+    state = _state(FingerMode.HOLD, last_sample=0.0, sample_forces=np.array([1.2, 1.2]))
+    inputs = _inputs(element_forces=_forces(1.3, 1.3), displacements=_slip(+SLIP),
+                     sample=1.0, velocity_ratio=1.0)
+    assert step(state, inputs, PREDICTED, THETA, PHI).repush_remaining == 0.0
+    assert step(state, inputs, CONFIG, THETA, PHI).repush_remaining > 0.0
+
+
+SET_DOWN = _config(carry_contact="set_down")
+
+
+def test_carry_contact_sets_down_and_tells_the_arm():
+    state = _state(FingerMode.HOLD, last_sample=0.0)
+    out = step(state, _inputs(displacements=_slip(-SLIP), sample=1.0), SET_DOWN,
+               THETA, PHI)
+    assert out.mode == FingerMode.SET_DOWN
+    assert out.status == FingerStatus.CARRY_CONTACT
+    # It opens by loosen_distance, then ends as a release does.
+    for _ in range(round(CONFIG.loosen_distance / (CONFIG.loosen_speed * DT)) + 1):
+        out = step(out, _inputs(sample=1.0), SET_DOWN, THETA, PHI)
+    assert out.mode == FingerMode.RELEASE_ENDED
+    opened = (out.fingertip_x_FG - state.fingertip_x_FG) * [1, -1]
+    np.testing.assert_allclose(opened, CONFIG.loosen_distance, rtol=1e-9)
+
+
+@pytest.mark.parametrize("config, command, moved", [
+    (CONFIG, ArmCommand.NONE, False),          # the papers' rule ignores it
+    (SET_DOWN, ArmCommand.START_GRASP, False),  # not carrying yet
+    (SET_DOWN, ArmCommand.NONE, True)])        # the fingers' own push: not contact
+def test_carry_contact_needs_the_rule_a_carry_and_a_settled_sample(config, command, moved):
+    state = _state(FingerMode.HOLD, last_sample=0.0, moved=moved)
+    out = step(state, _inputs(displacements=_slip(-SLIP), sample=1.0,
+                              arm_command=command), config, THETA, PHI)
+    assert out.mode == FingerMode.HOLD

@@ -56,3 +56,37 @@ def test_grip_setpoints():
     assert rules.grip_setpoint("classified", 0.5, 1.2, 0.25) == (0.5, 0.25)
     assert rules.grip_setpoint("fixed", 0.5, 1.2, 0.25) == (1.2, 1.0)
     assert rules.repushes_on_slip("classified") and not rules.repushes_on_slip("fixed")
+
+
+def test_predicted_force_extrapolates_the_rise_and_never_a_fall():
+    np.testing.assert_allclose(rules.predicted_force([1.2, 0.8], [0.8, 0.4], 2.0),
+                               [2.0, 1.6])
+    # A falling force is predicted to stay where it is, not to keep falling.
+    np.testing.assert_allclose(rules.predicted_force([1.0, 1.5], [1.4, 1.5], 2.0),
+                               [1.0, 1.5])
+
+
+@pytest.mark.parametrize("predicted, scale", [
+    (0.5, 1.0), (1.2, 1.0),   # at least a band below F2: full speed
+    (1.5, 0.5), (1.8, 0.0),   # slowing over the band, stopped at F2
+    (2.5, 0.0)])
+def test_closing_slows_over_the_band_below_F2_and_stops_at_it(predicted, scale):
+    np.testing.assert_allclose(rules.closing_scale([predicted, 0.0], 1.8, 0.6),
+                               [scale, 1.0])
+
+
+def test_a_finger_predicted_past_F2_opens():
+    np.testing.assert_array_equal(rules.passes_limit([1.81, 1.8], 1.8), [True, False])
+
+
+@pytest.mark.parametrize("x_AG, settled, carrying, fires", [
+    (-0.005e-3, True, True, True),    # met something while carried
+    (-0.005e-3, False, True, False),  # the fingers' own push, not slip
+    (-0.005e-3, True, False, False),  # descending: the release rule's business
+    (+0.005e-3, True, True, False),   # sliding out of the grip: the hold re-pushes
+    (-0.003e-3, True, True, False)])  # below dr_L
+def test_carry_contact_is_settled_minus_x_AG_slip_while_carrying(x_AG, settled, carrying,
+                                                                fires):
+    slip_AG = np.zeros((2, 3))
+    slip_AG[0, 0] = x_AG
+    assert rules.carry_contact(slip_AG, DR, settled, carrying) is fires

@@ -60,7 +60,9 @@ def compute(signals, scenario):
     mode = signals["finger_controller.mode"][:, 0]
     phase = signals["arm_trajectory.phase"][:, 0]
     grasp_ended = first_time(tc, status == FingerStatus.GRASPING_ENDED)
-    release = first_time(tc, mode == FingerMode.LOOSEN)
+    # Loosening, after the descent found the ground or where the carry met something.
+    release = first_time(tc, np.isin(mode, (FingerMode.LOOSEN, FingerMode.SET_DOWN)))
+    carry_contact = first_time(tc, mode == FingerMode.SET_DOWN)
     descend = first_time(tc, phase == ArmPhase.MOVE5)
     emergency = first_time(tc, mode == FingerMode.EMERGENCY_STOP)
 
@@ -122,6 +124,7 @@ def compute(signals, scenario):
         "dropped": dropped,
         "released_on_ground": released_on_ground,
         "emergency_stop_time_s": emergency,
+        "carry_contact_time_s": carry_contact,
         "stiffness_class": STIFFNESS_CLASSES[cls] if cls >= 0 else "unclassified",
         "grasp_ended_time_s": grasp_ended,
         "ground_contact_time_s": ground_contact,

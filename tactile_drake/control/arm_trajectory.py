@@ -9,7 +9,8 @@ Phases (ArmPhase) and their motion, speed and command to the fingers:
     MOVE3         grasping point -> A   slow   NONE (lift)
     MOVE4         A -> B                fast   NONE
     MOVE5         B -> C                slow   START_RELEASE (descend to the ground)
-    WAIT_RELEASE  hold (at C, or where STAND_BY_ARM came)   START_RELEASE
+    WAIT_RELEASE  hold (at C, or where STAND_BY_ARM or CARRY_CONTACT came)
+                                                START_RELEASE
     MOVE6         -> B                  slow   RETURN, after RELEASE_ENDED
     DONE          hold at B                    RETURN
     HALTED        hold where the finger EMERGENCY_STOP came   NONE
@@ -132,6 +133,9 @@ def arm_step(phase, p_AG_FG, finger_status, config):
         return ArmPhase.HALTED, p_AG_FG
     if phase == ArmPhase.WAIT_GRASP and finger_status == FingerStatus.GRASPING_ENDED:
         phase = ArmPhase.MOVE3
+    elif phase in (ArmPhase.MOVE3, ArmPhase.MOVE4) and (
+            finger_status == FingerStatus.CARRY_CONTACT):
+        phase = ArmPhase.WAIT_RELEASE  # the object met something: stop, let it go there
     elif phase in (ArmPhase.MOVE5, ArmPhase.WAIT_RELEASE):
         if finger_status == FingerStatus.RELEASE_ENDED:
             phase = ArmPhase.MOVE6

@@ -19,9 +19,14 @@ Modes (FingerMode) and the transitions `step` makes:
     RELEASE_WATCH --+x_AG slip (new sample)--> re-push one step, stays  RELEASE_WATCH
     LOOSEN        --opened by loosen_distance (on that tick)-->          RELEASE_ENDED
     RELEASE_ENDED --arm RETURN-->                                       STANDBY
+    HOLD          --carry contact: arm NONE (lifting, to B), -x_AG slip on a settled
+                  sample (carry_contact set_down)-->                    SET_DOWN
+    SET_DOWN      --opened by loosen_distance-->                        RELEASE_ENDED
     GRASP, CLASSIFY, REPUSH --closing with any F_k >= F2-->             EMERGENCY_STOP
 EMERGENCY_STOP is final: the targets freeze and the arm is told to hold. In HOLD and
 RELEASE_WATCH, F2 caps the re-push instead: a step is dropped once any F_k >= F2.
+With force_limit predicted, F2 bounds the predicted force instead (finger_rules.py): the
+closing slows below it and a finger predicted past it opens, so it is never reached.
 
 Motion: each finger's fingertip (dome centre) target moves along x_FG; finger 1 closes
 toward -x_FG, finger 2 toward +x_FG (seed 000 Table 2). GRASP and CLASSIFY close at v0
@@ -63,6 +68,7 @@ class FingerMode(enum.IntEnum):
     LOOSEN = 6
     RELEASE_ENDED = 7
     EMERGENCY_STOP = 8
+    SET_DOWN = 9  # opening where the object met something during the carry
 
 
 MODE_STATUS = {
@@ -75,7 +81,11 @@ MODE_STATUS = {
     FingerMode.LOOSEN: FingerStatus.STAND_BY_ARM,
     FingerMode.RELEASE_ENDED: FingerStatus.RELEASE_ENDED,
     FingerMode.EMERGENCY_STOP: FingerStatus.EMERGENCY_STOP,
+    FingerMode.SET_DOWN: FingerStatus.CARRY_CONTACT,
 }
+# Modes in which the fingers hold or close on the object: a predicted force limit acts.
+GRIPPING_MODES = (FingerMode.GRASP, FingerMode.CLASSIFY, FingerMode.REPUSH,
+                  FingerMode.HOLD, FingerMode.RELEASE_WATCH)
 
 
 @dc.dataclass
@@ -121,6 +131,16 @@ class FingerControllerConfig:
                             target: the force the classified grip puts on the medium and
                             hard objects, so it holds every object the papers' grip holds,
                             squeezing the soft ones harder
+        force_limit         measured (the papers') or predicted: how F2 is enforced
+        force_lookahead_samples  force_limit predicted: samples ahead the force is
+                            predicted (the reading lags the true force by ~1.5 samples
+                            on a hard object while closing)
+        force_slowdown_band force_limit predicted: the closing slows linearly over this
+                            much below F2 (N)
+        carry_contact       ignore (the papers') or set_down: -x_AG slip while carrying
+                            stops the arm and opens the fingers
+    The papers' rules are the defaults (`paper`); `robust` is force_limit=predicted,
+    carry_contact=set_down.
     """
     period: float = 0.025
     grasp_speed: float = 0.002
@@ -146,6 +166,10 @@ class FingerControllerConfig:
     believed_place_surface_height_mm: float = 20.0  # SceneConfig's nominal default
     grip: str = "classified"
     fixed_grip_force: float = 1.2
+    force_limit: str = "measured"
+    force_lookahead_samples: float = 2.0
+    force_slowdown_band: float = 0.6
+    carry_contact: str = "ignore"
 
     def __post_init__(self):
         self.validate()
@@ -157,12 +181,15 @@ class FingerControllerConfig:
                     "loosen_distance", "hold_repush_distance", "contact_force",
                     "contact_displacement", "soft_target_force", "firm_target_force",
                     "max_force", "hold_max_force", "slip_threshold_grasp",
-                    "slip_threshold_release")
+                    "slip_threshold_release", "force_lookahead_samples",
+                    "force_slowdown_band")
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f"finger controller: {name} must be > 0, got "
                                  f"{getattr(self, name)}")
-        for name, valid in (("release", rules.RELEASE_RULES), ("grip", rules.GRIP_RULES)):
+        for name, valid in (("release", rules.RELEASE_RULES), ("grip", rules.GRIP_RULES),
+                            ("force_limit", rules.FORCE_LIMITS),
+                            ("carry_contact", rules.CARRY_CONTACT_RULES)):
             if getattr(self, name) not in valid:
                 raise ValueError(f"finger controller: {name} must be one of "
                                  f"{', '.join(valid)}, got '{getattr(self, name)}'")
@@ -341,6 +368,11 @@ def step(state, inputs, config, element_theta, element_phi):
     if new_sample:
         sample_forces, previous_sample_forces = forces, state.sample_forces
     forces_ahead = 2.0 * sample_forces - previous_sample_forces
+    predicting = config.force_limit == "predicted"
+    if predicting:  # F2 bounds the prediction; the re-push stops on it too
+        forces_ahead = rules.predicted_force(sample_forces, previous_sample_forces,
+                                             config.force_lookahead_samples)
+    hold_force = forces_ahead if predicting else forces
 
     if mode == FingerMode.STANDBY and inputs.arm_command == ArmCommand.START_GRASP:
         mode, x_AG_at_grasp = FingerMode.GRASP, float(inputs.p_AG_FG[0])
@@ -360,6 +392,10 @@ def step(state, inputs, config, element_theta, element_phi):
     elif mode == FingerMode.RELEASE_WATCH and _release(
             state, inputs, config, forces, shear_S, slip_AG, new_sample, settled):
         mode, repush, loosen = FingerMode.LOOSEN, 0.0, config.loosen_distance
+    elif mode == FingerMode.HOLD and config.carry_contact == "set_down" and rules.carry_contact(
+            slip_AG, config.slip_threshold_release, settled,
+            inputs.arm_command == ArmCommand.NONE):
+        mode, repush, loosen = FingerMode.SET_DOWN, 0.0, config.loosen_distance
     elif mode == FingerMode.RELEASE_ENDED and inputs.arm_command == ArmCommand.RETURN:
         mode = FingerMode.STANDBY
     # Hold: any slip re-pushes (seed 000 §IV step 3), and so does a grip short of its
@@ -372,7 +408,7 @@ def step(state, inputs, config, element_theta, element_phi):
     if ((mode == FingerMode.HOLD
          and (below_target or (slip_repush and (slipping or short_of_margin))))
             or (mode == FingerMode.RELEASE_WATCH and slip_repush and slipping_out)):
-        if forces.max() < config.hold_max_force:
+        if hold_force.max() < config.hold_max_force:
             repush = config.hold_repush_distance
 
     # Closing distance of each finger this tick (m; negative opens).
@@ -384,14 +420,20 @@ def step(state, inputs, config, element_theta, element_phi):
     elif mode in (FingerMode.HOLD, FingerMode.RELEASE_WATCH) and repush > 0.0:
         close = np.full(2, min(repush_step, repush))
         repush = _remaining(repush - close[0])
-    elif mode == FingerMode.LOOSEN:
+    elif mode in (FingerMode.LOOSEN, FingerMode.SET_DOWN):
         close = np.full(2, -min(config.loosen_speed * dt, loosen))
         loosen = _remaining(loosen + close[0])
         if loosen == 0.0:
             mode = FingerMode.RELEASE_ENDED
     else:
         close = np.zeros(2)
-    if np.any(close > 0.0) and forces.max() >= config.max_force:
+    if predicting and mode in GRIPPING_MODES:
+        if mode in (FingerMode.GRASP, FingerMode.CLASSIFY, FingerMode.REPUSH):
+            close = close * rules.closing_scale(forces_ahead, config.max_force,
+                                                config.force_slowdown_band)
+        close = np.where(rules.passes_limit(forces_ahead, config.max_force),
+                         -config.loosen_speed * dt, close)
+    elif np.any(close > 0.0) and forces.max() >= config.max_force:
         if mode in (FingerMode.HOLD, FingerMode.RELEASE_WATCH):
             close, repush = np.zeros(2), 0.0  # F2 caps the hold re-push
         else:

@@ -23,12 +23,32 @@ Grip rules:
                     re-push while holding
     fixed           one grasp force for every object, re-push at v_p x 1, and no re-push on
                     slip or margin while holding (only the top-up to the grasp force)
+Force limits (F2), on every tick the fingers hold or close on the object:
+    measured        the papers': closing stops (an emergency stop while grasping, the end
+                    of a hold re-push step) once a measured F_k >= F2. The reading is a
+                    100 ms sample and lags the true force (the sensor's own averaging),
+                    so a hard object closed on passes F2 in between (1.83 N measured
+                    on the wood block at yaw 8 deg)
+    predicted       F2 bounds the force predicted `lookahead` samples ahead from the last
+                    two samples' rise (the object's stiffness x the closing speed, as the
+                    sensor sees it): the closing slows linearly over a band below F2 and
+                    stops at it, a hold re-push step starts only while the prediction is
+                    below the hold limit, and a finger whose prediction passes F2 opens
+                    (an outside load, e.g. the object pressed on a table, can raise the
+                    force with the fingers still)
+Contact while carrying (HOLD, the arm lifting or moving to B, before the descent):
+    ignore          the papers': only the descent watches for the ground
+    set_down        slip toward -x_AG on a settled sample means the object met something:
+                    the fingers tell the arm (FingerStatus.CARRY_CONTACT), which stops,
+                    and open; the object stays on what it met instead of being dragged
 """
 
 import numpy as np
 
 RELEASE_RULES = ("slip_direction", "force_drop", "known_height")
 GRIP_RULES = ("classified", "fixed")
+FORCE_LIMITS = ("measured", "predicted")
+CARRY_CONTACT_RULES = ("ignore", "set_down")
 
 
 def slip_direction_release(slip_AG, threshold):
@@ -71,3 +91,29 @@ def grip_setpoint(grip, stiffness_class_force, fixed_force, velocity_ratio):
 def repushes_on_slip(grip):
     """Whether the grip re-pushes on slip or a short shear margin while holding."""
     return grip == "classified"
+
+
+def predicted_force(sample_forces, previous_sample_forces, lookahead):
+    """F_k (2,) N predicted `lookahead` samples ahead from the last two samples: never
+    below the last one (a falling force is not taken to keep falling)."""
+    sample_forces = np.asarray(sample_forces, dtype=float)
+    rise = np.maximum(sample_forces - np.asarray(previous_sample_forces, dtype=float), 0.0)
+    return sample_forces + lookahead * rise
+
+
+def closing_scale(predicted, limit, band):
+    """Per finger, the factor in [0, 1] on its closing speed: 1 while the predicted force
+    (2,) N is at least `band` below `limit`, falling linearly to 0 at the limit."""
+    return np.clip((limit - np.asarray(predicted, dtype=float)) / band, 0.0, 1.0)
+
+
+def passes_limit(predicted, limit):
+    """Per finger, whether its predicted force (2,) N passes `limit`: it opens."""
+    return np.asarray(predicted, dtype=float) > limit
+
+
+def carry_contact(slip_AG, threshold, settled, carrying):
+    """The object met something while carried: a settled sample (the fingers did not
+    move during it) shows slip toward -x_AG beyond threshold (m) on either finger,
+    slip_AG (2, 3) m, while the arm carries (lifts or moves to B) the held object."""
+    return bool(carrying and settled and slip_direction_release(slip_AG, threshold))

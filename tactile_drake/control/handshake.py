@@ -15,6 +15,8 @@ Sequence of one transfer:
                                          finger RELEASE_ENDED
     arm  RETURN (MOVE6 ->B)              finger STANDBY
 A finger EMERGENCY_STOP (grip force reached F2) makes the arm hold where it is.
+A finger CARRY_CONTACT (carry_contact=set_down: the object met something while lifted or
+carried to B) makes the arm stop there and wait for RELEASE_ENDED, as after STAND_BY_ARM.
 """
 
 import enum
@@ -36,6 +38,7 @@ class FingerStatus(_PortEnum):
     STAND_BY_ARM = 4
     RELEASE_ENDED = 5
     EMERGENCY_STOP = 6
+    CARRY_CONTACT = 7
 
 
 class ArmCommand(_PortEnum):
