@@ -98,16 +98,11 @@ def test_stops_descending_on_stand_by_arm_and_returns_after_release_ended():
 
 
 @pytest.mark.parametrize("phase", [ArmPhase.MOVE3, ArmPhase.MOVE4])
-def test_carry_contact_stops_the_carry_and_returns_after_release_ended(phase):
+def test_carry_contact_stops_the_carry_for_good(phase):
     p = np.array(CONFIG.p_AG_A)
-    phase, p = arm_step(phase, p, FingerStatus.GRASPING_ENDED, CONFIG)
-    stopped_at = p.copy()
-    for _ in range(50):
-        phase, p = arm_step(phase, p, FingerStatus.CARRY_CONTACT, CONFIG)
-        assert phase == ArmPhase.WAIT_RELEASE
-        np.testing.assert_array_equal(p, stopped_at)
-    phase, p = arm_step(phase, p, FingerStatus.RELEASE_ENDED, CONFIG)
-    assert phase == ArmPhase.MOVE6 and PHASE_COMMAND[phase] == ArmCommand.RETURN
+    phase, p1 = arm_step(phase, p, FingerStatus.CARRY_CONTACT, CONFIG)
+    assert phase == ArmPhase.HALTED and np.array_equal(p1, p)
+    assert arm_step(phase, p1, FingerStatus.RELEASE_ENDED, CONFIG) == (phase, p1)
 
 
 def test_reaching_C_without_release_waits_there():

@@ -545,8 +545,8 @@ PREDICTED = _config(force_limit="predicted")
 def test_the_robust_rule_settings_are_validated_by_name():
     with pytest.raises(ValueError, match="force_limit must be one of measured, predicted"):
         FingerControllerConfig(force_limit="true")
-    with pytest.raises(ValueError, match="carry_contact must be one of ignore, set_down"):
-        FingerControllerConfig(carry_contact="stop")
+    with pytest.raises(ValueError, match="carry_contact must be one of ignore, stop"):
+        FingerControllerConfig(carry_contact="set_down")
     with pytest.raises(ValueError, match="force_slowdown_band must be > 0"):
         FingerControllerConfig(force_slowdown_band=0.0)
 
@@ -600,29 +600,37 @@ def test_predicted_limit_starts_no_hold_repush_whose_prediction_is_high():
     assert step(state, inputs, CONFIG, THETA, PHI).repush_remaining > 0.0
 
 
-SET_DOWN = _config(carry_contact="set_down")
+STOP = _config(carry_contact="stop")
 
 
-def test_carry_contact_sets_down_and_tells_the_arm():
-    state = _state(FingerMode.HOLD, last_sample=0.0)
-    out = step(state, _inputs(displacements=_slip(-SLIP), sample=1.0), SET_DOWN,
+def _both_slip(x_AG):
+    return _slip(x_AG, 1) + _slip(x_AG, 2)
+
+
+def test_carry_contact_blocks_holding_and_tells_the_arm():
+    # The hand has risen 20 mm since the grasp (x_AG is down).
+    state = _state(FingerMode.HOLD, last_sample=0.0, x_AG_at_grasp=0.24)
+    out = step(state, _inputs(displacements=_both_slip(-SLIP), sample=1.0), STOP,
                THETA, PHI)
-    assert out.mode == FingerMode.SET_DOWN
+    assert out.mode == FingerMode.BLOCKED
     assert out.status == FingerStatus.CARRY_CONTACT
-    # It opens by loosen_distance, then ends as a release does.
-    for _ in range(round(CONFIG.loosen_distance / (CONFIG.loosen_speed * DT)) + 1):
-        out = step(out, _inputs(sample=1.0), SET_DOWN, THETA, PHI)
-    assert out.mode == FingerMode.RELEASE_ENDED
-    opened = (out.fingertip_x_FG - state.fingertip_x_FG) * [1, -1]
-    np.testing.assert_allclose(opened, CONFIG.loosen_distance, rtol=1e-9)
+    np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
+    # Final: the descent's command and slip do not release it.
+    out = step(out, _inputs(displacements=_both_slip(-SLIP), sample=2.0,
+                            arm_command=ArmCommand.START_RELEASE), STOP, THETA, PHI)
+    assert out.mode == FingerMode.BLOCKED
+    np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
 
 
-@pytest.mark.parametrize("config, command, moved", [
-    (CONFIG, ArmCommand.NONE, False),          # the papers' rule ignores it
-    (SET_DOWN, ArmCommand.START_GRASP, False),  # not carrying yet
-    (SET_DOWN, ArmCommand.NONE, True)])        # the fingers' own push: not contact
-def test_carry_contact_needs_the_rule_a_carry_and_a_settled_sample(config, command, moved):
-    state = _state(FingerMode.HOLD, last_sample=0.0, moved=moved)
-    out = step(state, _inputs(displacements=_slip(-SLIP), sample=1.0,
+@pytest.mark.parametrize("config, command, moved, x_AG_at_grasp", [
+    (CONFIG, ArmCommand.NONE, False, 0.24),          # the papers' rule ignores it
+    (STOP, ArmCommand.START_GRASP, False, 0.24),  # not carrying yet
+    (STOP, ArmCommand.NONE, True, 0.24),         # the fingers' own push: not contact
+    (STOP, ArmCommand.NONE, False, 0.225)])      # risen 5 mm: leaving its floor
+def test_carry_contact_needs_the_rule_a_carry_and_a_settled_sample(config, command, moved,
+                                                                   x_AG_at_grasp):
+    state = _state(FingerMode.HOLD, last_sample=0.0, moved=moved,
+                   x_AG_at_grasp=x_AG_at_grasp)
+    out = step(state, _inputs(displacements=_both_slip(-SLIP), sample=1.0,
                               arm_command=command), config, THETA, PHI)
     assert out.mode == FingerMode.HOLD

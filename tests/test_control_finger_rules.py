@@ -79,14 +79,16 @@ def test_a_finger_predicted_past_F2_opens():
     np.testing.assert_array_equal(rules.passes_limit([1.81, 1.8], 1.8), [True, False])
 
 
-@pytest.mark.parametrize("x_AG, settled, carrying, fires", [
-    (-0.005e-3, True, True, True),    # met something while carried
-    (-0.005e-3, False, True, False),  # the fingers' own push, not slip
-    (-0.005e-3, True, False, False),  # descending: the release rule's business
-    (+0.005e-3, True, True, False),   # sliding out of the grip: the hold re-pushes
-    (-0.003e-3, True, True, False)])  # below dr_L
-def test_carry_contact_is_settled_minus_x_AG_slip_while_carrying(x_AG, settled, carrying,
-                                                                fires):
+@pytest.mark.parametrize("x_AG, settled, carrying, rise, fires", [
+    ((-5, -6), True, True, 0.02, True),    # met something while carried
+    ((-5, -6), False, True, 0.02, False),  # the fingers' own push, not slip
+    ((-5, -6), True, False, 0.02, False),  # descending: the release rule's business
+    ((-5, -6), True, True, 0.005, False),  # still leaving the floor it stood on
+    ((-5, +5), True, True, 0.02, False),   # a twist in the pinch, not a push from below
+    ((+5, +5), True, True, 0.02, False),   # sliding out of the grip: the hold re-pushes
+    ((-3, -3), True, True, 0.02, False)])  # below dr_L
+def test_carry_contact_is_settled_minus_x_AG_slip_on_both_fingers_while_carrying(
+        x_AG, settled, carrying, rise, fires):
     slip_AG = np.zeros((2, 3))
-    slip_AG[0, 0] = x_AG
-    assert rules.carry_contact(slip_AG, DR, settled, carrying) is fires
+    slip_AG[:, 0] = np.array(x_AG) * 1e-6
+    assert rules.carry_contact(slip_AG, DR, settled, carrying, rise, 0.01) is fires

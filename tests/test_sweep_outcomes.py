@@ -23,6 +23,7 @@ def test_a_good_transfer_succeeds():
     ({"emergency_stop_time_s": 12.0}, "emergency_stop"),
     ({"peak_total_normal_force_N": [1.9, 0.5]}, "crushed"),
     ({"lifted": False}, "not_lifted"),
+    ({"carry_contact_time_s": 70.2, "release_time_s": None}, "blocked"),
     ({"dropped": True}, "dropped"),
     ({"release_time_s": None, "release_delay_s": None}, "never_released"),
     ({"release_delay_s": -0.6}, "released_in_air"),

@@ -60,9 +60,8 @@ def compute(signals, scenario):
     mode = signals["finger_controller.mode"][:, 0]
     phase = signals["arm_trajectory.phase"][:, 0]
     grasp_ended = first_time(tc, status == FingerStatus.GRASPING_ENDED)
-    # Loosening, after the descent found the ground or where the carry met something.
-    release = first_time(tc, np.isin(mode, (FingerMode.LOOSEN, FingerMode.SET_DOWN)))
-    carry_contact = first_time(tc, mode == FingerMode.SET_DOWN)
+    release = first_time(tc, mode == FingerMode.LOOSEN)
+    carry_contact = first_time(tc, mode == FingerMode.BLOCKED)
     descend = first_time(tc, phase == ArmPhase.MOVE5)
     emergency = first_time(tc, mode == FingerMode.EMERGENCY_STOP)
 

@@ -9,11 +9,10 @@ Phases (ArmPhase) and their motion, speed and command to the fingers:
     MOVE3         grasping point -> A   slow   NONE (lift)
     MOVE4         A -> B                fast   NONE
     MOVE5         B -> C                slow   START_RELEASE (descend to the ground)
-    WAIT_RELEASE  hold (at C, or where STAND_BY_ARM or CARRY_CONTACT came)
-                                                START_RELEASE
+    WAIT_RELEASE  hold (at C, or where STAND_BY_ARM came)   START_RELEASE
     MOVE6         -> B                  slow   RETURN, after RELEASE_ENDED
     DONE          hold at B                    RETURN
-    HALTED        hold where the finger EMERGENCY_STOP came   NONE
+    HALTED        hold where the finger EMERGENCY_STOP or CARRY_CONTACT came   NONE
     CARRY         hold at B with the object (config.release False: the grasp-and-hold
                   experiments)                 NONE
 Each phase moves at most speed x period per tick and snaps to its waypoint on arrival,
@@ -129,13 +128,10 @@ def arm_step(phase, p_AG_FG, finger_status, config):
     STAND_BY_ARM and starts MOVE3 / MOVE6 on the tick it reads GRASPING_ENDED /
     RELEASE_ENDED.
     """
-    if finger_status == FingerStatus.EMERGENCY_STOP:
+    if finger_status in (FingerStatus.EMERGENCY_STOP, FingerStatus.CARRY_CONTACT):
         return ArmPhase.HALTED, p_AG_FG
     if phase == ArmPhase.WAIT_GRASP and finger_status == FingerStatus.GRASPING_ENDED:
         phase = ArmPhase.MOVE3
-    elif phase in (ArmPhase.MOVE3, ArmPhase.MOVE4) and (
-            finger_status == FingerStatus.CARRY_CONTACT):
-        phase = ArmPhase.WAIT_RELEASE  # the object met something: stop, let it go there
     elif phase in (ArmPhase.MOVE5, ArmPhase.WAIT_RELEASE):
         if finger_status == FingerStatus.RELEASE_ENDED:
             phase = ArmPhase.MOVE6

@@ -20,10 +20,10 @@ Modes (FingerMode) and the transitions `step` makes:
     LOOSEN        --opened by loosen_distance (on that tick)-->          RELEASE_ENDED
     RELEASE_ENDED --arm RETURN-->                                       STANDBY
     HOLD          --carry contact: arm NONE (lifting, to B), -x_AG slip on a settled
-                  sample (carry_contact set_down)-->                    SET_DOWN
-    SET_DOWN      --opened by loosen_distance-->                        RELEASE_ENDED
+                  sample (carry_contact stop)-->                        BLOCKED
     GRASP, CLASSIFY, REPUSH --closing with any F_k >= F2-->             EMERGENCY_STOP
-EMERGENCY_STOP is final: the targets freeze and the arm is told to hold. In HOLD and
+EMERGENCY_STOP is final: the targets freeze and the arm is told to hold; so is BLOCKED,
+holding the object where the carry met something (the arm is told CARRY_CONTACT). In HOLD and
 RELEASE_WATCH, F2 caps the re-push instead: a step is dropped once any F_k >= F2.
 With force_limit predicted, F2 bounds the predicted force instead (finger_rules.py): the
 closing slows below it and a finger predicted past it opens, so it is never reached.
@@ -68,7 +68,7 @@ class FingerMode(enum.IntEnum):
     LOOSEN = 6
     RELEASE_ENDED = 7
     EMERGENCY_STOP = 8
-    SET_DOWN = 9  # opening where the object met something during the carry
+    BLOCKED = 9  # holding where the object met something during the carry, arm stopped
 
 
 MODE_STATUS = {
@@ -81,11 +81,11 @@ MODE_STATUS = {
     FingerMode.LOOSEN: FingerStatus.STAND_BY_ARM,
     FingerMode.RELEASE_ENDED: FingerStatus.RELEASE_ENDED,
     FingerMode.EMERGENCY_STOP: FingerStatus.EMERGENCY_STOP,
-    FingerMode.SET_DOWN: FingerStatus.CARRY_CONTACT,
+    FingerMode.BLOCKED: FingerStatus.CARRY_CONTACT,
 }
 # Modes in which the fingers hold or close on the object: a predicted force limit acts.
 GRIPPING_MODES = (FingerMode.GRASP, FingerMode.CLASSIFY, FingerMode.REPUSH,
-                  FingerMode.HOLD, FingerMode.RELEASE_WATCH)
+                  FingerMode.HOLD, FingerMode.RELEASE_WATCH, FingerMode.BLOCKED)
 
 
 @dc.dataclass
@@ -137,10 +137,13 @@ class FingerControllerConfig:
                             on a hard object while closing)
         force_slowdown_band force_limit predicted: the closing slows linearly over this
                             much below F2 (N)
-        carry_contact       ignore (the papers') or set_down: -x_AG slip while carrying
-                            stops the arm and opens the fingers
+        carry_contact       ignore (the papers') or stop: -x_AG slip while carrying
+                            stops the arm, the fingers keep holding (blocked transfer)
+        carry_clearance     carry_contact stop: the commanded hand's rise since the
+                            grasp (m) before -x_AG slip counts as contact (the grip settles
+                            in the first mm of the lift)
     The papers' rules are the defaults (`paper`); `robust` is force_limit=predicted,
-    carry_contact=set_down.
+    carry_contact=stop.
     """
     period: float = 0.025
     grasp_speed: float = 0.002
@@ -170,6 +173,7 @@ class FingerControllerConfig:
     force_lookahead_samples: float = 2.0
     force_slowdown_band: float = 0.6
     carry_contact: str = "ignore"
+    carry_clearance: float = 0.010
 
     def __post_init__(self):
         self.validate()
@@ -182,7 +186,7 @@ class FingerControllerConfig:
                     "contact_displacement", "soft_target_force", "firm_target_force",
                     "max_force", "hold_max_force", "slip_threshold_grasp",
                     "slip_threshold_release", "force_lookahead_samples",
-                    "force_slowdown_band")
+                    "force_slowdown_band", "carry_clearance")
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f"finger controller: {name} must be > 0, got "
@@ -392,10 +396,11 @@ def step(state, inputs, config, element_theta, element_phi):
     elif mode == FingerMode.RELEASE_WATCH and _release(
             state, inputs, config, forces, shear_S, slip_AG, new_sample, settled):
         mode, repush, loosen = FingerMode.LOOSEN, 0.0, config.loosen_distance
-    elif mode == FingerMode.HOLD and config.carry_contact == "set_down" and rules.carry_contact(
+    elif mode == FingerMode.HOLD and config.carry_contact == "stop" and rules.carry_contact(
             slip_AG, config.slip_threshold_release, settled,
-            inputs.arm_command == ArmCommand.NONE):
-        mode, repush, loosen = FingerMode.SET_DOWN, 0.0, config.loosen_distance
+            inputs.arm_command == ArmCommand.NONE, x_AG_at_grasp - inputs.p_AG_FG[0],
+            config.carry_clearance):
+        mode, repush = FingerMode.BLOCKED, 0.0
     elif mode == FingerMode.RELEASE_ENDED and inputs.arm_command == ArmCommand.RETURN:
         mode = FingerMode.STANDBY
     # Hold: any slip re-pushes (seed 000 §IV step 3), and so does a grip short of its
@@ -420,7 +425,7 @@ def step(state, inputs, config, element_theta, element_phi):
     elif mode in (FingerMode.HOLD, FingerMode.RELEASE_WATCH) and repush > 0.0:
         close = np.full(2, min(repush_step, repush))
         repush = _remaining(repush - close[0])
-    elif mode in (FingerMode.LOOSEN, FingerMode.SET_DOWN):
+    elif mode == FingerMode.LOOSEN:
         close = np.full(2, -min(config.loosen_speed * dt, loosen))
         loosen = _remaining(loosen + close[0])
         if loosen == 0.0:

@@ -38,9 +38,13 @@ Force limits (F2), on every tick the fingers hold or close on the object:
                     force with the fingers still)
 Contact while carrying (HOLD, the arm lifting or moving to B, before the descent):
     ignore          the papers': only the descent watches for the ground
-    set_down        slip toward -x_AG on a settled sample means the object met something:
-                    the fingers tell the arm (FingerStatus.CARRY_CONTACT), which stops,
-                    and open; the object stays on what it met instead of being dragged
+    stop            slip toward -x_AG on both fingers on a settled sample, once the hand
+                    has risen clear of the floor it lifted from, means the object met
+                    something: the fingers tell the arm (FingerStatus.CARRY_CONTACT),
+                    which stops, and keep holding: a blocked transfer, not a dragged
+                    object. Not a set-down: the carry meets a higher surface at its edge
+                    (measured: released there, the paper box and the wood block fell
+                    beside the 45-47 mm table)
 """
 
 import numpy as np
@@ -48,7 +52,7 @@ import numpy as np
 RELEASE_RULES = ("slip_direction", "force_drop", "known_height")
 GRIP_RULES = ("classified", "fixed")
 FORCE_LIMITS = ("measured", "predicted")
-CARRY_CONTACT_RULES = ("ignore", "set_down")
+CARRY_CONTACT_RULES = ("ignore", "stop")
 
 
 def slip_direction_release(slip_AG, threshold):
@@ -112,8 +116,12 @@ def passes_limit(predicted, limit):
     return np.asarray(predicted, dtype=float) > limit
 
 
-def carry_contact(slip_AG, threshold, settled, carrying):
+def carry_contact(slip_AG, threshold, settled, carrying, rise, clearance):
     """The object met something while carried: a settled sample (the fingers did not
-    move during it) shows slip toward -x_AG beyond threshold (m) on either finger,
-    slip_AG (2, 3) m, while the arm carries (lifts or moves to B) the held object."""
-    return bool(carrying and settled and slip_direction_release(slip_AG, threshold))
+    move during it) shows slip toward -x_AG beyond threshold (m) on both fingers,
+    slip_AG (2, 3) m (something pushes the object up through the grip; a twist in the
+    pinch moves the fingers' patches opposite ways), while the arm carries (lifts or
+    moves to B) the held object and the hand has risen by `rise` >= `clearance` (m)
+    since the grasp (below that, the grip still settles as the object leaves its floor)."""
+    return bool(carrying and settled and rise >= clearance
+                and np.all(slip_AG[:, 0] < -threshold))

@@ -15,8 +15,8 @@ Sequence of one transfer:
                                          finger RELEASE_ENDED
     arm  RETURN (MOVE6 ->B)              finger STANDBY
 A finger EMERGENCY_STOP (grip force reached F2) makes the arm hold where it is.
-A finger CARRY_CONTACT (carry_contact=set_down: the object met something while lifted or
-carried to B) makes the arm stop there and wait for RELEASE_ENDED, as after STAND_BY_ARM.
+A finger CARRY_CONTACT (carry_contact=stop: the object met something while lifted or
+carried to B) makes the arm hold where it is too: a blocked transfer.
 """
 
 import enum

@@ -6,6 +6,7 @@ FAILURE_CAUSES = (
     "emergency_stop",  # the finger controller stopped at F2 (measured)
     "crushed",  # a true fingertip force passed F2
     "not_lifted",  # the object never rose 20 mm
+    "blocked",  # the carry met something: the arm stopped, holding it (carry_contact)
     "dropped",  # it slid > 10 mm in the hand or met something before the descent
     "never_released",  # the fingers never loosened
     "released_in_air",  # loosened before the object touched the place surface
@@ -24,6 +25,7 @@ def transfer_outcome(metrics, max_force_N, expected_class=""):
         ("emergency_stop", lambda: metrics.get("emergency_stop_time_s") is not None),
         ("crushed", lambda: max(metrics["peak_total_normal_force_N"]) > max_force_N),
         ("not_lifted", lambda: not metrics["lifted"]),
+        ("blocked", lambda: metrics.get("carry_contact_time_s") is not None),
         ("dropped", lambda: metrics["dropped"]),
         ("never_released", lambda: metrics.get("release_time_s") is None),
         ("released_in_air", lambda: delay is None or delay < 0.0),
