@@ -575,15 +575,17 @@ def test_predicted_limit_slows_the_repush_near_F2():
 @pytest.mark.parametrize("mode", [FingerMode.REPUSH, FingerMode.HOLD,
                                   FingerMode.RELEASE_WATCH])
 def test_predicted_limit_opens_rather_than_pass_F2(mode):
-    """1.5 -> 1.7 N predicts 2.1 N > F2: that finger opens, no emergency stop."""
-    state = _state(mode, last_sample=0.0, sample_forces=np.array([1.5, 1.0]),
+    """1.5 -> 1.7 N predicts 1.9 N > F2 a sample ahead: that finger opens, no emergency
+    stop; finger 2, 1.2 -> 1.45 N, would pass F2 only two samples ahead: it holds."""
+    state = _state(mode, last_sample=0.0, sample_forces=np.array([1.5, 1.2]),
                    repush_remaining=1e-4)
-    out = step(state, _inputs(element_forces=_forces(1.7, 1.0), sample=1.0,
+    out = step(state, _inputs(element_forces=_forces(1.7, 1.45), sample=1.0,
                               stiffness_class=HARD, velocity_ratio=1.0), PREDICTED,
                THETA, PHI)
-    assert out.mode == mode
+    assert out.mode == (FingerMode.HOLD if mode == FingerMode.REPUSH else mode)
     opened = (out.fingertip_x_FG - state.fingertip_x_FG) * [1, -1]
     np.testing.assert_allclose(opened[0], CONFIG.loosen_speed * DT, rtol=1e-12)
+    assert opened[1] <= 0.0
     # The same forces with the papers' limit: no opening (measured 1.7 N < F2).
     paper = step(state, _inputs(element_forces=_forces(1.7, 1.0), sample=1.0,
                                 stiffness_class=HARD, velocity_ratio=1.0), CONFIG,
@@ -626,11 +628,12 @@ def test_carry_contact_blocks_holding_and_tells_the_arm():
     (CONFIG, ArmCommand.NONE, False, 0.24),          # the papers' rule ignores it
     (STOP, ArmCommand.START_GRASP, False, 0.24),  # not carrying yet
     (STOP, ArmCommand.NONE, True, 0.24),         # the fingers' own push: not contact
+    (STOP, ArmCommand.NONE, "before", 0.24),     # the patch relaxing from that push
     (STOP, ArmCommand.NONE, False, 0.225)])      # risen 5 mm: leaving its floor
 def test_carry_contact_needs_the_rule_a_carry_and_a_settled_sample(config, command, moved,
                                                                    x_AG_at_grasp):
-    state = _state(FingerMode.HOLD, last_sample=0.0, moved=moved,
-                   x_AG_at_grasp=x_AG_at_grasp)
+    state = _state(FingerMode.HOLD, last_sample=0.0, moved=moved is True,
+                   moved_before=moved == "before", x_AG_at_grasp=x_AG_at_grasp)
     out = step(state, _inputs(displacements=_both_slip(-SLIP), sample=1.0,
                               arm_command=command), config, THETA, PHI)
     assert out.mode == FingerMode.HOLD

@@ -239,7 +239,9 @@ class FingerControllerState:
     finger's selected slip in AG at the last tick, zero if none or no new sample (m);
     x_AG_at_grasp: the commanded hand x_AG when the grasp started (m; known_height);
     watch_shear_S (2, 3): each finger's summed measured shear in S when the watch for the
-    ground started, release_reference (2,): the grip's load then (N; force_drop)."""
+    ground started, release_reference (2,): the grip's load then (N; force_drop);
+    moved_before: the fingers moved in the sample interval before the last one (the
+    contact patch still relaxes then; carry_contact)."""
     mode: FingerMode
     fingertip_x_FG: np.ndarray
     last_sample: float = -np.inf
@@ -252,6 +254,7 @@ class FingerControllerState:
     x_AG_at_grasp: float = np.nan
     watch_shear_S: np.ndarray = dc.field(default_factory=lambda: np.zeros((2, 3)))
     release_reference: np.ndarray = dc.field(default_factory=lambda: np.zeros(2))
+    moved_before: bool = False
 
     @classmethod
     def initial(cls, config):
@@ -347,6 +350,9 @@ def step(state, inputs, config, element_theta, element_phi):
     # A sample taken while the fingers moved shows their own push (the contact patch
     # spreading), not slip: re-pushing on it would feed back on itself.
     settled = new_sample and not state.moved
+    # ... and for a sample after it the patch still relaxes from that push.
+    calm = settled and not state.moved_before
+    moved_before = state.moved if new_sample else state.moved_before
     slipping = settled and max_displacement > config.slip_threshold_grasp
     # Force-based, so the fingers' own motion does not blind it: checked every sample.
     short_of_margin = new_sample and np.any(
@@ -397,7 +403,7 @@ def step(state, inputs, config, element_theta, element_phi):
             state, inputs, config, forces, shear_S, slip_AG, new_sample, settled):
         mode, repush, loosen = FingerMode.LOOSEN, 0.0, config.loosen_distance
     elif mode == FingerMode.HOLD and config.carry_contact == "stop" and rules.carry_contact(
-            slip_AG, config.slip_threshold_release, settled,
+            slip_AG, config.slip_threshold_release, calm,
             inputs.arm_command == ArmCommand.NONE, x_AG_at_grasp - inputs.p_AG_FG[0],
             config.carry_clearance):
         mode, repush = FingerMode.BLOCKED, 0.0
@@ -436,7 +442,10 @@ def step(state, inputs, config, element_theta, element_phi):
         if mode in (FingerMode.GRASP, FingerMode.CLASSIFY, FingerMode.REPUSH):
             close = close * rules.closing_scale(forces_ahead, config.max_force,
                                                 config.force_slowdown_band)
-        close = np.where(rules.passes_limit(forces_ahead, config.max_force),
+        # Opening acts on the one-sample prediction: the rise a finished re-push step
+        # showed does not go on for two samples, and opening on it cycles the grip.
+        close = np.where(rules.passes_limit(rules.predicted_force(
+            sample_forces, previous_sample_forces, 1.0), config.max_force),
                          -config.loosen_speed * dt, close)
     elif np.any(close > 0.0) and forces.max() >= config.max_force:
         if mode in (FingerMode.HOLD, FingerMode.RELEASE_WATCH):
@@ -450,7 +459,8 @@ def step(state, inputs, config, element_theta, element_phi):
     moved = bool(np.any(close != 0.0)) or (state.moved and not new_sample)
     return FingerControllerState(mode, x, inputs.sample, repush, loosen, moved,
                                  sample_forces, previous_sample_forces, slip_AG,
-                                 x_AG_at_grasp, watch_shear_S, release_reference)
+                                 x_AG_at_grasp, watch_shear_S, release_reference,
+                                 moved_before)
 
 
 class FingerController(PeriodicStep):

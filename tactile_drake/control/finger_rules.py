@@ -33,9 +33,10 @@ Force limits (F2), on every tick the fingers hold or close on the object:
                     two samples' rise (the object's stiffness x the closing speed, as the
                     sensor sees it): the closing slows linearly over a band below F2 and
                     stops at it, a hold re-push step starts only while the prediction is
-                    below the hold limit, and a finger whose prediction passes F2 opens
-                    (an outside load, e.g. the object pressed on a table, can raise the
-                    force with the fingers still)
+                    below the hold limit, and a finger whose force predicted one sample
+                    ahead passes F2 opens (an outside load, e.g. the object pressed on a
+                    table, can raise the force with the fingers still; two samples ahead
+                    opened after every hold re-push step of the wood block, a cycle)
 Contact while carrying (HOLD, the arm lifting or moving to B, before the descent):
     ignore          the papers': only the descent watches for the ground
     stop            slip toward -x_AG on both fingers on a settled sample, once the hand
@@ -118,7 +119,7 @@ def passes_limit(predicted, limit):
 
 def carry_contact(slip_AG, threshold, settled, carrying, rise, clearance):
     """The object met something while carried: a settled sample (the fingers did not
-    move during it) shows slip toward -x_AG beyond threshold (m) on both fingers,
+    move during it nor during the one before: the patch relaxes after a push) shows slip toward -x_AG beyond threshold (m) on both fingers,
     slip_AG (2, 3) m (something pushes the object up through the grip; a twist in the
     pinch moves the fingers' patches opposite ways), while the arm carries (lifts or
     moves to B) the held object and the hand has risen by `rise` >= `clearance` (m)
