@@ -14,9 +14,15 @@ parameters:
   scene.object_mass_scale: !Uniform {min: 0.5, max: 3.0}
   fingertip.friction: !Uniform {min: 0.5, max: 1.0}
   random_seed: !IntegerRange {min: 0, max: 1000000}
-# The papers' rule first: every other variant is compared with it pair by pair.
+# The papers' rules first: every other variant is compared with it pair by pair. The
+# default controller (robust: F2 on the predicted force, a carry contact halts the arm)
+# next; the baselines change one of the papers' rules.
 variants:
-  slip_direction: []
-  force_drop: ["finger_controller.release=force_drop"]
-  known_height: ["finger_controller.release=known_height"]
-  fixed_grip: ["finger_controller.grip=fixed"]
+  paper: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore"]
+  robust: []
+  force_drop: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
+               "finger_controller.release=force_drop"]
+  known_height: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
+                 "finger_controller.release=known_height"]
+  fixed_grip: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
+               "finger_controller.grip=fixed"]

@@ -23,7 +23,8 @@ PHI = np.concatenate([[0.0], np.linspace(0, 2 * np.pi, 8, endpoint=False),
                       np.linspace(0, 2 * np.pi, 16, endpoint=False)])
 GRASP_Q = np.array([[0.0, np.pi / 2, np.pi / 2]] * 2)  # poles face each other
 R_AG_FG = frames.R_y(np.pi / 2)  # fingers point down: z_FG = +x_AG
-CONFIG = FingerControllerConfig()
+# The papers' rules (the `paper` preset); the robust ones are tested at the end.
+CONFIG = FingerControllerConfig(force_limit="measured", carry_contact="ignore")
 DT = CONFIG.period
 SOFT, HARD = STIFFNESS_CLASSES.index("soft"), STIFFNESS_CLASSES.index("hard")
 SLIP = 0.01e-3  # m, a per-sample displacement well above dr_G = dr_L = 0.004 mm
@@ -540,6 +541,11 @@ def test_system_known_height_release_reads_the_hand_port():
 # The robust rules (force_limit=predicted, carry_contact=set_down) in the state machine.
 
 PREDICTED = _config(force_limit="predicted")
+
+
+def test_the_robust_rules_are_the_default():
+    default = FingerControllerConfig()
+    assert (default.force_limit, default.carry_contact) == ("predicted", "stop")
 
 
 def test_the_robust_rule_settings_are_validated_by_name():

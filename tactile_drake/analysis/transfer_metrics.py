@@ -97,11 +97,14 @@ def compute(signals, scenario):
                      if release is not None and ground_contact is not None else None)
     peak_true = [float(d.max()) for d in dome]
     F2 = scenario.finger_controller.max_force
-    measured_totals, peak_element = [], []
+    measured_totals, peak_element, at_stop = [], [], None
     for name in SENSORS:
-        _, F = element_signal(signals, name, "measured_forces")
+        t_F, F = element_signal(signals, name, "measured_forces")
         measured_totals.append(float(F[:, :, 2].sum(axis=1).max()))
         peak_element.append(float(F[:, :, 2].max()))
+        if emergency is not None:  # why it stopped: the reading the controller acted on
+            at_stop = (at_stop or []) + [float(sample_at(t_F, F[:, :, 2].sum(axis=1),
+                                                         emergency))]
     cls = int(signals["stiffness_classifier.stiffness_class"][-1, 0])
 
     t1, x1 = slip_x_AG(signals, scenario, 1)
@@ -123,6 +126,7 @@ def compute(signals, scenario):
         "dropped": dropped,
         "released_on_ground": released_on_ground,
         "emergency_stop_time_s": emergency,
+        "emergency_stop_measured_force_N": at_stop,
         "carry_contact_time_s": carry_contact,
         "stiffness_class": STIFFNESS_CLASSES[cls] if cls >= 0 else "unclassified",
         "grasp_ended_time_s": grasp_ended,

@@ -2,7 +2,9 @@
 classify stiffness, re-push to the grasp force, hold against slip, and release when the
 slip seen in the arm frame AG turns toward -x_AG (the object touched the ground). The
 release and grip rules are exchangeable (config `release`, `grip`; finger_rules.py): the
-papers' rules are the defaults, the others are baselines to compare them against.
+papers' rules are the defaults, the others are baselines to compare them against. Two
+rules beyond the papers guard the force limit and the carry (config `force_limit`,
+`carry_contact`; finger_rules.py): they are on by default; `paper` turns them off.
 
 Modes (FingerMode) and the transitions `step` makes:
     STANDBY       --arm START_GRASP-->                                  GRASP
@@ -142,8 +144,8 @@ class FingerControllerConfig:
         carry_clearance     carry_contact stop: the commanded hand's rise since the
                             grasp (m) before -x_AG slip counts as contact (the grip settles
                             in the first mm of the lift)
-    The papers' rules are the defaults (`paper`); `robust` is force_limit=predicted,
-    carry_contact=stop.
+    The defaults are the robust rules (force_limit=predicted, carry_contact=stop); the
+    papers' rules exactly (`paper`) are force_limit=measured, carry_contact=ignore.
     """
     period: float = 0.025
     grasp_speed: float = 0.002
@@ -169,10 +171,10 @@ class FingerControllerConfig:
     believed_place_surface_height_mm: float = 20.0  # SceneConfig's nominal default
     grip: str = "classified"
     fixed_grip_force: float = 1.2
-    force_limit: str = "measured"
+    force_limit: str = "predicted"
     force_lookahead_samples: float = 2.0
     force_slowdown_band: float = 0.6
-    carry_contact: str = "ignore"
+    carry_contact: str = "stop"
     carry_clearance: float = 0.010
 
     def __post_init__(self):

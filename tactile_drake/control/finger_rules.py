@@ -1,7 +1,11 @@
 """The finger controller's exchangeable rules, each a pure decision on fixed inputs: when
 to release (the papers' slip direction, or a baseline without the frame chain or without
-touch) and how to grip (the papers' classified grasp force, or a fixed one). The state
-machine (finger_controller.step) picks one of each by the config's `release` and `grip`.
+touch), how to grip (the papers' classified grasp force, or a fixed one), how to keep F2
+(on the measured force as the papers, or on a predicted one) and what contact during the
+carry means (nothing as in the papers, or a blocked transfer). The state machine
+(finger_controller.step) picks one of each by the config's `release`, `grip`,
+`force_limit` and `carry_contact`; the papers' rules exactly (`paper`) are
+slip_direction, classified, measured, ignore.
 
 Release rules, asked while watching for the ground (RELEASE_WATCH):
     slip_direction  seed 000 §IV step 5: the selected slip, taken to AG, points toward
