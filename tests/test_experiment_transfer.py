@@ -106,3 +106,41 @@ def test_default_scenario_is_the_papers():
     assert scenario.duration_s == 120.0
     assert scenario.sensor.period == 0.1
     assert scenario.finger_controller.period == scenario.arm_trajectory.period == 0.025
+
+
+PAPER = ("finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore")
+
+
+@pytest.mark.slow
+def test_the_default_keeps_the_true_force_within_F2_where_the_papers_pass_it(
+        tmp_path_factory):
+    """The wood block at yaw 8 deg: the papers' rules, acting on the 100 ms-old measured
+    force, reach a true 1.83 N; the predicted force limit stays below F2."""
+    scene = ("scene.object=wood_block", "scene.object_yaw_deg=8")
+    paper, _ = _run(tmp_path_factory, *scene, *PAPER)
+    robust, _ = _run(tmp_path_factory, *scene)
+    assert max(paper["peak_total_normal_force_N"]) > F2 and not paper["success"]
+    _assert_successful(robust)
+
+
+@pytest.mark.slow
+def test_a_carry_that_meets_a_high_table_is_blocked_not_dragged(tmp_path_factory):
+    """A 45 mm table is higher than the carry clears: the arm halts with the box held."""
+    metrics, out = _run(tmp_path_factory, "scene.object=paper_box",
+                        "scene.place_surface_height_mm=45")
+    assert metrics["carry_contact_time_s"] is not None
+    assert metrics["release_time_s"] is None and not metrics["success"]
+    assert max(metrics["peak_total_normal_force_N"]) <= F2
+    assert metrics["max_slip_while_held_mm"] < 1.0  # not dragged through the grip
+
+
+@pytest.mark.slow
+def test_an_emergency_stop_says_which_force_stopped_it(tmp_path_factory):
+    """The papers' F2 stop, provoked by an F2 of 0.3 N, passed while the fingers still
+    close at v0 on the wood block: the metrics give the measured forces it acted on."""
+    metrics, _ = _run(tmp_path_factory, "scene.object=wood_block", *PAPER, *(
+        f"finger_controller.{name}={value}" for name, value in (
+            ("max_force", 0.3), ("soft_target_force", 0.25), ("firm_target_force", 0.3),
+            ("hold_max_force", 0.3), ("fixed_grip_force", 0.3))))
+    assert metrics["emergency_stop_time_s"] is not None
+    assert max(metrics["emergency_stop_measured_force_N"]) >= 0.3

@@ -102,9 +102,12 @@ def compute(signals, scenario):
         t_F, F = element_signal(signals, name, "measured_forces")
         measured_totals.append(float(F[:, :, 2].sum(axis=1).max()))
         peak_element.append(float(F[:, :, 2].max()))
-        if emergency is not None:  # why it stopped: the reading the controller acted on
-            at_stop = (at_stop or []) + [float(sample_at(t_F, F[:, :, 2].sum(axis=1),
-                                                         emergency))]
+        if emergency is not None:
+            # Why it stopped: the reading it acted on. A log entry holds the value
+            # before that instant's updates, so that sample is logged at or after the
+            # stop.
+            i = min(np.searchsorted(t_F, emergency), len(t_F) - 1)
+            at_stop = (at_stop or []) + [float(F[i, :, 2].sum())]
     cls = int(signals["stiffness_classifier.stiffness_class"][-1, 0])
 
     t1, x1 = slip_x_AG(signals, scenario, 1)
