@@ -97,6 +97,14 @@ def test_stops_descending_on_stand_by_arm_and_returns_after_release_ended():
     assert abs((ticks + 1) * DT - _distance(stopped_at, CONFIG.p_AG_B) / 0.002) <= DT
 
 
+@pytest.mark.parametrize("phase", [ArmPhase.MOVE3, ArmPhase.MOVE4])
+def test_carry_contact_stops_the_carry_for_good(phase):
+    p = np.array(CONFIG.p_AG_A)
+    phase, p1 = arm_step(phase, p, FingerStatus.CARRY_CONTACT, CONFIG)
+    assert phase == ArmPhase.HALTED and np.array_equal(p1, p)
+    assert arm_step(phase, p1, FingerStatus.RELEASE_ENDED, CONFIG) == (phase, p1)
+
+
 def test_reaching_C_without_release_waits_there():
     _, phase, p = _run_until(ArmPhase.MOVE5, np.array(CONFIG.p_AG_B),
                              FingerStatus.RELEASING, ArmPhase.WAIT_RELEASE)

@@ -23,7 +23,8 @@ PHI = np.concatenate([[0.0], np.linspace(0, 2 * np.pi, 8, endpoint=False),
                       np.linspace(0, 2 * np.pi, 16, endpoint=False)])
 GRASP_Q = np.array([[0.0, np.pi / 2, np.pi / 2]] * 2)  # poles face each other
 R_AG_FG = frames.R_y(np.pi / 2)  # fingers point down: z_FG = +x_AG
-CONFIG = FingerControllerConfig()
+# The papers' rules (the `paper` preset); the robust ones are tested at the end.
+CONFIG = FingerControllerConfig(force_limit="measured", carry_contact="ignore")
 DT = CONFIG.period
 SOFT, HARD = STIFFNESS_CLASSES.index("soft"), STIFFNESS_CLASSES.index("hard")
 SLIP = 0.01e-3  # m, a per-sample displacement well above dr_G = dr_L = 0.004 mm
@@ -534,3 +535,111 @@ def test_system_known_height_release_reads_the_hand_port():
                                               x_AG_at_grasp=0.22))
     simulator.AdvanceTo(0.0)
     assert system.GetOutputPort("mode").Eval(context)[0] == FingerMode.LOOSEN
+
+
+# ---------------------------------------------------------------------------------------
+# The robust rules (force_limit=predicted, carry_contact=set_down) in the state machine.
+
+PREDICTED = _config(force_limit="predicted")
+
+
+def test_the_robust_rules_are_the_default():
+    default = FingerControllerConfig()
+    assert (default.force_limit, default.carry_contact) == ("predicted", "stop")
+
+
+def test_the_robust_rule_settings_are_validated_by_name():
+    with pytest.raises(ValueError, match="force_limit must be one of measured, predicted"):
+        FingerControllerConfig(force_limit="true")
+    with pytest.raises(ValueError, match="carry_contact must be one of ignore, stop"):
+        FingerControllerConfig(carry_contact="set_down")
+    with pytest.raises(ValueError, match="force_slowdown_band must be > 0"):
+        FingerControllerConfig(force_slowdown_band=0.0)
+
+
+def test_predicted_limit_slows_the_repush_near_F2():
+    # Finger 1 rose 0.95 -> 1.05 N: predicted 1.25 N, past the firm target 1.2 N (the
+    # papers' one-sample extrapolation, 1.15 N, is not), so it stops; finger 2 rose
+    # 0.3 -> 0.5 N: predicted 0.9 N, below the band, full speed.
+    state = _state(FingerMode.REPUSH, last_sample=0.0,
+                   sample_forces=np.array([0.95, 0.3]))
+    out = step(state, _inputs(element_forces=_forces(1.05, 0.5), sample=1.0,
+                              stiffness_class=HARD, velocity_ratio=1.0), PREDICTED,
+               THETA, PHI)
+    closed = (state.fingertip_x_FG - out.fingertip_x_FG) * [1, -1]
+    np.testing.assert_allclose(closed, [0.0, CONFIG.repush_speed * DT], rtol=1e-12)
+    # Closing in GRASP with a steep rise toward F2: 1.2 -> 1.35 N predicts 1.65 N, a
+    # quarter of the band left, so a quarter of v0.
+    state = _state(FingerMode.GRASP, last_sample=0.0, sample_forces=np.array([1.2, 0.0]))
+    out = step(state, _inputs(element_forces=_forces(1.35, 0.0), sample=1.0), PREDICTED,
+               THETA, PHI)
+    closed = (state.fingertip_x_FG - out.fingertip_x_FG) * [1, -1]
+    np.testing.assert_allclose(closed, np.array([0.25, 1.0]) * CONFIG.grasp_speed * DT,
+                               rtol=1e-9)
+
+
+@pytest.mark.parametrize("mode", [FingerMode.REPUSH, FingerMode.HOLD,
+                                  FingerMode.RELEASE_WATCH])
+def test_predicted_limit_opens_rather_than_pass_F2(mode):
+    """1.5 -> 1.7 N predicts 1.9 N > F2 a sample ahead: that finger opens, no emergency
+    stop; finger 2, 1.2 -> 1.45 N, would pass F2 only two samples ahead: it holds."""
+    state = _state(mode, last_sample=0.0, sample_forces=np.array([1.5, 1.2]),
+                   repush_remaining=1e-4)
+    out = step(state, _inputs(element_forces=_forces(1.7, 1.45), sample=1.0,
+                              stiffness_class=HARD, velocity_ratio=1.0), PREDICTED,
+               THETA, PHI)
+    assert out.mode == (FingerMode.HOLD if mode == FingerMode.REPUSH else mode)
+    opened = (out.fingertip_x_FG - state.fingertip_x_FG) * [1, -1]
+    np.testing.assert_allclose(opened[0], CONFIG.loosen_speed * DT, rtol=1e-12)
+    assert opened[1] <= 0.0
+    # The same forces with the papers' limit: no opening (measured 1.7 N < F2).
+    paper = step(state, _inputs(element_forces=_forces(1.7, 1.0), sample=1.0,
+                                stiffness_class=HARD, velocity_ratio=1.0), CONFIG,
+                 THETA, PHI)
+    assert ((paper.fingertip_x_FG - state.fingertip_x_FG) * [1, -1])[0] <= 0.0
+
+
+def test_predicted_limit_starts_no_hold_repush_whose_prediction_is_high():
+    # Measured 1.3 N < hold_max_force 1.4 N, but rising 0.1 N a sample: predicted 1.5 N.
+    state = _state(FingerMode.HOLD, last_sample=0.0, sample_forces=np.array([1.2, 1.2]))
+    inputs = _inputs(element_forces=_forces(1.3, 1.3), displacements=_slip(+SLIP),
+                     sample=1.0, velocity_ratio=1.0)
+    assert step(state, inputs, PREDICTED, THETA, PHI).repush_remaining == 0.0
+    assert step(state, inputs, CONFIG, THETA, PHI).repush_remaining > 0.0
+
+
+STOP = _config(carry_contact="stop")
+
+
+def _both_slip(x_AG):
+    return _slip(x_AG, 1) + _slip(x_AG, 2)
+
+
+def test_carry_contact_blocks_holding_and_tells_the_arm():
+    # The hand has risen 20 mm since the grasp (x_AG is down).
+    state = _state(FingerMode.HOLD, last_sample=0.0, x_AG_at_grasp=0.24)
+    out = step(state, _inputs(displacements=_both_slip(-SLIP), sample=1.0), STOP,
+               THETA, PHI)
+    assert out.mode == FingerMode.BLOCKED
+    assert out.status == FingerStatus.CARRY_CONTACT
+    np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
+    # Final: the descent's command and slip do not release it.
+    out = step(out, _inputs(displacements=_both_slip(-SLIP), sample=2.0,
+                            arm_command=ArmCommand.START_RELEASE), STOP, THETA, PHI)
+    assert out.mode == FingerMode.BLOCKED
+    np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
+
+
+@pytest.mark.parametrize("config, command, moved, x_AG_at_grasp", [
+    (CONFIG, ArmCommand.NONE, False, 0.24),          # the papers' rule ignores it
+    (STOP, ArmCommand.START_GRASP, False, 0.24),  # not carrying yet
+    (STOP, ArmCommand.NONE, True, 0.24),         # the fingers' own push: not contact
+    (STOP, ArmCommand.NONE, "before", 0.24),     # the patch relaxing from that push
+    (STOP, ArmCommand.NONE, False, 0.225)])      # risen 5 mm: leaving its floor
+def test_carry_contact_needs_the_rule_a_carry_and_a_settled_sample(config, command, moved,
+                                                                   x_AG_at_grasp):
+    state = _state(FingerMode.HOLD, last_sample=0.0, moved=moved is True,
+                   moved_before=moved == "before", x_AG_at_grasp=x_AG_at_grasp)
+    out = step(state, _inputs(displacements=_both_slip(-SLIP), sample=1.0,
+                              arm_command=command), config, THETA, PHI)
+    assert out.mode == FingerMode.HOLD

@@ -12,7 +12,7 @@ Phases (ArmPhase) and their motion, speed and command to the fingers:
     WAIT_RELEASE  hold (at C, or where STAND_BY_ARM came)   START_RELEASE
     MOVE6         -> B                  slow   RETURN, after RELEASE_ENDED
     DONE          hold at B                    RETURN
-    HALTED        hold where the finger EMERGENCY_STOP came   NONE
+    HALTED        hold where the finger EMERGENCY_STOP or CARRY_CONTACT came   NONE
     CARRY         hold at B with the object (config.release False: the grasp-and-hold
                   experiments)                 NONE
 Each phase moves at most speed x period per tick and snaps to its waypoint on arrival,
@@ -128,7 +128,7 @@ def arm_step(phase, p_AG_FG, finger_status, config):
     STAND_BY_ARM and starts MOVE3 / MOVE6 on the tick it reads GRASPING_ENDED /
     RELEASE_ENDED.
     """
-    if finger_status == FingerStatus.EMERGENCY_STOP:
+    if finger_status in (FingerStatus.EMERGENCY_STOP, FingerStatus.CARRY_CONTACT):
         return ArmPhase.HALTED, p_AG_FG
     if phase == ArmPhase.WAIT_GRASP and finger_status == FingerStatus.GRASPING_ENDED:
         phase = ArmPhase.MOVE3

@@ -2,7 +2,9 @@
 classify stiffness, re-push to the grasp force, hold against slip, and release when the
 slip seen in the arm frame AG turns toward -x_AG (the object touched the ground). The
 release and grip rules are exchangeable (config `release`, `grip`; finger_rules.py): the
-papers' rules are the defaults, the others are baselines to compare them against.
+papers' rules are the defaults, the others are baselines to compare them against. Two
+rules beyond the papers guard the force limit and the carry (config `force_limit`,
+`carry_contact`; finger_rules.py): they are on by default; `paper` turns them off.
 
 Modes (FingerMode) and the transitions `step` makes:
     STANDBY       --arm START_GRASP-->                                  GRASP
@@ -19,9 +21,14 @@ Modes (FingerMode) and the transitions `step` makes:
     RELEASE_WATCH --+x_AG slip (new sample)--> re-push one step, stays  RELEASE_WATCH
     LOOSEN        --opened by loosen_distance (on that tick)-->          RELEASE_ENDED
     RELEASE_ENDED --arm RETURN-->                                       STANDBY
+    HOLD          --carry contact: arm NONE (lifting, to B), -x_AG slip on a settled
+                  sample (carry_contact stop)-->                        BLOCKED
     GRASP, CLASSIFY, REPUSH --closing with any F_k >= F2-->             EMERGENCY_STOP
-EMERGENCY_STOP is final: the targets freeze and the arm is told to hold. In HOLD and
+EMERGENCY_STOP is final: the targets freeze and the arm is told to hold; so is BLOCKED,
+holding the object where the carry met something (the arm is told CARRY_CONTACT). In HOLD and
 RELEASE_WATCH, F2 caps the re-push instead: a step is dropped once any F_k >= F2.
+With force_limit predicted, F2 bounds the predicted force instead (finger_rules.py): the
+closing slows below it and a finger predicted past it opens, so it is never reached.
 
 Motion: each finger's fingertip (dome centre) target moves along x_FG; finger 1 closes
 toward -x_FG, finger 2 toward +x_FG (seed 000 Table 2). GRASP and CLASSIFY close at v0
@@ -63,6 +70,7 @@ class FingerMode(enum.IntEnum):
     LOOSEN = 6
     RELEASE_ENDED = 7
     EMERGENCY_STOP = 8
+    BLOCKED = 9  # holding where the object met something during the carry, arm stopped
 
 
 MODE_STATUS = {
@@ -75,7 +83,11 @@ MODE_STATUS = {
     FingerMode.LOOSEN: FingerStatus.STAND_BY_ARM,
     FingerMode.RELEASE_ENDED: FingerStatus.RELEASE_ENDED,
     FingerMode.EMERGENCY_STOP: FingerStatus.EMERGENCY_STOP,
+    FingerMode.BLOCKED: FingerStatus.CARRY_CONTACT,
 }
+# Modes in which the fingers hold or close on the object: a predicted force limit acts.
+GRIPPING_MODES = (FingerMode.GRASP, FingerMode.CLASSIFY, FingerMode.REPUSH,
+                  FingerMode.HOLD, FingerMode.RELEASE_WATCH, FingerMode.BLOCKED)
 
 
 @dc.dataclass
@@ -121,6 +133,19 @@ class FingerControllerConfig:
                             target: the force the classified grip puts on the medium and
                             hard objects, so it holds every object the papers' grip holds,
                             squeezing the soft ones harder
+        force_limit         measured (the papers') or predicted: how F2 is enforced
+        force_lookahead_samples  force_limit predicted: samples ahead the force is
+                            predicted (the reading lags the true force by ~1.5 samples
+                            on a hard object while closing)
+        force_slowdown_band force_limit predicted: the closing slows linearly over this
+                            much below F2 (N)
+        carry_contact       ignore (the papers') or stop: -x_AG slip while carrying
+                            stops the arm, the fingers keep holding (blocked transfer)
+        carry_clearance     carry_contact stop: the commanded hand's rise since the
+                            grasp (m) before -x_AG slip counts as contact (the grip settles
+                            in the first mm of the lift)
+    The defaults are the robust rules (force_limit=predicted, carry_contact=stop); the
+    papers' rules exactly (`paper`) are force_limit=measured, carry_contact=ignore.
     """
     period: float = 0.025
     grasp_speed: float = 0.002
@@ -146,6 +171,11 @@ class FingerControllerConfig:
     believed_place_surface_height_mm: float = 20.0  # SceneConfig's nominal default
     grip: str = "classified"
     fixed_grip_force: float = 1.2
+    force_limit: str = "predicted"
+    force_lookahead_samples: float = 2.0
+    force_slowdown_band: float = 0.6
+    carry_contact: str = "stop"
+    carry_clearance: float = 0.010
 
     def __post_init__(self):
         self.validate()
@@ -157,12 +187,15 @@ class FingerControllerConfig:
                     "loosen_distance", "hold_repush_distance", "contact_force",
                     "contact_displacement", "soft_target_force", "firm_target_force",
                     "max_force", "hold_max_force", "slip_threshold_grasp",
-                    "slip_threshold_release")
+                    "slip_threshold_release", "force_lookahead_samples",
+                    "force_slowdown_band", "carry_clearance")
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f"finger controller: {name} must be > 0, got "
                                  f"{getattr(self, name)}")
-        for name, valid in (("release", rules.RELEASE_RULES), ("grip", rules.GRIP_RULES)):
+        for name, valid in (("release", rules.RELEASE_RULES), ("grip", rules.GRIP_RULES),
+                            ("force_limit", rules.FORCE_LIMITS),
+                            ("carry_contact", rules.CARRY_CONTACT_RULES)):
             if getattr(self, name) not in valid:
                 raise ValueError(f"finger controller: {name} must be one of "
                                  f"{', '.join(valid)}, got '{getattr(self, name)}'")
@@ -208,7 +241,9 @@ class FingerControllerState:
     finger's selected slip in AG at the last tick, zero if none or no new sample (m);
     x_AG_at_grasp: the commanded hand x_AG when the grasp started (m; known_height);
     watch_shear_S (2, 3): each finger's summed measured shear in S when the watch for the
-    ground started, release_reference (2,): the grip's load then (N; force_drop)."""
+    ground started, release_reference (2,): the grip's load then (N; force_drop);
+    moved_before: the fingers moved in the sample interval before the last one (the
+    contact patch still relaxes then; carry_contact)."""
     mode: FingerMode
     fingertip_x_FG: np.ndarray
     last_sample: float = -np.inf
@@ -221,6 +256,7 @@ class FingerControllerState:
     x_AG_at_grasp: float = np.nan
     watch_shear_S: np.ndarray = dc.field(default_factory=lambda: np.zeros((2, 3)))
     release_reference: np.ndarray = dc.field(default_factory=lambda: np.zeros(2))
+    moved_before: bool = False
 
     @classmethod
     def initial(cls, config):
@@ -316,6 +352,9 @@ def step(state, inputs, config, element_theta, element_phi):
     # A sample taken while the fingers moved shows their own push (the contact patch
     # spreading), not slip: re-pushing on it would feed back on itself.
     settled = new_sample and not state.moved
+    # ... and for a sample after it the patch still relaxes from that push.
+    calm = settled and not state.moved_before
+    moved_before = state.moved if new_sample else state.moved_before
     slipping = settled and max_displacement > config.slip_threshold_grasp
     # Force-based, so the fingers' own motion does not blind it: checked every sample.
     short_of_margin = new_sample and np.any(
@@ -341,6 +380,11 @@ def step(state, inputs, config, element_theta, element_phi):
     if new_sample:
         sample_forces, previous_sample_forces = forces, state.sample_forces
     forces_ahead = 2.0 * sample_forces - previous_sample_forces
+    predicting = config.force_limit == "predicted"
+    if predicting:  # F2 bounds the prediction; the re-push stops on it too
+        forces_ahead = rules.predicted_force(sample_forces, previous_sample_forces,
+                                             config.force_lookahead_samples)
+    hold_force = forces_ahead if predicting else forces
 
     if mode == FingerMode.STANDBY and inputs.arm_command == ArmCommand.START_GRASP:
         mode, x_AG_at_grasp = FingerMode.GRASP, float(inputs.p_AG_FG[0])
@@ -360,6 +404,11 @@ def step(state, inputs, config, element_theta, element_phi):
     elif mode == FingerMode.RELEASE_WATCH and _release(
             state, inputs, config, forces, shear_S, slip_AG, new_sample, settled):
         mode, repush, loosen = FingerMode.LOOSEN, 0.0, config.loosen_distance
+    elif mode == FingerMode.HOLD and config.carry_contact == "stop" and rules.carry_contact(
+            slip_AG, config.slip_threshold_release, calm,
+            inputs.arm_command == ArmCommand.NONE, x_AG_at_grasp - inputs.p_AG_FG[0],
+            config.carry_clearance):
+        mode, repush = FingerMode.BLOCKED, 0.0
     elif mode == FingerMode.RELEASE_ENDED and inputs.arm_command == ArmCommand.RETURN:
         mode = FingerMode.STANDBY
     # Hold: any slip re-pushes (seed 000 §IV step 3), and so does a grip short of its
@@ -372,7 +421,7 @@ def step(state, inputs, config, element_theta, element_phi):
     if ((mode == FingerMode.HOLD
          and (below_target or (slip_repush and (slipping or short_of_margin))))
             or (mode == FingerMode.RELEASE_WATCH and slip_repush and slipping_out)):
-        if forces.max() < config.hold_max_force:
+        if hold_force.max() < config.hold_max_force:
             repush = config.hold_repush_distance
 
     # Closing distance of each finger this tick (m; negative opens).
@@ -391,7 +440,16 @@ def step(state, inputs, config, element_theta, element_phi):
             mode = FingerMode.RELEASE_ENDED
     else:
         close = np.zeros(2)
-    if np.any(close > 0.0) and forces.max() >= config.max_force:
+    if predicting and mode in GRIPPING_MODES:
+        if mode in (FingerMode.GRASP, FingerMode.CLASSIFY, FingerMode.REPUSH):
+            close = close * rules.closing_scale(forces_ahead, config.max_force,
+                                                config.force_slowdown_band)
+        # Opening acts on the one-sample prediction: the rise a finished re-push step
+        # showed does not go on for two samples, and opening on it cycles the grip.
+        close = np.where(rules.passes_limit(rules.predicted_force(
+            sample_forces, previous_sample_forces, 1.0), config.max_force),
+                         -config.loosen_speed * dt, close)
+    elif np.any(close > 0.0) and forces.max() >= config.max_force:
         if mode in (FingerMode.HOLD, FingerMode.RELEASE_WATCH):
             close, repush = np.zeros(2), 0.0  # F2 caps the hold re-push
         else:
@@ -403,7 +461,8 @@ def step(state, inputs, config, element_theta, element_phi):
     moved = bool(np.any(close != 0.0)) or (state.moved and not new_sample)
     return FingerControllerState(mode, x, inputs.sample, repush, loosen, moved,
                                  sample_forces, previous_sample_forces, slip_AG,
-                                 x_AG_at_grasp, watch_shear_S, release_reference)
+                                 x_AG_at_grasp, watch_shear_S, release_reference,
+                                 moved_before)
 
 
 class FingerController(PeriodicStep):
