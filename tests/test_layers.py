@@ -13,7 +13,7 @@ LAYERS = (
     # No project imports but each other's: exceptions, geometry, the paper's frames, the
     # object table, closed-form IK, the profile, contact bookkeeping, timing, models,
     # the pours' mass schedule.
-    ("base", ("errors", "arm_geometry", "frames", "objects", "sinusoid_profile",
+    ("base", ("errors", "typed_yaml", "arm_geometry", "frames", "objects", "sinusoid_profile",
               "kinematics", "contact_summary", "profiling", "model_package", "pours")),
     # Pure maths and thin LeafSystems; the truth probe is one more LeafSystem.
     ("systems", ("sensor", "control", "truth_probe")),

@@ -75,6 +75,7 @@ def test_set_overrides_the_spec_and_changes_its_fingerprint(tmp_path):
 @pytest.mark.parametrize("text,message", [
     ("trials: 0\nvariants: {a: []}\n", "'trials' must be an integer >= 1"),
     ("trails: 3\n", "unknown sweep spec key 'trails'"),
+    ("trials: 3\ntrials: 4\nvariants: {a: []}\n", "duplicate key 'trials' (line 2"),
     ("trials: 3\n", "'variants' must name at least one"),
     ("trial_timeout_s: .nan\n", "'trial_timeout_s'"),
     ("parameters:\n  fingertip.friction: !Normal {mean: 0.8, std: 0.1}\n",

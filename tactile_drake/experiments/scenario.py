@@ -16,7 +16,7 @@ import typing
 from pathlib import Path
 
 import yaml
-from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from pydrake.common.yaml import yaml_dump_typed
 from pydrake.multibody.parsing import ModelDirective
 from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
@@ -31,6 +31,7 @@ from tactile_drake.experiments.configs import (PushConfig, StiffnessExperimentCo
                                                WeightChangeConfig)
 from tactile_drake.kinematics import UnreachableError, arm_ik
 from tactile_drake.sensor.config import SensorConfig
+from tactile_drake.typed_yaml import load_typed, one_line
 from tactile_drake.station_config import (ARM_SCENE, FingertipConfig, MeshcatConfig,
                                           SceneConfig, StationConfig, default_plant_config,
                                           scene_directives)
@@ -119,40 +120,9 @@ def _check_structure(data, schema, path):
             _check_structure(value, child, dotted)
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """yaml.SafeLoader that refuses a key given twice in one mapping (plain YAML keeps
-    the last silently, so a typo'd second entry would override the first unseen)."""
-
-    def construct_mapping(self, node, deep=False):
-        seen = set()
-        for key_node, _ in node.value:
-            key = self.construct_object(key_node, deep=deep)
-            if key in seen:
-                raise yaml.constructor.ConstructorError(
-                    None, None, f"duplicate key '{key}'", key_node.start_mark)
-            seen.add(key)
-        return super().construct_mapping(node, deep)
-
-
-def _one_line(error):
-    """A YAML error as 'problem (line L, column C)'."""
-    mark = getattr(error, "problem_mark", None)
-    where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
-    return f"{getattr(error, 'problem', None) or error}{where}"
-
-
 def _load_into(text, defaults, source):
-    try:
-        data = yaml.load(text, Loader=_UniqueKeyLoader)
-    except yaml.YAMLError as e:
-        raise ScenarioError(f"{source}: not valid YAML: {_one_line(e)}") from None
-    if data is None:
-        return defaults
-    _check_structure(data, Scenario, "")
-    try:
-        return yaml_load_typed(schema=Scenario, data=text, defaults=defaults)
-    except (RuntimeError, ValueError, TypeError, AssertionError) as e:
-        raise ScenarioError(f"{source}: {e}") from None
+    return load_typed(text, Scenario, defaults, source,
+                      lambda data: _check_structure(data, Scenario, ""), ScenarioError)
 
 
 def parse_override(text):
@@ -167,7 +137,7 @@ def parse_override(text):
         value = yaml.safe_load(raw)
     except yaml.YAMLError as e:
         raise ScenarioError(f"--set {key}: value '{raw}' is not valid YAML: "
-                            f"{_one_line(e)}") from None
+                            f"{one_line(e)}") from None
     for part in reversed(parts):
         value = {part: value}
     return value

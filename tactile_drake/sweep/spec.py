@@ -19,10 +19,11 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from pydrake.common.yaml import yaml_dump_typed
 
 from tactile_drake.errors import ScenarioError
 from tactile_drake.experiments.scenario import parse_override  # one parser for both --set's
+from tactile_drake.typed_yaml import load_typed
 
 SPECS_DIR = Path(__file__).resolve().parent.parent.parent / "sweeps"
 
@@ -204,16 +205,6 @@ def load_spec(path_or_name, overrides=()):
     return spec
 
 
-class _TagTolerantLoader(yaml.SafeLoader):
-    """Reads the distributions' tags as plain values (for the key check only; Drake's
-    loader reads the tags themselves)."""
-
-
-_TagTolerantLoader.add_multi_constructor(
-    "!", lambda loader, suffix, node: (loader.construct_mapping(node)
-                                       if isinstance(node, yaml.MappingNode) else None))
-
-
 def _override_parameter(spec, item):
     """`--set parameters.KEY.FIELD=value`: KEY itself holds dots, so it is matched
     against the spec's parameters (the longest that fits), and FIELD set on its
@@ -246,18 +237,9 @@ def load_spec_text(text):
 
 
 def _load_text(text, defaults, source):
-    try:
-        data = yaml.load(text, Loader=_TagTolerantLoader)
-    except yaml.YAMLError as e:
-        raise SweepSpecError(f"{source}: not valid YAML: {e}") from None
-    if data is None:
-        return defaults
-    _check_keys(data, SweepSpec, source)
-    try:
-        return yaml_load_typed(schema=SweepSpec, data=text, defaults=defaults)
-    except (RuntimeError, ValueError, TypeError, AssertionError) as e:
-        raise SweepSpecError(f"{source}: {e} (distributions: "
-                             f"{', '.join('!' + d for d in DISTRIBUTIONS)})") from None
+    return load_typed(text, SweepSpec, defaults, source,
+                      lambda data: _check_keys(data, SweepSpec, source), SweepSpecError,
+                      f" (distributions: {', '.join('!' + d for d in DISTRIBUTIONS)})")
 
 
 def _finite(value):
