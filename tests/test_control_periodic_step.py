@@ -1,6 +1,8 @@
 """The PeriodicStep adapter alone: a counter whose state is a NamedTuple, its latched
-outputs, setting its state, and the order against a discrete system on the same tick."""
+outputs, setting its state, the order against a discrete system on the same tick, and
+the skipping of idle steps (recorded inputs, bit-identical fixed points)."""
 
+import dataclasses as dc
 from typing import NamedTuple
 
 import numpy as np
@@ -8,7 +10,7 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
-from tactile_drake.control.periodic_step import PeriodicStep
+from tactile_drake.control.periodic_step import PeriodicStep, bit_identical
 
 PERIOD = 0.1
 
@@ -96,3 +98,81 @@ def test_copies_of_the_context_share_the_state_instead_of_deep_copying_it():
     context = system.CreateDefaultContext()
     system.set_step_state(context, CounterState(1, 2.0))
     assert system.get_step_state(context.Clone()) is system.get_step_state(context)
+
+
+class Latch(PeriodicStep):
+    """Holds its input `u` while `gate` > 0.5 (reading `u` only then); counts its steps."""
+
+    def __init__(self, record=True):
+        super().__init__(PERIOD, 0.0, outputs={"y": lambda s: [s]})
+        self.steps = 0
+        self._record = record
+        self._readers = {"gate": ((self.DeclareVectorInputPort("gate", 1),), lambda v: v[0]),
+                         "u": ((self.DeclareVectorInputPort("u", 1),), lambda v: float(v[0]))}
+
+    def next_state(self, context, state):
+        self.steps += 1
+        inputs = (self.recorded_inputs(context, self._readers) if self._record else
+                  type("Eager", (), {k: convert(*(p.Eval(context) for p in ports))
+                                     for k, (ports, convert) in self._readers.items()}))
+        return inputs.u if inputs.gate > 0.5 else state
+
+
+def _latch(record=True):
+    system = Latch(record)
+    simulator = Simulator(system)
+    context = simulator.get_mutable_context()
+    system.GetInputPort("gate").FixValue(context, [1.0])
+    system.GetInputPort("u").FixValue(context, [2.0])
+    return system, simulator, context
+
+
+def test_an_idle_step_is_skipped_until_an_input_it_read_changes():
+    system, simulator, context = _latch()
+    simulator.AdvanceTo(4.5 * PERIOD)  # 5 ticks: 0 -> 2, then 2 -> 2 shows the fixed point
+    assert system.steps == 2 and system.get_step_state(context) == 2.0
+    system.GetInputPort("u").FixValue(context, [3.0])
+    simulator.AdvanceTo(6.5 * PERIOD)
+    assert system.steps == 4 and system.GetOutputPort("y").Eval(context)[0] == 3.0
+    # Gate closed: `u` is not read, so its changes do not wake the step.
+    system.GetInputPort("gate").FixValue(context, [0.0])
+    simulator.AdvanceTo(7.5 * PERIOD)
+    steps = system.steps
+    system.GetInputPort("u").FixValue(context, [5.0])
+    simulator.AdvanceTo(9.5 * PERIOD)
+    assert system.steps == steps and system.get_step_state(context) == 3.0
+    system.set_step_state(context, 1.0)  # a new state: stepped again
+    simulator.AdvanceTo(10.5 * PERIOD)
+    assert system.steps == steps + 1
+
+
+def test_a_step_reading_its_ports_directly_is_never_skipped():
+    system, simulator, _ = _latch(record=False)
+    simulator.AdvanceTo(4.5 * PERIOD)
+    assert system.steps == 5
+
+
+def test_recorded_inputs_name_an_unknown_input():
+    system = Latch()
+    inputs = system.recorded_inputs(system.CreateDefaultContext(), system._readers)
+    with pytest.raises(AttributeError, match="no step input 'v'"):
+        inputs.v
+
+
+@dc.dataclass(frozen=True)
+class _Pair:
+    a: np.ndarray
+    b: float
+
+
+@pytest.mark.parametrize("x, y, same", [
+    (0.0, 0.0, True), (0.0, -0.0, False), (np.nan, np.nan, True), (1, 1.0, False),
+    (np.zeros(2), np.zeros(2), True), (np.zeros(2), np.zeros(3), False),
+    (np.zeros(2), np.zeros(2, dtype=np.float32), False),
+    (_Pair(np.ones(2), 1.0), _Pair(np.ones(2), 1.0), True),
+    (_Pair(np.ones(2), 1.0), _Pair(np.array([1.0, -0.0]), 1.0), False),
+    (CounterState(1, 2.0), CounterState(1, 2.0), True),
+    (CounterState(1, 2.0), CounterState(2, 2.0), False), (None, None, True),
+    (object(), object(), False)])
+def test_bit_identical(x, y, same):
+    assert bit_identical(x, y) is same

@@ -461,23 +461,22 @@ class FingerController(PeriodicStep):
         self._R_AG_FG_port = self.DeclareVectorInputPort(name="R_AG_FG", size=9)
         self._joint_port = self.DeclareVectorInputPort(name="finger_joint_angles", size=6)
         self._p_AG_FG_port = self.DeclareVectorInputPort(name="p_AG_FG", size=3)
+        n = self._n
+        self._readers = {  # FingerControllerInputs' fields: (ports, convert)
+            "element_forces": (self._force_ports, lambda *f: np.stack(f).reshape(2, n, 3)),
+            "displacements": (self._displacement_ports,
+                              lambda *d: np.stack(d).reshape(2, n, 2)),
+            "sample": ((self._sample_port,), lambda v: v[0]),
+            "stiffness_class": ((self._class_port,), lambda v: int(round(v[0]))),
+            "velocity_ratio": ((self._ratio_port,), lambda v: v[0]),
+            "arm_command": ((self._command_port,),
+                            lambda v: ArmCommand.from_port_value(v[0])),
+            "R_AG_FG": ((self._R_AG_FG_port,), lambda v: v.reshape(3, 3)),
+            "finger_joint_angles": ((self._joint_port,), lambda v: v.reshape(2, 3)),
+            "p_AG_FG": ((self._p_AG_FG_port,), lambda v: v)}
 
     def next_state(self, context, state):
-        sample = self._sample_port.Eval(context)[0]
-        # The frame chain is only used on a new sensor sample: read the arm only then.
-        R_AG_FG, joint_angles = np.eye(3), np.zeros((2, 3))
-        if sample != state.last_sample:
-            R_AG_FG = self._R_AG_FG_port.Eval(context).reshape(3, 3)
-            joint_angles = self._joint_port.Eval(context).reshape(2, 3)
-        inputs = FingerControllerInputs(
-            element_forces=np.stack([p.Eval(context).reshape(self._n, 3)
-                                     for p in self._force_ports]),
-            displacements=np.stack([p.Eval(context).reshape(self._n, 2)
-                                    for p in self._displacement_ports]),
-            sample=sample,
-            stiffness_class=int(round(self._class_port.Eval(context)[0])),
-            velocity_ratio=self._ratio_port.Eval(context)[0],
-            arm_command=ArmCommand.from_port_value(self._command_port.Eval(context)[0]),
-            R_AG_FG=R_AG_FG, finger_joint_angles=joint_angles,
-            p_AG_FG=self._p_AG_FG_port.Eval(context))
-        return step(state, inputs, self._config, self._theta, self._phi)
+        # Read lazily: the arm's frame chain only on a new sensor sample, the hand's
+        # command only where a rule uses it; an idle tick is skipped (periodic_step.py).
+        return step(state, self.recorded_inputs(context, self._readers), self._config,
+                    self._theta, self._phi)

@@ -35,7 +35,18 @@ copies a state (twice per unrestricted update: into the update's scratch state a
 back); that measured 10 us per tick for the arm trajectory's state, 25 us for the finger
 controller's, as much as the arm's whole step. A step must therefore return new arrays
 and never modify those of the state it was given.
+
+Idle ticks cost almost nothing: a step that reads its inputs only through
+`recorded_inputs` (named inputs, each read from its ports when the step first uses it)
+and returns a state bit-identical to the one it was given has shown a fixed point
+`step(S, inputs it read) = S`. The step being pure, while the state is still S and the
+ports it read hold the same values, it would take the same path to the same S again:
+the tick then only compares those ports (no step, no latching). Facts of a pure
+function, they hold in any context; the step must read nothing else from the context.
 """
+
+import dataclasses as dc
+import struct
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -51,6 +62,52 @@ class _Shared:
 
     def __deepcopy__(self, memo):
         return self
+
+
+class RecordedInputs:
+    """A step's inputs by attribute name, each read from the context at its first use
+    (`readers`: name -> (input ports, convert(*port values) -> the input)); `reads`
+    holds the bytes of every port value read so far."""
+
+    def __init__(self, context, readers):
+        self._context = context
+        self._readers = readers
+        self.reads = {}
+
+    def __getattr__(self, name):
+        try:
+            ports, convert = self._readers[name]
+        except KeyError:
+            raise AttributeError(f"no step input '{name}'") from None
+        values = []
+        for port in ports:
+            value = port.Eval(self._context)
+            self.reads[port] = value.tobytes()
+            values.append(value)
+        value = convert(*values)
+        setattr(self, name, value)  # later uses find it without coming back here
+        return value
+
+
+def bit_identical(a, b):
+    """Whether two step states (dataclasses or tuples of arrays, floats, ints, enums,
+    None) are the same bit for bit (-0.0 is not 0.0; NaN is NaN)."""
+    if a is b:
+        return True
+    if type(a) is not type(b):
+        return False
+    if isinstance(a, np.ndarray):
+        return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
+    if isinstance(a, float):
+        return struct.pack("<d", a) == struct.pack("<d", b)
+    if dc.is_dataclass(a):
+        return all(bit_identical(getattr(a, f.name), getattr(b, f.name))
+                   for f in dc.fields(a))
+    if isinstance(a, tuple):
+        return len(a) == len(b) and all(map(bit_identical, a, b))
+    if isinstance(a, (int, str)):  # bool and IntEnum too
+        return a == b
+    return False
 
 
 class PeriodicStep(LeafSystem):
@@ -77,10 +134,18 @@ class PeriodicStep(LeafSystem):
             self._outputs.append((index, extract))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=period, offset_sec=0.0,
                                                     update=self._update)
+        self._inputs = None  # the RecordedInputs of the step running now
+        self._fixed_point = None  # (S, ((port, bytes), ...)): step(S, those) = S
 
     def next_state(self, context, state):
         """The state after one step from `state`, reading the inputs from `context`."""
         raise NotImplementedError(f"{type(self).__name__} must implement next_state")
+
+    def recorded_inputs(self, context, readers):
+        """The step's inputs, read lazily and recorded (see RecordedInputs): a step that
+        reads its inputs only through this is skipped while idle (module docstring)."""
+        self._inputs = RecordedInputs(context, readers)
+        return self._inputs
 
     def get_step_state(self, context):
         """The current state value."""
@@ -97,7 +162,17 @@ class PeriodicStep(LeafSystem):
         return np.asarray(extract(state), dtype=float).reshape(-1)
 
     def _update(self, context, state):
-        new = self.next_state(context, self.get_step_state(context))
+        current = self.get_step_state(context)
+        fixed = self._fixed_point
+        if fixed is not None and fixed[0] is current and all(
+                port.Eval(context).tobytes() == value for port, value in fixed[1]):
+            return  # the step would give `current` again: `state` holds it already
+        self._inputs = None
+        new = self.next_state(context, current)
+        inputs, self._inputs = self._inputs, None
+        if inputs is not None and bit_identical(new, current):
+            self._fixed_point = (current, tuple(inputs.reads.items()))
+            return
         state.get_mutable_abstract_state(self._state_index).set_value(_Shared(new))
         for index, extract in self._outputs:
             state.get_mutable_discrete_state(index).SetFromVector(extract(new))
