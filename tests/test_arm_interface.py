@@ -1,6 +1,7 @@
 import numpy as np
 
 from tactile_drake import arm_geometry as geo
+from tactile_drake.control import arm_interface
 from tactile_drake.control.arm_interface import ArmInterface, R_AG_FG_from_arm_joints
 from tactile_drake.kinematics import R_AG_FG_GRASP, joint_targets
 from tactile_drake.station import MakeStation
@@ -48,3 +49,22 @@ def test_measured_R_AG_FG_matches_drake_kinematics():
 def test_grasp_orientation_from_ik():
     q = joint_targets(np.array([0.2, 0.25, -0.1]), 0.035, 0.035)
     assert np.allclose(R_AG_FG_from_arm_joints(q[:5]), R_AG_FG_GRASP, atol=1e-12)
+
+
+def test_the_ik_runs_only_when_its_targets_change(monkeypatch):
+    system = ArmInterface([0.18, 0.25, -0.1], (0.035, 0.035))
+    calls = []
+    monkeypatch.setattr(arm_interface, "joint_targets",
+                        lambda *args: calls.append(args) or joint_targets(*args))
+    context = system.CreateDefaultContext()
+    system.GetInputPort("fingertip_targets").FixValue(context, [0.03, -0.028])
+    system.GetInputPort("arm_state").FixValue(context, np.zeros(22))
+    desired = []
+    for p in ([0.22, 0.25, -0.2], [0.22, 0.25, -0.2], [0.21, 0.25, -0.2]):
+        system.GetInputPort("p_AG_FG_desired").FixValue(context, p)
+        desired.append(system.EvalUniquePeriodicDiscreteUpdate(context).get_vector(0)
+                       .CopyToVector())
+    assert len(calls) == 2
+    np.testing.assert_array_equal(desired[0], desired[1])
+    assert np.allclose(desired[2][:11], joint_targets(np.array([0.21, 0.25, -0.2]),
+                                                       0.03, 0.028))

@@ -3,8 +3,9 @@ the closed-form IK, and the measured quantities the finger controller needs from
 (R_AG_FG of seed 000 eq. 10, the finger joint angles of eqs. 5-9).
 
 The desired-state output feeds the plant's PD actuators, so it comes from discrete state
-updated every 25 ms; the measured outputs are computed on demand, i.e. only when the
-25 ms finger controller reads them.
+updated every 25 ms; the IK runs only when its targets changed (they stand still in most
+phases). The measured outputs are computed on demand, i.e. only when the 25 ms finger
+controller reads them.
 """
 
 import numpy as np
@@ -57,6 +58,9 @@ class ArmInterface(LeafSystem):
         q0 = joint_targets(np.asarray(initial_p_AG_FG), *initial_half_widths)
         self._desired_index = self.DeclareDiscreteState(
             np.concatenate([q0, np.zeros(NUM_JOINTS)]))
+        # The last IK solved: (bytes of its targets, desired state). A fact of a pure
+        # function, so it holds in any context.
+        self._last_ik = (None, None)
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period, offset_sec=0.0,
                                                 update=self._update)
         self.DeclareStateOutputPort("desired_state", self._desired_index)
@@ -64,10 +68,15 @@ class ArmInterface(LeafSystem):
         self.DeclareVectorOutputPort("finger_joint_angles", 6, self.CalcFingerJointAngles)
 
     def _update(self, context, discrete_state):
-        x1, x2 = self._targets_port.Eval(context)
-        q = joint_targets(self._p_port.Eval(context), x1, -x2, R_AG_FG_GRASP)
-        discrete_state.get_mutable_vector(self._desired_index).SetFromVector(
-            np.concatenate([q, np.zeros(NUM_JOINTS)]))
+        p, targets = self._p_port.Eval(context), self._targets_port.Eval(context)
+        key = p.tobytes() + targets.tobytes()
+        last_key, desired = self._last_ik
+        if key != last_key:
+            x1, x2 = targets
+            q = joint_targets(p, x1, -x2, R_AG_FG_GRASP)
+            desired = np.concatenate([q, np.zeros(NUM_JOINTS)])
+            self._last_ik = (key, desired)
+        discrete_state.get_mutable_vector(self._desired_index).SetFromVector(desired)
 
     def CalcR_AG_FG(self, context, output: BasicVector):
         q = self._state_port.Eval(context)[ARM_Q]
