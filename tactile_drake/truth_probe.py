@@ -12,7 +12,6 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import LeafSystem
 
-from tactile_drake.contact_summary import dome_contact_summary
 
 # Layout of the `truth` output.
 TRUTH_FIELDS = {"p_AG_FG": 3, "p_AG_S1": 3, "p_AG_S2": 3, "p_AG_O": 3, "f_W_dome1": 3,
@@ -41,26 +40,36 @@ def truth_view(truth):
     return Truth(**{name: truth[..., s] for name, s in truth_slices().items()})
 
 
-def support_force_on_object(contact_results, object_geometry_ids, dome_geometry_ids):
-    """Total contact force (W) on the object from everything but the fingertip domes."""
-    f_W = np.zeros(3)
+def contact_forces(contact_results, dome_geometry_ids, object_geometry_ids):
+    """[f_W on each dome (3,), in the order of dome_geometry_ids (its hydroelastic
+    contacts, as contact_summary.dome_contact_summary sums them), then the total force
+    (W) on the object from everything but the domes (3,)] in N, in one pass over the
+    contacts (each pybind access costs about a microsecond)."""
+    f_domes = [np.zeros(3) for _ in dome_geometry_ids]
+    f_support = np.zeros(3)
+    domes = set(dome_geometry_ids)
     for i in range(contact_results.num_hydroelastic_contacts()):
         info = contact_results.hydroelastic_contact_info(i)
         s = info.contact_surface()
-        ids = {s.id_M(), s.id_N()}
-        if ids & dome_geometry_ids or not ids & object_geometry_ids:
-            continue
+        id_M, id_N = s.id_M(), s.id_N()
         f = info.F_Ac_W().translational()  # on the body of M
-        f_W += f if s.id_M() in object_geometry_ids else -f
+        if id_M in domes or id_N in domes:
+            for f_W, gid in zip(f_domes, dome_geometry_ids):
+                if gid == id_M:
+                    f_W += 1.0 * f
+                elif gid == id_N:
+                    f_W += -1.0 * f
+        elif id_M in object_geometry_ids or id_N in object_geometry_ids:
+            f_support += f if id_M in object_geometry_ids else -f
     for i in range(contact_results.num_point_pair_contacts()):
         info = contact_results.point_pair_contact_info(i)
         pair = info.point_pair()
         ids = {pair.id_A, pair.id_B}
-        if ids & dome_geometry_ids or not ids & object_geometry_ids:
+        if ids & domes or not ids & object_geometry_ids:
             continue
         f = info.contact_force()  # on body B
-        f_W += f if pair.id_B in object_geometry_ids else -f
-    return f_W
+        f_support += f if pair.id_B in object_geometry_ids else -f
+    return f_domes + [f_support]
 
 
 class TruthProbe(LeafSystem):
@@ -88,8 +97,6 @@ class TruthProbe(LeafSystem):
         X_AG_W = self._X_W_AG_inverse
         positions = [(X_AG_W @ poses[b] @ X_BF).translation() for b, X_BF in self._frames]
         positions.append((X_AG_W @ poses[self._object_index]).translation())
-        results = self._contact_port.Eval(context)
-        forces = [dome_contact_summary(results, gid)[:3] for gid in self._dome_ids]
-        forces.append(support_force_on_object(results, self._object_ids,
-                                              set(self._dome_ids)))
+        forces = contact_forces(self._contact_port.Eval(context), self._dome_ids,
+                                self._object_ids)
         output.SetFromVector(np.concatenate(positions + forces))
