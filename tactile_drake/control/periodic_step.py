@@ -42,7 +42,10 @@ and returns a state bit-identical to the one it was given has shown a fixed poin
 `step(S, inputs it read) = S`. The step being pure, while the state is still S and the
 ports it read hold the same values, it would take the same path to the same S again:
 the tick then only compares those ports (no step, no latching). Facts of a pure
-function, they hold in any context; the step must read nothing else from the context.
+function, they hold in any context; the step must read nothing else from the context
+(nor its config change). The finger controller skips this way in STANDBY and HOLD between
+sensor samples; a step that gains little (the arm trajectory: 25 % of its ticks idle)
+is cheaper reading its ports directly.
 """
 
 import dataclasses as dc
