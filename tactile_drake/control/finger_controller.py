@@ -404,10 +404,13 @@ def step(state, inputs, config, element_theta, element_phi):
     elif mode == FingerMode.RELEASE_WATCH and _release(
             state, inputs, config, forces, shear_S, slip_AG, new_sample, settled):
         mode, repush, loosen = FingerMode.LOOSEN, 0.0, config.loosen_distance
-    elif mode == FingerMode.HOLD and config.carry_contact == "stop" and rules.carry_contact(
+    # `calm and` first: the hand's position is read only on a calm sample, so an idle
+    # tick between samples reads nothing that moves and is skipped (periodic_step.py).
+    elif (mode == FingerMode.HOLD and config.carry_contact == "stop" and calm
+          and rules.carry_contact(
             slip_AG, config.slip_threshold_release, calm,
             inputs.arm_command == ArmCommand.NONE, x_AG_at_grasp - inputs.p_AG_FG[0],
-            config.carry_clearance):
+            config.carry_clearance)):
         mode, repush = FingerMode.BLOCKED, 0.0
     elif mode == FingerMode.RELEASE_ENDED and inputs.arm_command == ArmCommand.RETURN:
         mode = FingerMode.STANDBY
