@@ -94,11 +94,16 @@ class ListOf:
     def problem(self, value):
         if not isinstance(value, list) or not self.min_len <= len(value) <= self.max_len:
             return f"must be {self.describe()}, got {value!r}"
-        for i, v in enumerate(value):
-            problem = self.item.problem(v)
-            if problem is not None:
-                return f"[{i}] {problem}"
-        return None
+        return _first_item_problem([self.item] * len(value), value)
+
+
+def _first_item_problem(specs, values):
+    """'[i] problem' of the first list element its spec refuses, or None."""
+    for i, (spec, v) in enumerate(zip(specs, values)):
+        problem = spec.problem(v)
+        if problem is not None:
+            return f"[{i}] {problem}"
+    return None
 
 
 @dc.dataclass(frozen=True)
@@ -110,11 +115,7 @@ class Row:
     def problem(self, value):
         if not isinstance(value, list) or len(value) != len(self.items):
             return f"must be {self.names}, got {value!r}"
-        for i, (spec, v) in enumerate(zip(self.items, value)):
-            problem = spec.problem(v)
-            if problem is not None:
-                return f"[{i}] {problem}"
-        return None
+        return _first_item_problem(self.items, value)
 
 
 @dc.dataclass(frozen=True)
