@@ -24,7 +24,7 @@ parameters:
   scene.object_yaw_deg: !Uniform {min: -15, max: 15}
 variants:
   paper: []
-  slippery: ["fingertip.friction=0.6"]
+  a_slippery: ["fingertip.friction=0.6"]  # sorts first: the order must be the file's
 """
 
 
@@ -50,13 +50,13 @@ def two_worker_sweep(tmp_path_factory):
 def test_a_sweep_writes_one_row_per_trial_and_variant(two_worker_sweep):
     spec, root, table = two_worker_sweep
     out = root / "out"
-    assert len(table) == 6 and set(table["variant"]) == {"paper", "slippery"}
+    assert len(table) == 6 and set(table["variant"]) == {"paper", "a_slippery"}
     assert (table["cause"] != "error").all(), table["error"].tolist()
     assert len(read_rows(out)) == 6
     assert pd.read_parquet(out / TABLE_FILE).shape == table.shape
     summary = json.loads((out / "summary.json").read_text())
     assert summary["variants"]["paper"]["trials"] == 3
-    assert "slippery vs paper" in summary["paired"]
+    assert "a_slippery vs paper" in summary["paired"]
     assert "Wilson" in (out / "report.md").read_text()
     assert table["worker"].nunique() == 2  # both workers took trials
 
@@ -135,3 +135,13 @@ def test_the_command_line_runs_a_sweep_and_analyze_rebuilds_its_report(tmp_path,
     assert "re-analysed sweep" in capsys.readouterr().out
     assert (out / "report.md").is_file()
     assert main(["sweep", str(spec), "--out", str(out), "--quiet"]) == 2  # not empty
+
+
+def test_analyze_keeps_the_spec_files_variant_order(two_worker_sweep, tmp_path):
+    from tactile_drake.sweep.execution import reanalyze_sweep
+    _, root, _ = two_worker_sweep
+    out = tmp_path / "again"
+    shutil.copytree(root / "out", out)
+    summary = reanalyze_sweep(out)
+    assert list(summary["variants"]) == ["paper", "a_slippery"]
+    assert list(summary["paired"]) == ["a_slippery vs paper"]

@@ -84,8 +84,11 @@ def prepare_directory(spec, out_dir, resume, command=""):
                              "--resume to finish it or choose another --out")
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / SPEC_FILE).write_text(dump_spec(spec))
+    # The variants' order is the spec file's (the first is the paired comparisons'
+    # reference); spec.yaml, dumped by Drake, lists mappings sorted.
     meta_path.write_text(json.dumps({"fingerprint": fingerprint, "command": command,
-                                     "experiment": spec.experiment}, indent=2) + "\n")
+                                     "experiment": spec.experiment,
+                                     "variants": spec.variant_names()}, indent=2) + "\n")
     return set()
 
 
@@ -175,4 +178,5 @@ def reanalyze_sweep(out_dir):
     spec = load_spec_text((out_dir / SPEC_FILE).read_text())
     table = write_table(out_dir)
     meta = json.loads((out_dir / META_FILE).read_text())
-    return write_report(out_dir, table, spec, meta.get("command", ""))
+    return write_report(out_dir, table, spec, meta.get("command", ""),
+                        meta.get("variants"))

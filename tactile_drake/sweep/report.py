@@ -74,9 +74,13 @@ def _plot_success_by_parameter(table, variants, path):
     params = _numeric_parameters(table)
     if not params:
         return None
-    fig, axes = plt.subplots(1, len(params), figsize=(3.6 * len(params), 3.2),
-                             squeeze=False, sharey=True)
-    for ax, param in zip(axes[0], params):
+    cols = min(4, len(params))
+    rows = -(-len(params) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols, 3.0 * rows), squeeze=False,
+                             sharey=True)
+    for ax in axes.flat[len(params):]:
+        ax.set_visible(False)
+    for ax, param in zip(axes.flat, params):
         for variant in variants:
             rows = table[table["variant"] == variant]
             bins = binned_success(rows[param], rows["success"])
@@ -87,8 +91,9 @@ def _plot_success_by_parameter(table, variants, path):
             ax.errorbar(mid, rate, yerr=err, marker="o", capsize=3, label=variant)
         ax.set_xlabel(param.removeprefix("param."))
         ax.set_ylim(-0.05, 1.05)
-    axes[0][0].set_ylabel("success (Wilson 95 %)")
-    axes[0][-1].legend(fontsize=8)
+    for row in axes:
+        row[0].set_ylabel("success (Wilson 95 %)")
+    axes.flat[0].legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -168,11 +173,12 @@ def report_markdown(summary, spec_text, figures, command=""):
     return "\n".join(lines)
 
 
-def write_report(out_dir, table, spec, command=""):
-    """summary.json, report.md and figures/ of a sweep directory."""
+def write_report(out_dir, table, spec, command="", variants=None):
+    """summary.json, report.md and figures/ of a sweep directory; `variants` in report
+    order (default the spec's), the first the paired comparisons' reference."""
     from tactile_drake.sweep.spec import dump_spec
     out_dir = Path(out_dir)
-    variants = spec.variant_names()
+    variants = variants or spec.variant_names()
     summary = summarize(table, variants) if len(table) else {
         "trials": 0, "rows": 0, "variants": {}, "paired": {}}
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
