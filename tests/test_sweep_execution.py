@@ -142,6 +142,8 @@ def test_analyze_keeps_the_spec_files_variant_order(two_worker_sweep, tmp_path):
     _, root, _ = two_worker_sweep
     out = tmp_path / "again"
     shutil.copytree(root / "out", out)
+    (out / ROWS_FILE).unlink()  # as committed: the table without the row log
     summary = reanalyze_sweep(out)
+    assert summary["rows"] == 6
     assert list(summary["variants"]) == ["paper", "a_slippery"]
     assert list(summary["paired"]) == ["a_slippery vs paper"]

@@ -171,12 +171,17 @@ def sweep_from_spec(spec_ref, out_dir, overrides=(), *, workers=None, scheduler=
 
 
 def reanalyze_sweep(out_dir):
-    """Rebuild trials.parquet, summary.json and report.md from the rows on disk."""
+    """Rebuild summary.json and report.md from trials.parquet — first rebuilt from
+    trials.jsonl when the row log is there (it holds every finished row, also those of a
+    killed sweep)."""
     from tactile_drake.sweep.report import write_report
     from tactile_drake.sweep.spec import load_spec_text
     out_dir = Path(out_dir)
     spec = load_spec_text((out_dir / SPEC_FILE).read_text())
-    table = write_table(out_dir)
+    if (out_dir / ROWS_FILE).is_file() or not (out_dir / TABLE_FILE).is_file():
+        table = write_table(out_dir)
+    else:
+        table = pd.read_parquet(out_dir / TABLE_FILE)
     meta = json.loads((out_dir / META_FILE).read_text())
     return write_report(out_dir, table, spec, meta.get("command", ""),
                         meta.get("variants"))
