@@ -616,8 +616,8 @@ def _both_slip(x_AG):
 
 
 def test_carry_contact_blocks_holding_and_tells_the_arm():
-    # The hand has risen 20 mm since the grasp (x_AG is down).
-    state = _state(FingerMode.HOLD, last_sample=0.0, x_AG_at_grasp=0.24)
+    # The hand has risen 30 mm since the grasp (x_AG is down), past the 20 mm clearance.
+    state = _state(FingerMode.HOLD, last_sample=0.0, x_AG_at_grasp=0.25)
     out = step(state, _inputs(displacements=_both_slip(-SLIP), sample=1.0), STOP,
                THETA, PHI)
     assert out.mode == FingerMode.BLOCKED
@@ -631,11 +631,11 @@ def test_carry_contact_blocks_holding_and_tells_the_arm():
 
 
 @pytest.mark.parametrize("config, command, moved, x_AG_at_grasp", [
-    (CONFIG, ArmCommand.NONE, False, 0.24),          # the papers' rule ignores it
-    (STOP, ArmCommand.START_GRASP, False, 0.24),  # not carrying yet
-    (STOP, ArmCommand.NONE, True, 0.24),         # the fingers' own push: not contact
-    (STOP, ArmCommand.NONE, "before", 0.24),     # the patch relaxing from that push
-    (STOP, ArmCommand.NONE, False, 0.225)])      # risen 5 mm: leaving its floor
+    (CONFIG, ArmCommand.NONE, False, 0.25),          # the papers' rule ignores it
+    (STOP, ArmCommand.START_GRASP, False, 0.25),  # not carrying yet
+    (STOP, ArmCommand.NONE, True, 0.25),         # the fingers' own push: not contact
+    (STOP, ArmCommand.NONE, "before", 0.25),     # the patch relaxing from that push
+    (STOP, ArmCommand.NONE, False, 0.235)])      # risen 15 mm: leaving its floor
 def test_carry_contact_needs_the_rule_a_carry_and_a_settled_sample(config, command, moved,
                                                                    x_AG_at_grasp):
     state = _state(FingerMode.HOLD, last_sample=0.0, moved=moved is True,

@@ -175,7 +175,10 @@ class FingerControllerConfig:
     force_lookahead_samples: float = 2.0
     force_slowdown_band: float = 0.6
     carry_contact: str = "stop"
-    carry_clearance: float = 0.010
+    # 20 mm: at 10 mm the aluminium block's grip, still settling as it left the floor,
+    # read as a carry contact 11 mm up (stiffness run); a table the carry meets is met
+    # after the whole 40 mm lift, so 20 mm still sees it (45 mm table: blocked, 0.65 N).
+    carry_clearance: float = 0.020
 
     def __post_init__(self):
         self.validate()
