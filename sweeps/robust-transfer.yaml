@@ -17,4 +17,5 @@ parameters:
 # The default first: the paired comparison reads "paper vs robust".
 variants:
   robust: []
-  paper: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore"]
+  paper: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
+          "finger_controller.pivot=ignore"]

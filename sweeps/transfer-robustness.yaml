@@ -18,11 +18,12 @@ parameters:
 # default controller (robust: F2 on the predicted force, a carry contact halts the arm)
 # next; the baselines change one of the papers' rules.
 variants:
-  paper: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore"]
+  paper: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
+          "finger_controller.pivot=ignore"]
   robust: []
   force_drop: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
-               "finger_controller.release=force_drop"]
+               "finger_controller.pivot=ignore", "finger_controller.release=force_drop"]
   known_height: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
-                 "finger_controller.release=known_height"]
+                 "finger_controller.pivot=ignore", "finger_controller.release=known_height"]
   fixed_grip: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
-               "finger_controller.grip=fixed"]
+               "finger_controller.pivot=ignore", "finger_controller.grip=fixed"]

@@ -122,8 +122,9 @@ def test_emergency_stop_halts_the_arm():
 
 def test_system_contract():
     system = ArmTrajectory()
-    assert system.num_input_ports() == 1
+    assert system.num_input_ports() == 2
     assert system.GetInputPort("finger_status").size() == 1
+    assert system.GetInputPort("grasp_offset_AG").size() == 3
     assert system.num_output_ports() == 3
     assert system.GetOutputPort("p_AG_FG_desired").size() == 3
     assert system.GetOutputPort("arm_command").size() == 1
@@ -142,6 +143,7 @@ def test_system_one_update_from_a_set_state():
         ArmPhase.WAIT_GRASP, np.asarray(CONFIG.p_AG_grasp, float)))
     assert system.GetOutputPort("arm_command").Eval(context)[0] == ArmCommand.START_GRASP
     system.GetInputPort("finger_status").FixValue(context, [FingerStatus.GRASPING_ENDED])
+    system.GetInputPort("grasp_offset_AG").FixValue(context, np.zeros(3))
     simulator.AdvanceTo(DT / 2)  # the update at t = 0
     assert system.GetOutputPort("phase").Eval(context)[0] == ArmPhase.MOVE3
     assert system.GetOutputPort("arm_command").Eval(context)[0] == ArmCommand.NONE
@@ -155,6 +157,7 @@ def test_system_runs_move1_and_move2_then_commands_start_grasp():
     simulator = Simulator(system)
     context = simulator.get_mutable_context()
     system.GetInputPort("finger_status").FixValue(context, [FingerStatus.STANDBY])
+    system.GetInputPort("grasp_offset_AG").FixValue(context, np.zeros(3))
     simulator.AdvanceTo(DT / 2)  # the update at t = 0
     step = 0.0065 * DT
     p = system.GetOutputPort("p_AG_FG_desired").Eval(context)
@@ -179,3 +182,24 @@ def test_without_release_the_arm_carries_the_object_at_B():
     np.testing.assert_allclose(p, config.p_AG_B)
     assert PHASE_COMMAND[phase] == ArmCommand.NONE
     assert arm_step(phase, p, FingerStatus.GRASPING_ENDED, config) == (ArmPhase.CARRY, p)
+
+
+def test_a_regrasp_sets_down_waits_for_the_open_fingers_and_moves_the_grasp_point():
+    lifted = np.asarray(CONFIG.p_AG_grasp) + [-0.005, 0.0, 0.0]
+    phase, p = arm_step(ArmPhase.MOVE3, lifted, FingerStatus.PIVOTING, CONFIG)
+    assert phase == ArmPhase.SET_DOWN and PHASE_COMMAND[phase] == ArmCommand.NONE
+    assert _distance(p, lifted) == pytest.approx(CONFIG.slow_speed * DT)
+    ticks, phase, p = _run_until(phase, p, FingerStatus.PIVOTING, ArmPhase.REGRASP_OPEN)
+    np.testing.assert_allclose(p, CONFIG.p_AG_grasp)
+    assert PHASE_COMMAND[phase] == ArmCommand.REGRASP
+    assert arm_step(phase, p, FingerStatus.PIVOTING, CONFIG) == (phase, p)  # opening
+    offset = np.array([0.0, 0.0, 0.008])
+    phase, p = arm_step(phase, p, FingerStatus.REGRASP_OPENED, CONFIG, offset)
+    assert phase == ArmPhase.SHIFT and PHASE_COMMAND[phase] == ArmCommand.NONE
+    while phase == ArmPhase.SHIFT:
+        phase, p = arm_step(phase, p, FingerStatus.REGRASP_OPENED, CONFIG, offset)
+    assert phase == ArmPhase.WAIT_GRASP
+    np.testing.assert_allclose(p, np.asarray(CONFIG.p_AG_grasp) + offset)
+    # Grasped again: the lift starts from the moved grasp point.
+    phase, _ = arm_step(phase, p, FingerStatus.GRASPING_ENDED, CONFIG, offset)
+    assert phase == ArmPhase.MOVE3

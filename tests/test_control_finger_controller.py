@@ -354,7 +354,7 @@ INPUTS = {"finger1_element_forces": 3 * N, "finger2_element_forces": 3 * N,
           "sensor_sample": 1, "stiffness_class": 1, "velocity_ratio": 1,
           "arm_command": 1, "R_AG_FG": 9, "finger_joint_angles": 6, "p_AG_FG": 3}
 OUTPUTS = {"fingertip_targets": 2, "status": 1, "classify_request": 1, "mode": 1,
-           "slip_AG": 6}
+           "slip_AG": 6, "grasp_offset_AG": 3, "regrasps": 1}
 
 
 def test_system_contract():
@@ -643,3 +643,112 @@ def test_carry_contact_needs_the_rule_a_carry_and_a_settled_sample(config, comma
     out = step(state, _inputs(displacements=_both_slip(-SLIP), sample=1.0,
                               arm_command=command), config, THETA, PHI)
     assert out.mode == FingerMode.HOLD
+
+
+# Pivot regrasp (the default): the offset of the centre of mass from the shear's moment.
+# As in the transfer, the pinch axis is y_AG: the fingers' poles face -y_AG and +y_AG.
+R_AG_FG_PINCH_Y = frames.R_x(np.pi / 2) @ R_AG_FG
+
+
+def _hanging_forces(offset, weight=0.37, F=1.4):
+    """Element forces (2, N, 3) of an object hanging `offset` m along z_AG off the pinch:
+    each finger carries half the weight as shear along x_AG at its pole, and the torque
+    m g d as a torsion about its pole axis, split in two, on its first ring."""
+    from tactile_drake.sensor.dome import rotation_S_E
+    R_S_E = rotation_S_E(THETA, PHI)
+    forces = _forces(F, F)
+    ring = slice(1, 9)
+    radius = geo.DOME_RADIUS * np.sin(THETA[1])
+    for k, finger in enumerate(geo.FINGER_NAMES):
+        R_AG_S = R_AG_FG_PINCH_Y @ frames.R_FG_S(*geo.FINGER_MOUNT_ANGLES[finger],
+                                                 *GRASP_Q[k])
+        assert abs(abs((R_AG_S @ [0, 0, 1.0])[1]) - 1) < 1e-12
+        f_S = np.zeros((N, 3))
+        f_S[0] = R_AG_S.T @ [weight / 2, 0.0, 0.0]
+        # The torsion about z_S that is +offset*W/2 about y_AG.
+        tau = offset * weight / 2 * np.sign((R_AG_S @ [0, 0, 1.0])[1])
+        tangent = np.stack([-np.sin(PHI[ring]), np.cos(PHI[ring]), 0 * PHI[ring]], -1)
+        f_S[ring] = tau / (8 * radius) * tangent
+        forces[k, :, 0] = np.einsum("ij,ij->i", f_S, R_S_E[:, :, 0])
+        forces[k, :, 1] = np.einsum("ij,ij->i", f_S, R_S_E[:, :, 1])
+    return forces
+
+
+def test_the_shear_wrench_reads_the_hanging_objects_offset():
+    from tactile_drake.control.finger_controller import (element_positions_S,
+                                                         grip_shear_wrench_AG)
+    from tactile_drake.control.finger_rules import centre_of_mass_offset
+    for offset in (0.008, -0.005, 0.0):
+        moment, force = grip_shear_wrench_AG(_hanging_forces(offset), THETA, PHI,
+                                             element_positions_S(THETA, PHI), GRASP_Q,
+                                             R_AG_FG_PINCH_Y)
+        np.testing.assert_allclose(force, [0.37, 0.0, 0.0], atol=1e-12)
+        assert centre_of_mass_offset(moment, force, 0.02) == pytest.approx(offset, abs=1e-9)
+
+
+LIFTING = dict(x_AG_at_grasp=0.226)  # the commanded hand (x_AG 0.22) has risen 6 mm
+
+
+def _pinch_step(state, config=CONFIG, **kwargs):
+    return step(state, _inputs(R_AG_FG=R_AG_FG_PINCH_Y, **kwargs), config, THETA, PHI)
+
+
+def test_a_grasp_off_the_centre_of_mass_is_set_down_and_moved_toward_it():
+    state = _state(FingerMode.HOLD, last_sample=0.0, **LIFTING)
+    out = _pinch_step(state, element_forces=_hanging_forces(0.008), sample=1.0)
+    assert out.mode == FingerMode.HOLD  # one reading: not yet
+    assert out.offset_before == pytest.approx(0.008)
+    out = _pinch_step(out, element_forces=_hanging_forces(0.008), sample=2.0)
+    assert out.mode == FingerMode.PIVOT_HOLD and out.status == FingerStatus.PIVOTING
+    assert out.pending_shift == pytest.approx(0.008)
+    assert out.grasp_offset_z_AG == 0.0  # the arm sets it down where it was grasped
+    held = out.fingertip_x_FG
+    out = _pinch_step(out, element_forces=_hanging_forces(0.008), sample=2.0)
+    np.testing.assert_array_equal(out.fingertip_x_FG, held)  # holds while lowered
+    # Down where it was grasped: open by regrasp_open_distance, then move the grasp.
+    out = _pinch_step(out, element_forces=_hanging_forces(0.0), sample=2.0,
+                arm_command=ArmCommand.REGRASP)
+    assert out.mode == FingerMode.REGRASP_OPEN and out.status == FingerStatus.PIVOTING
+    ticks = 0
+    while out.mode == FingerMode.REGRASP_OPEN:
+        out = _pinch_step(out, sample=2.0, arm_command=ArmCommand.REGRASP)
+        ticks += 1
+    # (the tick that entered REGRASP_OPEN opened the first step)
+    assert ticks + 1 == round(CONFIG.regrasp_open_distance / (CONFIG.loosen_speed * DT))
+    np.testing.assert_allclose(out.fingertip_x_FG - held,
+                               [CONFIG.regrasp_open_distance,
+                                -CONFIG.regrasp_open_distance], atol=1e-12)
+    assert out.status == FingerStatus.REGRASP_OPENED
+    assert out.regrasps == 1 and out.grasp_offset_z_AG == pytest.approx(0.008)
+    out = _pinch_step(out, sample=2.0)  # the arm moves the hand
+    assert out.mode == FingerMode.REGRASP_OPENED
+    out = _pinch_step(out, sample=2.0, arm_command=ArmCommand.START_GRASP)
+    assert out.mode == FingerMode.GRASP and np.isnan(out.offset_before)
+
+
+def test_a_set_down_opens_as_soon_as_the_floor_takes_the_object():
+    state = _state(FingerMode.PIVOT_HOLD, last_sample=0.0, pending_shift=0.008,
+                   sample_forces=np.array([1.4, 1.4]))
+    out = _pinch_step(state, element_forces=_forces(1.5, 1.4), sample=1.0)
+    assert out.mode == FingerMode.REGRASP_OPEN
+
+
+@pytest.mark.parametrize("change", [
+    dict(config=dc.replace(CONFIG, pivot="ignore")),  # the papers' rule
+    dict(offset=0.002),                                # within pivot_offset
+    dict(state=dict(x_AG_at_grasp=0.221)),            # risen 1 mm: still on its floor
+    dict(state=dict(x_AG_at_grasp=0.24)),             # risen 20 mm: carried on
+    dict(state=dict(regrasps=CONFIG.max_regrasps)),   # no re-grasps left
+    dict(state=dict(moved=True)),                     # a sample the fingers moved in
+    dict(command=ArmCommand.START_GRASP)])            # not lifting
+def test_the_pivot_needs_its_rule_a_lift_an_offset_and_calm_samples(change):
+    config = change.get("config", CONFIG)
+    state = _state(FingerMode.HOLD, last_sample=0.0,
+                   **{**LIFTING, **change.get("state", {})})
+    forces = _hanging_forces(change.get("offset", 0.008))
+    command = change.get("command", ArmCommand.NONE)
+    for sample in (1.0, 2.0, 3.0):
+        state = dc.replace(state, moved=change.get("state", {}).get("moved", False))
+        state = _pinch_step(state, config, element_forces=forces, sample=sample,
+                            arm_command=command)
+        assert state.mode == FingerMode.HOLD

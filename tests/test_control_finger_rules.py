@@ -92,3 +92,42 @@ def test_carry_contact_is_settled_minus_x_AG_slip_on_both_fingers_while_carrying
     slip_AG = np.zeros((2, 3))
     slip_AG[:, 0] = np.array(x_AG) * 1e-6
     assert rules.carry_contact(slip_AG, DR, settled, carrying, rise, 0.01) is fires
+
+
+def test_centre_of_mass_offset_is_the_moment_about_y_AG_over_the_weight():
+    # Hanging 8 mm along z_AG: the domes carry p x (W x_AG) = 8 mm * W * y_AG.
+    W, d = 0.37, 0.008
+    moment = np.cross([0.0, 0.0, d], [W, 0.0, 0.0])
+    assert rules.centre_of_mass_offset(moment, np.array([W, 0.0, 0.0]), 0.02) \
+        == pytest.approx(d)
+    assert rules.centre_of_mass_offset(-moment, np.array([W, 0.0, 0.0]), 0.02) \
+        == pytest.approx(-d)
+    # Moments about x_AG and z_AG (a squeeze off the pinch axis) do not move it.
+    assert rules.centre_of_mass_offset(moment + [0.01, 0.0, -0.02],
+                                       np.array([W, 0.1, 0.0]), 0.02) == pytest.approx(d)
+    # No weight carried (resting on its floor, or pushed up): nothing read.
+    assert np.isnan(rules.centre_of_mass_offset(moment, np.array([0.01, 0, 0]), 0.02))
+    assert np.isnan(rules.centre_of_mass_offset(moment, np.array([-W, 0, 0]), 0.02))
+
+
+@pytest.mark.parametrize("offset, before, turns", [
+    (0.008, 0.009, True), (-0.005, -0.004, True),
+    (0.008, -0.009, False),        # one sign on both samples
+    (0.008, 0.002, False),         # both beyond the threshold
+    (0.008, float("nan"), False),  # the sample before was not read
+    (float("nan"), 0.008, False)])
+def test_pivoting_needs_two_calm_readings_beyond_the_offset_with_one_sign(offset, before,
+                                                                         turns):
+    assert rules.pivoting(offset, before, 0.003) is turns
+
+
+@pytest.mark.parametrize("slip_x, settled, rise, felt", [
+    (-0.005e-3, True, 0.0, True),    # the floor pushes it up through the grip
+    (-0.005e-3, False, 0.0, False),  # the fingers' own motion, not the floor
+    (+0.005e-3, True, 0.0, False),   # sliding out is not the floor
+    (0.0, False, 0.08, True),        # pressed into the fingers, fingers still
+    (0.0, True, 0.03, False)])
+def test_floor_felt_by_slip_toward_minus_x_AG_or_a_force_rise(slip_x, settled, rise, felt):
+    slip = np.array([[slip_x, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    forces = np.array([1.2 + rise, 1.2])
+    assert rules.floor_felt(slip, DR, settled, forces, np.array([1.2, 1.2]), 0.05) is felt

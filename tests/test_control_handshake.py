@@ -93,6 +93,7 @@ def test_grasp_lift_move_release_handshake():
         connect(classifier.GetOutputPort(name), fingers.GetInputPort(name))
     connect(arm.GetOutputPort("arm_command"), fingers.GetInputPort("arm_command"))
     connect(fingers.GetOutputPort("status"), arm.GetInputPort("finger_status"))
+    connect(fingers.GetOutputPort("grasp_offset_AG"), arm.GetInputPort("grasp_offset_AG"))
     connect(R_source.get_output_port(), fingers.GetInputPort("R_AG_FG"))
     connect(q_source.get_output_port(), fingers.GetInputPort("finger_joint_angles"))
     connect(fingers.GetOutputPort("fingertip_targets"),

@@ -108,7 +108,8 @@ def test_default_scenario_is_the_papers():
     assert scenario.finger_controller.period == scenario.arm_trajectory.period == 0.025
 
 
-PAPER = ("finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore")
+PAPER = ("finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
+         "finger_controller.pivot=ignore")
 
 
 @pytest.mark.slow
@@ -121,6 +122,20 @@ def test_the_default_keeps_the_true_force_within_F2_where_the_papers_pass_it(
     robust, _ = _run(tmp_path_factory, *scene)
     assert max(paper["peak_total_normal_force_N"]) > F2 and not paper["success"]
     _assert_successful(robust)
+
+
+@pytest.mark.slow
+def test_a_grasp_off_the_centre_of_mass_is_felt_and_grasped_again_nearer_it(
+        tmp_path_factory):
+    """The wood block 8 mm off the grasp point along z_AG: with the papers' rules it turns
+    in the pinch and slides; the default reads the offset, sets it down and re-grasps."""
+    scene = ("scene.object=wood_block", "scene.object_position_mm=[250, -192]")
+    paper, _ = _run(tmp_path_factory, *scene, *PAPER)
+    robust, _ = _run(tmp_path_factory, *scene)
+    assert not paper["success"] and paper["max_slip_while_held_mm"] > 5.0
+    assert paper["regrasps"] == 0
+    _assert_successful(robust)
+    assert robust["regrasps"] >= 1 and robust["max_slip_while_held_mm"] < 1.0
 
 
 @pytest.mark.slow

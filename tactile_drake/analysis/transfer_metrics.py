@@ -59,7 +59,14 @@ def compute(signals, scenario):
     status = signals["finger_controller.status"][:, 0]
     mode = signals["finger_controller.mode"][:, 0]
     phase = signals["arm_trajectory.phase"][:, 0]
-    grasp_ended = first_time(tc, status == FingerStatus.GRASPING_ENDED)
+    # A re-grasp sets the object down and grasps it again: the transfer is the last
+    # grasp's, from the grasp after the last time the fingers stood open beside it.
+    reopened = np.flatnonzero(mode == FingerMode.REGRASP_OPENED)
+    last_grasp_start = tc[reopened[-1]] if reopened.size else -np.inf
+    regrasps = (int(signals["finger_controller.regrasps"][-1, 0])
+                if "finger_controller.regrasps" in signals else 0)
+    grasp_ended = first_time(tc, (status == FingerStatus.GRASPING_ENDED)
+                             & (tc > last_grasp_start))
     release = first_time(tc, mode == FingerMode.LOOSEN)
     carry_contact = first_time(tc, mode == FingerMode.BLOCKED)
     descend = first_time(tc, phase == ArmPhase.MOVE5)
@@ -113,7 +120,7 @@ def compute(signals, scenario):
     t1, x1 = slip_x_AG(signals, scenario, 1)
     # Samples whose whole 100 ms window lies in the lift (the one before shows the last
     # re-push squeezing the patch, not slip).
-    lift = first_time(tc, phase == ArmPhase.MOVE3)
+    lift = first_time(tc, (phase == ArmPhase.MOVE3) & (tc > last_grasp_start))
     lift_start = lift + scenario.sensor.period if lift is not None else np.inf
     dr_mm = scenario.finger_controller.slip_threshold_release * 1e3
     slip_sign_lifting = _first_sign(t1, x1, dr_mm, lift_start, descend)
@@ -133,6 +140,9 @@ def compute(signals, scenario):
         "carry_contact_time_s": carry_contact,
         "stiffness_class": STIFFNESS_CLASSES[cls] if cls >= 0 else "unclassified",
         "grasp_ended_time_s": grasp_ended,
+        "regrasps": regrasps,
+        "regrasp_times_s": [float(tc[i]) for i in np.flatnonzero(
+            np.diff((mode == FingerMode.PIVOT_HOLD).astype(int)) == 1) + 1],
         "ground_contact_time_s": ground_contact,
         "release_time_s": release,
         "release_delay_s": release_delay,

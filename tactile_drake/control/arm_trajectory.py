@@ -15,6 +15,12 @@ Phases (ArmPhase) and their motion, speed and command to the fingers:
     HALTED        hold where the finger EMERGENCY_STOP or CARRY_CONTACT came   NONE
     CARRY         hold at B with the object (config.release False: the grasp-and-hold
                   experiments)                 NONE
+    SET_DOWN      -> grasping point     slow   NONE, after the finger's PIVOTING (re-grasp)
+    REGRASP_OPEN  hold                         REGRASP, until REGRASP_OPENED
+    SHIFT         -> grasping point + the finger's grasp offset   slow   NONE
+                  (then WAIT_GRASP: the grasp starts again)
+The grasping point is p_AG_grasp plus the finger controller's grasp offset (its input
+port; zero until a re-grasp moves it).
 Each phase moves at most speed x period per tick and snaps to its waypoint on arrival,
 so a waypoint is reached within one period of distance / speed.
 """
@@ -41,6 +47,9 @@ class ArmPhase(enum.IntEnum):
     DONE = 8
     HALTED = 9
     CARRY = 10  # holding the object at B, when the config says not to release
+    SET_DOWN = 11  # lowering a turning object back to where it was grasped
+    REGRASP_OPEN = 12  # holding still while the fingers open beside it
+    SHIFT = 13  # moving the open hand to the grasp point moved toward the centre of mass
 
 
 PHASE_COMMAND = {
@@ -55,6 +64,9 @@ PHASE_COMMAND = {
     ArmPhase.DONE: ArmCommand.RETURN,
     ArmPhase.HALTED: ArmCommand.NONE,
     ArmPhase.CARRY: ArmCommand.NONE,
+    ArmPhase.SET_DOWN: ArmCommand.NONE,
+    ArmPhase.REGRASP_OPEN: ArmCommand.REGRASP,
+    ArmPhase.SHIFT: ArmCommand.NONE,
 }
 
 
@@ -88,11 +100,15 @@ class ArmTrajectoryConfig:
                 raise ValueError(f"arm trajectory: {name} must be > 0, got "
                                  f"{getattr(self, name)}")
 
-    def motion(self, phase):
-        """(waypoint (3,) m, speed m/s) of a moving phase."""
+    def motion(self, phase, grasp_offset_AG=(0.0, 0.0, 0.0)):
+        """(waypoint (3,) m, speed m/s) of a moving phase; the grasping point is moved by
+        grasp_offset_AG (3,) m."""
+        grasp = np.asarray(self.p_AG_grasp, dtype=float) + np.asarray(grasp_offset_AG)
         waypoint, speed = {
             ArmPhase.MOVE1: (self.p_AG_A, self.fast_speed),
-            ArmPhase.MOVE2: (self.p_AG_grasp, self.slow_speed),
+            ArmPhase.MOVE2: (grasp, self.slow_speed),
+            ArmPhase.SET_DOWN: (grasp, self.slow_speed),
+            ArmPhase.SHIFT: (grasp, self.slow_speed),
             ArmPhase.MOVE3: (self.p_AG_A, self.slow_speed),
             ArmPhase.MOVE4: (self.p_AG_B, self.fast_speed),
             ArmPhase.MOVE5: (self.p_AG_C, self.slow_speed),
@@ -109,6 +125,8 @@ NEXT_PHASE = {
     ArmPhase.MOVE4: ArmPhase.MOVE5,
     ArmPhase.MOVE5: ArmPhase.WAIT_RELEASE,
     ArmPhase.MOVE6: ArmPhase.DONE,
+    ArmPhase.SET_DOWN: ArmPhase.REGRASP_OPEN,
+    ArmPhase.SHIFT: ArmPhase.WAIT_GRASP,
 }
 
 
@@ -121,17 +139,22 @@ def move_toward(p, target, max_step):
     return p + offset * (max_step / distance), False
 
 
-def arm_step(phase, p_AG_FG, finger_status, config):
-    """One tick of the planner: (phase, p_AG_FG (3,) m) -> the next (phase, p_AG_FG).
+def arm_step(phase, p_AG_FG, finger_status, config, grasp_offset_AG=(0.0, 0.0, 0.0)):
+    """One tick of the planner: (phase, p_AG_FG (3,) m) -> the next (phase, p_AG_FG);
+    grasp_offset_AG (3,) m: the finger controller's move of the grasping point.
 
     The status is acted on before moving, so the arm stops on the tick it reads
-    STAND_BY_ARM and starts MOVE3 / MOVE6 on the tick it reads GRASPING_ENDED /
-    RELEASE_ENDED.
+    STAND_BY_ARM and starts MOVE3 / MOVE6 / SET_DOWN / SHIFT on the tick it reads
+    GRASPING_ENDED / RELEASE_ENDED / PIVOTING / REGRASP_OPENED.
     """
     if finger_status in (FingerStatus.EMERGENCY_STOP, FingerStatus.CARRY_CONTACT):
         return ArmPhase.HALTED, p_AG_FG
     if phase == ArmPhase.WAIT_GRASP and finger_status == FingerStatus.GRASPING_ENDED:
         phase = ArmPhase.MOVE3
+    elif phase in (ArmPhase.MOVE3, ArmPhase.MOVE4) and finger_status == FingerStatus.PIVOTING:
+        phase = ArmPhase.SET_DOWN
+    elif phase == ArmPhase.REGRASP_OPEN and finger_status == FingerStatus.REGRASP_OPENED:
+        phase = ArmPhase.SHIFT
     elif phase in (ArmPhase.MOVE5, ArmPhase.WAIT_RELEASE):
         if finger_status == FingerStatus.RELEASE_ENDED:
             phase = ArmPhase.MOVE6
@@ -139,7 +162,7 @@ def arm_step(phase, p_AG_FG, finger_status, config):
             phase = ArmPhase.WAIT_RELEASE
     if phase not in NEXT_PHASE:
         return phase, p_AG_FG
-    target, speed = config.motion(phase)
+    target, speed = config.motion(phase, grasp_offset_AG)
     p_new, arrived = move_toward(p_AG_FG, target, speed * config.period)
     if not arrived:
         return phase, p_new
@@ -157,8 +180,9 @@ class ArmTrajectoryState(NamedTuple):
 class ArmTrajectory(PeriodicStep):
     """Task-space arm planner, updated every config.period s (seed 000: 25 ms).
 
-    Input port:
+    Input ports:
         finger_status (1): FingerStatus from the FingerController.
+        grasp_offset_AG (3): the FingerController's move of the grasping point (m).
     Output ports (latched from the ArmTrajectoryState):
         p_AG_FG_desired (3): desired FG origin in AG (m); the station's IK maps it to
             arm joint targets, keeping the holding orientation.
@@ -176,7 +200,9 @@ class ArmTrajectory(PeriodicStep):
                      "arm_command": lambda s: [float(PHASE_COMMAND[s.phase])],
                      "phase": lambda s: [float(s.phase)]})
         self._status_port = self.DeclareVectorInputPort(name="finger_status", size=1)
+        self._offset_port = self.DeclareVectorInputPort(name="grasp_offset_AG", size=3)
 
     def next_state(self, context, state):
         status = FingerStatus.from_port_value(self._status_port.Eval(context)[0])
-        return ArmTrajectoryState(*arm_step(*state, status, self._config))
+        offset = self._offset_port.Eval(context)
+        return ArmTrajectoryState(*arm_step(*state, status, self._config, offset))

@@ -23,6 +23,13 @@ Modes (FingerMode) and the transitions `step` makes:
     RELEASE_ENDED --arm RETURN-->                                       STANDBY
     HOLD          --carry contact: arm NONE (lifting, to B), -x_AG slip on a settled
                   sample (carry_contact stop)-->                        BLOCKED
+    HOLD          --pivot: the offset of the centre of mass read on two calm samples
+                  while lifting (pivot regrasp; finger_rules.py)-->       PIVOT_HOLD
+    PIVOT_HOLD    --arm REGRASP (set down at the grasp point), or the floor felt
+                  first (new sample; finger_rules.floor_felt)-->        REGRASP_OPEN
+    REGRASP_OPEN  --opened by regrasp_open_distance-->                  REGRASP_OPENED
+                  (the grasp offset output moves by the offset read, toward it)
+    REGRASP_OPENED --arm START_GRASP (moved by the offset)-->           GRASP
     GRASP, CLASSIFY, REPUSH --closing with any F_k >= F2-->             EMERGENCY_STOP
 EMERGENCY_STOP is final: the targets freeze and the arm is told to hold; so is BLOCKED,
 holding the object where the carry met something (the arm is told CARRY_CONTACT). In HOLD and
@@ -71,6 +78,9 @@ class FingerMode(enum.IntEnum):
     RELEASE_ENDED = 7
     EMERGENCY_STOP = 8
     BLOCKED = 9  # holding where the object met something during the carry, arm stopped
+    PIVOT_HOLD = 10  # holding an object that turns in the pinch while the arm sets it down
+    REGRASP_OPEN = 11  # opening to grasp the set-down object again nearer its centre
+    REGRASP_OPENED = 12  # open beside it, waiting for the arm to move and start the grasp
 
 
 MODE_STATUS = {
@@ -84,10 +94,14 @@ MODE_STATUS = {
     FingerMode.RELEASE_ENDED: FingerStatus.RELEASE_ENDED,
     FingerMode.EMERGENCY_STOP: FingerStatus.EMERGENCY_STOP,
     FingerMode.BLOCKED: FingerStatus.CARRY_CONTACT,
+    FingerMode.PIVOT_HOLD: FingerStatus.PIVOTING,
+    FingerMode.REGRASP_OPEN: FingerStatus.PIVOTING,
+    FingerMode.REGRASP_OPENED: FingerStatus.REGRASP_OPENED,
 }
 # Modes in which the fingers hold or close on the object: a predicted force limit acts.
 GRIPPING_MODES = (FingerMode.GRASP, FingerMode.CLASSIFY, FingerMode.REPUSH,
-                  FingerMode.HOLD, FingerMode.RELEASE_WATCH, FingerMode.BLOCKED)
+                  FingerMode.HOLD, FingerMode.RELEASE_WATCH, FingerMode.BLOCKED,
+                  FingerMode.PIVOT_HOLD)
 
 
 @dc.dataclass
@@ -144,8 +158,26 @@ class FingerControllerConfig:
         carry_clearance     carry_contact stop: the commanded hand's rise since the
                             grasp (m) before -x_AG slip counts as contact (the grip settles
                             in the first mm of the lift)
-    The defaults are the robust rules (force_limit=predicted, carry_contact=stop); the
-    papers' rules exactly (`paper`) are force_limit=measured, carry_contact=ignore.
+        pivot               ignore (the papers') or regrasp: a grasp read to be off the
+                            centre of mass is set down and grasped again nearer it
+        pivot_offset        pivot regrasp: the offset (m) beyond which the object turns
+                            (at 4 mm the wood block transfers, at 8 mm it turns out)
+        pivot_min_rise, pivot_max_rise  pivot regrasp: the commanded hand's rise since
+                            the grasp (m) over which the offset is read (the object has
+                            left its floor; set down before it is carried far)
+        pivot_min_load      pivot regrasp: the weight the shear must carry (N) before
+                            the offset is read
+        max_regrasps        pivot regrasp: re-grasps per transfer at most
+        max_regrasp_shift   pivot regrasp: the grasp point moves at most this far per
+                            re-grasp (m)
+        regrasp_open_distance  pivot regrasp: each finger opens this far (m) before the
+                            grasp point moves: clear of a face yawed 15 deg over a 15 mm
+                            move, and back in contact within 2 s
+        set_down_force_rise pivot regrasp: a rise of F_k per sample (N) with the fingers
+                            still that means the floor takes the object being set down
+    The defaults are the robust rules (force_limit=predicted, carry_contact=stop,
+    pivot=regrasp); the papers' rules exactly (`paper`) are force_limit=measured,
+    carry_contact=ignore, pivot=ignore.
     """
     period: float = 0.025
     grasp_speed: float = 0.002
@@ -179,6 +211,15 @@ class FingerControllerConfig:
     # read as a carry contact 11 mm up (stiffness run); a table the carry meets is met
     # after the whole 40 mm lift, so 20 mm still sees it (45 mm table: blocked, 0.65 N).
     carry_clearance: float = 0.020
+    pivot: str = "regrasp"
+    pivot_offset: float = 0.003
+    pivot_min_rise: float = 0.003
+    pivot_max_rise: float = 0.012
+    pivot_min_load: float = 0.02
+    max_regrasps: int = 2
+    max_regrasp_shift: float = 0.015
+    regrasp_open_distance: float = 0.004
+    set_down_force_rise: float = 0.05
 
     def __post_init__(self):
         self.validate()
@@ -191,17 +232,28 @@ class FingerControllerConfig:
                     "contact_displacement", "soft_target_force", "firm_target_force",
                     "max_force", "hold_max_force", "slip_threshold_grasp",
                     "slip_threshold_release", "force_lookahead_samples",
-                    "force_slowdown_band", "carry_clearance")
+                    "force_slowdown_band", "carry_clearance", "pivot_offset",
+                    "pivot_min_rise", "pivot_max_rise", "pivot_min_load",
+                    "max_regrasp_shift", "regrasp_open_distance",
+                    "set_down_force_rise")
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f"finger controller: {name} must be > 0, got "
                                  f"{getattr(self, name)}")
         for name, valid in (("release", rules.RELEASE_RULES), ("grip", rules.GRIP_RULES),
                             ("force_limit", rules.FORCE_LIMITS),
-                            ("carry_contact", rules.CARRY_CONTACT_RULES)):
+                            ("carry_contact", rules.CARRY_CONTACT_RULES),
+                            ("pivot", rules.PIVOT_RULES)):
             if getattr(self, name) not in valid:
                 raise ValueError(f"finger controller: {name} must be one of "
                                  f"{', '.join(valid)}, got '{getattr(self, name)}'")
+        if not self.pivot_min_rise < self.pivot_max_rise:
+            raise ValueError("finger controller: need pivot_min_rise < pivot_max_rise, "
+                             f"got {self.pivot_min_rise} and {self.pivot_max_rise}")
+        if isinstance(self.max_regrasps, bool) or not isinstance(self.max_regrasps, int) \
+                or self.max_regrasps < 0:
+            raise ValueError("finger controller: max_regrasps must be an integer >= 0, "
+                             f"got {self.max_regrasps}")
         if not 0 < self.force_drop_fraction < 1:
             raise ValueError(f"finger controller: force_drop_fraction must be in (0, 1), "
                              f"got {self.force_drop_fraction}")
@@ -246,7 +298,11 @@ class FingerControllerState:
     watch_shear_S (2, 3): each finger's summed measured shear in S when the watch for the
     ground started, release_reference (2,): the grip's load then (N; force_drop);
     moved_before: the fingers moved in the sample interval before the last one (the
-    contact patch still relaxes then; carry_contact)."""
+    contact patch still relaxes then; carry_contact); offset_before: the centre of
+    mass's offset along z_AG read on the last calm sample while lifting (m, NaN if none;
+    pivot); regrasps: re-grasps so far; grasp_offset_z_AG: how far the arm is to move the
+    grasp point along z_AG (m; the output the arm reads), pending_shift the offset read
+    when the turning was seen, added to it once the fingers are open."""
     mode: FingerMode
     fingertip_x_FG: np.ndarray
     last_sample: float = -np.inf
@@ -260,6 +316,10 @@ class FingerControllerState:
     watch_shear_S: np.ndarray = dc.field(default_factory=lambda: np.zeros((2, 3)))
     release_reference: np.ndarray = dc.field(default_factory=lambda: np.zeros(2))
     moved_before: bool = False
+    offset_before: float = np.nan
+    regrasps: int = 0
+    grasp_offset_z_AG: float = 0.0
+    pending_shift: float = 0.0
 
     @classmethod
     def initial(cls, config):
@@ -308,6 +368,12 @@ def select_slip_AG(displacements, element_forces, theta, phi, joint_angles, moun
         R_AG_FG)[0]
 
 
+def element_positions_S(theta, phi):
+    """(N, 3): the elements' centres on the dome in S (m), from their angles (rad)."""
+    return geo.DOME_RADIUS * np.stack([np.sin(theta) * np.cos(phi),
+                                       np.sin(theta) * np.sin(phi), np.cos(theta)], -1)
+
+
 def summed_shear_S(element_forces, theta, phi):
     """(2, 3): each finger's summed measured element shear, in S (N)."""
     return np.array([frames.element_displacements_to_S(f[:, :2], theta, phi).sum(axis=0)
@@ -317,6 +383,21 @@ def summed_shear_S(element_forces, theta, phi):
 def carried_shear(element_forces, theta, phi):
     """T_k (2,): magnitude of each finger's summed measured element shear, in S (N)."""
     return np.array([np.linalg.norm(s) for s in summed_shear_S(element_forces, theta, phi)])
+
+
+def grip_shear_wrench_AG(element_forces, theta, phi, p_S, finger_joint_angles, R_AG_FG):
+    """(moment (3,) N m, force (3,) N): both fingers' measured element shear in AG, the
+    moment about each dome's centre summed (p_S (N, 3): the elements' positions on the
+    dome, m). A sphere's normal forces pass through its centre, so the shear alone
+    carries the moment."""
+    moment, force = np.zeros(3), np.zeros(3)
+    for k, finger in enumerate(geo.FINGER_NAMES):
+        f_S = frames.element_displacements_to_S(element_forces[k, :, :2], theta, phi)
+        R_AG_S = R_AG_FG @ frames.R_FG_S(*geo.FINGER_MOUNT_ANGLES[finger],
+                                         *finger_joint_angles[k])
+        force = force + R_AG_S @ f_S.sum(axis=0)
+        moment = moment + R_AG_S @ np.cross(p_S, f_S).sum(axis=0)
+    return moment, force
 
 
 def _remaining(distance):
@@ -337,8 +418,28 @@ def _release(state, inputs, config, forces, shear_S, slip_AG, new_sample, settle
                                                     config.slip_threshold_release)
 
 
-def step(state, inputs, config, element_theta, element_phi):
-    """One 25 ms tick: returns the next FingerControllerState."""
+def _offset_read(state, inputs, config, calm, element_theta, element_phi, element_p_S):
+    """The centre of mass's offset along z_AG read on this tick (m; NaN where the pivot
+    rule does not read it: not HOLD, not calm, not lifting within its rise window, or
+    no re-grasps left)."""
+    if not (config.pivot == "regrasp" and state.mode == FingerMode.HOLD and calm
+            and state.regrasps < config.max_regrasps
+            and inputs.arm_command == ArmCommand.NONE):
+        return np.nan
+    rise = state.x_AG_at_grasp - inputs.p_AG_FG[0]
+    if not config.pivot_min_rise <= rise <= config.pivot_max_rise:
+        return np.nan
+    moment, force = grip_shear_wrench_AG(inputs.element_forces, element_theta,
+                                         element_phi, element_p_S,
+                                         inputs.finger_joint_angles, inputs.R_AG_FG)
+    return rules.centre_of_mass_offset(moment, force, config.pivot_min_load)
+
+
+def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
+    """One 25 ms tick: returns the next FingerControllerState. element_p_S (N, 3): the
+    elements' positions on the dome (m; default from the angles and the dome radius)."""
+    if element_p_S is None:
+        element_p_S = element_positions_S(element_theta, element_phi)
     dt = config.period
     forces = inputs.element_forces[:, :, 2].sum(axis=1)
     max_displacement = np.hypot(inputs.displacements[..., 0],
@@ -369,6 +470,11 @@ def step(state, inputs, config, element_theta, element_phi):
 
     mode, repush, loosen = state.mode, state.repush_remaining, state.loosen_remaining
     x_AG_at_grasp = state.x_AG_at_grasp
+    offset = _offset_read(state, inputs, config, calm, element_theta, element_phi,
+                          element_p_S)
+    offset_before = offset if calm and mode == FingerMode.HOLD else state.offset_before
+    regrasps, grasp_offset = state.regrasps, state.grasp_offset_z_AG
+    pending_shift = state.pending_shift
     watch_shear_S, release_reference = state.watch_shear_S, state.release_reference
     classified = config.grip == "classified"
     target_force, velocity_ratio = rules.grip_setpoint(
@@ -389,8 +495,10 @@ def step(state, inputs, config, element_theta, element_phi):
                                              config.force_lookahead_samples)
     hold_force = forces_ahead if predicting else forces
 
-    if mode == FingerMode.STANDBY and inputs.arm_command == ArmCommand.START_GRASP:
+    if (mode in (FingerMode.STANDBY, FingerMode.REGRASP_OPENED)
+            and inputs.arm_command == ArmCommand.START_GRASP):
         mode, x_AG_at_grasp = FingerMode.GRASP, float(inputs.p_AG_FG[0])
+        offset_before = np.nan
     elif mode == FingerMode.GRASP and new_sample and (
             forces.max() > config.contact_force
             or max_displacement > config.contact_displacement):
@@ -415,6 +523,17 @@ def step(state, inputs, config, element_theta, element_phi):
             inputs.arm_command == ArmCommand.NONE, x_AG_at_grasp - inputs.p_AG_FG[0],
             config.carry_clearance)):
         mode, repush = FingerMode.BLOCKED, 0.0
+    elif mode == FingerMode.HOLD and rules.pivoting(offset, state.offset_before,
+                                                    config.pivot_offset):
+        mode, repush = FingerMode.PIVOT_HOLD, 0.0
+        pending_shift = float(np.clip(offset, -config.max_regrasp_shift,
+                                      config.max_regrasp_shift))
+    elif mode == FingerMode.PIVOT_HOLD and (
+            inputs.arm_command == ArmCommand.REGRASP
+            or (new_sample and rules.floor_felt(
+                slip_AG, config.slip_threshold_release, settled, sample_forces,
+                previous_sample_forces, config.set_down_force_rise))):
+        mode, loosen = FingerMode.REGRASP_OPEN, config.regrasp_open_distance
     elif mode == FingerMode.RELEASE_ENDED and inputs.arm_command == ArmCommand.RETURN:
         mode = FingerMode.STANDBY
     # Hold: any slip re-pushes (seed 000 §IV step 3), and so does a grip short of its
@@ -439,11 +558,14 @@ def step(state, inputs, config, element_theta, element_phi):
     elif mode in (FingerMode.HOLD, FingerMode.RELEASE_WATCH) and repush > 0.0:
         close = np.full(2, min(repush_step, repush))
         repush = _remaining(repush - close[0])
-    elif mode == FingerMode.LOOSEN:
+    elif mode in (FingerMode.LOOSEN, FingerMode.REGRASP_OPEN):
         close = np.full(2, -min(config.loosen_speed * dt, loosen))
         loosen = _remaining(loosen + close[0])
-        if loosen == 0.0:
+        if loosen == 0.0 and mode == FingerMode.LOOSEN:
             mode = FingerMode.RELEASE_ENDED
+        elif loosen == 0.0:  # open: the arm may move the grasp point now
+            mode, regrasps = FingerMode.REGRASP_OPENED, regrasps + 1
+            grasp_offset, pending_shift = grasp_offset + pending_shift, 0.0
     else:
         close = np.zeros(2)
     if predicting and mode in GRIPPING_MODES:
@@ -468,7 +590,8 @@ def step(state, inputs, config, element_theta, element_phi):
     return FingerControllerState(mode, x, inputs.sample, repush, loosen, moved,
                                  sample_forces, previous_sample_forces, slip_AG,
                                  x_AG_at_grasp, watch_shear_S, release_reference,
-                                 moved_before)
+                                 moved_before, offset_before, regrasps, grasp_offset,
+                                 pending_shift)
 
 
 class FingerController(PeriodicStep):
@@ -497,6 +620,9 @@ class FingerController(PeriodicStep):
         classify_request (1): 1 in CLASSIFY, to StiffnessClassifier's `grasping`.
         mode (1): FingerMode.
         slip_AG (6): each finger's selected element displacement in AG (m), for logs.
+        grasp_offset_AG (3): how far the arm moves the grasp point (m; pivot regrasp),
+            along z_AG.
+        regrasps (1): re-grasps so far.
     """
 
     def __init__(self, element_theta, element_phi, config=None):
@@ -512,9 +638,12 @@ class FingerController(PeriodicStep):
                 "status": lambda s: [float(s.status)],
                 "classify_request": lambda s: [float(s.classify_request)],
                 "mode": lambda s: [float(s.mode)],
-                "slip_AG": lambda s: s.slip_AG.ravel()})
+                "slip_AG": lambda s: s.slip_AG.ravel(),
+                "grasp_offset_AG": lambda s: [0.0, 0.0, s.grasp_offset_z_AG],
+                "regrasps": lambda s: [float(s.regrasps)]})
         n = self._theta.size
         self._n = n
+        self._p_S = element_positions_S(self._theta, self._phi)
         self._force_ports = [self.DeclareVectorInputPort(
             name=f"finger{k}_element_forces", size=3 * n) for k in geo.FINGER_NAMES]
         self._displacement_ports = [self.DeclareVectorInputPort(
@@ -544,4 +673,4 @@ class FingerController(PeriodicStep):
         # Read lazily: the arm's frame chain only on a new sensor sample, the hand's
         # command only where a rule uses it; an idle tick is skipped (periodic_step.py).
         return step(state, self.recorded_inputs(context, self._readers), self._config,
-                    self._theta, self._phi)
+                    self._theta, self._phi, self._p_S)

@@ -50,6 +50,30 @@ Contact while carrying (HOLD, the arm lifting or moving to B, before the descent
                     object. Not a set-down: the carry meets a higher surface at its edge
                     (measured: released there, the paper box and the wood block fell
                     beside the 45-47 mm table)
+A grasp off the centre of mass (HOLD, while the hand lifts the object off its floor):
+    ignore          the papers': the object pinched off its centre of mass turns about
+                    the pinch axis (seed 001 Fig. 8: the elements' shear turns with one
+                    sense of rotation), slides and is dropped or released early
+    regrasp         the shear's moment about the pinch axis over the weight the shear
+                    carries is the centre of mass's offset from the pinch, along the
+                    horizontal normal to the pinch axis (z_AG in the transfer): the
+                    weight's torque m g d is all the torsion a hanging object puts in
+                    the grip. Read on two calm samples in a row once the hand has risen
+                    `pivot_min_rise` (the object has left its floor; measured on the
+                    38 g wood block 8 mm off: 9.3 mm read 0.7 s into the lift, the
+                    torque building within two samples), beyond `pivot_offset` on both
+                    with one sign, it turns: the fingers ask the arm to set the object
+                    back down, open, and the arm moves the grasp point by the offset
+                    read toward the centre of mass and grasps again (at most
+                    `max_regrasps` times). No re-push first: the torque is m g d however
+                    hard the grip, the hard objects' firm target already sits within one
+                    hold step of the hold limit, and a soft object is held at F1 so as
+                    not to crush it. Lowered back, the object meets its floor before
+                    the hand is where it grasped (it slid in the turn): the fingers open
+                    as soon as they feel the floor take it (slip toward -x_AG on a
+                    settled sample, or the grip force rising with the fingers still),
+                    not when the arm arrives (measured: waiting pressed the wood block
+                    into the floor, 1.93 N)
 """
 
 import numpy as np
@@ -58,6 +82,7 @@ RELEASE_RULES = ("slip_direction", "force_drop", "known_height")
 GRIP_RULES = ("classified", "fixed")
 FORCE_LIMITS = ("measured", "predicted")
 CARRY_CONTACT_RULES = ("ignore", "stop")
+PIVOT_RULES = ("ignore", "regrasp")
 
 
 def slip_direction_release(slip_AG, threshold):
@@ -130,3 +155,33 @@ def carry_contact(slip_AG, threshold, settled, carrying, rise, clearance):
     since the grasp (below that, the grip still settles as the object leaves its floor)."""
     return bool(carrying and settled and rise >= clearance
                 and np.all(slip_AG[:, 0] < -threshold))
+
+
+def centre_of_mass_offset(moment_AG, force_AG, min_load):
+    """The centre of mass's offset (m) from the pinch along z_AG, the horizontal normal
+    to the pinch axis y_AG, of an object hanging in the grip: moment_AG (3,) the
+    measured shear's moment on both domes about their centres (N m; on a sphere the
+    normal forces pass through the centre), force_AG (3,) the shear's force on both
+    (N). The grip balances gravity, so moment = p_offset x (W x_AG) and the offset
+    along z_AG is moment . y_AG / W, W = force . x_AG the weight carried. NaN below
+    min_load (N): no weight carried, nothing to read."""
+    weight = float(force_AG[0])
+    if not weight >= min_load:
+        return float("nan")
+    return float(moment_AG[1]) / weight
+
+
+def pivoting(offset, offset_before, threshold):
+    """The object turns about the pinch axis: the offset read on this calm sample and on
+    the one before (m) lie beyond `threshold` (m) with one sign (NaN: not read)."""
+    return bool(abs(offset) > threshold and abs(offset_before) > threshold
+                and np.sign(offset) == np.sign(offset_before))
+
+
+def floor_felt(slip_AG, threshold, settled, forces, previous_forces, max_rise):
+    """A held object being set down meets its floor: on a settled sample, slip toward
+    -x_AG beyond threshold (m) on either finger (slip_AG (2, 3) m; the floor pushes it
+    up through the grip), or either finger's F_k (2,) risen by more than max_rise (N)
+    since the sample before (the fingers hold still: the floor presses it into them)."""
+    return bool(slip_direction_release(slip_AG, threshold) and settled) or bool(
+        np.any(np.asarray(forces) - np.asarray(previous_forces) > max_rise))

@@ -17,6 +17,13 @@ Sequence of one transfer:
 A finger EMERGENCY_STOP (grip force reached F2) makes the arm hold where it is.
 A finger CARRY_CONTACT (carry_contact=stop: the object met something while lifted or
 carried to B) makes the arm hold where it is too: a blocked transfer.
+A re-grasp (pivot=regrasp: the object turns in the pinch while lifted):
+                                         finger PIVOTING          (holding it)
+    arm  NONE (SET_DOWN: back to the grasp point)
+    arm  REGRASP                         finger PIVOTING          (opening)
+                                         finger REGRASP_OPENED    (grasp offset moved)
+    arm  NONE (SHIFT: to the grasp point moved by the finger's grasp offset)
+    arm  START_GRASP                     finger GRASPING ...      (as above)
 """
 
 import enum
@@ -39,6 +46,8 @@ class FingerStatus(_PortEnum):
     RELEASE_ENDED = 5
     EMERGENCY_STOP = 6
     CARRY_CONTACT = 7
+    PIVOTING = 8
+    REGRASP_OPENED = 9
 
 
 class ArmCommand(_PortEnum):
@@ -47,3 +56,4 @@ class ArmCommand(_PortEnum):
     START_GRASP = 1
     START_RELEASE = 2
     RETURN = 3
+    REGRASP = 4

@@ -75,6 +75,8 @@ def add_grasp_systems(builder, scenario, meshcat=None):
     builder.Connect(arm.GetOutputPort("arm_command"), fingers.GetInputPort("arm_command"))
     builder.Connect(arm.GetOutputPort("p_AG_FG_desired"), fingers.GetInputPort("p_AG_FG"))
     builder.Connect(fingers.GetOutputPort("status"), arm.GetInputPort("finger_status"))
+    builder.Connect(fingers.GetOutputPort("grasp_offset_AG"),
+                    arm.GetInputPort("grasp_offset_AG"))
     connect_arm_interface(builder, station, interface, arm.GetOutputPort("p_AG_FG_desired"),
                           fingers.GetOutputPort("fingertip_targets"))
     for name in ("R_AG_FG", "finger_joint_angles"):
@@ -89,7 +91,7 @@ def add_grasp_systems(builder, scenario, meshcat=None):
     for name, sensor in zip(SENSORS, sensors):
         for port in ("measured_forces", "displacements", "true_loads", "true_wrench", "G"):
             _log(builder, loggers, f"{name}.{port}", sensor.GetOutputPort(port), period)
-    for port in ("fingertip_targets", "status", "mode", "slip_AG"):
+    for port in ("fingertip_targets", "status", "mode", "slip_AG", "regrasps"):
         _log(builder, loggers, f"finger_controller.{port}", fingers.GetOutputPort(port),
              CONTROL_LOG_PERIOD)
     for port in ("p_AG_FG_desired", "phase", "arm_command"):
