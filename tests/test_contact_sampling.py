@@ -3,7 +3,8 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from tactile_drake import arm_geometry as geo
-from tactile_drake.sensor.contact_sampling import _barycentric_grid, sample_dome_contact
+from tactile_drake.sensor.contact_sampling import (_barycentric_grid, fan_triangles,
+                                                   sample_dome_contact)
 from tactile_drake.station import MakeStation
 from tactile_drake.station_config import press_rig_config
 
@@ -33,6 +34,18 @@ def test_barycentric_grid_tiles_the_triangle():
         assert np.all(b > 0)
         # Equal-area sub-triangles: their centroids average to the triangle's centroid.
         assert np.allclose(b.mean(axis=0), 1 / 3)
+
+
+def test_fan_triangles_fans_each_polygon_about_its_vertex_mean():
+    # A unit square (field = x) and a triangle (field = 3), sharing vertices 1 and 2.
+    table = np.array([[0.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 1.0], [1.0, 1.0, 0.0, 1.0],
+                      [0.0, 1.0, 0.0, 0.0], [2.0, 0.5, 0.0, 3.0]])
+    A, B, C = fan_triangles([4, 0, 1, 2, 3, 3, 1, 4, 2], table)
+    assert np.array_equal(A, table[[0, 1, 2, 3, 1, 4, 2]])
+    assert np.array_equal(B, table[[1, 2, 3, 0, 4, 2, 1]])
+    square, triangle = table[:4].mean(axis=0), table[[1, 4, 2]].mean(axis=0)
+    assert np.allclose(C, [square] * 4 + [triangle] * 3)
+    assert np.allclose(C[0], [0.5, 0.5, 0.0, 0.5])
 
 
 @pytest.mark.parametrize("hint, representation",

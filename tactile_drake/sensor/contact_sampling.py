@@ -53,37 +53,31 @@ def _barycentric_grid(level):
     return bary
 
 
-def _vertex_data(mesh, field):
-    """(V, 3) vertex positions in W and (V,) field values at them. pydrake 1.51 has no
-    bulk accessor for a polygon mesh's vertices, so this is two bound calls per vertex,
-    as few Python steps around them as possible (map, one bytes join)."""
+def _vertex_table(mesh, field):
+    """(V, 4): each vertex's position in W and the field's value there. pydrake 1.51
+    has no bulk accessor for a polygon mesh's vertices, so this is two bound calls per
+    vertex, as few Python steps around them as possible (map, one bytes join)."""
     n_v = mesh.num_vertices()
-    V = np.frombuffer(b"".join(map(mesh.vertex, range(n_v)))).reshape(-1, 3)
-    return V, np.fromiter(map(field.EvaluateAtVertex, range(n_v)), float, n_v)
+    table = np.empty((n_v, 4))
+    table[:, :3] = np.frombuffer(b"".join(map(mesh.vertex, range(n_v)))).reshape(-1, 3)
+    table[:, 3] = np.fromiter(map(field.EvaluateAtVertex, range(n_v)), float, n_v)
+    return table
 
 
-def _surface_triangles(surface):
-    """(A, B, C, e_A, e_B, e_C): the (T, 3) corners of the surface's triangles in W
-    and the (T,) pressures at them."""
-    if surface.is_triangle():
-        mesh = surface.tri_mesh_W()
-        V, e = _vertex_data(mesh, surface.tri_e_MN())
-        idx = np.array([[mesh.element(f).vertex(k) for k in range(3)]
-                        for f in range(mesh.num_elements())]).reshape(-1, 3)
-        a, b, c = idx.T
-        return V[a], V[b], V[c], e[a], e[b], e[c]
-    mesh = surface.poly_mesh_W()
-    V, e = _vertex_data(mesh, surface.poly_e_MN())
-    # face_data: [n, v_0, ..., v_{n-1}, n, ...]. Fan every (convex) polygon about the
-    # mean of its vertices; the field is linear over the face, so its value there is the
-    # mean of the vertex values.
-    data = mesh.face_data()
+def fan_triangles(face_data, vertex_table):
+    """(A, B, C): the (T, 4) corners of a polygon mesh's faces fanned into triangles,
+    each a row of `vertex_table` (position, field value) or the face's centre.
+
+    face_data is PolygonSurfaceMesh.face_data(), [n, v_0, ..., v_{n-1}, n, ...]. Every
+    (convex) polygon is fanned about the mean of its vertices; the field is linear over
+    the face, so its value there is the mean of the vertex values. Corner A runs over
+    each ring, B is its successor, C the centre."""
+    data = np.asarray(face_data)
     starts = []
     i = 0
-    while i < len(data):
+    while i < len(face_data):
         starts.append(i)
-        i += data[i] + 1
-    data = np.array(data)
+        i += face_data[i] + 1
     sizes = data[starts]
     in_ring = np.ones(data.size, dtype=bool)
     in_ring[starts] = False
@@ -91,12 +85,27 @@ def _surface_triangles(surface):
     position = np.flatnonzero(in_ring)
     successor = position + 1
     successor[np.cumsum(sizes) - 1] = np.array(starts) + 1
-    a, b = data[position], data[successor]
+    A, B = vertex_table[data[position]], vertex_table[data[successor]]
+    # One bincount for the four columns: it sums each ring in order from 0.0, as the
+    # signals were made (numpy's reductions pair terms differently).
     face = np.repeat(np.arange(sizes.size), sizes)
-    counts = sizes.astype(float)
-    C = np.stack([np.bincount(face, V[a, k]) for k in range(3)], axis=1) / counts[:, None]
-    e_C = np.bincount(face, e[a]) / counts
-    return V[a], V[b], C[face], e[a], e[b], e_C[face]
+    bins = (4 * face)[:, None] + np.arange(4)
+    centre = np.bincount(bins.ravel(), A.ravel()).reshape(-1, 4)
+    centre /= sizes[:, None]
+    return A, B, centre[face]
+
+
+def _surface_triangles(surface):
+    """(A, B, C): the (T, 4) corners of the surface's triangles, position in W and
+    pressure."""
+    if surface.is_triangle():
+        mesh = surface.tri_mesh_W()
+        table = _vertex_table(mesh, surface.tri_e_MN())
+        idx = np.array([[mesh.element(f).vertex(k) for k in range(3)]
+                        for f in range(mesh.num_elements())]).reshape(-1, 3)
+        return table[idx[:, 0]], table[idx[:, 1]], table[idx[:, 2]]
+    mesh = surface.poly_mesh_W()
+    return fan_triangles(mesh.face_data(), _vertex_table(mesh, surface.poly_e_MN()))
 
 
 def sample_dome_contact(contact_results, dome_geometry_id, X_WS, level=2):
@@ -125,21 +134,21 @@ def sample_dome_contact(contact_results, dome_geometry_id, X_WS, level=2):
         p_WC = np.asarray(surface.centroid())
         f_W += f
         m_W_about_S += sign * F.rotational() + cross(p_WC - p_WS, f)
-        A, B, C, e_A, e_B, e_C = _surface_triangles(surface)
+        A, B, C = _surface_triangles(surface)
         if len(A) == 0:
             continue
         # Face normal points into M; out of the dome when the dome is N.
-        n = cross(B - A, C - A)
-        area = 0.5 * np.linalg.norm(n, axis=1)
+        A_W = A[:, :3]
+        n = cross(B[:, :3] - A_W, C[:, :3] - A_W)
+        area = 0.5 * np.sqrt(np.add.reduce(n * n, axis=1))  # numpy.linalg.norm's sums
         keep = area > 0
         if not keep.all():
-            A, B, C, e_A, e_B, e_C, n, area = (x[keep] for x in (A, B, C, e_A, e_B, e_C,
-                                                                 n, area))
+            A, B, C, n, area = (x[keep] for x in (A, B, C, n, area))
         n_W = -sign * n / (2 * area[:, None])
         # Barycentric sums, in the order numpy.einsum took them (bit-identical signals).
-        p_WQ = ((w0[:, None] * A[:, None] + w1[:, None] * B[:, None])
-                + w2[:, None] * C[:, None])
-        pressure = (w0 * e_A[:, None] + w2 * e_C[:, None]) + w1 * e_B[:, None]
+        p_WQ = ((w0[:, None] * A[:, None, :3] + w1[:, None] * B[:, None, :3])
+                + w2[:, None] * C[:, None, :3])
+        pressure = (w0 * A[:, 3, None] + w2 * C[:, 3, None]) + w1 * B[:, 3, None]
         pieces.append((p_WQ.reshape(-1, 3), pressure.reshape(-1), np.repeat(area / k, k),
                        np.repeat(n_W, k, axis=0)))
     if not pieces:
