@@ -169,7 +169,7 @@ class DomeLayout:
             (outside the sensed cap) or that sit at So.
         """
         p_SQ = np.atleast_2d(np.asarray(p_SQ, dtype=float))
-        norm = np.linalg.norm(p_SQ, axis=1)
+        norm = np.sqrt(np.add.reduce(p_SQ * p_SQ, axis=1))  # numpy.linalg.norm's sums
         u = p_SQ / np.where(norm > 0.0, norm, 1.0)[:, None]
         index = np.argmax(u @ self._u_SE.T, axis=1)
         outside = (norm == 0.0) | (u[:, 2] < self._cos_cap)

@@ -76,12 +76,16 @@ def element_loads(layout: DomeLayout, p_SQ, pressure_Pa, area_m2, n_S, f_S,
     # Lumped pressure: along the owning element's inward normal, or the sample's
     # own normal outside the cap.
     sensed = owner >= 0
-    z_S = np.where(sensed[:, None], np.take(layout.z_SE, owner, axis=0), n_S)
-    f_pressure_SQ = -pA[:, None] * z_S
+    every = sensed.all()
+    z_S = np.take(layout.z_SE, owner, axis=0)
+    if not every:
+        z_S = np.where(sensed[:, None], z_S, n_S)
+    pA_Q = pA[:, None]
+    f_pressure_SQ = -pA_Q * z_S
 
-    c = (pA[:, None] * p_SQ).sum(axis=0) / total
-    n_bar = (pA[:, None] * n_S).sum(axis=0)
-    n_bar /= np.linalg.norm(n_bar)
+    c = (pA_Q * p_SQ).sum(axis=0) / total
+    n_bar = (pA_Q * n_S).sum(axis=0)
+    n_bar /= np.sqrt(n_bar.dot(n_bar))  # numpy.linalg.norm's operations
     r = p_SQ - c
     a = (f_S - f_pressure_SQ.sum(axis=0)) / total
     # Torsion about n_bar through c: the plant's minus the lumped pressure's
@@ -91,16 +95,18 @@ def element_loads(layout: DomeLayout, p_SQ, pressure_Pa, area_m2, n_S, f_S,
     r_perp = r - np.outer(r @ n_bar, n_bar)
     polar_moment = (pA * (r_perp * r_perp).sum(axis=1)).sum()
     k = torsion / polar_moment if polar_moment > 0.0 else 0.0
-    f_SQ = f_pressure_SQ + pA[:, None] * (a + k * cross(n_bar, r))
+    f_SQ = f_pressure_SQ + pA_Q * (a + k * cross(n_bar, r))
 
-    # Per-element sums in sample order (bincount is np.add.at's order, and faster).
-    every = sensed.all()
+    # Per-element sums in sample order (bincount is np.add.at's order, and faster),
+    # the three components in one bincount over bins 3 i + component.
     owner_sensed = owner if every else owner[sensed]
-    f_sensed = (f_SQ if every else f_SQ[sensed]).T
-    f_S_elements = np.stack([np.bincount(owner_sensed, f_sensed[i], minlength=n)
-                             for i in range(3)], axis=1)
-    f_E = np.einsum("nji,nj->ni", layout.R_S_E, f_S_elements)
-    loads_E = np.stack([f_E[:, 0], f_E[:, 1], -f_E[:, 2]], axis=1)
+    f_sensed = f_SQ if every else f_SQ[sensed]
+    bins = (3 * owner_sensed)[:, None] + np.arange(3)
+    f_S_elements = np.bincount(bins.ravel(), f_sensed.ravel(), minlength=3 * n
+                               ).reshape(n, 3)
+    loads_E = np.einsum("nji,nj->ni", layout.R_S_E, f_S_elements)
+    np.negative(loads_E[:, 2], out=loads_E[:, 2])  # normal > 0 when pressed
+    f_S_unsensed = np.zeros(3) if every else f_SQ[~sensed].sum(axis=0)
     return {"loads_E": loads_E, "f_S_elements": f_S_elements,
-            "f_S_unsensed": f_SQ[~sensed].sum(axis=0), "element_of_sample": owner,
+            "f_S_unsensed": f_S_unsensed, "element_of_sample": owner,
             "torsion_Nm": float(k * polar_moment)}
