@@ -157,6 +157,7 @@ class CameraGeometry:
         radius_step_mm: radius grid step of pixels_within [mm].
         element_pixel_area_mm2: (N,) pixel area mapped onto the dome surface
             (pixel_mm^2 / cos theta) [mm^2].
+        flat_span: (N, 2) smallest and largest flat index of each window's pixels.
     """
 
     flat_index: np.ndarray
@@ -164,6 +165,7 @@ class CameraGeometry:
     pixels_within: np.ndarray
     radius_step_mm: float
     element_pixel_area_mm2: np.ndarray
+    flat_span: np.ndarray
 
 
 @functools.lru_cache(maxsize=16)
@@ -218,8 +220,10 @@ def camera_geometry(layout: DomeLayout, optics: OpticsParams) -> CameraGeometry:
     geometry = CameraGeometry(
         flat_index=flat_index, pixels_within=pixels_within, radius_step_mm=step,
         e_mm=np.ascontiguousarray(np.moveaxis(e_mm, -1, 0), dtype=np.float32),
-        element_pixel_area_mm2=px * px / np.cos(layout.theta))
+        element_pixel_area_mm2=px * px / np.cos(layout.theta),
+        flat_span=np.stack([np.where(keep, flat_index, size * size).min(axis=1),
+                            np.where(keep, flat_index, -1).max(axis=1)], axis=1))
     for value in (geometry.flat_index, geometry.e_mm, geometry.pixels_within,
-                  geometry.element_pixel_area_mm2):
+                  geometry.element_pixel_area_mm2, geometry.flat_span):
         value.setflags(write=False)
     return geometry

@@ -40,9 +40,10 @@ def measure(layout: DomeLayout, optics: OpticsParams, calibration: Calibration,
     """
     calibration.check_compatible(layout, optics)
     if noise_stays_dark(optics):
-        if not np.any(np.asarray(true_loads_E)[:, 2] > 0.0):
+        loaded = np.flatnonzero(np.asarray(true_loads_E)[:, 2] > 0.0)
+        if not loaded.size:
             return _no_spots(layout.n_elements)
-        result = _measure_loaded_windows(layout, optics, true_loads_E,
+        result = _measure_loaded_windows(layout, optics, true_loads_E, loaded,
                                          previous_centroids_mm, rng)
     else:
         result = process_image(render_image(layout, optics, true_loads_E, rng), layout,
@@ -67,14 +68,19 @@ def _no_spots(n):
             "forces_E": np.zeros((n, 3))}
 
 
-def _measure_loaded_windows(layout, optics, true_loads_E, previous_centroids_mm, rng):
-    """process_image of render_image's image, from the loaded elements' windows
-    alone (valid when noise_stays_dark: every other pixel reads dg = 0)."""
+def _measure_loaded_windows(layout, optics, true_loads_E, loaded, previous_centroids_mm,
+                            rng):
+    """process_image of render_image's image, from the windows of the loaded elements
+    `loaded` alone (valid when noise_stays_dark: every other pixel reads dg = 0)."""
     geometry = camera_geometry(layout, optics)
     size = optics.image_size_px
-    draw = (read_noise_draws(rng, size * size + 1) if optics.read_noise_sigma > 0.0
-            else None)
-    loaded, index, grey = render_spots(layout, optics, true_loads_E, draw)
+    draw, start = None, 0
+    if optics.read_noise_sigma > 0.0:
+        # Only the draws from the loaded windows' first pixel to their last.
+        span = np.take(geometry.flat_span, loaded, axis=0)
+        start = int(span[:, 0].min())
+        draw = read_noise_draws(rng, int(span[:, 1].max()) + 1, start)
+    _, index, grey = render_spots(layout, optics, true_loads_E, draw, start)
     # Unrendered pixels and the padding read as background (dg = 0), like the image's.
     windows = np.full((loaded.size, geometry.flat_index.shape[1]),
                       optics.background_level, dtype=np.uint8)

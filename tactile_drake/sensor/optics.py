@@ -117,7 +117,7 @@ def spot_intensity(d_mm, radius_mm, optics: OpticsParams, brightness=None):
         return np.take(_EDGE_TABLE, index.astype(np.int32), mode="clip")
 
     out = edge(rho * c + c0)
-    if np.min(rho, initial=np.inf) < SPOT_REACH_EDGES * optics.spot_edge_mm:
+    if rho.size and rho.min() < SPOT_REACH_EDGES * optics.spot_edge_mm:
         out -= edge(c0 - rho * c)
     out *= b
     return out
@@ -146,20 +146,33 @@ def noise_tables(optics: OpticsParams):
     return offset.astype(np.float32), background.astype(np.uint8), bool(clip)
 
 
-def read_noise_draws(rng, n):
-    """The first n uniform 16-bit read-noise draws of an image, in flat pixel order
-    (the H*W pixels, then the scratch pixel): the generator's raw 64-bit words split
-    into four (twice as fast as rng.integers)."""
-    return rng.bit_generator.random_raw((n + 3) // 4).view(np.uint16)[:n]
+def read_noise_draws(rng, n, start=0):
+    """The uniform 16-bit read-noise draws of an image's flat pixels start..n-1, in
+    flat pixel order (the H*W pixels, then the scratch pixel): the generator's raw
+    64-bit words split into four (twice as fast as rng.integers). The words before
+    `start` are skipped by advancing the generator (PCG64's jump), not drawn; either
+    way the generator ends where drawing all n would leave it."""
+    skipped = start // 4
+    bits = rng.bit_generator
+    if skipped and hasattr(bits, "advance"):
+        bits.advance(skipped)
+    else:
+        skipped = 0
+    words = bits.random_raw((n + 3) // 4 - skipped)
+    return words.view(np.uint16)[start - 4 * skipped:n - 4 * skipped]
 
 
-def render_spots(layout: DomeLayout, optics: OpticsParams, loads_E, draw=None):
+def render_spots(layout: DomeLayout, optics: OpticsParams, loads_E, draw=None,
+                 draw_start=0):
     """The loaded elements' windows of the CCD image.
 
     Args:
         layout, optics, loads_E: as render_image.
-        draw: the image's read-noise draws (read_noise_draws, H*W + 1 of them), or
-            None when optics.read_noise_sigma == 0.
+        draw: the image's read-noise draws (read_noise_draws) of flat pixels
+            draw_start.. onward (H*W + 1 of them from 0, or at least through the
+            loaded windows' last pixel), or None when optics.read_noise_sigma == 0.
+            Padding reads the last draw given (its grey value is not part of the
+            image).
     Returns (loaded, index, grey):
         loaded: (L,) indices of the elements with a normal load > 0;
         index: (L, k) flat pixel indices of their windows' first k pixels (those
@@ -207,7 +220,8 @@ def render_spots(layout: DomeLayout, optics: OpticsParams, loads_E, draw=None):
     lit = spot_intensity(d_mm, radius[:, None], optics, peak[:, None])
     # Background, read noise and + 1/2, so that truncation rounds.
     if optics.read_noise_sigma > 0.0:
-        lit += np.take(offset, np.take(draw, index))
+        lit += np.take(offset, np.take(draw, index - draw_start if draw_start else index,
+                                       mode="clip"))
     else:
         lit += np.float32(optics.background_level + 0.5)
     if clip:
