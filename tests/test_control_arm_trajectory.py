@@ -196,6 +196,7 @@ def test_a_regrasp_sets_down_waits_for_the_open_fingers_and_moves_the_grasp_poin
     offset = np.array([0.0, 0.0, 0.008])
     phase, p = arm_step(phase, p, FingerStatus.REGRASP_OPENED, CONFIG, offset)
     assert phase == ArmPhase.SHIFT and PHASE_COMMAND[phase] == ArmCommand.NONE
+    assert _distance(p, CONFIG.p_AG_grasp) == pytest.approx(CONFIG.fast_speed * DT)
     while phase == ArmPhase.SHIFT:
         phase, p = arm_step(phase, p, FingerStatus.REGRASP_OPENED, CONFIG, offset)
     assert phase == ArmPhase.WAIT_GRASP

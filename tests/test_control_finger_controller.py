@@ -700,7 +700,7 @@ def test_a_grasp_off_the_centre_of_mass_is_set_down_and_moved_toward_it():
     assert out.offset_before == pytest.approx(0.008)
     out = _pinch_step(out, element_forces=_hanging_forces(0.008), sample=2.0)
     assert out.mode == FingerMode.PIVOT_HOLD and out.status == FingerStatus.PIVOTING
-    assert out.pending_shift == pytest.approx(0.008)
+    assert out.pending_shift == pytest.approx(0.008 * CONFIG.regrasp_shift_gain)
     assert out.grasp_offset_z_AG == 0.0  # the arm sets it down where it was grasped
     held = out.fingertip_x_FG
     out = _pinch_step(out, element_forces=_hanging_forces(0.008), sample=2.0)
@@ -719,7 +719,8 @@ def test_a_grasp_off_the_centre_of_mass_is_set_down_and_moved_toward_it():
                                [CONFIG.regrasp_open_distance,
                                 -CONFIG.regrasp_open_distance], atol=1e-12)
     assert out.status == FingerStatus.REGRASP_OPENED
-    assert out.regrasps == 1 and out.grasp_offset_z_AG == pytest.approx(0.008)
+    assert out.regrasps == 1
+    assert out.grasp_offset_z_AG == pytest.approx(0.008 * CONFIG.regrasp_shift_gain)
     out = _pinch_step(out, sample=2.0)  # the arm moves the hand
     assert out.mode == FingerMode.REGRASP_OPENED
     out = _pinch_step(out, sample=2.0, arm_command=ArmCommand.START_GRASP)
@@ -727,7 +728,7 @@ def test_a_grasp_off_the_centre_of_mass_is_set_down_and_moved_toward_it():
 
 
 def test_a_set_down_opens_as_soon_as_the_floor_takes_the_object():
-    state = _state(FingerMode.PIVOT_HOLD, last_sample=0.0, pending_shift=0.008,
+    state = _state(FingerMode.PIVOT_HOLD, last_sample=0.0, pending_shift=0.007,
                    sample_forces=np.array([1.4, 1.4]))
     out = _pinch_step(state, element_forces=_forces(1.5, 1.4), sample=1.0)
     assert out.mode == FingerMode.REGRASP_OPEN

@@ -17,7 +17,8 @@ Phases (ArmPhase) and their motion, speed and command to the fingers:
                   experiments)                 NONE
     SET_DOWN      -> grasping point     slow   NONE, after the finger's PIVOTING (re-grasp)
     REGRASP_OPEN  hold                         REGRASP, until REGRASP_OPENED
-    SHIFT         -> grasping point + the finger's grasp offset   slow   NONE
+    SHIFT         -> grasping point + the finger's grasp offset   fast   NONE
+                  (the hand is open and moves along the faces it grasped)
                   (then WAIT_GRASP: the grasp starts again)
 The grasping point is p_AG_grasp plus the finger controller's grasp offset (its input
 port; zero until a re-grasp moves it).
@@ -108,7 +109,7 @@ class ArmTrajectoryConfig:
             ArmPhase.MOVE1: (self.p_AG_A, self.fast_speed),
             ArmPhase.MOVE2: (grasp, self.slow_speed),
             ArmPhase.SET_DOWN: (grasp, self.slow_speed),
-            ArmPhase.SHIFT: (grasp, self.slow_speed),
+            ArmPhase.SHIFT: (grasp, self.fast_speed),
             ArmPhase.MOVE3: (self.p_AG_A, self.slow_speed),
             ArmPhase.MOVE4: (self.p_AG_B, self.fast_speed),
             ArmPhase.MOVE5: (self.p_AG_C, self.slow_speed),

@@ -170,6 +170,8 @@ class FingerControllerConfig:
         max_regrasps        pivot regrasp: re-grasps per transfer at most
         max_regrasp_shift   pivot regrasp: the grasp point moves at most this far per
                             re-grasp (m)
+        regrasp_shift_gain  pivot regrasp: the grasp point moves by this times the offset
+                            read
         regrasp_open_distance  pivot regrasp: each finger opens this far (m) before the
                             grasp point moves: clear of a face yawed 15 deg over a 15 mm
                             move, and back in contact within 2 s
@@ -219,6 +221,9 @@ class FingerControllerConfig:
     max_regrasps: int = 2
     max_regrasp_shift: float = 0.015
     regrasp_open_distance: float = 0.004
+    # The offset read is ~1.2x the true one (wood block 8 mm off: 9.3-9.7 mm read): the
+    # patch's shear sits nearer the rim than the plant's traction does.
+    regrasp_shift_gain: float = 0.85
     set_down_force_rise: float = 0.05
 
     def __post_init__(self):
@@ -234,7 +239,7 @@ class FingerControllerConfig:
                     "slip_threshold_release", "force_lookahead_samples",
                     "force_slowdown_band", "carry_clearance", "pivot_offset",
                     "pivot_min_rise", "pivot_max_rise", "pivot_min_load",
-                    "max_regrasp_shift", "regrasp_open_distance",
+                    "max_regrasp_shift", "regrasp_open_distance", "regrasp_shift_gain",
                     "set_down_force_rise")
         for name in positive:
             if not getattr(self, name) > 0:
@@ -526,8 +531,8 @@ def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
     elif mode == FingerMode.HOLD and rules.pivoting(offset, state.offset_before,
                                                     config.pivot_offset):
         mode, repush = FingerMode.PIVOT_HOLD, 0.0
-        pending_shift = float(np.clip(offset, -config.max_regrasp_shift,
-                                      config.max_regrasp_shift))
+        pending_shift = float(np.clip(config.regrasp_shift_gain * offset,
+                                      -config.max_regrasp_shift, config.max_regrasp_shift))
     elif mode == FingerMode.PIVOT_HOLD and (
             inputs.arm_command == ArmCommand.REGRASP
             or (new_sample and rules.floor_felt(

@@ -251,6 +251,7 @@ FIELD_RANGES = {
     "finger_controller.max_regrasps": Range(0, 10, integer=True),
     "finger_controller.max_regrasp_shift": Range(0, 0.05, "m", low_open=True),
     "finger_controller.regrasp_open_distance": Range(0, 0.02, "m", low_open=True),
+    "finger_controller.regrasp_shift_gain": Range(0, 2, low_open=True),
     "finger_controller.set_down_force_rise": _force(),
     "finger_controller.slip_threshold_grasp": _displacement(),
     "finger_controller.slip_threshold_release": _displacement(),
