@@ -5,6 +5,9 @@
 experiment: transfer
 trials: 100
 seed: 1
+# 150 s, not the papers' 120: a re-grasp costs ~10 s, and after two a transfer onto the
+# floor releases at ~115 s, its fingers still opening when 120 s end.
+overrides: ["duration_s=150"]
 trial_timeout_s: 900
 parameters:
   scene.object: !Choice {values: [paper_box, wood_block]}
