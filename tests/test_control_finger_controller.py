@@ -727,6 +727,16 @@ def test_a_grasp_off_the_centre_of_mass_is_set_down_and_moved_toward_it():
     assert out.mode == FingerMode.GRASP and np.isnan(out.offset_before)
 
 
+def test_the_offset_is_read_while_the_hold_re_pushes_on_every_other_sample():
+    # Settled samples right after a re-pushing interval (moved_before) still count: a
+    # turning object slips, and the hold re-pushes on every other sample.
+    state = _state(FingerMode.HOLD, last_sample=0.0, moved_before=True, **LIFTING)
+    out = _pinch_step(state, element_forces=_hanging_forces(0.008), sample=1.0)
+    out = _pinch_step(dc.replace(out, moved_before=True),
+                      element_forces=_hanging_forces(0.008), sample=2.0)
+    assert out.mode == FingerMode.PIVOT_HOLD
+
+
 def test_a_set_down_opens_as_soon_as_the_floor_takes_the_object():
     state = _state(FingerMode.PIVOT_HOLD, last_sample=0.0, pending_shift=0.007,
                    sample_forces=np.array([1.4, 1.4]))

@@ -23,7 +23,7 @@ Modes (FingerMode) and the transitions `step` makes:
     RELEASE_ENDED --arm RETURN-->                                       STANDBY
     HOLD          --carry contact: arm NONE (lifting, to B), -x_AG slip on a settled
                   sample (carry_contact stop)-->                        BLOCKED
-    HOLD          --pivot: the offset of the centre of mass read on two calm samples
+    HOLD          --pivot: the offset of the centre of mass read on two settled samples
                   while lifting (pivot regrasp; finger_rules.py)-->       PIVOT_HOLD
     PIVOT_HOLD    --arm REGRASP (set down at the grasp point), or the floor felt
                   first (new sample; finger_rules.floor_felt)-->        REGRASP_OPEN
@@ -304,7 +304,7 @@ class FingerControllerState:
     ground started, release_reference (2,): the grip's load then (N; force_drop);
     moved_before: the fingers moved in the sample interval before the last one (the
     contact patch still relaxes then; carry_contact); offset_before: the centre of
-    mass's offset along z_AG read on the last calm sample while lifting (m, NaN if none;
+    mass's offset along z_AG read on the last settled sample while lifting (m, NaN if none;
     pivot); regrasps: re-grasps so far; grasp_offset_z_AG: how far the arm is to move the
     grasp point along z_AG (m; the output the arm reads), pending_shift the offset read
     when the turning was seen, added to it once the fingers are open."""
@@ -423,11 +423,11 @@ def _release(state, inputs, config, forces, shear_S, slip_AG, new_sample, settle
                                                     config.slip_threshold_release)
 
 
-def _offset_read(state, inputs, config, calm, element_theta, element_phi, element_p_S):
+def _offset_read(state, inputs, config, settled, element_theta, element_phi, element_p_S):
     """The centre of mass's offset along z_AG read on this tick (m; NaN where the pivot
-    rule does not read it: not HOLD, not calm, not lifting within its rise window, or
+    rule does not read it: not HOLD, not settled, not lifting within its rise window, or
     no re-grasps left)."""
-    if not (config.pivot == "regrasp" and state.mode == FingerMode.HOLD and calm
+    if not (config.pivot == "regrasp" and state.mode == FingerMode.HOLD and settled
             and state.regrasps < config.max_regrasps
             and inputs.arm_command == ArmCommand.NONE):
         return np.nan
@@ -475,9 +475,12 @@ def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
 
     mode, repush, loosen = state.mode, state.repush_remaining, state.loosen_remaining
     x_AG_at_grasp = state.x_AG_at_grasp
-    offset = _offset_read(state, inputs, config, calm, element_theta, element_phi,
+    # On settled samples, not only calm ones: a turning object slips, and the hold
+    # re-pushes on every other sample, so no sample is calm while it turns (measured: a
+    # wood block 9 mm off turned out unread, slip 14.8 mm).
+    offset = _offset_read(state, inputs, config, settled, element_theta, element_phi,
                           element_p_S)
-    offset_before = offset if calm and mode == FingerMode.HOLD else state.offset_before
+    offset_before = offset if settled and mode == FingerMode.HOLD else state.offset_before
     regrasps, grasp_offset = state.regrasps, state.grasp_offset_z_AG
     pending_shift = state.pending_shift
     watch_shear_S, release_reference = state.watch_shear_S, state.release_reference

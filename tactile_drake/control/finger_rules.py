@@ -58,7 +58,7 @@ A grasp off the centre of mass (HOLD, while the hand lifts the object off its fl
                     carries is the centre of mass's offset from the pinch, along the
                     horizontal normal to the pinch axis (z_AG in the transfer): the
                     weight's torque m g d is all the torsion a hanging object puts in
-                    the grip. Read on two calm samples in a row once the hand has risen
+                    the grip. Read on two settled samples in a row once the hand has risen
                     `pivot_min_rise` (the object has left its floor; measured on the
                     38 g wood block 8 mm off: 9.3 mm read 0.7 s into the lift, the
                     torque building within two samples), beyond `pivot_offset` on both
@@ -172,7 +172,7 @@ def centre_of_mass_offset(moment_AG, force_AG, min_load):
 
 
 def pivoting(offset, offset_before, threshold):
-    """The object turns about the pinch axis: the offset read on this calm sample and on
+    """The object turns about the pinch axis: the offset read on this settled sample and on
     the one before (m) lie beyond `threshold` (m) with one sign (NaN: not read)."""
     return bool(abs(offset) > threshold and abs(offset_before) > threshold
                 and np.sign(offset) == np.sign(offset_before))
