@@ -21,4 +21,4 @@ parameters:
 variants:
   robust: []
   paper: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
-          "finger_controller.pivot=ignore"]
+          "finger_controller.pivot=ignore", "finger_controller.release_settle_samples=0"]

@@ -24,7 +24,8 @@ PHI = np.concatenate([[0.0], np.linspace(0, 2 * np.pi, 8, endpoint=False),
 GRASP_Q = np.array([[0.0, np.pi / 2, np.pi / 2]] * 2)  # poles face each other
 R_AG_FG = frames.R_y(np.pi / 2)  # fingers point down: z_FG = +x_AG
 # The papers' rules (the `paper` preset); the robust ones are tested at the end.
-CONFIG = FingerControllerConfig(force_limit="measured", carry_contact="ignore")
+CONFIG = FingerControllerConfig(force_limit="measured", carry_contact="ignore",
+                                release_settle_samples=0)
 DT = CONFIG.period
 SOFT, HARD = STIFFNESS_CLASSES.index("soft"), STIFFNESS_CLASSES.index("hard")
 SLIP = 0.01e-3  # m, a per-sample displacement well above dr_G = dr_L = 0.004 mm
@@ -375,7 +376,7 @@ def test_system_contract():
 
 def test_system_one_update_releases_on_minus_x_AG_slip():
     """HOLD -> RELEASE_WATCH -> LOOSEN through the ports, one 25 ms update each."""
-    system = FingerController(THETA, PHI)
+    system = FingerController(THETA, PHI, CONFIG)
     simulator = Simulator(system)
     context = simulator.get_mutable_context()
     values = dict(finger1_element_forces=_forces(0.6, 0.6)[0].ravel(),
@@ -763,3 +764,15 @@ def test_the_pivot_needs_its_rule_a_lift_an_offset_and_calm_samples(change):
         state = _pinch_step(state, config, element_forces=forces, sample=sample,
                             arm_command=command)
         assert state.mode == FingerMode.HOLD
+
+
+def test_the_default_watch_lets_the_carrys_stop_ring_out_before_it_releases():
+    config = dc.replace(CONFIG, release_settle_samples=5)
+    state = _state(FingerMode.RELEASE_WATCH, last_sample=0.0)
+    for sample in (1.0, 2.0, 3.0, 4.0):  # -x_AG slip on each: the grip rings
+        state = step(state, _inputs(displacements=_slip(-SLIP), sample=sample,
+                                    arm_command=ArmCommand.START_RELEASE), config, THETA, PHI)
+        assert state.mode == FingerMode.RELEASE_WATCH and state.watch_samples == sample
+    state = step(state, _inputs(displacements=_slip(-SLIP), sample=5.0,
+                                arm_command=ArmCommand.START_RELEASE), config, THETA, PHI)
+    assert state.mode == FingerMode.LOOSEN

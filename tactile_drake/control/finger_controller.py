@@ -14,7 +14,8 @@ Modes (FingerMode) and the transitions `step` makes:
     REPUSH        --every finger at its grasp force (early ones wait)-->  HOLD
     HOLD          --slip (new sample)--> re-push one step, stays        HOLD
     HOLD          --arm START_RELEASE-->                                RELEASE_WATCH
-    RELEASE_WATCH --the release rule fires-->                           LOOSEN
+    RELEASE_WATCH --the release rule fires (from the release_settle_samples-th new
+                  sample of the watch on)-->                            LOOSEN
                   (slip_direction: selected slip toward -x_AG, on a new settled sample;
                   force_drop: the grip's load fell, on a new sample; known_height: the
                   commanded hand position reached the believed table top, any tick)
@@ -177,9 +178,12 @@ class FingerControllerConfig:
                             move, and back in contact within 2 s
         set_down_force_rise pivot regrasp: a rise of F_k per sample (N) with the fingers
                             still that means the floor takes the object being set down
+        release_settle_samples  the release rule acts from this new sample of the watch
+                            for the ground on (the arm's stop at B shakes the grip; 0:
+                            from the first, the papers')
     The defaults are the robust rules (force_limit=predicted, carry_contact=stop,
-    pivot=regrasp); the papers' rules exactly (`paper`) are force_limit=measured,
-    carry_contact=ignore, pivot=ignore.
+    pivot=regrasp, release_settle_samples=5); the papers' rules exactly (`paper`) are
+    force_limit=measured, carry_contact=ignore, pivot=ignore, release_settle_samples=0.
     """
     period: float = 0.025
     grasp_speed: float = 0.002
@@ -225,6 +229,10 @@ class FingerControllerConfig:
     # patch's shear sits nearer the rim than the plant's traction does.
     regrasp_shift_gain: float = 0.85
     set_down_force_rise: float = 0.05
+    # The carry's stop at B rings the grip for ~0.4 s: on the wood block, x_AG slip of
+    # -6.5, +10.9, -4.0, +6.1 um on the samples after it released it 3.7 mm above a
+    # 35 mm table. 0 is the papers' (the rule acts from the first sample).
+    release_settle_samples: int = 5
 
     def __post_init__(self):
         self.validate()
@@ -255,10 +263,11 @@ class FingerControllerConfig:
         if not self.pivot_min_rise < self.pivot_max_rise:
             raise ValueError("finger controller: need pivot_min_rise < pivot_max_rise, "
                              f"got {self.pivot_min_rise} and {self.pivot_max_rise}")
-        if isinstance(self.max_regrasps, bool) or not isinstance(self.max_regrasps, int) \
-                or self.max_regrasps < 0:
-            raise ValueError("finger controller: max_regrasps must be an integer >= 0, "
-                             f"got {self.max_regrasps}")
+        for name in ("max_regrasps", "release_settle_samples"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise ValueError(f"finger controller: {name} must be an integer >= 0, "
+                                 f"got {value}")
         if not 0 < self.force_drop_fraction < 1:
             raise ValueError(f"finger controller: force_drop_fraction must be in (0, 1), "
                              f"got {self.force_drop_fraction}")
@@ -307,7 +316,8 @@ class FingerControllerState:
     mass's offset along z_AG read on the last settled sample while lifting (m, NaN if none;
     pivot); regrasps: re-grasps so far; grasp_offset_z_AG: how far the arm is to move the
     grasp point along z_AG (m; the output the arm reads), pending_shift the offset read
-    when the turning was seen, added to it once the fingers are open."""
+    when the turning was seen, added to it once the fingers are open; watch_samples: new
+    samples seen while watching for the ground."""
     mode: FingerMode
     fingertip_x_FG: np.ndarray
     last_sample: float = -np.inf
@@ -325,6 +335,7 @@ class FingerControllerState:
     regrasps: int = 0
     grasp_offset_z_AG: float = 0.0
     pending_shift: float = 0.0
+    watch_samples: int = 0
 
     @classmethod
     def initial(cls, config):
@@ -484,6 +495,7 @@ def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
     regrasps, grasp_offset = state.regrasps, state.grasp_offset_z_AG
     pending_shift = state.pending_shift
     watch_shear_S, release_reference = state.watch_shear_S, state.release_reference
+    watch_samples = state.watch_samples + int(mode == FingerMode.RELEASE_WATCH and new_sample)
     classified = config.grip == "classified"
     target_force, velocity_ratio = rules.grip_setpoint(
         config.grip, config.target_force(inputs.stiffness_class), config.fixed_grip_force,
@@ -520,8 +532,9 @@ def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
         if config.release == "force_drop":
             watch_shear_S = shear_S()
             release_reference = rules.grip_load(forces, watch_shear_S, watch_shear_S)
-    elif mode == FingerMode.RELEASE_WATCH and _release(
-            state, inputs, config, forces, shear_S, slip_AG, new_sample, settled):
+    elif (mode == FingerMode.RELEASE_WATCH
+          and watch_samples >= config.release_settle_samples and _release(
+            state, inputs, config, forces, shear_S, slip_AG, new_sample, settled)):
         mode, repush, loosen = FingerMode.LOOSEN, 0.0, config.loosen_distance
     # `calm and` first: the hand's position is read only on a calm sample, so an idle
     # tick between samples reads nothing that moves and is skipped (periodic_step.py).
@@ -599,7 +612,7 @@ def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
                                  sample_forces, previous_sample_forces, slip_AG,
                                  x_AG_at_grasp, watch_shear_S, release_reference,
                                  moved_before, offset_before, regrasps, grasp_offset,
-                                 pending_shift)
+                                 pending_shift, watch_samples)
 
 
 class FingerController(PeriodicStep):

@@ -253,6 +253,7 @@ FIELD_RANGES = {
     "finger_controller.regrasp_open_distance": Range(0, 0.02, "m", low_open=True),
     "finger_controller.regrasp_shift_gain": Range(0, 2, low_open=True),
     "finger_controller.set_down_force_rise": _force(),
+    "finger_controller.release_settle_samples": Range(0, 50, "samples", integer=True),
     "finger_controller.slip_threshold_grasp": _displacement(),
     "finger_controller.slip_threshold_release": _displacement(),
     "finger_controller.initial_fingertip_x_FG": _positions("m", 0.1, 2,
