@@ -114,6 +114,73 @@ def test_a_draw_the_scenario_refuses_is_caught_before_any_trial(tmp_path, parame
         check(spec)
 
 
+GRIDS = """
+  scene.object: !Grid {values: [paper_box, wood_block], every: 3}
+  scene.object_position_mm[1]: !Grid {values: ["-205", "-200", "-195"]}
+"""
+
+
+def test_a_grid_enumerates_its_values_by_trial_index(tmp_path):
+    spec = load_spec(write(tmp_path, "variants: {default: []}\nparameters:" + GRIDS))
+    assert [draw_trial(spec, i)["scene.object_position_mm[1]"] for i in range(7)] == \
+        [-205, -200, -195, -205, -200, -195, -205]
+    assert [draw_trial(spec, i)["scene.object"] for i in range(7)] == \
+        ["paper_box"] * 3 + ["wood_block"] * 3 + ["paper_box"]
+    check(spec)
+
+
+def test_two_grids_with_every_1_and_every_len_enumerate_their_product(tmp_path):
+    spec = load_spec(write(tmp_path, "variants: {default: []}\nparameters:" + GRIDS))
+    pairs = [(d["scene.object"], d["scene.object_position_mm[1]"])
+             for d in (draw_trial(spec, i) for i in range(6))]
+    assert sorted(pairs) == sorted((o, z) for o in ("paper_box", "wood_block")
+                                   for z in (-205, -200, -195))
+
+
+def test_a_grid_leaves_the_other_draws_as_they_were(tmp_path):
+    # The grid keys sort among the random ones: were a grid to take a random number,
+    # scene.object_yaw_deg (after them) would draw another value.
+    plain = load_spec(write(tmp_path, SPEC.replace("  scene.object: !Choice {values: "
+                                                    "[paper_box, wood_block]}\n", "")))
+    gridded = load_spec(write(tmp_path, SPEC.replace(
+        "  scene.object: !Choice {values: [paper_box, wood_block]}\n", GRIDS.lstrip("\n")),
+        "b.yaml"))
+    for i in range(5):
+        d = draw_trial(gridded, i)
+        del d["scene.object"], d["scene.object_position_mm[1]"]
+        assert d == draw_trial(plain, i)
+
+
+@pytest.mark.parametrize("grid,message", [
+    ("!Grid {values: []}", "'parameters.scene.object': !Grid needs at least one value"),
+    ("!Grid {every: 2}", "'parameters.scene.object': !Grid needs at least one value"),
+    ("!Grid {values: [paper_box], every: 0}",
+     "'parameters.scene.object.every': !Grid needs an integer >= 1, got 0"),
+    ("!Grid {values: [paper_box], every: 1.5}", "value for 'every'"),
+    ("!Grid {values: [paper_box, -200]}",
+     "'parameters.scene.object.values[1]' is -200; write each value as quoted YAML text"),
+])
+def test_a_bad_grid_is_refused_naming_the_field(tmp_path, grid, message):
+    with pytest.raises(SweepSpecError, match=re.escape(message)):
+        load_spec(write(tmp_path, f"variants: {{default: []}}\nparameters:\n"
+                                  f"  scene.object: {grid}\n"))
+
+
+def test_set_on_a_grid_refuses_a_fractional_every(tmp_path):
+    path = write(tmp_path, "variants: {default: []}\nparameters:" + GRIDS)
+    assert load_spec(path, ["parameters.scene.object.every=2"]).parameters[
+        "scene.object"].every == 2
+    with pytest.raises(SweepSpecError, match="'every' must be a int, got '1.5'"):
+        load_spec(path, ["parameters.scene.object.every=1.5"])
+
+
+def test_a_grid_value_the_scenario_refuses_is_caught_before_any_trial(tmp_path):
+    spec = load_spec(write(tmp_path, "variants: {default: []}\nparameters:\n"
+                                     "  scene.object: !Grid {values: [paper_box, anvil]}\n"))
+    with pytest.raises(SweepSpecError, match="can draw 'anvil'"):
+        check(spec)
+
+
 def test_a_bad_variant_is_refused_naming_it(tmp_path):
     spec = load_spec(write(tmp_path, "variants:\n  broken: ['fingertip.friction=-1']\n"))
     with pytest.raises(SweepSpecError, match="variant 'broken'.*fingertip.friction"):

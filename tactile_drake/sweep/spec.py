@@ -5,7 +5,10 @@ same draws (a paired design: trial i has the same scene for every variant).
 Typed like the scenario (Drake's `yaml_load_typed`); each distribution is a tagged YAML
 value, e.g. `scene.object_yaw_deg: !Uniform {min: -15, max: 15}`. A trial's values are a
 pure function of (seed, trial index), so any worker count or completion order gives the
-same samples.
+same samples. `!Grid {values: [...], every: N}` is the one distribution that is not random:
+trial i takes values[(i // N) % len(values)], so grids with every 1 and every len(first)
+enumerate their product; it takes no random numbers, so adding a grid leaves every other
+key's draws as they were.
 """
 
 import dataclasses as dc
@@ -101,8 +104,25 @@ class Choice:
         return self.parsed()[int(rng.integers(len(self.values)))]
 
 
-Distribution = typing.Union[Uniform, Normal, LogUniform, IntegerRange, Choice]
-DISTRIBUTIONS = ("Uniform", "Normal", "LogUniform", "IntegerRange", "Choice")
+@dc.dataclass
+class Grid:
+    """values[(trial index // every) % len(values)] (each a YAML value, as Choice's): a
+    deterministic enumeration, drawn from the trial index, not from the rng."""
+    values: list[str] = dc.field(default_factory=list)
+    every: int = 1
+
+    def parsed(self):
+        return [yaml.safe_load(v) for v in self.values]
+
+    def bounds(self):
+        return self.parsed()
+
+    def at(self, index):
+        return self.parsed()[(index // self.every) % len(self.values)]
+
+
+Distribution = typing.Union[Uniform, Normal, LogUniform, IntegerRange, Choice, Grid]
+DISTRIBUTIONS = ("Uniform", "Normal", "LogUniform", "IntegerRange", "Choice", "Grid")
 
 
 @dc.dataclass
@@ -141,9 +161,12 @@ def _override(key, value):
 
 def draw_trial(spec, index):
     """key -> value of trial `index` (keys in sorted order, so reordering the spec's
-    parameters does not change the draws)."""
+    parameters does not change the draws). The random keys draw from one shared rng in
+    that order and a Grid key is skipped on it (it reads the index), so adding or
+    removing a grid does not shift the other keys' draws."""
     rng = np.random.default_rng(np.random.SeedSequence([spec.seed, index]))
-    return {key: spec.parameters[key].draw(rng) for key in sorted(spec.parameters)}
+    return {key: dist.at(index) if isinstance(dist, Grid) else dist.draw(rng)
+            for key, dist in sorted(spec.parameters.items())}
 
 
 def trial_overrides(spec, index, variant):
@@ -186,6 +209,19 @@ def _check_keys(data, schema, where):
                                  f"{', '.join(sorted(known))}")
 
 
+def _check_values_are_text(data, where):
+    """Drake reads a !Choice's or !Grid's values as strings (each YAML text, parsed when
+    drawn), refusing an unquoted number with a bare type error; name it here instead."""
+    parameters = data.get("parameters")
+    for key, dist in (parameters.items() if isinstance(parameters, dict) else ()):
+        values = dist.get("values") if isinstance(dist, dict) else None
+        for i, value in enumerate(values if isinstance(values, list) else ()):
+            if not isinstance(value, str):
+                raise SweepSpecError(f"{where}: 'parameters.{key}.values[{i}]' is "
+                                     f"{value!r}; write each value as quoted YAML text, "
+                                     f"e.g. '{json.dumps(value)}'")
+
+
 def load_spec(path_or_name, overrides=()):
     """The spec from a file (or a shipped name), then `dotted.key=value` overrides (as
     `--set` on the spec), validated for its own fields. The scenario-dependent checks
@@ -224,7 +260,10 @@ def _override_parameter(spec, item):
     value = yaml.safe_load(raw)
     expected = type(getattr(dist, field))
     try:
-        value = [str(v) for v in value] if expected is list else expected(value)
+        converted = [str(v) for v in value] if expected is list else expected(value)
+        if expected is int and converted != value:  # int() would truncate 1.5 to 1
+            raise ValueError(value)
+        value = converted
     except (TypeError, ValueError):
         raise SweepSpecError(f"--set {item}: '{field}' must be a {expected.__name__}, "
                              f"got {raw!r}") from None
@@ -238,12 +277,17 @@ def load_spec_text(text):
 
 def _load_text(text, defaults, source):
     return load_typed(text, SweepSpec, defaults, source,
-                      lambda data: _check_keys(data, SweepSpec, source), SweepSpecError,
+                      lambda data: (_check_keys(data, SweepSpec, source),
+                                    _check_values_are_text(data, source)), SweepSpecError,
                       f" (distributions: {', '.join('!' + d for d in DISTRIBUTIONS)})")
 
 
 def _finite(value):
     return isinstance(value, (int, float)) and math.isfinite(value)
+
+
+def _integer(value):
+    return isinstance(value, int) and not isinstance(value, bool)
 
 
 def validate_spec_fields(spec):
@@ -263,9 +307,13 @@ def validate_spec_fields(spec):
             raise SweepSpecError(f"'plugins[{i}]': no such file '{plugin}'")
     for key, dist in spec.parameters.items():
         where = f"parameters.{key}"
-        if isinstance(dist, Choice):
+        if isinstance(dist, (Choice, Grid)):
             if not dist.values:
-                raise SweepSpecError(f"'{where}': !Choice needs at least one value")
+                raise SweepSpecError(f"'{where}': !{type(dist).__name__} needs at least "
+                                     "one value")
+            if isinstance(dist, Grid) and not (_integer(dist.every) and dist.every >= 1):
+                raise SweepSpecError(f"'{where}.every': !Grid needs an integer >= 1, "
+                                     f"got {dist.every!r}")
             continue
         low, high = dist.bounds()
         if isinstance(dist, Normal):
