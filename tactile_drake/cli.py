@@ -92,7 +92,8 @@ def _add_sweep_parser(subparsers):
                     "cluster of single-threaded worker processes, one per core, or an "
                     "existing cluster with --scheduler) and write DIR with trials.parquet, "
                     "summary.json and report.md. SPEC is a file or a shipped spec name: "
-                    "transfer-robustness, weight-change-pours, exploration-profiles.")
+                    "transfer-robustness, robust-transfer, offset-limits, "
+                    "weight-change-pours, exploration-profiles.")
     sweep.add_argument("spec", metavar="SPEC")
     sweep.add_argument("--out", type=Path, required=True, help="sweep directory")
     sweep.add_argument("--set", dest="overrides", action="append", default=[],

@@ -189,5 +189,5 @@ def test_a_bad_variant_is_refused_naming_it(tmp_path):
 
 def test_shipped_specs_load_and_check():
     for name in ("transfer-robustness", "robust-transfer", "weight-change-pours",
-                 "exploration-profiles"):
+                 "exploration-profiles", "offset-limits"):
         check(load_spec(name))
