@@ -1,6 +1,6 @@
 experiment: transfer
 scenario_file: ''
-overrides: []
+overrides: [duration_s=150]
 trials: 100
 seed: 1
 trial_timeout_s: 900.0
@@ -26,6 +26,7 @@ parameters:
     min: 0.0
     max: 35.0
 variants:
-  paper: [finger_controller.force_limit=measured, finger_controller.carry_contact=ignore]
+  paper: [finger_controller.force_limit=measured, finger_controller.carry_contact=ignore,
+    finger_controller.pivot=ignore, finger_controller.release_settle_samples=0]
   robust: []
 plugins: []
