@@ -12,6 +12,9 @@ from tactile_drake.truth_probe import truth_view
 SENSORS = geo.SENSOR_NAMES
 LIFTED_MM = 20.0  # the object's rise that counts as lifted
 DROPPED_SLIP_MM = 10.0  # relative motion to the hand that counts as dropped
+# The object's rise above where it stood that counts as off its floor (clear of it): in
+# the first 0.1 mm of a lift the block can leave its floor and brush it again.
+CLEAR_OF_FLOOR_MM = 2.0
 
 # A sensor's per-element signals: port -> the components of each element's row.
 ELEMENT_COMPONENTS = {"measured_forces": ("x", "y", "z"), "true_loads": ("x", "y", "z"),

@@ -8,8 +8,8 @@ come from the plant's contact results, `measured_*` from the sensor's calibrated
 import numpy as np
 
 from tactile_drake import arm_geometry as geo
-from tactile_drake.analysis.signals import (DROPPED_SLIP_MM, LIFTED_MM, SENSORS,
-                                            element_signal, finger_joint_angles,
+from tactile_drake.analysis.signals import (CLEAR_OF_FLOOR_MM, DROPPED_SLIP_MM, LIFTED_MM,
+                                            SENSORS, element_signal, finger_joint_angles,
                                             first_time, relative_slip_mm, sample_at, truth)
 from tactile_drake.control.arm_trajectory import ArmPhase
 from tactile_drake.control.finger_controller import FingerMode, select_slip_AG
@@ -74,7 +74,10 @@ def compute(signals, scenario):
 
     rise_mm = (p_AG_O[0, 0] - p_AG_O[:, 0]) * 1e3  # up is -x_AG
     lifted = bool(rise_mm.max() > LIFTED_MM)
-    airborne = first_time(t, (support < 0.05 * weight)
+    # Off its floor: carried by the fingers alone and risen clear of it (a block sliding
+    # on its floor as the lift takes the load left it and touched it again 0.1 s later,
+    # 0.02 mm up, read as a ground contact before the descent).
+    airborne = first_time(t, (support < 0.05 * weight) & (rise_mm > CLEAR_OF_FLOOR_MM)
                            & (t >= (grasp_ended if grasp_ended is not None else np.inf)))
     ground_contact = None
     if airborne is not None:
