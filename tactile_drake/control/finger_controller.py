@@ -225,8 +225,8 @@ class FingerControllerConfig:
     max_regrasps: int = 2
     max_regrasp_shift: float = 0.015
     regrasp_open_distance: float = 0.004
-    # The offset read is ~1.2x the true one (wood block 8 mm off: 9.3-9.7 mm read): the
-    # patch's shear sits nearer the rim than the plant's traction does.
+    # The offset read is ~1.2x the true one (wood block 8 mm off: 9.3-9.7 mm read; the
+    # elements' shear moment about the dome centre measured 1.28x the plant's).
     regrasp_shift_gain: float = 0.85
     set_down_force_rise: float = 0.05
     # The carry's stop at B rings the grip for ~0.4 s: on the wood block, x_AG slip of
@@ -518,7 +518,7 @@ def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
     if (mode in (FingerMode.STANDBY, FingerMode.REGRASP_OPENED)
             and inputs.arm_command == ArmCommand.START_GRASP):
         mode, x_AG_at_grasp = FingerMode.GRASP, float(inputs.p_AG_FG[0])
-        offset_before = np.nan
+        offset_before, watch_samples = np.nan, 0
     elif mode == FingerMode.GRASP and new_sample and (
             forces.max() > config.contact_force
             or max_displacement > config.contact_displacement):
