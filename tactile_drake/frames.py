@@ -101,6 +101,19 @@ def R_FG_S_paper(phi1, phi2, theta1, theta2, theta3):
     ])
 
 
+def directions_S(theta, phi):
+    """(..., 3): unit vectors in S at polar angle theta and azimuth phi (rad), e.g. the
+    elements' outward normals on the dome."""
+    return np.stack([np.sin(theta) * np.cos(phi), np.sin(theta) * np.sin(phi),
+                     np.cos(theta)], axis=-1)
+
+
+def R_AG_S(R_AG_FG, mount, finger_joint_angles):
+    """(3, 3): orientation of a finger's sensor frame S in AG, from FG's in AG, the
+    finger's mount angles (phi1, phi2) and joint angles (theta1..3) (rad)."""
+    return np.asarray(R_AG_FG, dtype=float) @ R_FG_S(*mount, *finger_joint_angles)
+
+
 def element_displacements_to_AG(dxy_E, theta, phi, finger_joint_angles, mount, R_AG_FG):
     """Eqs. (3)-(10): element displacements of one finger (N x 2) -> d_AG (N x 3).
 
@@ -114,5 +127,4 @@ def element_displacements_to_AG(dxy_E, theta, phi, finger_joint_angles, mount, R
         (N, 3) displacements expressed in AG, same length unit as dxy_E.
     """
     d_S = element_displacements_to_S(dxy_E, theta, phi)
-    R_AG_S = np.asarray(R_AG_FG, dtype=float) @ R_FG_S(*mount, *finger_joint_angles)
-    return d_S @ R_AG_S.T
+    return d_S @ R_AG_S(R_AG_FG, mount, finger_joint_angles).T

@@ -32,7 +32,7 @@ def _dome(ax, signals, scenario, finger):
               angles="xy", scale_units="xy", scale=um_per_mm, color="tab:red", width=0.006,
               label=f"centroid displacement (1 mm = {um_per_mm:.2g} µm)")
     R_AG_FG, joints = finger_pose(signals, finger, scenario.push.start_s)
-    R_AG_S = R_AG_FG @ frames.R_FG_S(*geo.FINGER_MOUNT_ANGLES[finger], *joints)
+    R_AG_S = frames.R_AG_S(R_AG_FG, geo.FINGER_MOUNT_ANGLES[finger], joints)
     u_S = R_AG_S.T @ np.asarray(scenario.push.direction_AG, dtype=float)
     u_S /= np.linalg.norm(u_S)
     ax.annotate("", xy=(-7.5 + 3 * u_S[0], -7.5 + 3 * u_S[1]), xytext=(-7.5, -7.5),

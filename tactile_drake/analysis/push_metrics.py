@@ -73,7 +73,7 @@ def finger_geometry_AG(signals, scenario, finger):
     mount = geo.FINGER_MOUNT_ANGLES[finger]
     delta_AG = frames.element_displacements_to_AG(delta_E, layout.theta, layout.phi,
                                                   joints, mount, R_AG_FG)
-    R_AG_S = R_AG_FG @ frames.R_FG_S(*mount, *joints)
+    R_AG_S = frames.R_AG_S(R_AG_FG, mount, joints)
     return delta_AG, layout.R_S_E[:, :, 2] @ R_AG_S.T, layout.p_SE @ R_AG_S.T, F_z
 
 

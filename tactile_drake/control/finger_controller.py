@@ -386,8 +386,7 @@ def select_slip_AG(displacements, element_forces, theta, phi, joint_angles, moun
 
 def element_positions_S(theta, phi):
     """(N, 3): the elements' centres on the dome in S (m), from their angles (rad)."""
-    return geo.DOME_RADIUS * np.stack([np.sin(theta) * np.cos(phi),
-                                       np.sin(theta) * np.sin(phi), np.cos(theta)], -1)
+    return geo.DOME_RADIUS * frames.directions_S(theta, phi)
 
 
 def summed_shear_S(element_forces, theta, phi):
@@ -409,8 +408,8 @@ def grip_shear_wrench_AG(element_forces, theta, phi, p_S, finger_joint_angles, R
     moment, force = np.zeros(3), np.zeros(3)
     for k, finger in enumerate(geo.FINGER_NAMES):
         f_S = frames.element_displacements_to_S(element_forces[k, :, :2], theta, phi)
-        R_AG_S = R_AG_FG @ frames.R_FG_S(*geo.FINGER_MOUNT_ANGLES[finger],
-                                         *finger_joint_angles[k])
+        R_AG_S = frames.R_AG_S(R_AG_FG, geo.FINGER_MOUNT_ANGLES[finger],
+                               finger_joint_angles[k])
         force = force + R_AG_S @ f_S.sum(axis=0)
         moment = moment + R_AG_S @ np.cross(p_S, f_S).sum(axis=0)
     return moment, force

@@ -16,6 +16,8 @@ import dataclasses
 
 import numpy as np
 
+from tactile_drake.frames import directions_S
+
 
 def rotation_S_E(theta, phi):
     """R_S_E = R_z(phi) R_y(theta) for arrays of angles [rad] -> (..., 3, 3)."""
@@ -100,8 +102,7 @@ class DomeLayout:
         phi = np.concatenate([np.radians(p) + 2.0 * np.pi * np.arange(n) / n
                               for p, n in zip(phase, counts)])
         phi[theta == 0.0] = 0.0  # polar element: E coincides with S
-        u_SE = np.stack([np.sin(theta) * np.cos(phi),
-                         np.sin(theta) * np.sin(phi), np.cos(theta)], axis=-1)
+        u_SE = directions_S(theta, phi)
         spacing = (polar[-1] - polar[-2]) if len(polar) > 1 else 0.0
         cap = np.radians(polar[-1] + 0.5 * spacing) if len(polar) > 1 else \
             np.radians(polar[-1]) + 0.5 * self.footprint_diameter_m / self.radius_m

@@ -6,6 +6,7 @@ import pathlib
 
 import numpy as np
 
+from tactile_drake import frames
 from tactile_drake.sensor.camera import OpticsParams
 from tactile_drake.sensor.dome import DomeLayout
 from tactile_drake.sensor.element_loads import element_loads
@@ -20,8 +21,7 @@ def example_loads(layout: DomeLayout) -> np.ndarray:
     radius = layout.radius_m
     theta, phi = np.meshgrid(np.radians(np.linspace(0.0, 75.0, 120)),
                              np.radians(np.arange(0.0, 360.0, 2.0)), indexing="ij")
-    u = np.stack([np.sin(theta) * np.cos(phi), np.sin(theta) * np.sin(phi),
-                  np.cos(theta)], axis=-1).reshape(-1, 3)
+    u = frames.directions_S(theta, phi).reshape(-1, 3)
     area = (radius ** 2 * np.sin(theta) * np.radians(75.0 / 119) * np.radians(2.0)).ravel()
     centre = np.array([np.sin(np.radians(25.0)), 0.0, np.cos(np.radians(25.0))])
     pressure = np.exp(-0.5 * (np.arccos(np.clip(u @ centre, -1, 1)) / np.radians(14.0)) ** 2)
