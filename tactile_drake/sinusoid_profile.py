@@ -12,12 +12,12 @@ import numpy as np
 class SinusoidProfile:
     """Width w(s) = mean + amplitude * cos(2 pi periods s / length), s in [0, length].
 
-    The default (seed 002): 285 mm long, 14-30 mm wide, two periods, i.e. three convex
-    (wide) and two concave (narrow) parts (why 14 mm: SinusoidObjectConfig). Lengths in
+    The default (seed 002): 285 mm long, 3.7-30 mm wide, two periods, i.e. three convex
+    (wide) and two concave (narrow) parts (why 3.7 mm: SinusoidObjectConfig). Lengths in
     metres.
     """
     length: float = 0.285
-    min_width: float = 0.014
+    min_width: float = 0.0037
     max_width: float = 0.030
     periods: float = 2.0
     samples_per_period: int = 64

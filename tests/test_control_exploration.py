@@ -107,7 +107,7 @@ def test_system_approaches_then_touches_and_holds():
     (dict(repush_speed=0.0), "repush_speed"), (dict(approach_speed=-1.0), "approach"),
     (dict(period=0.0), "period"), (dict(dome_radius=0.0), "dome_radius"),
     (dict(min_width=-0.001), "min_width"),
-    (dict(initial_fingertip_x_FG=(0.01, -0.01)), "initial_fingertip_x_FG"),
+    (dict(initial_fingertip_x_FG=(0.009, -0.009)), "initial_fingertip_x_FG"),
     (dict(initial_fingertip_x_FG=(-0.035, 0.035)), "initial_fingertip_x_FG")])
 def test_config_validation(kwargs, field):
     with pytest.raises(ValueError, match=f"exploration: .*{field}"):

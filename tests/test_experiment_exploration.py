@@ -80,8 +80,8 @@ def test_station_has_the_welded_rigid_hydroelastic_object(tmp_path):
 
 
 @pytest.mark.parametrize("override, message", [
-    ("exploration.object.min_width=0.008",
-     "object.min_width = 8 mm is below the fingers' minimum width"),
+    ("exploration.controller.min_width=0.010",
+     "object.min_width = 3.7 mm is below the fingers' minimum width"),
     ("exploration.object.max_width=0.040", "wider than object.max_width = 40 mm"),
     ("exploration.explored_length=0.4", "must keep the domes on the object"),
     ("exploration.object.thickness=0.015", "object.thickness must exceed"),

@@ -8,6 +8,6 @@ from tactile_drake.experiments.exploration_config import ExplorationExperimentCo
 def test_experiment_config_validation():
     ExplorationExperimentConfig().validate()
     config = ExplorationExperimentConfig()
-    config.object.min_width = 0.009
+    config.controller.min_width = 0.010  # above the default profile's 3.7 mm
     with pytest.raises(ValueError, match="below the fingers' minimum width"):
         config.validate()

@@ -73,8 +73,8 @@ def reconstruct_contour(fingertip_x1, fingertip_x2, dome_radius):
     Returns (2, n): x1 - R and -x2 - R, each finger's dome centre minus the dome radius
     (the pole assumed to face the object); their sum is the estimated object width.
     On a slope of angle alpha the dome touches off its pole, which biases that estimate
-    outward by about R alpha^2 / 2 (0.23 mm for R = 10 mm on the steepest part of the
-    default SinusoidProfile), and the dome's penetration F_k / k biases it inward.
+    outward by about R alpha^2 / 2 (0.40 mm for R = 10 mm on the 16 deg steepest part
+    of the default SinusoidProfile), and the dome's penetration F_k / k biases it inward.
     """
     return np.stack([np.asarray(fingertip_x1, float) - dome_radius,
                      -np.asarray(fingertip_x2, float) - dome_radius])

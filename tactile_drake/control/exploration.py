@@ -63,7 +63,12 @@ class ExplorationConfig:
         new sample.
     repush_speed (v_p): CLOSE and OPEN speed. approach_speed: APPROACH speed.
     min_width: the closest the two dome surfaces may come, i.e. dome-centre
-        separation minus 2 dome_radius.
+        separation minus 2 dome_radius. 0: seed 002's "minimum width at 10 mm at which
+        the fingers stop" read as each dome centre 10 mm (= dome_radius) from the
+        hand's centre line, as its Fig. 7 shows: at the concave peak the dome centres
+        sit just outside it (x 12.72 and -10.99 mm). Read as a 10 mm surface gap
+        (centres 30 mm apart), that stop would have held Fig. 7's fingers 6.3 mm
+        wider than they went (23.7 mm apart).
     initial_fingertip_x_FG: dome-centre x_FG of fingers 1, 2 at the start.
     """
     period: float = 0.025
@@ -72,7 +77,7 @@ class ExplorationConfig:
     touch_displacement: float = 0.004e-3
     repush_speed: float = 0.001
     approach_speed: float = 0.001
-    min_width: float = 0.010
+    min_width: float = 0.0
     dome_radius: float = geo.DOME_RADIUS
     initial_fingertip_x_FG: list[float] = dc.field(default_factory=lambda: [0.035, -0.035])
 

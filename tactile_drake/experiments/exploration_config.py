@@ -19,14 +19,13 @@ class SinusoidObjectConfig:
     the narrowest width; its "minimum width at 10 mm" is the fingers' stop
     (controller.min_width), not the object's. Fig. 7 read as dome-centre x with width =
     x1 - x2 - 2R (R = 10 mm): the convex peak (166 s) is 26.45 + 24.54 - 20 = 31.0 mm,
-    the stated 30 mm; the concave peak (58 s) is 12.72 + 10.99 - 20 = 3.7 mm, i.e. the
-    paper's fingers there stayed 2.72 + 0.99 = 3.7 mm clear of their 10 mm stop. Our
-    stop is a 10 mm dome-surface gap, so min_width = 10 mm + that 3.7 mm clearance,
-    rounded to 14 mm: the fingers follow the concave parts without reaching the stop
-    (at 10 mm they sat on it for 30 s in each and lost touch). Fig. 7's 27 mm depth
-    cannot be kept with a 10 mm-gap stop and a 30 mm width. A profile down to the stop
-    (min_width = controller.min_width) stays possible; its metrics say where the stop
-    engaged (analysis.exploration_metrics.stop_engagements)."""
+    the stated 30 mm; the concave peak (58 s) is 12.72 + 10.99 - 20 = 3.7 mm, the
+    default min_width, with both dome centres just outside the stop at 10 mm from the
+    centre line. Per side that is a 6.6 mm amplitude, a steepest slope of 16 deg over
+    the 142.5 mm period (14 mm, read against a 10 mm surface-gap stop, gave 10 deg and
+    kept the contact on the pole element). A profile down to a wider stop (e.g.
+    min_width = controller.min_width = 10 mm) stays possible; its metrics say where
+    the stop engaged (analysis.exploration_metrics.stop_engagements)."""
     length: float = SinusoidProfile.length
     min_width: float = SinusoidProfile.min_width
     max_width: float = SinusoidProfile.max_width
