@@ -110,7 +110,7 @@ RUNS = [
               _at_every_concave_peak("representative_element_changes_at_concave")),
         Claim("the elements measuring higher values alternate at the concave part, the "
               "contact point changing side: read as the largest-force element of the "
-              "first ring (20° around the pole, whose element stays largest) changing, "
+              "first ring (20° around the pole) changing, "
               "and the force-weighted contact angle changing sign",
               ("ring1_representative_element_changes_at_concave",
                "contact_side_flips_at_concave"),
