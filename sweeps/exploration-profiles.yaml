@@ -5,6 +5,6 @@ trials: 10
 seed: 0
 parameters:
   exploration.object.periods: !Choice {values: ["1", "2", "3"]}
-  exploration.object.min_width: !Uniform {min: 0.012, max: 0.020}
+  exploration.object.min_width: !Uniform {min: 0.003, max: 0.020}
 variants:
   default: []
