@@ -7,7 +7,10 @@ import numpy as np
 import pytest
 
 from tactile_drake.analysis.signals import relative_slip_mm
-from tactile_drake.analysis.weight_change_metrics import repush_onsets, slip_samples
+from tactile_drake.analysis.weight_change_metrics import (creep_over_horizon_mm,
+                                                          creep_rate_mm_per_s, hold_creep,
+                                                          hold_intervals, last_onset_before,
+                                                          repush_onsets, slip_samples)
 from tactile_drake.cli import main
 from tactile_drake.control.finger_controller import FingerMode
 from tactile_drake.experiments import weight_change
@@ -56,6 +59,60 @@ def test_relative_slip_is_the_object_motion_against_the_fingertips():
     t, slip = relative_slip_mm({"truth": truth, "truth.t": np.arange(4.0)}, 1.0, 3.0)
     assert t.tolist() == [1.0, 2.0, 3.0]
     assert slip == pytest.approx([0.0, 1.0, np.hypot(1.0, 4.0)])
+
+
+def test_holds_run_from_settled_to_the_next_load_change():
+    pours = [[40.0, 60.0], [55.0, 30.0]]
+    assert hold_intervals(10.4, pours, 0.0, 85.0) == [(13.4, 40.0), (43.0, 55.0),
+                                                      (58.0, 85.0)]
+    assert hold_intervals(None, pours, 1.0, 85.0) == [None, (44.0, 55.0), (59.0, 85.0)]
+    assert hold_intervals(39.0, pours, 0.0, 41.0)[0] == (42.0, 40.0)  # empty
+
+
+def test_last_onset_before_takes_the_last_run_starting_before():
+    t = np.arange(8.0)
+    mask = np.array([0, 1, 1, 0, 1, 1, 1, 0], bool)
+    assert last_onset_before(t, mask, 5.0) == 4.0
+    assert last_onset_before(t, mask, 4.0) == 1.0
+    assert last_onset_before(t, mask, 1.0) is None
+
+
+def test_creep_rate_is_the_fitted_speed_in_any_direction():
+    t = np.linspace(0.0, 10.0, 41)
+    noise = 1e-7 * np.sin(7 * t)[:, None]
+    r = np.outer(t, [3e-6, 0.0, -4e-6]) + [1e-3, 2e-3, 0.0] + noise  # 5 um/s
+    assert creep_rate_mm_per_s(t, r) == pytest.approx(5e-3, rel=1e-2)
+    assert creep_rate_mm_per_s(t, np.zeros((41, 3)) + 1e-3) == pytest.approx(0.0, abs=1e-12)
+    assert creep_rate_mm_per_s(t[:2], r[:2]) is None
+
+
+def test_creep_over_45_s_scales_the_heaviest_loads_rate():
+    holds = [{"load_g": 4.0, "creep_rate_mm_per_s": 0.01},
+             {"load_g": 114.0, "creep_rate_mm_per_s": 0.002},
+             {"load_g": 64.0, "creep_rate_mm_per_s": 0.05}]
+    assert creep_over_horizon_mm(holds) == pytest.approx(0.09)
+    assert creep_over_horizon_mm(holds[:1], horizon_s=10.0) == pytest.approx(0.1)
+    assert creep_over_horizon_mm([{"load_g": 4.0, "creep_rate_mm_per_s": None}]) is None
+    assert creep_over_horizon_mm([]) is None
+
+
+def test_hold_creep_fits_each_hold_of_the_object_against_the_fingertips():
+    """The hand rises with the object (no creep from that); the object slides down
+    (+x_AG) 2 um/s relative to the fingertips before the pour and 8 um/s after it, with
+    a 1 mm jump at the pour that the 3 s settle leaves out."""
+    t = np.arange(0.0, 20.0, 0.025)
+    s = truth_slices()
+    truth = np.zeros((len(t), TRUTH_SIZE))
+    hand = np.column_stack([-1e-3 * t, np.zeros_like(t), np.zeros_like(t)])
+    truth[:, s["p_AG_S1"]] = hand + [0.0, 0.02, 0.0]
+    truth[:, s["p_AG_S2"]] = hand + [0.0, -0.02, 0.0]
+    slide = np.where(t < 8.0, 2e-6 * t, 2e-6 * 8.0 + 1e-3 + 8e-6 * (t - 8.0))
+    truth[:, s["p_AG_O"]] = hand + np.column_stack([slide, 0 * t, 0 * t])
+    holds = hold_creep({"truth": truth, "truth.t": t}, 1.0, [[8.0, 60.0]], 0.0, 20.0,
+                       0.004)
+    assert [(h["start_s"], h["end_s"]) for h in holds] == [(4.0, 8.0), (11.0, 20.0)]
+    assert [h["load_g"] for h in holds] == pytest.approx([4.0, 64.0])
+    assert [h["creep_rate_mm_per_s"] for h in holds] == pytest.approx([2e-3, 8e-3])
 
 
 @pytest.mark.parametrize("overrides, message", [

@@ -51,13 +51,18 @@ def finger_joint_angles(arm_state, finger):
     return arm_state[..., FINGER_Q[finger]]
 
 
-def relative_slip_mm(signals, start, end):
-    """(t (T,) s, |r(t) - r(start)| (T,) mm) over [start, end]: r = p_AG_O - p_AG_M,
-    the object's origin relative to M, the midpoint of the two dome centres (the
-    fingertips; the hand's FG origin would add the fingers' own sag under load)."""
+def offset_from_fingertips(signals, start, end):
+    """(t (T,) s, r(t) (T, 3) m) over [start, end]: r = p_AG_O - p_AG_M, the object's
+    origin relative to M, the midpoint of the two dome centres (the fingertips; the
+    hand's FG origin would add the fingers' own sag under load)."""
     t = signals["truth.t"]
     keep = (t >= start) & (t <= end)
     held = truth_view(signals["truth"][keep])
-    p_AG_M = (held.p_AG_S1 + held.p_AG_S2) / 2
-    r = held.p_AG_O - p_AG_M
-    return t[keep], np.linalg.norm(r - r[0], axis=1) * 1e3
+    return t[keep], held.p_AG_O - (held.p_AG_S1 + held.p_AG_S2) / 2
+
+
+def relative_slip_mm(signals, start, end):
+    """(t (T,) s, |r(t) - r(start)| (T,) mm) over [start, end], r from
+    offset_from_fingertips."""
+    t, r = offset_from_fingertips(signals, start, end)
+    return t, np.linalg.norm(r - r[0], axis=1) * 1e3

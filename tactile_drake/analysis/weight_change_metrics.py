@@ -11,6 +11,13 @@ Each pour i opens a window [t_i, t_(i+1)) (the last one runs to the end). In it:
     grip closed     how much that distance shrank over the window (mm).
 True slip is the plant's: the motion of the object's origin relative to the fingertips
 (the midpoint of the dome centres) in AG, from when the grasp ended.
+
+Creep is the same relative motion while the load stays put: per hold, from CREEP_SETTLE_S
+after the cup is up at B (the arm's CARRY phase) or after a pour ends, to the next pour
+or the end of the run, the speed of a least-squares line through it (mm/s). A cup held
+well inside its friction cone does not move; Drake's regularised friction lets it drift
+(issue 12). The claim is stated over CREEP_HORIZON_S, the run's 45 s of pours, at the
+heaviest load (the run holds that load only 12 s, so its rate is scaled).
 """
 
 import numpy as np
@@ -19,13 +26,19 @@ from tactile_drake import arm_geometry as geo
 from tactile_drake import frames
 from tactile_drake.analysis.signals import (DROPPED_SLIP_MM, LIFTED_MM, SENSORS,
                                             element_signal, finger_joint_angles,
-                                            first_time, relative_slip_mm, sample_at, truth)
+                                            first_time, offset_from_fingertips,
+                                            relative_slip_mm, sample_at, truth)
+from tactile_drake.control.arm_trajectory import ArmPhase
 from tactile_drake.control.finger_controller import FingerMode
 from tactile_drake.control.handshake import FingerStatus
 from tactile_drake.objects import OBJECTS
 from tactile_drake.pours import mass_schedule
 
 MAX_SLIP_WHILE_HELD_MM = 2.0  # what the issue holds the run to
+# After a pour the cup slides 0.1-0.4 mm/s while the grip re-pushes, for 1.5-2 s (the
+# default run), then drifts steadily: from 3 s on a hold's motion is creep.
+CREEP_SETTLE_S = 3.0
+CREEP_HORIZON_S = 45.0  # the weight change's pours, 40 to 85 s
 
 
 def element_displacements_AG(signals, scenario, finger):
@@ -64,6 +77,56 @@ def repush_onsets(signals):
     onset = closing & ~np.concatenate([[False], closing[:-1]])
     hold = signals["finger_controller.mode"][:, 0] == FingerMode.HOLD
     return t, onset & hold, gap
+
+
+def last_onset_before(t, mask, before):
+    """The start time of the last run of mask that starts before `before`, or None."""
+    onset = mask & ~np.concatenate([[False], mask[:-1]])
+    idx = np.flatnonzero(onset & (t < before))
+    return float(t[idx[-1]]) if idx.size else None
+
+
+def hold_intervals(held_from, pours, pour_duration_s, end, settle_s=CREEP_SETTLE_S):
+    """[(start, end)] s of the holds between load changes: from settle_s after held_from
+    (None: not held before the first pour, that hold is left out) and after each pour's
+    end, to the next pour or `end`. A hold may be empty (start >= end)."""
+    starts = [held_from] + [time_s + pour_duration_s for time_s, _ in pours]
+    ends = [time_s for time_s, _ in pours] + [end]
+    return [None if a is None else (a + settle_s, b) for a, b in zip(starts, ends)]
+
+
+def creep_rate_mm_per_s(t, r):
+    """The speed (mm/s) of the least-squares line through r (T, 3) m against t (T,) s,
+    each component fitted alone; None with fewer than 3 samples."""
+    if len(t) < 3:
+        return None
+    return float(np.linalg.norm(np.polyfit(t, r, 1)[0]) * 1e3)
+
+
+def creep_over_horizon_mm(holds, horizon_s=CREEP_HORIZON_S):
+    """The creep rate of the heaviest load's hold (the last of equal ones) x horizon_s
+    (mm); None without holds or when that hold has no rate."""
+    if not holds:
+        return None
+    heaviest = max(reversed(holds), key=lambda h: h["load_g"])
+    rate = heaviest["creep_rate_mm_per_s"]
+    return None if rate is None else rate * horizon_s
+
+
+def hold_creep(signals, held_from, pours, pour_duration_s, end, base_mass_kg):
+    """Per hold of hold_intervals, [start, end): its times, load (g) and creep rate
+    (mm/s)."""
+    loads = [base_mass_kg] + [m for _, m in mass_schedule(base_mass_kg, pours)]
+    holds = []
+    for interval, load in zip(hold_intervals(held_from, pours, pour_duration_s, end), loads):
+        if interval is None:
+            continue
+        start, stop = interval
+        t, r = offset_from_fingertips(signals, start, stop)
+        before = t < stop  # the sample at the next pour may carry its load
+        holds.append({"start_s": start, "end_s": stop, "load_g": load * 1e3,
+                      "creep_rate_mm_per_s": creep_rate_mm_per_s(t[before], r[before])})
+    return holds
 
 
 def pour_metrics(signals, scenario, start, end, t_slip, slipping, t_c, onset, gap):
@@ -107,6 +170,7 @@ def compute(signals, scenario):
     t_slip, slipping = slip_samples(signals, scenario.finger_controller.slip_threshold_grasp)
     t_c, onset, gap = repush_onsets(signals)
     starts = [p[0] for p in pours]
+    base = OBJECTS[scenario.scene.object].mass_kg * scenario.scene.object_mass_scale
     per_pour = [pour_metrics(signals, scenario, a, b, t_slip, slipping, t_c, onset, gap)
                 for a, b in zip(starts, starts[1:] + [end])]
 
@@ -114,6 +178,11 @@ def compute(signals, scenario):
     if grasp_ended is not None:
         max_slip = float(relative_slip_mm(signals, grasp_ended, end)[1].max())
     lifted_at_first_pour = bool(sample_at(t, rise_mm, starts[0]) > LIFTED_MM)
+    phase_t = signals["arm_trajectory.phase.t"]
+    held_from = last_onset_before(phase_t, signals["arm_trajectory.phase"][:, 0]
+                                  == ArmPhase.CARRY, starts[0])
+    holds = hold_creep(signals, held_from, pours, scenario.weight_change.pour_duration_s,
+                       end, base)
     dropped = bool(max_slip is None or max_slip > DROPPED_SLIP_MM
                    or (lifted_at_first_pour and rise_mm[-1] < LIFTED_MM))
     peak_true = [float(np.linalg.norm(getattr(true, f"f_W_dome{k}"), axis=1).max())
@@ -121,7 +190,6 @@ def compute(signals, scenario):
     peak_measured = [float(element_signal(signals, name, "measured_forces")[1][:, :, 2]
                            .sum(axis=1).max()) for name in SENSORS]
     F2 = scenario.finger_controller.max_force
-    base = OBJECTS[scenario.scene.object].mass_kg * scenario.scene.object_mass_scale
     success = bool(lifted_at_first_pour and not dropped and emergency is None
                    and all(p["slip_detected"] and p["grip_tightened"] for p in per_pour)
                    and max_slip <= MAX_SLIP_WHILE_HELD_MM and max(peak_true) <= F2)
@@ -136,6 +204,8 @@ def compute(signals, scenario):
         "slip_detected_after_every_pour": all(p["slip_detected"] for p in per_pour),
         "grip_tightened_after_every_pour": all(p["grip_tightened"] for p in per_pour),
         "max_slip_while_held_mm": max_slip,
+        "holds": holds,
+        "creep_over_45_s_at_heaviest_load_mm": creep_over_horizon_mm(holds),
         "peak_total_normal_force_N": peak_true,
         "peak_measured_total_normal_force_N": peak_measured,
         "max_force_F2_N": F2,
