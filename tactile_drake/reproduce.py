@@ -82,6 +82,10 @@ RUNS = [
               ("max_slip_while_held_mm",), _le("max_slip_while_held_mm", 2.0)),
         Claim("grip force never exceeds F2 = 1.8 N", ("peak_total_normal_force_N",),
               lambda m: max(m["peak_total_normal_force_N"]) <= 1.8),
+        Claim("a held object does not creep: <= 0.1 mm over 45 s at the heaviest load "
+              "(issue 12; its creep rate between pours x 45 s)",
+              ("creep_over_45_s_at_heaviest_load_mm",),
+              _le("creep_over_45_s_at_heaviest_load_mm", 0.1)),
     )),
     Run("push-center", "push", ("push.where=center",), "seed 001 Fig. 7", (
         Claim("force at the centre: element displacements follow the force direction "

@@ -44,3 +44,11 @@ def test_exploration_touch_claims_read_their_metrics():
     assert [_verdict(c, metrics) for c in (kept, ring)] == ["**no**", "**no**"]
     metrics["ring1_representative_element_changes_at_concave"] = []  # no concave peak
     assert _verdict(ring, metrics) == "**no**"
+
+
+def test_weight_change_creep_claim_reads_its_metric():
+    (run,) = [r for r in RUNS if r.name == "weight-change"]
+    (creep,) = [c for c in run.claims if c.keys == ("creep_over_45_s_at_heaviest_load_mm",)]
+    verdicts = [_verdict(creep, {"creep_over_45_s_at_heaviest_load_mm": v})
+                for v in (0.098, 0.1, 0.64, None)]
+    assert verdicts == ["yes", "yes", "**no**", "**no**"]
