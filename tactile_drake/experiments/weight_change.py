@@ -16,7 +16,7 @@ from tactile_drake.experiments.grasp_loop import run_grasp_diagram
 from tactile_drake.experiments.scenario import carry_scenario
 from tactile_drake.objects import OBJECTS
 from tactile_drake.pours import mass_schedule
-from tactile_drake.station_config import SceneConfig
+from tactile_drake.station_config import SceneConfig, default_plant_config
 
 NAME = "weight-change"
 
@@ -27,9 +27,27 @@ NAME = "weight-change"
 CUP_GRASP_POINT_AG = (0.198, 0.250, -0.200)
 
 
+def plant_config():
+    """The station's contact model and approximation, with the step, surfaces and
+    stiction tolerance that hold the cup still (issue 12: <= 0.1 mm of creep over 45 s at
+    114 g). A held cup creeps at about eps r / sqrt(1 - r^2) (r = load / friction limit)
+    with Drake's friction regularisation eps = max(stiction_tolerance, mu sigma w_t dt
+    f_n), sigma = 1e-3 fixed (SapDriver), f_n per contact point: triangles split each
+    polygon into more points, the step scales the solver term, and below it the
+    tolerance does nothing. Creep at 114 g x 45 s (and wall time, busy machine):
+    polygon 1e-5 10 ms 0.88 mm (27 s), 20 ms 1.17 mm and 2.12 mm slip (fails);
+    triangle 1e-6 10 ms 0.17 (49 s; 1e-7 the same), 7.5 ms 0.15, 5 ms 0.098 (119 s),
+    4 ms 0.080. 5 ms is the longest step that meets it, every other claim holding."""
+    config = default_plant_config()
+    config.time_step = 0.005
+    config.contact_surface_representation = "triangle"
+    config.stiction_tolerance = 1.0e-6
+    return config
+
+
 def default_scenario():
     return carry_scenario(CUP_GRASP_POINT_AG, duration_s=85.0,
-                          scene=SceneConfig(object="paper_cup"))
+                          scene=SceneConfig(object="paper_cup"), plant_config=plant_config())
 
 
 def check_scenario(scenario):
