@@ -34,10 +34,10 @@ def plant_config():
     with Drake's friction regularisation eps = max(stiction_tolerance, mu sigma w_t dt
     f_n), sigma = 1e-3 fixed (SapDriver), f_n per contact point: triangles split each
     polygon into more points, the step scales the solver term, and below it the
-    tolerance does nothing. Creep at 114 g x 45 s (and wall time, busy machine):
-    polygon 1e-5 10 ms 0.88 mm (27 s), 20 ms 1.17 mm and 2.12 mm slip (fails);
-    triangle 1e-6 10 ms 0.17 (49 s; 1e-7 the same), 7.5 ms 0.15, 5 ms 0.098 (119 s),
-    4 ms 0.080. 5 ms is the longest step that meets it, every other claim holding."""
+    tolerance does nothing. Creep at 114 g x 45 s (CPU s of the 85 s run, one core):
+    polygon 1e-5 10 ms 0.88 mm (27), 20 ms 1.17 mm and 2.12 mm slip (fails);
+    triangle 1e-6 10 ms 0.17 (48; 1e-7 the same), 7.5 ms 0.15 (46), 5 ms 0.098 (71),
+    4 ms 0.080 (95). 5 ms is the cheapest that meets it, every other claim holding."""
     config = default_plant_config()
     config.time_step = 0.005
     config.contact_surface_representation = "triangle"
