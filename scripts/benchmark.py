@@ -7,8 +7,11 @@ one core with `taskset -c 1 python scripts/benchmark.py`):
   sensor    one fingertip sample: the image pipeline (render + processing + calibration)
             at 41, 164 and 656 elements, and the whole sample from Drake's contact
             results at 41 elements;
-  transfer  the 120 s transfer runs: whole-diagram real-time factor and the share of wall
-            time spent in our own Python systems, per system;
+  transfer  the 120 s transfer runs: whole-diagram real-time factor (target >= 30), our
+            own Python systems' cost per simulated second (target <= 10 ms), per system,
+            and the station alone replaying the same recorded arm motion (the floor);
+  experiments  the exploration's real-time factor (target >= 20) and the whole
+            `tactile-drake reproduce` wall time (target <= 40 s; not in the default set);
   hold      the plant alone with the fingers open vs closed on each object: what the
             dome-object hydroelastic contact costs per step (not in the default set);
   sweep     the same sweep trials (transfers of --duration s) on 1 and 2 local Dask
@@ -24,12 +27,14 @@ from pathlib import Path
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
+from pydrake.systems.primitives import TrajectorySource, VectorLogSink
+from pydrake.trajectories import PiecewisePolynomial
 from pydrake.systems.framework import DiagramBuilder
 
 from tactile_drake import arm_geometry as geo
 from tactile_drake.contact_summary import dome_contact_summary
 from tactile_drake.experiments import squeeze_demo, transfer
-from tactile_drake.experiments.grasp_loop import add_grasp_systems, simulate_grasp
+from tactile_drake.experiments.grasp_loop import add_grasp_systems, initial_arm_positions
 from tactile_drake.experiments.runner import simulate_diagram
 from tactile_drake.experiments.scenario import load_scenario
 from tactile_drake.kinematics import joint_targets
@@ -40,6 +45,13 @@ from tactile_drake.sensor.config import SensorConfig
 from tactile_drake.sensor.system import add_sensor
 from tactile_drake.station import AddStation, MakeStation
 from tactile_drake.station_config import press_rig_config
+
+
+TRANSFER_TARGETS_NOTE = "120 s, both objects; medians"
+
+
+def _verdict(holds):
+    return "holds" if holds else "not met"
 
 
 def time_squeeze(scenario, with_sensors=False):
@@ -114,26 +126,83 @@ def bench_sensor(args):
               f"RTF {args.duration / wall:6.2f}")
 
 
+def replay_plant_only(scenario, times, desired_states, initial_q):
+    """Wall seconds of the station alone driven by a recorded arm desired-state
+    trajectory (zero-order hold): the same scene and motion with none of our Python
+    systems, i.e. the floor of what the whole diagram can cost."""
+    builder = DiagramBuilder()
+    station = AddStation(builder, scenario.station_config())
+    source = builder.AddSystem(TrajectorySource(
+        PiecewisePolynomial.ZeroOrderHold(times, desired_states.T)))
+    builder.Connect(source.get_output_port(),
+                    station.plant.get_desired_state_input_port(station.arm))
+    diagram = builder.Build()
+
+    def setup(context):
+        station.plant.SetPositions(station.plant.GetMyMutableContextFromRoot(context),
+                                   station.arm, initial_q)
+
+    return simulate_diagram(diagram, scenario, setup, progress=False)[1]
+
+
 def bench_transfer(args):
-    print("\nTransfer (120 s): whole diagram and our Python systems")
+    print(f"\nTransfer ({TRANSFER_TARGETS_NOTE}): whole diagram, our Python systems, and "
+          "the plant alone replaying the same arm motion")
     for obj in args.objects:
         scenario = load_scenario(overrides=[f"scene.object={obj}"],
                                  defaults=transfer.default_scenario())
-        walls, shares, per_system = [], [], None
+        walls, pythons, floors, per_system = [], [], [], None
         for _ in range(args.repeats):
             with timed_callbacks() as totals:
                 builder = DiagramBuilder()
-                station, _, loggers = add_grasp_systems(builder, scenario)
+                station, systems, loggers = add_grasp_systems(builder, scenario)
+                desired = builder.AddSystem(VectorLogSink(
+                    systems["arm_interface"].GetOutputPort("desired_state").size(),
+                    scenario.finger_controller.period))
+                builder.Connect(systems["arm_interface"].GetOutputPort("desired_state"),
+                                desired.get_input_port())
                 diagram = builder.Build()
-                _, wall = simulate_grasp(diagram, station, loggers, scenario, progress=False)
+                q0 = initial_arm_positions(scenario)
+                simulator, wall = simulate_diagram(
+                    diagram, scenario, lambda c: station.plant.SetPositions(
+                        station.plant.GetMyMutableContextFromRoot(c), station.arm, q0),
+                    progress=False)
+            log = desired.FindLog(simulator.get_context())
             walls.append(wall)
-            shares.append(sum(totals.values()) / wall)
+            pythons.append(sum(totals.values()))
             per_system = totals
-        wall = statistics.median(walls)
-        print(f"  {obj:12s} RTF {scenario.duration_s / wall:6.2f}   our Python share "
-              f"{statistics.median(shares) * 100:5.1f} % of wall time")
+            floors.append(replay_plant_only(scenario, log.sample_times(), log.data().T,
+                                            q0))
+        sim = scenario.duration_s
+        rtf, floor_rtf = sim / statistics.median(walls), sim / statistics.median(floors)
+        python_ms = statistics.median(pythons) / sim * 1e3
+        print(f"  {obj:12s} RTF {rtf:6.2f} (target >= 30: {_verdict(rtf >= 30)}); plant "
+              f"alone RTF {floor_rtf:6.2f}, whole / plant-alone wall {floor_rtf / rtf:4.2f}x")
+        print(f"  {'':12s} our Python {python_ms:6.2f} ms per sim s (target <= 10: "
+              f"{_verdict(python_ms <= 10)}), "
+              f"{statistics.median(p / w for p, w in zip(pythons, walls)) * 100:4.1f} % of "
+              "wall time")
         for key, seconds in sorted(per_system.items(), key=lambda kv: -kv[1])[:8]:
-            print(f"      {key:38s} {seconds / scenario.duration_s * 1e3:7.2f} ms per sim s")
+            print(f"      {key:38s} {seconds / sim * 1e3:7.2f} ms per sim s")
+
+
+def bench_experiments(args):
+    """Exploration RTF (target >= 20) and the whole `reproduce` wall time (<= 40 s)."""
+    import tempfile
+
+    from tactile_drake.registry import get_experiment, run_experiment
+    from tactile_drake.reproduce import reproduce
+    print("\nExploration and reproduce")
+    scenario = get_experiment("exploration").default_scenario()
+    rtfs = [run_experiment("exploration", scenario, progress=False).metrics[
+        "real_time_factor"] for _ in range(args.repeats)]
+    rtf = statistics.median(rtfs)
+    print(f"  exploration RTF {rtf:6.2f} (target >= 20: {_verdict(rtf >= 20)})")
+    with tempfile.TemporaryDirectory() as root:
+        start = time.perf_counter()
+        reproduce(Path(root) / "reproduce", progress=False)
+        wall = time.perf_counter() - start
+    print(f"  reproduce {wall:6.1f} s (target <= 40 s: {_verdict(wall <= 40)})")
 
 
 def bench_hold(args):
@@ -211,7 +280,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("which", nargs="*", default=["station", "sensor", "transfer"],
-                        choices=["station", "sensor", "transfer", "hold", "sweep"])
+                        choices=["station", "sensor", "transfer", "experiments", "hold",
+                                 "sweep"])
     parser.add_argument("--sweep-trials", type=int, default=8)
     parser.add_argument("--objects", nargs="+", default=["paper_box", "wood_block"])
     parser.add_argument("--time-steps", type=float, nargs="+", default=[0.001, 0.005, 0.01])
@@ -223,7 +293,8 @@ def main():
     start = time.perf_counter()
     for which in args.which:
         {"station": bench_station, "sensor": bench_sensor, "transfer": bench_transfer,
-         "hold": bench_hold, "sweep": bench_sweep}[which](args)
+         "experiments": bench_experiments, "hold": bench_hold,
+         "sweep": bench_sweep}[which](args)
     print(f"(benchmark took {time.perf_counter() - start:.0f} s)")
 
 

@@ -57,14 +57,16 @@ def scene_directives(url):
 
 
 def default_plant_config():
-    # 10 ms: the scripted squeeze lifts the same 34-35 mm at 1, 5 and 10 ms, and only
-    # 10 ms meets the real-time-factor target (scripts/benchmark.py, one core, 5 mm
-    # dome mesh: RTF 12 at 10 ms, 6 at 5 ms, 1.3 at 1 ms).
+    # 25 ms: one plant step per 40 Hz controller tick and four per 10 Hz sensor sample.
+    # Steps above 10 ms used to break the hard objects: lying on the floor they
+    # chattered and walked (Drake's flat-on-flat instability), which the objects'
+    # hydroelastic margin now prevents (models/objects/*.sdf). The weight change holds
+    # its cup at its own, finer settings (experiments/weight_change.py).
     # Stiction tolerance 10 um/s: the lagged model's friction is regularised with
     # max(v_s, a solver term), and a held object creeps at about that speed times
     # r / sqrt(1 - r^2) (r = load / friction limit); with Drake's 0.1 mm/s the held cup
     # of the weight change crept 0.10-0.16 mm/s, with 10 um/s 0.01-0.03 mm/s.
-    return MultibodyPlantConfig(time_step=0.01,
+    return MultibodyPlantConfig(time_step=0.025,
                                 contact_model="hydroelastic_with_fallback",
                                 discrete_contact_approximation="lagged",
                                 stiction_tolerance=1.0e-5)
