@@ -108,10 +108,32 @@ def _surface_triangles(surface):
     return fan_triangles(mesh.face_data(), _vertex_table(mesh, surface.poly_e_MN()))
 
 
+def dome_contacts(contact_results, dome_geometry_id):
+    """[(info, surface, sign)]: the hydroelastic contacts of the dome, sign +1 when the
+    dome is the surface's M (F_Ac_W is on the body of M; the face normal points into
+    M), -1 when it is N. Empty when nothing touches the dome."""
+    contacts = []
+    for i in range(contact_results.num_hydroelastic_contacts()):
+        info = contact_results.hydroelastic_contact_info(i)
+        surface = info.contact_surface()
+        if dome_geometry_id == surface.id_M():
+            contacts.append((info, surface, 1.0))
+        elif dome_geometry_id == surface.id_N():
+            contacts.append((info, surface, -1.0))
+    return contacts
+
+
 def sample_dome_contact(contact_results, dome_geometry_id, X_WS, level=2):
     """Samples of every hydroelastic contact on the dome, expressed in S.
 
     `level` subdivides each (fan) triangle into level² samples of equal area."""
+    return sample_contacts(dome_contacts(contact_results, dome_geometry_id), X_WS, level)
+
+
+def sample_contacts(contacts, X_WS, level=2):
+    """sample_dome_contact of the dome's contacts, as dome_contacts lists them."""
+    if not contacts:
+        return DomeContactSamples.empty()
     R_SW = X_WS.rotation().inverse()
     p_WS = X_WS.translation()
     bary = _barycentric_grid(level)
@@ -119,15 +141,7 @@ def sample_dome_contact(contact_results, dome_geometry_id, X_WS, level=2):
     w0, w1, w2 = bary.T  # (k,) weights of the corners A, B, C
     pieces = []
     f_W, m_W_about_S, faces = np.zeros(3), np.zeros(3), 0
-    for i in range(contact_results.num_hydroelastic_contacts()):
-        info = contact_results.hydroelastic_contact_info(i)
-        surface = info.contact_surface()
-        if dome_geometry_id == surface.id_M():
-            sign = 1.0  # F_Ac_W is on the body of M; the face normal points into M
-        elif dome_geometry_id == surface.id_N():
-            sign = -1.0
-        else:
-            continue
+    for info, surface, sign in contacts:
         faces += surface.num_faces()
         F = info.F_Ac_W()
         f = sign * F.translational()

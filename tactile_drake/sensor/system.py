@@ -30,7 +30,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import LeafSystem
 
-from tactile_drake.sensor.contact_sampling import sample_dome_contact
+from tactile_drake.sensor.contact_sampling import dome_contacts, sample_contacts
 from tactile_drake.sensor.element_loads import element_loads
 from tactile_drake.sensor.measurement import draws_noise, measure
 from tactile_drake.sensor.optics import render_image
@@ -67,6 +67,12 @@ class OpticalTactileSensor(LeafSystem):
             prerequisites_of_calc={self.xd_ticket()})
         self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=period, offset_sec=0.0,
                                                     update=self._update)
+        # Most samples see no contact on the dome; without read noise to draw, such a
+        # sample is the same every time: taken once here, written again when it recurs.
+        self._no_contact_values = None
+        if not draws_noise(optics, np.zeros((n, 3))):
+            values = self._state_values(*self._sample([], RigidTransform(), None, 0), 0)
+            self._no_contact_values = values[:-1]
 
     def _background(self):
         size = self._optics.image_size_px
@@ -77,7 +83,11 @@ class OpticalTactileSensor(LeafSystem):
 
     def sample(self, contact_results, X_WS, previous_centroids_mm, sample_index):
         """One sample as pure data (also used by the tests and the benchmark)."""
-        s = sample_dome_contact(contact_results, self._dome_id, X_WS, self._samples_per_edge)
+        return self._sample(dome_contacts(contact_results, self._dome_id), X_WS,
+                            previous_centroids_mm, sample_index)
+
+    def _sample(self, contacts, X_WS, previous_centroids_mm, sample_index):
+        s = sample_contacts(contacts, X_WS, self._samples_per_edge)
         truth = element_loads(self._layout, s.p_SQ, s.pressure, s.area, s.n_S, s.f_S,
                               s.m_S_So)
         # No generator (its seeding costs) when nothing needs noise (no contact).
@@ -101,26 +111,29 @@ class OpticalTactileSensor(LeafSystem):
         loads = discrete.get_vector(self._index["true_loads"]).CopyToVector()
         output.set_value(self.image(loads.reshape(-1, 3), taken - 1))
 
+    @staticmethod
+    def _state_values(s, truth, measured, index):
+        """The state vectors of sample `index`, in the order of self._index."""
+        return (measured["forces_E"].reshape(-1), measured["centroid_mm"].reshape(-1) * 1e-3,
+                measured["displacement_mm"].reshape(-1) * 1e-3, measured["G"],
+                truth["loads_E"].reshape(-1), np.concatenate([s.f_S, s.m_S_So]),
+                np.array([index + 1.0]))
+
     def _update(self, context, state):
-        poses = self._poses_port.Eval(context)
-        X_WS = poses[self._body_index] @ self._X_BS
+        contacts = dome_contacts(self._contact_port.Eval(context), self._dome_id)
         discrete = state.get_mutable_discrete_state()
-        index = int(discrete.get_vector(self._index["sample_index"]).GetAtIndex(0))
-        previous = None
-        if index > 0:
-            previous = discrete.get_vector(self._index["centroids"]).CopyToVector()
-            previous = previous.reshape(-1, 2) * 1e3
-        s, truth, measured = self.sample(self._contact_port.Eval(context), X_WS, previous,
-                                         index)
-        values = {"measured_forces": measured["forces_E"],
-                  "centroids": measured["centroid_mm"] * 1e-3,
-                  "displacements": measured["displacement_mm"] * 1e-3,
-                  "G": measured["G"], "true_loads": truth["loads_E"],
-                  "true_wrench": np.concatenate([s.f_S, s.m_S_So]),
-                  "sample_index": [index + 1]}
-        for name, value in values.items():
-            discrete.get_mutable_vector(self._index[name]).SetFromVector(
-                np.asarray(value, dtype=float).reshape(-1))
+        index = int(discrete.value(self._index["sample_index"])[0])
+        if not contacts and self._no_contact_values is not None:
+            values = self._no_contact_values + (np.array([index + 1.0]),)
+        else:
+            X_WS = self._poses_port.Eval(context)[self._body_index] @ self._X_BS
+            previous = None
+            if index > 0:
+                previous = discrete.value(self._index["centroids"]).reshape(-1, 2) * 1e3
+            values = self._state_values(*self._sample(contacts, X_WS, previous, index),
+                                        index)
+        for state_index, value in zip(self._index.values(), values):
+            discrete.set_value(state_index, value)
 
 
 def add_sensor(builder, station, sensor_name, config, seed=0):
