@@ -72,6 +72,21 @@ def fan_triangles(face_data, vertex_table):
     (convex) polygon is fanned about the mean of its vertices; the field is linear over
     the face, so its value there is the mean of the vertex values. Corner A runs over
     each ring, B is its successor, C the centre."""
+    ring, successor, face, bins, sizes = fan_indices(tuple(face_data))
+    A, B = vertex_table[ring], vertex_table[successor]
+    # One bincount for the four columns: it sums each ring in order from 0.0, as the
+    # signals were made (numpy's reductions pair terms differently).
+    centre = np.bincount(bins, A.ravel()).reshape(-1, 4)
+    centre /= sizes
+    return A, B, centre[face]
+
+
+@functools.lru_cache(maxsize=16)
+def fan_indices(face_data):
+    """fan_triangles' index arrays for face_data (a tuple; cached, since a contact's
+    polygons mostly stay the same from one sample to the next while its vertices
+    move): the vertex of each ring entry and of its successor, the face of each,
+    the bincount bins (4 face + column) of their rows, and each face's size (F, 1)."""
     data = np.asarray(face_data)
     starts = []
     i = 0
@@ -84,15 +99,13 @@ def fan_triangles(face_data, vertex_table):
     # Each ring entry's position in data, and its successor's around the ring.
     position = np.flatnonzero(in_ring)
     successor = position + 1
-    successor[np.cumsum(sizes) - 1] = np.array(starts) + 1
-    A, B = vertex_table[data[position]], vertex_table[data[successor]]
-    # One bincount for the four columns: it sums each ring in order from 0.0, as the
-    # signals were made (numpy's reductions pair terms differently).
+    successor[np.cumsum(sizes) - 1] = np.array(starts, dtype=int) + 1
     face = np.repeat(np.arange(sizes.size), sizes)
-    bins = (4 * face)[:, None] + np.arange(4)
-    centre = np.bincount(bins.ravel(), A.ravel()).reshape(-1, 4)
-    centre /= sizes[:, None]
-    return A, B, centre[face]
+    bins = ((4 * face)[:, None] + np.arange(4)).ravel()
+    arrays = (data[position], data[successor], face, bins, sizes[:, None])
+    for array in arrays:
+        array.setflags(write=False)  # shared by the cache
+    return arrays
 
 
 def _surface_triangles(surface):
