@@ -59,6 +59,8 @@ def test_assign_to_elements_nearest_and_outside_cap():
     beyond = np.array([np.sin(np.radians(75.0)), 0.0, np.cos(np.radians(75.0))])
     inside = np.array([np.sin(np.radians(68.0)), 0.0, np.cos(np.radians(68.0))])
     assert layout.assign_to_elements([beyond, inside]).tolist() == [-1, 25]
+    # The centre So has no direction: outside, also beside points that have one.
+    assert layout.assign_to_elements([np.zeros(3), beyond, inside]).tolist() == [-1, -1, 25]
 
 
 @pytest.mark.parametrize("n", [41, 164, 656])

@@ -171,10 +171,16 @@ class DomeLayout:
         """
         p_SQ = np.atleast_2d(np.asarray(p_SQ, dtype=float))
         norm = np.sqrt(np.add.reduce(p_SQ * p_SQ, axis=1))  # numpy.linalg.norm's sums
-        u = p_SQ / np.where(norm > 0.0, norm, 1.0)[:, None]
+        at_So = norm == 0.0
+        if at_So.any():  # rare: the where and the or only then
+            u = p_SQ / np.where(at_So, 1.0, norm)[:, None]
+            outside = at_So | (u[:, 2] < self._cos_cap)
+        else:
+            u = p_SQ / norm[:, None]
+            outside = u[:, 2] < self._cos_cap
         index = np.argmax(u @ self._u_SE.T, axis=1)
-        outside = (norm == 0.0) | (u[:, 2] < self._cos_cap)
-        return np.where(outside, -1, index)
+        index[outside] = -1
+        return index
 
 
 def dense_layout(n_elements: int, radius_m: float = 0.010,
