@@ -114,6 +114,28 @@ def test_no_contact_reads_zero():
     assert np.all(sensor.GetOutputPort("true_loads").Eval(context) == 0)
 
 
+def test_a_sample_without_contact_outputs_what_the_full_sample_computes():
+    # The update writes no-contact values taken once; they are sample()'s, bit for bit.
+    config = SensorConfig()
+    layout, optics = config.make_layout(), config.make_optics()
+    sensor = OpticalTactileSensor(0, RigidTransform(), None, layout, optics,
+                                  config.load_calibration(layout, optics))
+    simulator = Simulator(sensor)
+    context = simulator.get_mutable_context()
+    sensor.GetInputPort("contact_results").FixValue(context, ContactResults())
+    sensor.GetInputPort("body_poses").FixValue(context, [RigidTransform()])
+    simulator.AdvanceTo(0.15)  # two samples
+    s, truth, measured = sensor.sample(ContactResults(), RigidTransform(), None, 1)
+    expected = {"measured_forces": measured["forces_E"], "G": measured["G"],
+                "centroids": measured["centroid_mm"] * 1e-3,
+                "displacements": measured["displacement_mm"] * 1e-3,
+                "true_loads": truth["loads_E"],
+                "true_wrench": np.concatenate([s.f_S, s.m_S_So]), "sample_index": [2.0]}
+    for name, value in expected.items():
+        np.testing.assert_array_equal(sensor.GetOutputPort(name).Eval(context),
+                                      np.reshape(value, -1), err_msg=name)
+
+
 @pytest.mark.parametrize("press_N", [0.05, 0.2, 0.5, 1.0, 2.0])
 def test_pole_press_measures_the_plant_normal_force(press_N):
     diagram, station, sensor, simulator = _rig()
