@@ -72,6 +72,21 @@ def fan_triangles(face_data, vertex_table):
     (convex) polygon is fanned about the mean of its vertices; the field is linear over
     the face, so its value there is the mean of the vertex values. Corner A runs over
     each ring, B is its successor, C the centre."""
+    ring, successor, face, bins, sizes = fan_indices(tuple(face_data))
+    A, B = vertex_table[ring], vertex_table[successor]
+    # One bincount for the four columns: it sums each ring in order from 0.0, as the
+    # signals were made (numpy's reductions pair terms differently).
+    centre = np.bincount(bins, A.ravel()).reshape(-1, 4)
+    centre /= sizes
+    return A, B, centre[face]
+
+
+@functools.lru_cache(maxsize=16)
+def fan_indices(face_data):
+    """fan_triangles' index arrays for face_data (a tuple; cached, since a contact's
+    polygons mostly stay the same from one sample to the next while its vertices
+    move): the vertex of each ring entry and of its successor, the face of each,
+    the bincount bins (4 face + column) of their rows, and each face's size (F, 1)."""
     data = np.asarray(face_data)
     starts = []
     i = 0
@@ -84,15 +99,13 @@ def fan_triangles(face_data, vertex_table):
     # Each ring entry's position in data, and its successor's around the ring.
     position = np.flatnonzero(in_ring)
     successor = position + 1
-    successor[np.cumsum(sizes) - 1] = np.array(starts) + 1
-    A, B = vertex_table[data[position]], vertex_table[data[successor]]
-    # One bincount for the four columns: it sums each ring in order from 0.0, as the
-    # signals were made (numpy's reductions pair terms differently).
+    successor[np.cumsum(sizes) - 1] = np.array(starts, dtype=int) + 1
     face = np.repeat(np.arange(sizes.size), sizes)
-    bins = (4 * face)[:, None] + np.arange(4)
-    centre = np.bincount(bins.ravel(), A.ravel()).reshape(-1, 4)
-    centre /= sizes[:, None]
-    return A, B, centre[face]
+    bins = ((4 * face)[:, None] + np.arange(4)).ravel()
+    arrays = (data[position], data[successor], face, bins, sizes[:, None])
+    for array in arrays:
+        array.setflags(write=False)  # shared by the cache
+    return arrays
 
 
 def _surface_triangles(surface):
@@ -108,10 +121,32 @@ def _surface_triangles(surface):
     return fan_triangles(mesh.face_data(), _vertex_table(mesh, surface.poly_e_MN()))
 
 
+def dome_contacts(contact_results, dome_geometry_id):
+    """[(info, surface, sign)]: the hydroelastic contacts of the dome, sign +1 when the
+    dome is the surface's M (F_Ac_W is on the body of M; the face normal points into
+    M), -1 when it is N. Empty when nothing touches the dome."""
+    contacts = []
+    for i in range(contact_results.num_hydroelastic_contacts()):
+        info = contact_results.hydroelastic_contact_info(i)
+        surface = info.contact_surface()
+        if dome_geometry_id == surface.id_M():
+            contacts.append((info, surface, 1.0))
+        elif dome_geometry_id == surface.id_N():
+            contacts.append((info, surface, -1.0))
+    return contacts
+
+
 def sample_dome_contact(contact_results, dome_geometry_id, X_WS, level=2):
     """Samples of every hydroelastic contact on the dome, expressed in S.
 
     `level` subdivides each (fan) triangle into level² samples of equal area."""
+    return sample_contacts(dome_contacts(contact_results, dome_geometry_id), X_WS, level)
+
+
+def sample_contacts(contacts, X_WS, level=2):
+    """sample_dome_contact of the dome's contacts, as dome_contacts lists them."""
+    if not contacts:
+        return DomeContactSamples.empty()
     R_SW = X_WS.rotation().inverse()
     p_WS = X_WS.translation()
     bary = _barycentric_grid(level)
@@ -119,15 +154,7 @@ def sample_dome_contact(contact_results, dome_geometry_id, X_WS, level=2):
     w0, w1, w2 = bary.T  # (k,) weights of the corners A, B, C
     pieces = []
     f_W, m_W_about_S, faces = np.zeros(3), np.zeros(3), 0
-    for i in range(contact_results.num_hydroelastic_contacts()):
-        info = contact_results.hydroelastic_contact_info(i)
-        surface = info.contact_surface()
-        if dome_geometry_id == surface.id_M():
-            sign = 1.0  # F_Ac_W is on the body of M; the face normal points into M
-        elif dome_geometry_id == surface.id_N():
-            sign = -1.0
-        else:
-            continue
+    for info, surface, sign in contacts:
         faces += surface.num_faces()
         F = info.F_Ac_W()
         f = sign * F.translational()
