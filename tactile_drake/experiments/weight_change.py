@@ -37,9 +37,10 @@ def plant_config():
     tolerance does nothing. Creep at 114 g x 45 s (CPU s of the 85 s run, one core):
     polygon 1e-5 10 ms 0.88 mm (27), 20 ms 1.17 mm and 2.12 mm slip (fails);
     triangle 1e-6 10 ms 0.17 (48; 1e-7 the same), 7.5 ms 0.15 (46), 5 ms 0.098 (71),
-    4 ms 0.080 (95). 5 ms is the cheapest that meets it, every other claim holding."""
+    4 ms 0.080 (95). With the cup's 1 mm hydroelastic margin (the objects' SDF) 5 ms
+    gave 0.103 and 4 ms 0.081: 4 ms, 20 % inside the bound, every other claim holding."""
     config = default_plant_config()
-    config.time_step = 0.005
+    config.time_step = 0.004
     config.contact_surface_representation = "triangle"
     config.stiction_tolerance = 1.0e-6
     return config
