@@ -129,9 +129,20 @@ def cmd_analyze(args):
     return 0
 
 
+def _positive_int(text):
+    """argparse type: an integer >= 1 (a bad one exits 2, naming the option)."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got '{text}'")
+    return value
+
+
 def cmd_reproduce(args):
     from tactile_drake.reproduce import reproduce
-    reproduce(args.out, args.overwrite, progress=not args.quiet)
+    reproduce(args.out, args.overwrite, progress=not args.quiet, workers=args.workers)
     return 0
 
 
@@ -177,6 +188,9 @@ def build_parser():
     reproduce.add_argument("--out", type=Path, default=Path("runs/reproduce"))
     reproduce.add_argument("--overwrite", action="store_true")
     reproduce.add_argument("--quiet", action="store_true", help="no progress lines")
+    reproduce.add_argument("--workers", type=_positive_int, default=os.cpu_count() or 1,
+                           help="runs at once, each in its own process (default: one "
+                                "per core; 1 runs them here, one after the other)")
     reproduce.set_defaults(func=cmd_reproduce)
     analyze = subparsers.add_parser(
         "analyze", help="recompute a run directory's metrics and figures from signals.npz",

@@ -3,7 +3,9 @@ report.md — each experiment's figures and a table of what the paper states, wh
 run measured, and whether it holds. Every number in the report is read from the runs'
 metrics.json files."""
 
+import concurrent.futures
 import dataclasses as dc
+import multiprocessing
 import time
 from pathlib import Path
 
@@ -179,28 +181,55 @@ def report_markdown(out_dir, runs, results):
     return "\n".join(lines) + "\n"
 
 
-def reproduce(out_dir, overwrite=False, progress=True, runs=None):
+def _run_one(experiment, overrides, out_dir, overwrite, progress):
+    """One run, as `tactile-drake run` makes it (in a worker process: the scenario is
+    rebuilt from the overrides, which pickle where the claims do not)."""
+    scenario = load_scenario(overrides=overrides,
+                             defaults=get_experiment(experiment).default_scenario())
+    result = run_experiment(experiment, scenario, out_dir, overwrite=overwrite,
+                            progress=progress)
+    return result.metrics["real_time_factor"]
+
+
+def reproduce(out_dir, overwrite=False, progress=True, runs=None, workers=1):
     """Run each experiment into out_dir/NAME (as `tactile-drake run` does: the same
     `run_experiment`), then write out_dir/report.md. Every scenario and run directory is
-    checked before the first run starts; a failing run raises its own error."""
+    checked before the first run starts; a failing run raises its own error. With
+    workers > 1 the runs share that many processes (spawned: each builds its own
+    diagrams), the longest simulations first; a run's progress lines are then left out."""
     out_dir = Path(out_dir)
     runs = RUNS if runs is None else runs
     report = out_dir / "report.md"
     check_file_target(report, "report", make_folder=True)
-    scenarios = {}
+    simulated_s = {}
     for run in runs:
-        scenario = load_scenario(
-            overrides=run.overrides, defaults=get_experiment(run.experiment).default_scenario())
+        experiment = get_experiment(run.experiment)
+        scenario = load_scenario(overrides=run.overrides,
+                                 defaults=experiment.default_scenario())
         check_run(run.experiment, scenario, out_dir / run.name, overwrite=overwrite)
-        scenarios[run.name] = scenario
-    results, start = {}, time.perf_counter()
-    for run in runs:
-        print(f"[{time.perf_counter() - start:6.0f} s] {run.name}", flush=True)
-        result = run_experiment(run.experiment, scenarios[run.name], out_dir / run.name,
-                                overwrite=overwrite, progress=progress)
-        print(f"wrote {result.out_dir}/ (real-time factor "
-              f"{result.metrics['real_time_factor']:.2f})")
-        results[run.name] = load_run(result.out_dir).metrics  # as written, checked whole
+        simulated_s[run.name] = experiment.simulated_time_s(scenario)
+    start = time.perf_counter()
+
+    def done(run, real_time_factor):
+        print(f"[{time.perf_counter() - start:6.0f} s] wrote {out_dir / run.name}/ "
+              f"(real-time factor {real_time_factor:.2f})", flush=True)
+
+    if workers <= 1:
+        for run in runs:
+            print(f"[{time.perf_counter() - start:6.0f} s] {run.name}", flush=True)
+            done(run, _run_one(run.experiment, run.overrides, out_dir / run.name,
+                               overwrite, progress))
+    else:
+        with concurrent.futures.ProcessPoolExecutor(
+                max_workers=min(workers, len(runs)),
+                mp_context=multiprocessing.get_context("spawn")) as pool:
+            futures = {pool.submit(_run_one, run.experiment, run.overrides,
+                                   out_dir / run.name, overwrite, False): run
+                       for run in sorted(runs, key=lambda r: -simulated_s[r.name])}
+            for future in concurrent.futures.as_completed(futures):
+                done(futures[future], future.result())
+    # Read back as written (checked whole), in the report's order.
+    results = {run.name: load_run(out_dir / run.name).metrics for run in runs}
     write_file(report, report_markdown(out_dir, runs, results), "report")
     print(f"wrote {report} ({time.perf_counter() - start:.0f} s)")
     return results

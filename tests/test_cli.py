@@ -60,6 +60,14 @@ def test_bad_input_fails_early_with_a_clear_message(tmp_path, capsys, argv, mess
     assert not (tmp_path / "r").exists()
 
 
+def test_reproduce_refuses_a_worker_count_below_one(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["reproduce", "--workers", "0", "--out", str(tmp_path / "r")])
+    assert exit_info.value.code == 2
+    assert "--workers: must be an integer >= 1, got '0'" in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()
+
+
 def test_interrupted_run_leaves_no_directory(tmp_path):
     out = tmp_path / "run"
     with pytest.raises(KeyboardInterrupt):

@@ -19,6 +19,23 @@ def test_reproduce_writes_a_report_with_every_run_and_claim(tmp_path):
     assert results["demo-wood"]["object_lift_mm"] > 5
 
 
+def test_reproduce_runs_in_worker_processes_as_it_does_here(tmp_path):
+    """Two runs on two spawned workers: each written whole, the report in RUNS' order
+    whichever finished first, the metrics those of the run made here (the demo draws no
+    noise, so equal but for the timing)."""
+    runs = [Run(name, "demo", ("scene.object=wood_block", f"duration_s={duration}"),
+                "station smoke test", (Claim("a reported line", ("object_lift_mm",), None),))
+            for name, duration in (("short", 1.0), ("long", 2.0))]
+    results = reproduce(tmp_path / "parallel", progress=False, runs=runs, workers=2)
+    alone = reproduce(tmp_path / "here", progress=False, runs=runs[:1], workers=1)
+    report = (tmp_path / "parallel" / "report.md").read_text()
+    assert report.index("## short") < report.index("## long")
+    timing = {"wall_time_s", "real_time_factor"}
+    assert ({k: v for k, v in results["short"].items() if k not in timing}
+            == {k: v for k, v in alone["short"].items() if k not in timing})
+    assert results["long"]["sim_time_s"] == 2.0
+
+
 def test_every_paper_experiment_is_in_the_default_reproduction():
     experiments = {run.experiment for run in RUNS}
     assert experiments == set(EXPERIMENTS) - {"demo"}
