@@ -149,7 +149,7 @@ def bench_transfer(args):
     print(f"\nTransfer ({TRANSFER_TARGETS_NOTE}): whole diagram, our Python systems, and "
           "the plant alone replaying the same arm motion")
     for obj in args.objects:
-        scenario = load_scenario(overrides=[f"scene.object={obj}"],
+        scenario = load_scenario(overrides=[f"scene.object={obj}", *args.set],
                                  defaults=transfer.default_scenario())
         walls, pythons, floors, per_system = [], [], [], None
         for _ in range(args.repeats):
@@ -289,6 +289,9 @@ def main():
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--object", default="wood_block")
     parser.add_argument("--duration", type=float, default=10.0)
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="a scenario override for the transfer runs, e.g. "
+                             "plant_config.time_step=0.01 (repeatable)")
     args = parser.parse_args()
     start = time.perf_counter()
     for which in args.which:
