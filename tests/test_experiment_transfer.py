@@ -151,11 +151,13 @@ def test_a_carry_that_meets_a_high_table_is_blocked_not_dragged(tmp_path_factory
 
 @pytest.mark.slow
 def test_an_emergency_stop_says_which_force_stopped_it(tmp_path_factory):
-    """The papers' F2 stop, provoked by an F2 of 0.3 N, passed while the fingers still
-    close at v0 on the wood block: the metrics give the measured forces it acted on."""
+    """The papers' F2 stop, provoked by an F2 of 0.2 N, passed while the fingers still
+    close at v0 on the wood block (classifying it): the metrics give the measured forces
+    it acted on. (With F2 = 0.3 N, at 25 ms plant steps, the grasp reached its 0.3 N
+    target on the same sample and stopped closing first: no stop.)"""
     metrics, _ = _run(tmp_path_factory, "scene.object=wood_block", *PAPER, *(
         f"finger_controller.{name}={value}" for name, value in (
-            ("max_force", 0.3), ("soft_target_force", 0.25), ("firm_target_force", 0.3),
-            ("hold_max_force", 0.3), ("fixed_grip_force", 0.3))))
+            ("max_force", 0.2), ("soft_target_force", 0.15), ("firm_target_force", 0.2),
+            ("hold_max_force", 0.2), ("fixed_grip_force", 0.2))))
     assert metrics["emergency_stop_time_s"] is not None
-    assert max(metrics["emergency_stop_measured_force_N"]) >= 0.3
+    assert max(metrics["emergency_stop_measured_force_N"]) >= 0.2

@@ -144,14 +144,9 @@ def _assert_held_through_the_pours(metrics):
 
 
 def test_cup_is_held_through_three_quick_pours():
-    """The pours of seed 001 (60, 30, 20 ml) 4 s apart once the cup is up (10.6 s). On
-    the 10 ms polygon plant: the default's 5 ms triangles hold it too but cost twice the
-    CPU, for the creep this does not measure (its holds last 1 s)."""
+    """The pours of seed 001 (60, 30, 20 ml) 4 s apart once the cup is up (10.6 s)."""
     scenario = load_scenario(overrides=["duration_s=25",
-                                        "weight_change.pours=[[13, 60], [17, 30], [21, 20]]",
-                                        "plant_config.time_step=0.01",
-                                        "plant_config.contact_surface_representation=polygon",
-                                        "plant_config.stiction_tolerance=1e-5"],
+                                        "weight_change.pours=[[13, 60], [17, 30], [21, 20]]"],
                              defaults=weight_change.default_scenario())
     metrics = run_experiment("weight-change", scenario, progress=False).metrics
     _assert_held_through_the_pours(metrics)

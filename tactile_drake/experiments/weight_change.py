@@ -16,7 +16,7 @@ from tactile_drake.experiments.grasp_loop import run_grasp_diagram
 from tactile_drake.experiments.scenario import carry_scenario
 from tactile_drake.objects import OBJECTS
 from tactile_drake.pours import mass_schedule
-from tactile_drake.station_config import SceneConfig, default_plant_config
+from tactile_drake.station_config import SceneConfig
 
 NAME = "weight-change"
 
@@ -27,28 +27,22 @@ NAME = "weight-change"
 CUP_GRASP_POINT_AG = (0.198, 0.250, -0.200)
 
 
-def plant_config():
-    """The station's contact model and approximation, with the step, surfaces and
-    stiction tolerance that hold the cup still (issue 12: <= 0.1 mm of creep over 45 s at
-    114 g). A held cup creeps at about eps r / sqrt(1 - r^2) (r = load / friction limit)
-    with Drake's friction regularisation eps = max(stiction_tolerance, mu sigma w_t dt
-    f_n), sigma = 1e-3 fixed (SapDriver), f_n per contact point: triangles split each
-    polygon into more points, the step scales the solver term, and below it the
-    tolerance does nothing. Creep at 114 g x 45 s (CPU s of the 85 s run, one core):
-    polygon 1e-5 10 ms 0.88 mm (27), 20 ms 1.17 mm and 2.12 mm slip (fails);
-    triangle 1e-6 10 ms 0.17 (48; 1e-7 the same), 7.5 ms 0.15 (46), 5 ms 0.098 (71),
-    4 ms 0.080 (95). With the cup's 1 mm hydroelastic margin (the objects' SDF) 5 ms
-    gave 0.103 and 4 ms 0.081: 4 ms, 20 % inside the bound, every other claim holding."""
-    config = default_plant_config()
-    config.time_step = 0.004
-    config.contact_surface_representation = "triangle"
-    config.stiction_tolerance = 1.0e-6
-    return config
-
-
 def default_scenario():
+    """The station's plant (10 ms, polygon surfaces, stiction 1e-5), on which the held
+    cup creeps 0.88 mm over 45 s at 114 g (issue 12's bound 0.1 mm is not met). A cup
+    creeps at about eps r / sqrt(1 - r^2) (r = load / friction limit) with Drake's
+    friction regularisation eps = max(stiction_tolerance, mu sigma w_t dt f_n), sigma =
+    1e-3 fixed (SapDriver), f_n per contact point: triangles split each polygon into more
+    points, the step scales the solver term, and below it the tolerance does nothing.
+    Measured (creep at 114 g x 45 s, CPU s of the 85 s run): polygon 1e-5 20 ms 1.17 mm
+    and 2.12 mm slip (fails); triangle 1e-6 10 ms 0.17 (48 s; 1e-7 the same), 7.5 ms
+    0.15, 5 ms 0.098 (71 s), 4 ms 0.080 (95 s). Those that meet it let a cup standing
+    5 mm off the grasping point fall at the first pour (true slip 32 mm; held, 2.7 mm, on
+    this plant), so they are not the default: `--set plant_config.time_step=0.004 --set
+    plant_config.contact_surface_representation=triangle --set
+    plant_config.stiction_tolerance=1e-6`."""
     return carry_scenario(CUP_GRASP_POINT_AG, duration_s=85.0,
-                          scene=SceneConfig(object="paper_cup"), plant_config=plant_config())
+                          scene=SceneConfig(object="paper_cup"))
 
 
 def check_scenario(scenario):
