@@ -98,7 +98,8 @@ def test_image_port_is_the_image_the_sample_was_measured_from():
     assert (out["G"] > 0).sum() >= 5
 
 
-def test_no_contact_reads_zero():
+def _sensor_without_contact(until_s):
+    """A default sensor alone, its dome touching nothing, simulated to until_s."""
     config = SensorConfig()
     layout, optics = config.make_layout(), config.make_optics()
     sensor = OpticalTactileSensor(0, RigidTransform(), None, layout, optics,
@@ -107,7 +108,12 @@ def test_no_contact_reads_zero():
     context = simulator.get_mutable_context()
     sensor.GetInputPort("contact_results").FixValue(context, ContactResults())
     sensor.GetInputPort("body_poses").FixValue(context, [RigidTransform()])
-    simulator.AdvanceTo(0.25)  # three samples
+    simulator.AdvanceTo(until_s)
+    return sensor, context
+
+
+def test_no_contact_reads_zero():
+    sensor, context = _sensor_without_contact(0.25)  # three samples
     assert sensor.GetOutputPort("sample_index").Eval(context)[0] == 3
     assert np.all(sensor.GetOutputPort("measured_forces").Eval(context) == 0)
     assert np.all(sensor.GetOutputPort("displacements").Eval(context) == 0)
@@ -116,15 +122,7 @@ def test_no_contact_reads_zero():
 
 def test_a_sample_without_contact_outputs_what_the_full_sample_computes():
     # The update writes no-contact values taken once; they are sample()'s, bit for bit.
-    config = SensorConfig()
-    layout, optics = config.make_layout(), config.make_optics()
-    sensor = OpticalTactileSensor(0, RigidTransform(), None, layout, optics,
-                                  config.load_calibration(layout, optics))
-    simulator = Simulator(sensor)
-    context = simulator.get_mutable_context()
-    sensor.GetInputPort("contact_results").FixValue(context, ContactResults())
-    sensor.GetInputPort("body_poses").FixValue(context, [RigidTransform()])
-    simulator.AdvanceTo(0.15)  # two samples
+    sensor, context = _sensor_without_contact(0.15)  # two samples
     s, truth, measured = sensor.sample(ContactResults(), RigidTransform(), None, 1)
     expected = {"measured_forces": measured["forces_E"], "G": measured["G"],
                 "centroids": measured["centroid_mm"] * 1e-3,
