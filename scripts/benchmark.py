@@ -21,6 +21,7 @@ one core with `taskset -c 1 python scripts/benchmark.py`):
 """
 
 import argparse
+import os
 import statistics
 import time
 from pathlib import Path
@@ -200,9 +201,10 @@ def bench_experiments(args):
     print(f"  exploration RTF {rtf:6.2f} (target >= 20: {_verdict(rtf >= 20)})")
     with tempfile.TemporaryDirectory() as root:
         start = time.perf_counter()
-        reproduce(Path(root) / "reproduce", progress=False)
+        reproduce(Path(root) / "reproduce", progress=False, workers=os.cpu_count() or 1)
         wall = time.perf_counter() - start
-    print(f"  reproduce {wall:6.1f} s (target <= 40 s: {_verdict(wall <= 40)})")
+    print(f"  reproduce {wall:6.1f} s on {os.cpu_count()} workers (target <= 40 s: "
+          f"{_verdict(wall <= 40)})")
 
 
 def bench_hold(args):
