@@ -35,7 +35,8 @@ from pydrake.systems.framework import DiagramBuilder
 from tactile_drake import arm_geometry as geo
 from tactile_drake.contact_summary import dome_contact_summary
 from tactile_drake.experiments import squeeze_demo, transfer
-from tactile_drake.experiments.grasp_loop import add_grasp_systems, initial_arm_positions
+from tactile_drake.experiments.grasp_loop import (add_grasp_systems, initial_arm_positions,
+                                                  simulate_grasp)
 from tactile_drake.experiments.runner import simulate_diagram
 from tactile_drake.experiments.scenario import load_scenario
 from tactile_drake.kinematics import joint_targets
@@ -46,9 +47,6 @@ from tactile_drake.sensor.config import SensorConfig
 from tactile_drake.sensor.system import add_sensor
 from tactile_drake.station import AddStation, MakeStation
 from tactile_drake.station_config import press_rig_config
-
-
-TRANSFER_TARGETS_NOTE = "120 s, both objects; medians"
 
 
 def _verdict(holds):
@@ -147,8 +145,8 @@ def replay_plant_only(scenario, times, desired_states, initial_q):
 
 
 def bench_transfer(args):
-    print(f"\nTransfer ({TRANSFER_TARGETS_NOTE}): whole diagram, our Python systems, and "
-          "the plant alone replaying the same arm motion")
+    print(f"\nTransfer (medians of {args.repeats} runs): whole diagram, our Python systems, "
+          "and the plant alone replaying the same arm motion")
     for obj in args.objects:
         scenario = load_scenario(overrides=[f"scene.object={obj}", *args.set],
                                  defaults=transfer.default_scenario())
@@ -157,27 +155,23 @@ def bench_transfer(args):
             with timed_callbacks() as totals:
                 builder = DiagramBuilder()
                 station, systems, loggers = add_grasp_systems(builder, scenario)
-                desired = builder.AddSystem(VectorLogSink(
-                    systems["arm_interface"].GetOutputPort("desired_state").size(),
-                    scenario.finger_controller.period))
-                builder.Connect(systems["arm_interface"].GetOutputPort("desired_state"),
-                                desired.get_input_port())
+                port = systems["arm_interface"].GetOutputPort("desired_state")
+                loggers["desired_state"] = builder.AddSystem(VectorLogSink(
+                    port.size(), scenario.finger_controller.period))
+                builder.Connect(port, loggers["desired_state"].get_input_port())
                 diagram = builder.Build()
-                q0 = initial_arm_positions(scenario)
-                simulator, wall = simulate_diagram(
-                    diagram, scenario, lambda c: station.plant.SetPositions(
-                        station.plant.GetMyMutableContextFromRoot(c), station.arm, q0),
-                    progress=False)
-            log = desired.FindLog(simulator.get_context())
+                signals, wall = simulate_grasp(diagram, station, loggers, scenario,
+                                               progress=False)
             walls.append(wall)
             pythons.append(sum(totals.values()))
             per_system = totals
-            floors.append(replay_plant_only(scenario, log.sample_times(), log.data().T,
-                                            q0))
+            floors.append(replay_plant_only(scenario, signals["desired_state.t"],
+                                            signals["desired_state"],
+                                            initial_arm_positions(scenario)))
         sim = scenario.duration_s
         rtf, floor_rtf = sim / statistics.median(walls), sim / statistics.median(floors)
         python_ms = statistics.median(pythons) / sim * 1e3
-        print(f"  {obj:12s} RTF {rtf:6.2f} (target >= 30: {_verdict(rtf >= 30)}); plant "
+        print(f"  {obj:12s} {sim:g} s simulated: RTF {rtf:6.2f} (target >= 30: {_verdict(rtf >= 30)}); plant "
               f"alone RTF {floor_rtf:6.2f}, whole / plant-alone wall {floor_rtf / rtf:4.2f}x")
         print(f"  {'':12s} our Python {python_ms:6.2f} ms per sim s (target <= 10: "
               f"{_verdict(python_ms <= 10)}), "

@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from tactile_drake import arm_geometry as geo
-from tactile_drake.analysis.signals import element_signal, finger_joint_angles, truth
+from tactile_drake.analysis.signals import (element_signal, finger_joint_angles, rising_edges,
+                                            truth)
 from tactile_drake.control.arm_interface import ARM_Q, FINGER_Q, FINGERS_Q, joint_slice
 from tactile_drake.truth_probe import TRUTH_FIELDS, TRUTH_SIZE, truth_slices, truth_view
 
@@ -53,3 +54,9 @@ def test_element_signal_splits_rows_into_elements():
     t, values = element_signal(signals, "s", "measured_forces")
     assert values.shape == (2, 41, 3) and values[1, 0, 2] == F[1, 2]
     assert element_signal(signals, "s", "displacements")[1].shape == (2, 41, 2)
+
+
+def test_rising_edges_mark_where_a_mask_turns_true():
+    mask = np.array([1, 1, 0, 1, 0, 0, 1, 1], bool)
+    np.testing.assert_array_equal(rising_edges(mask), [1, 0, 0, 1, 0, 0, 1, 0])
+    assert not rising_edges(np.zeros(3, bool)).any()

@@ -27,6 +27,12 @@ def first_time(t, mask):
     return float(t[idx[0]]) if idx.size else None
 
 
+def rising_edges(mask):
+    """(T,) bool: the samples where mask turns true (the first sample when it holds)."""
+    mask = np.asarray(mask, bool)
+    return mask & ~np.concatenate([[False], mask[:-1]])
+
+
 def sample_at(t_source, values, t):
     """values sampled at the times t (zero-order hold of the last sample <= t)."""
     i = np.clip(np.searchsorted(t_source, t, side="right") - 1, 0, len(t_source) - 1)

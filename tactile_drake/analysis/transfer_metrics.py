@@ -10,7 +10,8 @@ import numpy as np
 from tactile_drake import arm_geometry as geo
 from tactile_drake.analysis.signals import (CLEAR_OF_FLOOR_MM, DROPPED_SLIP_MM, LIFTED_MM,
                                             SENSORS, element_signal, finger_joint_angles,
-                                            first_time, relative_slip_mm, sample_at, truth)
+                                            first_time, relative_slip_mm, rising_edges,
+                                            sample_at, truth)
 from tactile_drake.control.arm_trajectory import ArmPhase
 from tactile_drake.control.finger_controller import FingerMode, select_slip_AG
 from tactile_drake.control.handshake import FingerStatus
@@ -145,7 +146,7 @@ def compute(signals, scenario):
         "grasp_ended_time_s": grasp_ended,
         "regrasps": regrasps,
         "regrasp_times_s": [float(tc[i]) for i in np.flatnonzero(
-            np.diff((mode == FingerMode.PIVOT_HOLD).astype(int)) == 1) + 1],
+            rising_edges(mode == FingerMode.PIVOT_HOLD))],
         "ground_contact_time_s": ground_contact,
         "release_time_s": release,
         "release_delay_s": release_delay,

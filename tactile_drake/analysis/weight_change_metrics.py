@@ -27,7 +27,8 @@ from tactile_drake import frames
 from tactile_drake.analysis.signals import (DROPPED_SLIP_MM, LIFTED_MM, SENSORS,
                                             element_signal, finger_joint_angles,
                                             first_time, offset_from_fingertips,
-                                            relative_slip_mm, sample_at, truth)
+                                            relative_slip_mm, rising_edges, sample_at,
+                                            truth)
 from tactile_drake.control.arm_trajectory import ArmPhase
 from tactile_drake.control.finger_controller import FingerMode
 from tactile_drake.control.handshake import FingerStatus
@@ -74,15 +75,14 @@ def repush_onsets(signals):
     x = signals["finger_controller.fingertip_targets"]
     gap = x[:, 0] - x[:, 1]
     closing = np.concatenate([[False], np.diff(gap) < 0.0])
-    onset = closing & ~np.concatenate([[False], closing[:-1]])
+    onset = rising_edges(closing)
     hold = signals["finger_controller.mode"][:, 0] == FingerMode.HOLD
     return t, onset & hold, gap
 
 
 def last_onset_before(t, mask, before):
     """The start time of the last run of mask that starts before `before`, or None."""
-    onset = mask & ~np.concatenate([[False], mask[:-1]])
-    idx = np.flatnonzero(onset & (t < before))
+    idx = np.flatnonzero(rising_edges(mask) & (t < before))
     return float(t[idx[-1]]) if idx.size else None
 
 
