@@ -12,22 +12,29 @@ from pydrake.common.value import Value
 SUMMARY_SIZE = 5
 
 
-def dome_contact_summary(contact_results, dome_geometry_id):
-    """[f_W (3), hydroelastic faces, point contacts] for the contacts touching the dome."""
-    f_W = np.zeros(3)
-    faces = 0
-    points = 0
+def dome_contacts(contact_results, dome_geometry_id):
+    """[(info, surface, sign)]: the hydroelastic contacts of the dome, sign +1 when the
+    dome is the surface's M (F_Ac_W is on the body of M; the face normal points into
+    M), -1 when it is N. Empty when nothing touches the dome."""
+    contacts = []
     for i in range(contact_results.num_hydroelastic_contacts()):
         info = contact_results.hydroelastic_contact_info(i)
         surface = info.contact_surface()
         if dome_geometry_id == surface.id_M():
-            sign = 1.0  # F_Ac_W acts on body A, the one holding geometry M
+            contacts.append((info, surface, 1.0))
         elif dome_geometry_id == surface.id_N():
-            sign = -1.0
-        else:
-            continue
+            contacts.append((info, surface, -1.0))
+    return contacts
+
+
+def dome_contact_summary(contact_results, dome_geometry_id):
+    """[f_W (3), hydroelastic faces, point contacts] for the contacts touching the dome."""
+    f_W = np.zeros(3)
+    faces = 0
+    for info, surface, sign in dome_contacts(contact_results, dome_geometry_id):
         f_W += sign * info.F_Ac_W().translational()
         faces += surface.num_faces()
+    points = 0
     for i in range(contact_results.num_point_pair_contacts()):
         pair = contact_results.point_pair_contact_info(i).point_pair()
         if dome_geometry_id in (pair.id_A, pair.id_B):

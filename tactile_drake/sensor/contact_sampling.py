@@ -17,6 +17,7 @@ import functools
 
 import numpy as np
 
+from tactile_drake.contact_summary import dome_contacts
 from tactile_drake.sensor.vectors import cross
 
 
@@ -119,21 +120,6 @@ def _surface_triangles(surface):
         return table[idx[:, 0]], table[idx[:, 1]], table[idx[:, 2]]
     mesh = surface.poly_mesh_W()
     return fan_triangles(mesh.face_data(), _vertex_table(mesh, surface.poly_e_MN()))
-
-
-def dome_contacts(contact_results, dome_geometry_id):
-    """[(info, surface, sign)]: the hydroelastic contacts of the dome, sign +1 when the
-    dome is the surface's M (F_Ac_W is on the body of M; the face normal points into
-    M), -1 when it is N. Empty when nothing touches the dome."""
-    contacts = []
-    for i in range(contact_results.num_hydroelastic_contacts()):
-        info = contact_results.hydroelastic_contact_info(i)
-        surface = info.contact_surface()
-        if dome_geometry_id == surface.id_M():
-            contacts.append((info, surface, 1.0))
-        elif dome_geometry_id == surface.id_N():
-            contacts.append((info, surface, -1.0))
-    return contacts
 
 
 def sample_dome_contact(contact_results, dome_geometry_id, X_WS, level=2):

@@ -30,7 +30,8 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import LeafSystem
 
-from tactile_drake.sensor.contact_sampling import dome_contacts, sample_contacts
+from tactile_drake.contact_summary import dome_contacts
+from tactile_drake.sensor.contact_sampling import sample_contacts
 from tactile_drake.sensor.element_loads import element_loads
 from tactile_drake.sensor.measurement import draws_noise, measure
 from tactile_drake.sensor.optics import render_image
