@@ -51,20 +51,29 @@ def test_grasp_orientation_from_ik():
     assert np.allclose(R_AG_FG_from_arm_joints(q[:5]), R_AG_FG_GRASP, atol=1e-12)
 
 
-def test_the_ik_runs_only_when_its_targets_change(monkeypatch):
+def test_each_part_of_the_ik_runs_only_when_its_target_changes(monkeypatch):
     system = ArmInterface([0.18, 0.25, -0.1], (0.035, 0.035))
     calls = []
-    monkeypatch.setattr(arm_interface, "joint_targets",
-                        lambda *args: calls.append(args) or joint_targets(*args))
+    for name in ("arm_ik", "finger_ik"):
+        monkeypatch.setattr(arm_interface, name, lambda *args, _f=getattr(
+            arm_interface, name), _name=name: calls.append(_name) or _f(*args))
     context = system.CreateDefaultContext()
-    system.GetInputPort("fingertip_targets").FixValue(context, [0.03, -0.028])
     system.GetInputPort("arm_state").FixValue(context, np.zeros(22))
-    desired = []
-    for p in ([0.22, 0.25, -0.2], [0.22, 0.25, -0.2], [0.21, 0.25, -0.2]):
+    desired, counts = [], []
+    for p, targets in (([0.22, 0.25, -0.2], [0.03, -0.028]),
+                       ([0.22, 0.25, -0.2], [0.03, -0.028]),  # nothing moved
+                       ([0.21, 0.25, -0.2], [0.03, -0.028]),  # the arm moved
+                       ([0.21, 0.25, -0.2], [0.03, -0.027])):  # finger 2 moved
         system.GetInputPort("p_AG_FG_desired").FixValue(context, p)
+        system.GetInputPort("fingertip_targets").FixValue(context, targets)
         desired.append(system.EvalUniquePeriodicDiscreteUpdate(context).get_vector(0)
                        .CopyToVector())
-    assert len(calls) == 2
+        counts.append(calls.copy())
+        calls.clear()
+    assert counts == [["arm_ik", "finger_ik", "finger_ik"], [], ["arm_ik"], ["finger_ik"]]
     np.testing.assert_array_equal(desired[0], desired[1])
-    assert np.allclose(desired[2][:11], joint_targets(np.array([0.21, 0.25, -0.2]),
-                                                       0.03, 0.028))
+    # Bit for bit what the whole IK gives.
+    for d, (p, (x1, x2)) in zip(desired[2:], (([0.21, 0.25, -0.2], (0.03, -0.028)),
+                                              ([0.21, 0.25, -0.2], (0.03, -0.027)))):
+        np.testing.assert_array_equal(d, np.concatenate([joint_targets(
+            np.array(p), x1, -x2, R_AG_FG_GRASP), np.zeros(11)]))

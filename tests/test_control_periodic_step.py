@@ -165,6 +165,11 @@ class _Pair:
     b: float
 
 
+@dc.dataclass(frozen=True)
+class _One:
+    a: float
+
+
 @pytest.mark.parametrize("x, y, same", [
     (0.0, 0.0, True), (0.0, -0.0, False), (np.nan, np.nan, True), (1, 1.0, False),
     (np.zeros(2), np.zeros(2), True), (np.zeros(2), np.zeros(3), False),
@@ -173,6 +178,64 @@ class _Pair:
     (_Pair(np.ones(2), 1.0), _Pair(np.array([1.0, -0.0]), 1.0), False),
     (CounterState(1, 2.0), CounterState(1, 2.0), True),
     (CounterState(1, 2.0), CounterState(2, 2.0), False), (None, None, True),
-    (object(), object(), False)])
+    (object(), object(), False), (_One(1.0), _One(1.0), True), (_One(1.0), _One(-0.0), False)])
 def test_bit_identical(x, y, same):
     assert bit_identical(x, y) is same
+
+
+@dc.dataclass(frozen=True)
+class _Pair:
+    a: np.ndarray
+    b: float
+
+
+@dc.dataclass(frozen=True)
+class _One:
+    a: float
+
+
+@pytest.mark.parametrize("x, y, same", [
+    (0.0, 0.0, True), (0.0, -0.0, False), (np.nan, np.nan, True), (1, 1.0, False),
+    (np.zeros(2), np.zeros(2), True), (np.zeros(2), np.zeros(3), False),
+    (np.zeros(2), np.zeros(2, dtype=np.float32), False),
+    (_Pair(np.ones(2), 1.0), _Pair(np.ones(2), 1.0), True),
+    (_Pair(np.ones(2), 1.0), _Pair(np.array([1.0, -0.0]), 1.0), False),
+    (CounterState(1, 2.0), CounterState(1, 2.0), True),
+    (CounterState(1, 2.0), CounterState(2, 2.0), False), (None, None, True),
+    (object(), object(), False), (_One(1.0), _One(1.0), True), (_One(1.0), _One(-0.0), False)])
+def test_bit_identical(x, y, same):
+    assert bit_identical(x, y) is same
+
+
+def test_outputs_stay_latched_with_contexts_stepped_in_turn():
+    # Each step rewrites only the outputs that changed; whether the others hold the
+    # right values depends on which state the context held, not on the last one stepped.
+    system = Counter()
+    simulators = [Simulator(system) for _ in range(2)]
+    for increment, simulator in zip((1.0, 0.0), simulators):
+        system.GetInputPort("increment").FixValue(simulator.get_mutable_context(),
+                                                  [increment])
+    system.set_step_state(simulators[1].get_mutable_context(), CounterState(5, 10.0))
+    for k in range(1, 4):
+        for simulator in simulators:
+            simulator.AdvanceTo((k - 0.5) * PERIOD)
+    for simulator, count, total in zip(simulators, (3, 8), (3.0, 10.0)):
+        context = simulator.get_context()
+        assert system.get_step_state(context) == CounterState(count, total)
+        assert system.GetOutputPort("count").Eval(context)[0] == count
+        np.testing.assert_array_equal(system.GetOutputPort("summary").Eval(context),
+                                      [total, total / count])
+
+
+def test_a_step_rewrites_the_outputs_it_changes_from_what_its_context_held():
+    # Not from what the last step latched, in another context.
+    system, simulator, context = _latch()
+    other = Simulator(system)
+    other_context = other.get_mutable_context()
+    system.GetInputPort("gate").FixValue(other_context, [1.0])
+    system.GetInputPort("u").FixValue(other_context, [2.0])
+    system.set_step_state(other_context, 1.0)
+    simulator.AdvanceTo(0.5 * PERIOD)  # 0 -> 2, latched last
+    other.AdvanceTo(0.5 * PERIOD)  # 1 -> 2
+    assert system.GetOutputPort("y").Eval(other_context)[0] == 2.0
+    assert system.GetOutputPort("y").Eval(context)[0] == 2.0

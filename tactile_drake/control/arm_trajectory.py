@@ -28,6 +28,7 @@ so a waypoint is reached within one period of distance / speed.
 
 import dataclasses as dc
 import enum
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -104,18 +105,25 @@ class ArmTrajectoryConfig:
     def motion(self, phase, grasp_offset_AG=(0.0, 0.0, 0.0)):
         """(waypoint (3,) m, speed m/s) of a moving phase; the grasping point is moved by
         grasp_offset_AG (3,) m."""
-        grasp = np.asarray(self.p_AG_grasp, dtype=float) + np.asarray(grasp_offset_AG)
-        waypoint, speed = {
-            ArmPhase.MOVE1: (self.p_AG_A, self.fast_speed),
-            ArmPhase.MOVE2: (grasp, self.slow_speed),
-            ArmPhase.SET_DOWN: (grasp, self.slow_speed),
-            ArmPhase.SHIFT: (grasp, self.fast_speed),
-            ArmPhase.MOVE3: (self.p_AG_A, self.slow_speed),
-            ArmPhase.MOVE4: (self.p_AG_B, self.fast_speed),
-            ArmPhase.MOVE5: (self.p_AG_C, self.slow_speed),
-            ArmPhase.MOVE6: (self.p_AG_B, self.slow_speed),
-        }[phase]
-        return np.asarray(waypoint, dtype=float), speed
+        waypoint, speed = MOTION[phase]
+        if waypoint == "p_AG_grasp":
+            waypoint = np.asarray(self.p_AG_grasp, dtype=float) + np.asarray(grasp_offset_AG)
+        else:
+            waypoint = getattr(self, waypoint)
+        return np.asarray(waypoint, dtype=float), getattr(self, speed)
+
+
+# The waypoint and speed of each moving phase, by ArmTrajectoryConfig field.
+MOTION = {
+    ArmPhase.MOVE1: ("p_AG_A", "fast_speed"),
+    ArmPhase.MOVE2: ("p_AG_grasp", "slow_speed"),
+    ArmPhase.SET_DOWN: ("p_AG_grasp", "slow_speed"),
+    ArmPhase.SHIFT: ("p_AG_grasp", "fast_speed"),
+    ArmPhase.MOVE3: ("p_AG_A", "slow_speed"),
+    ArmPhase.MOVE4: ("p_AG_B", "fast_speed"),
+    ArmPhase.MOVE5: ("p_AG_C", "slow_speed"),
+    ArmPhase.MOVE6: ("p_AG_B", "slow_speed"),
+}
 
 
 # The phase after a move arrives at its waypoint.
@@ -134,7 +142,7 @@ NEXT_PHASE = {
 def move_toward(p, target, max_step):
     """Straight-line step of at most max_step (m) from p toward target: (p_new, arrived)."""
     offset = np.asarray(target, float) - p
-    distance = np.linalg.norm(offset)
+    distance = math.sqrt(offset.dot(offset))  # np.linalg.norm's sum, without its checks
     if distance <= max_step:
         return np.array(target, dtype=float), True
     return p + offset * (max_step / distance), False

@@ -25,7 +25,8 @@ the discrete systems updating on a controller tick (the IK interface, the explor
 arm, the plant) read its new outputs.
 
 The outputs are latched: each extractor runs once per step, on the new state, into a
-discrete-state vector that a state output port exposes. Reading them then runs no Python
+discrete-state vector that a state output port exposes (rewritten only when its bytes
+change: most steps change one output of several). Reading them then runs no Python
 however often they are read (by the IK interface, the other controllers, the loggers; a
 port feeding the plant is evaluated at each plant step). Set a state only through
 `set_step_state`, which keeps the latched outputs in step with it.
@@ -49,6 +50,7 @@ is cheaper reading its ports directly.
 """
 
 import dataclasses as dc
+import operator
 import struct
 
 import numpy as np
@@ -97,20 +99,45 @@ def bit_identical(a, b):
     None) are the same bit for bit (-0.0 is not 0.0; NaN is NaN)."""
     if a is b:
         return True
-    if type(a) is not type(b):
+    cls = type(a)
+    if cls is not type(b):
         return False
-    if isinstance(a, np.ndarray):
+    kind = _KINDS.get(cls)
+    if kind is None:
+        kind = _KINDS[cls] = _kind(cls)
+    if kind is _ARRAY:
         return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
-    if isinstance(a, float):
-        return struct.pack("<d", a) == struct.pack("<d", b)
-    if dc.is_dataclass(a):
-        return all(bit_identical(getattr(a, f.name), getattr(b, f.name))
-                   for f in dc.fields(a))
-    if isinstance(a, tuple):
+    if kind is _FLOAT:
+        return _pack_double(a) == _pack_double(b)
+    if kind is _TUPLE:
         return len(a) == len(b) and all(map(bit_identical, a, b))
-    if isinstance(a, (int, str)):  # bool and IntEnum too
+    if kind is _EQUAL:
         return a == b
-    return False
+    if kind is _OTHER:
+        return False
+    return all(map(bit_identical, kind(a), kind(b)))  # a dataclass: kind reads its fields
+
+
+_ARRAY, _FLOAT, _TUPLE, _EQUAL, _OTHER = (object() for _ in range(5))
+_KINDS = {}  # type -> how bit_identical compares its values (a dataclass: its fields' getter)
+_pack_double = struct.Struct("<d").pack
+
+
+def _kind(cls):
+    if issubclass(cls, np.ndarray):
+        return _ARRAY
+    if issubclass(cls, float):
+        return _FLOAT
+    if dc.is_dataclass(cls):
+        names = [f.name for f in dc.fields(cls)]
+        if len(names) > 1:
+            return operator.attrgetter(*names)  # all of them at once, as a tuple
+        return lambda value: tuple(getattr(value, name) for name in names)
+    if issubclass(cls, tuple):
+        return _TUPLE
+    if issubclass(cls, (int, str)):  # bool and IntEnum too
+        return _EQUAL
+    return _OTHER
 
 
 class PeriodicStep(LeafSystem):
@@ -139,6 +166,9 @@ class PeriodicStep(LeafSystem):
                                                     update=self._update)
         self._inputs = None  # the RecordedInputs of the step running now
         self._fixed_point = None  # (S, ((port, bytes), ...)): step(S, those) = S
+        # (S, the bytes of each output latched from S), for the S latched last: a fact
+        # of the pure extractors, so a step from S rewrites only the outputs it changes.
+        self._latched = self._latch(initial_state)
 
     def next_state(self, context, state):
         """The state after one step from `state`, reading the inputs from `context`."""
@@ -157,18 +187,23 @@ class PeriodicStep(LeafSystem):
     def set_step_state(self, context, state):
         """Replace the state, and the outputs latched from it."""
         context.SetAbstractState(self._state_index, _Shared(state))
-        for index, extract in self._outputs:
-            context.SetDiscreteState(index, self._extracted(extract, state))
+        self._latched = self._latch(state)
+        for (index, _), value in zip(self._outputs, self._latched[2]):
+            context.SetDiscreteState(index, value)
 
     @staticmethod
     def _extracted(extract, state):
         return np.asarray(extract(state), dtype=float).reshape(-1)
 
+    def _latch(self, state):
+        """(state, bytes of each output, each output) latched from `state`."""
+        values = [self._extracted(extract, state) for _, extract in self._outputs]
+        return state, [value.tobytes() for value in values], values
+
     def _update(self, context, state):
         current = self.get_step_state(context)
         fixed = self._fixed_point
-        if fixed is not None and fixed[0] is current and all(
-                port.Eval(context).tobytes() == value for port, value in fixed[1]):
+        if fixed is not None and fixed[0] is current and _still_reads(context, fixed[1]):
             return  # the step would give `current` again: `state` holds it already
         self._inputs = None
         new = self.next_state(context, current)
@@ -177,5 +212,18 @@ class PeriodicStep(LeafSystem):
             self._fixed_point = (current, tuple(inputs.reads.items()))
             return
         state.get_mutable_abstract_state(self._state_index).set_value(_Shared(new))
-        for index, extract in self._outputs:
-            state.get_mutable_discrete_state(index).SetFromVector(extract(new))
+        latched = self._latch(new)
+        held = self._latched[1] if self._latched[0] is current else [None] * len(latched[1])
+        for (index, _), value, key, held_key in zip(self._outputs, latched[2], latched[1],
+                                                     held):
+            if key != held_key:  # else `state` holds it already
+                state.get_mutable_discrete_state(index).SetFromVector(value)
+        self._latched = latched
+
+
+def _still_reads(context, reads):
+    """Whether each port holds the bytes recorded for it."""
+    for port, value in reads:
+        if port.Eval(context).tobytes() != value:
+            return False
+    return True
