@@ -40,35 +40,37 @@ def truth_view(truth):
     return Truth(**{name: truth[..., s] for name, s in truth_slices().items()})
 
 
-def contact_forces(contact_results, dome_geometry_ids, object_geometry_ids):
-    """[f_W on each dome (3,), in the order of dome_geometry_ids (its hydroelastic
-    contacts, as contact_summary.dome_contact_summary sums them), then the total force
-    (W) on the object from everything but the domes (3,)] in N, in one pass over the
-    contacts (each pybind access costs about a microsecond)."""
-    f_domes = [np.zeros(3) for _ in dome_geometry_ids]
+def contact_forces(contact_results, dome_id_values, object_id_values):
+    """[f_W on each dome (3,), in the order of dome_id_values (its hydroelastic contacts,
+    as contact_summary.dome_contact_summary sums them), then the total force (W) on the
+    object from everything but the domes (3,)] in N, in one pass over the contacts.
+    The geometries are named by GeometryId.get_value() (ints: each pybind access, a
+    GeometryId's hash or comparison too, costs about a microsecond)."""
+    f_domes = [np.zeros(3) for _ in dome_id_values]
     f_support = np.zeros(3)
-    domes = set(dome_geometry_ids)
     for i in range(contact_results.num_hydroelastic_contacts()):
         info = contact_results.hydroelastic_contact_info(i)
         s = info.contact_surface()
-        id_M, id_N = s.id_M(), s.id_N()
-        f = info.F_Ac_W().translational()  # on the body of M
-        if id_M in domes or id_N in domes:
-            for f_W, gid in zip(f_domes, dome_geometry_ids):
+        id_M, id_N = s.id_M().get_value(), s.id_N().get_value()
+        if id_M in dome_id_values or id_N in dome_id_values:
+            f = info.F_Ac_W().translational()  # on the body of M
+            for f_W, gid in zip(f_domes, dome_id_values):
                 if gid == id_M:
-                    f_W += 1.0 * f
+                    f_W += f
                 elif gid == id_N:
-                    f_W += -1.0 * f
-        elif id_M in object_geometry_ids or id_N in object_geometry_ids:
-            f_support += f if id_M in object_geometry_ids else -f
+                    f_W -= f
+        elif id_M in object_id_values or id_N in object_id_values:
+            f = info.F_Ac_W().translational()
+            f_support += f if id_M in object_id_values else -f
     for i in range(contact_results.num_point_pair_contacts()):
         info = contact_results.point_pair_contact_info(i)
         pair = info.point_pair()
-        ids = {pair.id_A, pair.id_B}
-        if ids & domes or not ids & object_geometry_ids:
+        id_A, id_B = pair.id_A.get_value(), pair.id_B.get_value()
+        if (id_A in dome_id_values or id_B in dome_id_values
+                or not (id_A in object_id_values or id_B in object_id_values)):
             continue
         f = info.contact_force()  # on body B
-        f_support += f if pair.id_B in object_geometry_ids else -f
+        f_support += f if id_B in object_id_values else -f
     return f_domes + [f_support]
 
 
@@ -84,8 +86,9 @@ class TruthProbe(LeafSystem):
         frames = [plant.GetFrameByName("FG"), *station.sensor_frames.values()]
         self._frames = [(f.body().index(), f.GetFixedPoseInBodyFrame()) for f in frames]
         self._object_index = station.object_body.index()
-        self._dome_ids = list(station.dome_geometry_ids.values())
-        self._object_ids = set(plant.GetCollisionGeometriesForBody(station.object_body))
+        self._dome_ids = [g.get_value() for g in station.dome_geometry_ids.values()]
+        self._object_ids = frozenset(
+            g.get_value() for g in plant.GetCollisionGeometriesForBody(station.object_body))
         self._poses_port = self.DeclareAbstractInputPort(
             "body_poses", Value([RigidTransform()]))
         self._contact_port = self.DeclareAbstractInputPort(

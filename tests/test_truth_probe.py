@@ -23,7 +23,8 @@ def _contact_results(diagram, station, duration, fix):
 
 
 def _object_ids(station):
-    return set(station.plant.GetCollisionGeometriesForBody(station.object_body))
+    return {g.get_value() for g in
+            station.plant.GetCollisionGeometriesForBody(station.object_body)}
 
 
 def test_the_dome_force_is_the_contact_summarys():
@@ -31,7 +32,7 @@ def test_the_dome_force_is_the_contact_summarys():
     results = _contact_results(diagram, station, 0.8, lambda context: diagram.GetInputPort(
         "press_rig.actuation").FixValue(context, [0, 0, -1.0, 0]))
     dome = station.dome_geometry_ids["rig_sensor"]
-    f_dome, f_support = contact_forces(results, [dome], _object_ids(station))
+    f_dome, f_support = contact_forces(results, [dome.get_value()], _object_ids(station))
     np.testing.assert_array_equal(f_dome, dome_contact_summary(results, dome)[:3])
     assert f_dome[2] > 0.5
     np.testing.assert_array_equal(f_support, 0.0)  # welded: only the dome touches it
@@ -43,13 +44,13 @@ def test_the_floor_holds_a_standing_object_up():
     q = joint_targets(np.array(scenario.arm_trajectory.p_AG_initial), 0.045, 0.045)
     results = _contact_results(diagram, station, 1.5, lambda context: diagram.GetInputPort(
         "arm.desired_state").FixValue(context, np.concatenate([q, 0 * q])))
-    domes = list(station.dome_geometry_ids.values())
+    domes = [g.get_value() for g in station.dome_geometry_ids.values()]
     *f_domes, f_support = contact_forces(results, domes, _object_ids(station))
     np.testing.assert_array_equal(f_domes, 0.0)
     # Only the floor touches it; F_Ac_W acts on the body of geometry M.
     (info,) = [results.hydroelastic_contact_info(i)
                for i in range(results.num_hydroelastic_contacts())]
-    on_M = info.contact_surface().id_M() in _object_ids(station)
+    on_M = info.contact_surface().id_M().get_value() in _object_ids(station)
     f = info.F_Ac_W().translational()
     np.testing.assert_array_equal(f_support, f if on_M else -f)
     assert f_support[2] > 0.0  # up, against gravity

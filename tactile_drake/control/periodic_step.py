@@ -189,16 +189,16 @@ class PeriodicStep(LeafSystem):
         context.SetAbstractState(self._state_index, _Shared(state))
         self._latched = self._latch(state)
         for (index, _), value in zip(self._outputs, self._latched[2]):
-            context.SetDiscreteState(index, value)
+            context.SetDiscreteState(index, np.asarray(value, dtype=float).reshape(-1))
 
     @staticmethod
     def _extracted(extract, state):
         return np.asarray(extract(state), dtype=float).reshape(-1)
 
     def _latch(self, state):
-        """(state, bytes of each output, each output) latched from `state`."""
-        values = [self._extracted(extract, state) for _, extract in self._outputs]
-        return state, [value.tobytes() for value in values], values
+        """(state, the bytes of each output latched from it, each output's value)."""
+        values = [extract(state) for _, extract in self._outputs]
+        return state, [_output_bytes(value) for value in values], values
 
     def _update(self, context, state):
         current = self.get_step_state(context)
@@ -219,6 +219,20 @@ class PeriodicStep(LeafSystem):
             if key != held_key:  # else `state` holds it already
                 state.get_mutable_discrete_state(index).SetFromVector(value)
         self._latched = latched
+
+
+def _output_bytes(value):
+    """The bytes of an output value (a sequence of floats) as the float64 vector it is
+    latched as; a list (most outputs: [float(s.phase)]) is packed without numpy."""
+    if type(value) is list:
+        pack = _PACKS.get(len(value))
+        if pack is None:
+            pack = _PACKS[len(value)] = struct.Struct(f"={len(value)}d").pack
+        return pack(*value)
+    return np.asarray(value, dtype=float).tobytes()
+
+
+_PACKS = {}  # length -> struct pack of that many native float64s
 
 
 def _still_reads(context, reads):
