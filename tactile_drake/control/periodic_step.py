@@ -72,7 +72,8 @@ class _Shared:
 class RecordedInputs:
     """A step's inputs by attribute name, each read from the context at its first use
     (`readers`: name -> (input ports, convert(*port values) -> the input)); `reads`
-    holds the bytes of every port value read so far."""
+    holds every port value read so far (their bytes are taken only when the step
+    shows a fixed point)."""
 
     def __init__(self, context, readers):
         self._context = context
@@ -87,7 +88,7 @@ class RecordedInputs:
         values = []
         for port in ports:
             value = port.Eval(self._context)
-            self.reads[port] = value.tobytes()
+            self.reads[port] = value
             values.append(value)
         value = convert(*values)
         setattr(self, name, value)  # later uses find it without coming back here
@@ -166,8 +167,9 @@ class PeriodicStep(LeafSystem):
                                                     update=self._update)
         self._inputs = None  # the RecordedInputs of the step running now
         self._fixed_point = None  # (S, ((port, bytes), ...)): step(S, those) = S
-        # (S, the bytes of each output latched from S), for the S latched last: a fact
-        # of the pure extractors, so a step from S rewrites only the outputs it changes.
+        # (S, the bytes of each output latched from S, their values), for the S latched
+        # last: facts of the pure extractors, so in any context a step from S rewrites
+        # only the outputs it changes.
         self._latched = self._latch(initial_state)
 
     def next_state(self, context, state):
@@ -209,7 +211,8 @@ class PeriodicStep(LeafSystem):
         new = self.next_state(context, current)
         inputs, self._inputs = self._inputs, None
         if inputs is not None and bit_identical(new, current):
-            self._fixed_point = (current, tuple(inputs.reads.items()))
+            self._fixed_point = (current, tuple((port, value.tobytes())
+                                                for port, value in inputs.reads.items()))
             return
         state.get_mutable_abstract_state(self._state_index).set_value(_Shared(new))
         latched = self._latch(new)
