@@ -21,4 +21,5 @@ parameters:
 variants:
   robust: []
   paper: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
-          "finger_controller.pivot=ignore", "finger_controller.release_settle_samples=0"]
+          "finger_controller.pivot=ignore", "finger_controller.hold_repush=classified",
+          "finger_controller.release_settle_samples=0"]

@@ -19,14 +19,18 @@ parameters:
 # next; the baselines change one of the papers' rules.
 variants:
   paper: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
-          "finger_controller.pivot=ignore", "finger_controller.release_settle_samples=0"]
+          "finger_controller.pivot=ignore", "finger_controller.hold_repush=classified",
+          "finger_controller.release_settle_samples=0"]
   robust: []
   force_drop: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
-               "finger_controller.pivot=ignore", "finger_controller.release_settle_samples=0",
+               "finger_controller.pivot=ignore", "finger_controller.hold_repush=classified",
+               "finger_controller.release_settle_samples=0",
                "finger_controller.release=force_drop"]
   known_height: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
-                 "finger_controller.pivot=ignore", "finger_controller.release_settle_samples=0",
+                 "finger_controller.pivot=ignore", "finger_controller.hold_repush=classified",
+                 "finger_controller.release_settle_samples=0",
                  "finger_controller.release=known_height"]
   fixed_grip: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
-               "finger_controller.pivot=ignore", "finger_controller.release_settle_samples=0",
+               "finger_controller.pivot=ignore", "finger_controller.hold_repush=classified",
+               "finger_controller.release_settle_samples=0",
                "finger_controller.grip=fixed"]

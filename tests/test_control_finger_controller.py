@@ -25,7 +25,7 @@ GRASP_Q = np.array([[0.0, np.pi / 2, np.pi / 2]] * 2)  # poles face each other
 R_AG_FG = frames.R_y(np.pi / 2)  # fingers point down: z_FG = +x_AG
 # The papers' rules (the `paper` preset); the robust ones are tested at the end.
 CONFIG = FingerControllerConfig(force_limit="measured", carry_contact="ignore",
-                                release_settle_samples=0)
+                                hold_repush="classified", release_settle_samples=0)
 DT = CONFIG.period
 SOFT, HARD = STIFFNESS_CLASSES.index("soft"), STIFFNESS_CLASSES.index("hard")
 SLIP = 0.01e-3  # m, a per-sample displacement well above dr_G = dr_L = 0.004 mm
@@ -231,6 +231,18 @@ def test_slip_during_hold_repushes_one_step_once_per_sample():
     displacements[0, 12] = (0.0, 0.003e-3)
     out = _step(state, displacements=displacements, sample=2.0, velocity_ratio=1.0)
     np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
+
+
+@pytest.mark.parametrize("rule, ratio, speed", [
+    ("classified", 0.25, 0.002 * 0.25), ("fast", 0.25, 0.002),  # soft: caught at v_p
+    ("classified", 1.25, 0.002 * 1.25), ("fast", 1.25, 0.002 * 1.25)])
+def test_a_hold_repush_step_closes_at_the_rules_speed(rule, ratio, speed):
+    config = dc.replace(CONFIG, hold_repush=rule)
+    state = _state(FingerMode.HOLD, last_sample=0.0)
+    out = step(state, _inputs(displacements=_slip(0.01e-3), sample=1.0,
+                              velocity_ratio=ratio), config, THETA, PHI)
+    np.testing.assert_allclose(state.fingertip_x_FG - out.fingertip_x_FG,
+                               [speed * DT, -speed * DT], atol=1e-15)
 
 
 def test_no_hold_repush_starts_above_the_hold_force_limit():

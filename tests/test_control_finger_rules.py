@@ -131,3 +131,10 @@ def test_floor_felt_by_slip_toward_minus_x_AG_or_a_force_rise(slip_x, settled, r
     slip = np.array([[slip_x, 0.0, 0.0], [0.0, 0.0, 0.0]])
     forces = np.array([1.2 + rise, 1.2])
     assert rules.floor_felt(slip, DR, settled, forces, np.array([1.2, 1.2]), 0.05) is felt
+
+
+@pytest.mark.parametrize("rule, ratio, expected", [
+    ("classified", 0.25, 0.25), ("fast", 0.25, 1.0), ("fast", 1.0, 1.0),
+    ("fast", 1.25, 1.25), ("classified", 1.25, 1.25)])
+def test_a_fast_hold_repush_closes_at_v_p_at_least(rule, ratio, expected):
+    assert rules.hold_repush_ratio(rule, ratio) == expected

@@ -41,7 +41,7 @@ closing slows below it and a finger predicted past it opens, so it is never reac
 Motion: each finger's fingertip (dome centre) target moves along x_FG; finger 1 closes
 toward -x_FG, finger 2 toward +x_FG (seed 000 Table 2). GRASP and CLASSIFY close at v0
 (so the classifier sees the normal-force increment of a pushing finger); REPUSH and the
-hold re-push steps close at v_p x velocity ratio; LOOSEN opens at loosen_speed.
+hold re-push steps close at v_p x velocity ratio (`hold_repush`); LOOSEN opens at loosen_speed.
 
 Signals (per finger k, sampled by the sensor every 100 ms, read every 25 ms):
     F_k      total measured normal force, sum of the elements' F_z (N)
@@ -178,12 +178,15 @@ class FingerControllerConfig:
                             move, and back in contact within 2 s
         set_down_force_rise pivot regrasp: a rise of F_k per sample (N) with the fingers
                             still that means the floor takes the object being set down
+        hold_repush         classified (the papers') or fast: the speed of a hold
+                            re-push step (finger_rules.py)
         release_settle_samples  the release rule acts from this new sample of the watch
                             for the ground on (the arm's stop at B shakes the grip; 0:
                             from the first, the papers')
     The defaults are the robust rules (force_limit=predicted, carry_contact=stop,
-    pivot=regrasp, release_settle_samples=5); the papers' rules exactly (`paper`) are
-    force_limit=measured, carry_contact=ignore, pivot=ignore, release_settle_samples=0.
+    pivot=regrasp, hold_repush=fast, release_settle_samples=5); the papers' rules exactly
+    (`paper`) are force_limit=measured, carry_contact=ignore, pivot=ignore,
+    hold_repush=classified, release_settle_samples=0.
     """
     period: float = 0.025
     grasp_speed: float = 0.002
@@ -232,6 +235,7 @@ class FingerControllerConfig:
     # The carry's stop at B rings the grip for ~0.4 s: on the wood block, x_AG slip of
     # -6.5, +10.9, -4.0, +6.1 um on the samples after it released it 3.7 mm above a
     # 35 mm table. 0 is the papers' (the rule acts from the first sample).
+    hold_repush: str = "fast"
     release_settle_samples: int = 5
 
     def __post_init__(self):
@@ -256,7 +260,8 @@ class FingerControllerConfig:
         for name, valid in (("release", rules.RELEASE_RULES), ("grip", rules.GRIP_RULES),
                             ("force_limit", rules.FORCE_LIMITS),
                             ("carry_contact", rules.CARRY_CONTACT_RULES),
-                            ("pivot", rules.PIVOT_RULES)):
+                            ("pivot", rules.PIVOT_RULES),
+                            ("hold_repush", rules.HOLD_REPUSH_RULES)):
             if getattr(self, name) not in valid:
                 raise ValueError(f"finger controller: {name} must be one of "
                                  f"{', '.join(valid)}, got '{getattr(self, name)}'")
@@ -576,7 +581,9 @@ def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
     elif mode == FingerMode.REPUSH:
         close = np.where(forces_ahead < target_force, repush_step, 0.0)
     elif mode in (FingerMode.HOLD, FingerMode.RELEASE_WATCH) and repush > 0.0:
-        close = np.full(2, min(repush_step, repush))
+        hold_step = config.repush_speed * rules.hold_repush_ratio(
+            config.hold_repush, velocity_ratio) * dt
+        close = np.full(2, min(hold_step, repush))
         repush = _remaining(repush - close[0])
     elif mode in (FingerMode.LOOSEN, FingerMode.REGRASP_OPEN):
         close = np.full(2, -min(config.loosen_speed * dt, loosen))

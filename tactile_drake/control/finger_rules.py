@@ -4,8 +4,8 @@ touch), how to grip (the papers' classified grasp force, or a fixed one), how to
 (on the measured force as the papers, or on a predicted one) and what contact during the
 carry means (nothing as in the papers, or a blocked transfer). The state machine
 (finger_controller.step) picks one of each by the config's `release`, `grip`,
-`force_limit` and `carry_contact`; the papers' rules exactly (`paper`) are
-slip_direction, classified, measured, ignore.
+`force_limit`, `carry_contact`, `pivot` and `hold_repush`; the papers' rules exactly
+(`paper`) are slip_direction, classified, measured, ignore, ignore, classified.
 
 Release rules, asked while watching for the ground (RELEASE_WATCH):
     slip_direction  seed 000 §IV step 5: the selected slip, taken to AG, points toward
@@ -50,6 +50,14 @@ Contact while carrying (HOLD, the arm lifting or moving to B, before the descent
                     object. Not a set-down: the carry meets a higher surface at its edge
                     (measured: released there, the paper box and the wood block fell
                     beside the 45-47 mm table)
+Hold re-push speed (a step started by slip, a short shear margin or a relaxed grip):
+    classified      the papers': v_p x the class's velocity ratio, as the grasp's re-push
+    fast            v_p x max(the class's ratio, 1): a soft object's slip is caught at v_p,
+                    not at a quarter of it (medium and hard unchanged). A sudden load can
+                    pull an object out of a grip that static friction alone does not
+                    hold: the paper cup standing 5 mm off at the 60 ml pour, on a plant
+                    whose friction does not creep, slid out 0.25 s after the pour while
+                    re-pushed at 0.5 mm/s, and was caught (4.8 mm) at 2 mm/s
 A grasp off the centre of mass (HOLD, while the hand lifts the object off its floor):
     ignore          the papers': the object pinched off its centre of mass turns about
                     the pinch axis (seed 001 Fig. 8: the elements' shear turns with one
@@ -83,6 +91,7 @@ GRIP_RULES = ("classified", "fixed")
 FORCE_LIMITS = ("measured", "predicted")
 CARRY_CONTACT_RULES = ("ignore", "stop")
 PIVOT_RULES = ("ignore", "regrasp")
+HOLD_REPUSH_RULES = ("classified", "fast")
 
 
 def slip_direction_release(slip_AG, threshold):
@@ -120,6 +129,11 @@ def grip_setpoint(grip, stiffness_class_force, fixed_force, velocity_ratio):
     if grip == "fixed":
         return fixed_force, 1.0
     return stiffness_class_force, velocity_ratio
+
+
+def hold_repush_ratio(rule, velocity_ratio):
+    """The velocity ratio (x v_p) a hold re-push step closes at, from the grip's ratio."""
+    return max(velocity_ratio, 1.0) if rule == "fast" else velocity_ratio
 
 
 def repushes_on_slip(grip):
