@@ -8,9 +8,10 @@ import pytest
 
 from tactile_drake.analysis.signals import relative_slip_mm
 from tactile_drake.analysis.weight_change_metrics import (creep_over_horizon_mm,
-                                                          creep_rate_mm_per_s, hold_creep,
-                                                          hold_intervals, last_onset_before,
-                                                          repush_onsets, slip_samples)
+                                                          creep_rate_mm_per_s, fingers_still,
+                                                          hold_creep, hold_intervals,
+                                                          last_onset_before, repush_onsets,
+                                                          slip_samples)
 from tactile_drake.cli import main
 from tactile_drake.control.finger_controller import FingerMode
 from tactile_drake.experiments import weight_change
@@ -86,6 +87,26 @@ def test_creep_rate_is_the_fitted_speed_in_any_direction():
     assert creep_rate_mm_per_s(t[:2], r[:2]) is None
 
 
+def test_creep_rate_leaves_out_the_steps_between_still_runs():
+    """A 50 um step while the fingers move (a hold re-push) is not creep: one slope
+    through both still runs, each its own offset."""
+    t = np.linspace(0.0, 10.0, 201)
+    r = np.outer(t, [2e-6, 0.0, 0.0]) + np.where(t > 5.0, 50e-6, 0.0)[:, None]
+    still = (t < 4.9) | (t > 5.5)
+    assert creep_rate_mm_per_s(t, r, still) == pytest.approx(2e-3)
+    assert creep_rate_mm_per_s(t, r) > 5 * 2e-3  # the line through the step
+    assert creep_rate_mm_per_s(t, r, np.zeros(201, bool)) is None
+
+
+def test_the_fingers_are_still_once_their_targets_stop_moving_for_half_a_second():
+    tc = np.arange(0.0, 4.0, 0.025)
+    x = np.column_stack([np.where(tc < 1.0, 0.03 - 0.001 * tc, 0.029), -0.03 + 0 * tc])
+    signals = {"finger_controller.fingertip_targets": x,
+               "finger_controller.fingertip_targets.t": tc}
+    t = np.array([0.5, 1.2, 1.5, 1.6, 3.0])
+    assert fingers_still(signals, t, 0.5).tolist() == [False, False, True, True, True]
+
+
 def test_creep_over_45_s_scales_the_heaviest_loads_rate():
     holds = [{"load_g": 4.0, "creep_rate_mm_per_s": 0.01},
              {"load_g": 114.0, "creep_rate_mm_per_s": 0.002},
@@ -107,12 +128,17 @@ def test_hold_creep_fits_each_hold_of_the_object_against_the_fingertips():
     truth[:, s["p_AG_S1"]] = hand + [0.0, 0.02, 0.0]
     truth[:, s["p_AG_S2"]] = hand + [0.0, -0.02, 0.0]
     slide = np.where(t < 8.0, 2e-6 * t, 2e-6 * 8.0 + 1e-3 + 8e-6 * (t - 8.0))
-    truth[:, s["p_AG_O"]] = hand + np.column_stack([slide, 0 * t, 0 * t])
-    holds = hold_creep({"truth": truth, "truth.t": t}, 1.0, [[8.0, 60.0]], 0.0, 20.0,
-                       0.004)
+    # A hold re-push step at 15 s moves the cup 50 um with the fingers: not creep.
+    step = np.where(t > 15.0, 50e-6, 0.0)
+    truth[:, s["p_AG_O"]] = hand + np.column_stack([slide + step, 0 * t, 0 * t])
+    targets = np.column_stack([np.where(t < 15.0, 0.02, 0.0198), np.full_like(t, -0.02)])
+    signals = {"truth": truth, "truth.t": t, "finger_controller.fingertip_targets": targets,
+               "finger_controller.fingertip_targets.t": t}
+    holds = hold_creep(signals, 1.0, [[8.0, 60.0]], 0.0, 20.0, 0.004)
     assert [(h["start_s"], h["end_s"]) for h in holds] == [(4.0, 8.0), (11.0, 20.0)]
     assert [h["load_g"] for h in holds] == pytest.approx([4.0, 64.0])
     assert [h["creep_rate_mm_per_s"] for h in holds] == pytest.approx([2e-3, 8e-3])
+    assert [h["still_s"] for h in holds] == pytest.approx([4.0, 8.5], abs=0.03)
 
 
 @pytest.mark.parametrize("overrides, message", [

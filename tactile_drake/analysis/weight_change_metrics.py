@@ -12,12 +12,17 @@ Each pour i opens a window [t_i, t_(i+1)) (the last one runs to the end). In it:
 True slip is the plant's: the motion of the object's origin relative to the fingertips
 (the midpoint of the dome centres) in AG, from when the grasp ended.
 
-Creep is the same relative motion while the load stays put: per hold, from CREEP_SETTLE_S
-after the cup is up at B (the arm's CARRY phase) or after a pour ends, to the next pour
-or the end of the run, the speed of a least-squares line through it (mm/s). A cup held
-well inside its friction cone does not move; Drake's regularised friction lets it drift
-(issue 12). The claim is stated over CREEP_HORIZON_S, the run's 45 s of pours, at the
-heaviest load (the run holds that load only 12 s, so its rate is scaled).
+Creep is the same relative motion while the load and the grip stay put: per hold, from
+CREEP_SETTLE_S after the cup is up at B (the arm's CARRY phase) or after a pour ends, to
+the next pour or the end of the run, over the stretches where the fingertip targets have
+not moved for CREEP_STILL_S, the speed of one least-squares slope through every stretch
+(each its own offset; mm/s). A hold re-push step (the shear margin tops the grip up as
+the load's share of it grows) moves the cup with the fingers; that is the grip acting,
+not creep, and a line through it read it as such (0.42 mm over 45 s where the cup crept
+0.09 mm between the steps). A cup held well inside its friction cone does not move;
+Drake's regularised friction lets it drift (issue 12). The claim is stated over
+CREEP_HORIZON_S, the run's 45 s of pours, at the heaviest load (the run holds that load
+only 12 s, so its rate is scaled).
 """
 
 import numpy as np
@@ -40,6 +45,8 @@ MAX_SLIP_WHILE_HELD_MM = 2.0  # what the issue holds the run to
 # default run), then drifts steadily: from 3 s on a hold's motion is creep.
 CREEP_SETTLE_S = 3.0
 CREEP_HORIZON_S = 45.0  # the weight change's pours, 40 to 85 s
+# A hold re-push step (0.1-0.4 s) moves the cup 0.05-0.07 mm; it is still 0.2 s after.
+CREEP_STILL_S = 0.5
 
 
 def element_displacements_AG(signals, scenario, finger):
@@ -95,12 +102,33 @@ def hold_intervals(held_from, pours, pour_duration_s, end, settle_s=CREEP_SETTLE
     return [None if a is None else (a + settle_s, b) for a, b in zip(starts, ends)]
 
 
-def creep_rate_mm_per_s(t, r):
-    """The speed (mm/s) of the least-squares line through r (T, 3) m against t (T,) s,
-    each component fitted alone; None with fewer than 3 samples."""
-    if len(t) < 3:
+def fingers_still(signals, t, still_s=CREEP_STILL_S):
+    """(T,) bool at times t (s): the fingertip targets have not moved for still_s."""
+    tc = signals["finger_controller.fingertip_targets.t"]
+    x = signals["finger_controller.fingertip_targets"]
+    moves = tc[1:][np.any(np.diff(x, axis=0) != 0.0, axis=1)]
+    last = np.searchsorted(moves, t, side="right") - 1
+    return (last < 0) | (t - moves[np.maximum(last, 0)] >= still_s)
+
+
+def creep_rate_mm_per_s(t, r, still=None):
+    """The speed (mm/s) of one least-squares slope of r (T, 3) m against t (T,) s through
+    every run of `still` samples (T,) bool (default all), each run its own offset, each
+    component fitted alone; None with fewer than 3 samples in runs of 3 or more."""
+    still = np.ones(len(t), dtype=bool) if still is None else np.asarray(still, bool)
+    run = np.cumsum(rising_edges(still))
+    numerator, denominator, samples = np.zeros(np.shape(r)[1]), 0.0, 0
+    for k in np.unique(run[still]):
+        members = still & (run == k)
+        if members.sum() < 3:
+            continue
+        dt = t[members] - t[members].mean()
+        numerator += dt @ (r[members] - r[members].mean(axis=0))
+        denominator += dt @ dt
+        samples += int(members.sum())
+    if samples < 3 or not denominator > 0:
         return None
-    return float(np.linalg.norm(np.polyfit(t, r, 1)[0]) * 1e3)
+    return float(np.linalg.norm(numerator / denominator) * 1e3)
 
 
 def creep_over_horizon_mm(holds, horizon_s=CREEP_HORIZON_S):
@@ -114,8 +142,8 @@ def creep_over_horizon_mm(holds, horizon_s=CREEP_HORIZON_S):
 
 
 def hold_creep(signals, held_from, pours, pour_duration_s, end, base_mass_kg):
-    """Per hold of hold_intervals, [start, end): its times, load (g) and creep rate
-    (mm/s)."""
+    """Per hold of hold_intervals, [start, end): its times, load (g), creep rate (mm/s)
+    and the time the fingers were still in it (s)."""
     loads = [base_mass_kg] + [m for _, m in mass_schedule(base_mass_kg, pours)]
     holds = []
     for interval, load in zip(hold_intervals(held_from, pours, pour_duration_s, end), loads):
@@ -124,8 +152,11 @@ def hold_creep(signals, held_from, pours, pour_duration_s, end, base_mass_kg):
         start, stop = interval
         t, r = offset_from_fingertips(signals, start, stop)
         before = t < stop  # the sample at the next pour may carry its load
+        still = fingers_still(signals, t) & before
         holds.append({"start_s": start, "end_s": stop, "load_g": load * 1e3,
-                      "creep_rate_mm_per_s": creep_rate_mm_per_s(t[before], r[before])})
+                      "creep_rate_mm_per_s": creep_rate_mm_per_s(t, r, still),
+                      "still_s": float(np.count_nonzero(still) * np.mean(np.diff(t)))
+                      if len(t) > 1 else 0.0})
     return holds
 
 
