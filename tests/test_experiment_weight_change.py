@@ -194,15 +194,17 @@ def test_full_run_holds_the_cup_through_the_pours(full_run):
 
 
 @pytest.mark.slow
-def test_a_pour_spread_over_a_second_is_too_gradual_for_dr_G():
-    """The limit of the sensor, not of the grip: 60 ml over 1 s changes no centroid by
-    dr_G in one sample, yet the shear-margin re-push still tightens the grip."""
+def test_a_pour_spread_over_a_second_is_met_by_the_shear_margin_before_any_slip():
+    """60 ml over 1 s: the shear-margin re-push tightens the grip before any sample shows
+    a centroid change above dr_G (on the creep-free plant one sample does, 0.15 s into
+    the re-push, 13.6 s; on the station's regularised plant none did)."""
     scenario = load_scenario(overrides=["duration_s=20", "weight_change.pours=[[13, 60]]",
                                         "weight_change.pour_duration_s=1.0"],
                              defaults=weight_change.default_scenario())
     metrics = run_experiment("weight-change", scenario, progress=False).metrics
     (pour,) = metrics["pours"]
-    assert not pour["slip_detected"] and pour["grip_tightened"]
+    assert pour["grip_tightened"]
+    assert not pour["slip_detected"] or pour["first_repush_time_s"] < pour["slip_detected_time_s"]
     assert not metrics["dropped"] and metrics["max_slip_while_held_mm"] <= 2.0
 
 

@@ -44,7 +44,8 @@ class WeightChangeConfig:
     object's mass, linearly over `pour_duration_s` from time_s. Seed 001 calls it a
     sudden weight change: the default 0 is a step. The sensor sees a pour as the change
     of its elements' centroids in one sample, > dr_G = 0.004 mm only for a quick pour
-    (measured: 20 ml as a step 0.0045 mm, over 0.2 s < 0.004 mm; 60 ml over 1 s 0.003 mm)."""
+    (measured on the weight change's creep-free plant: 20 ml as a step 0.0050 mm; 60 ml
+    over 1 s 0.0028 mm per sample until the shear margin re-pushes)."""
     pours: list[list[float]] = dc.field(
         default_factory=lambda: [[40.0, 60.0], [55.0, 30.0], [70.0, 20.0]])
     pour_duration_s: float = 0.0

@@ -16,7 +16,7 @@ from tactile_drake.experiments.grasp_loop import run_grasp_diagram
 from tactile_drake.experiments.scenario import carry_scenario
 from tactile_drake.objects import OBJECTS
 from tactile_drake.pours import mass_schedule
-from tactile_drake.station_config import SceneConfig
+from tactile_drake.station_config import SceneConfig, default_plant_config
 
 NAME = "weight-change"
 
@@ -27,21 +27,32 @@ NAME = "weight-change"
 CUP_GRASP_POINT_AG = (0.198, 0.250, -0.200)
 
 
+def creep_free_plant_config():
+    """The station's plant with friction that holds a static grip still: a held cup
+    creeps at about eps r / sqrt(1 - r^2) (r = load / friction limit), Drake's friction
+    regularisation eps = max(stiction_tolerance, mu sigma w_t dt f_n), sigma = 1e-3 fixed
+    (SapDriver), f_n per contact point: triangles split each polygon into more points,
+    the step scales the solver term, and below it the tolerance does nothing. Creep at
+    114 g over 45 s (the fingers still; CPU s of the 85 s run): the station's plant
+    (10 ms, polygon, 1e-5) 0.57 mm (27 s); at 20 ms 1.17 mm, with 2.12 mm slip; polygon
+    1e-6 4 ms 0.24; triangle 1e-6 10 ms 0.17 (1e-7 the same: the solver term sets the
+    floor), 4 ms 0.083 (95 s); a 5 mm cup mesh (not 20) with triangles 1e-6: 10 ms 0.11,
+    6 ms 0.079, 4 ms 0.058, each ~1.4x the cost of the 20 mm mesh."""
+    config = default_plant_config()
+    config.time_step = 0.004
+    config.contact_surface_representation = "triangle"
+    config.stiction_tolerance = 1.0e-6
+    return config
+
+
 def default_scenario():
-    """The station's plant (10 ms, polygon surfaces, stiction 1e-5), on which the held
-    cup creeps 0.88 mm over 45 s at 114 g (issue 12's bound 0.1 mm is not met). A cup
-    creeps at about eps r / sqrt(1 - r^2) (r = load / friction limit) with Drake's
-    friction regularisation eps = max(stiction_tolerance, mu sigma w_t dt f_n), sigma =
-    1e-3 fixed (SapDriver), f_n per contact point: triangles split each polygon into more
-    points, the step scales the solver term, and below it the tolerance does nothing.
-    Measured (creep at 114 g x 45 s, CPU s of the 85 s run): polygon 1e-5 20 ms 1.17 mm
-    and 2.12 mm slip (fails); triangle 1e-6 10 ms 0.17 (48 s; 1e-7 the same), 7.5 ms
-    0.15, 5 ms 0.098 (71 s), 4 ms 0.080 (95 s). Those that meet it let a cup standing
-    5 mm off the grasping point fall at the first pour (true slip 32 mm; held, 2.7 mm, on
-    this plant), so they are not the default: `--set plant_config.time_step=0.004 --set
-    plant_config.contact_surface_representation=triangle --set
-    plant_config.stiction_tolerance=1e-6`."""
+    """On creep_free_plant_config: a cup held well inside its friction cone stays put
+    (issue 12), where the station's plant let it drift 0.6 mm in 45 s. With that
+    friction a sudden load is a real test of the grip: the cup 5 mm off the grasping
+    point at the 60 ml pour slides out unless the hold re-push catches it at v_p
+    (finger_controller.hold_repush=fast; at the papers' 0.25 x v_p it fell, 32 mm)."""
     return carry_scenario(CUP_GRASP_POINT_AG, duration_s=85.0,
+                          plant_config=creep_free_plant_config(),
                           scene=SceneConfig(object="paper_cup"))
 
 
