@@ -55,6 +55,7 @@ re-pushed at 2.5 mm/s, or for one 0.2 mm hold re-push step) before the fingers s
 
 import dataclasses as dc
 import enum
+import functools
 
 import numpy as np
 
@@ -379,14 +380,30 @@ def select_slip_AG(displacements, element_forces, theta, phi, joint_angles, moun
                    R_AG_FG, threshold):
     """Seed 000 §IV: among one finger's elements with |d_i| > threshold, the one with the
     largest measured F_z, its displacement expressed in AG (3,), m; zeros if none slip."""
-    slipping = np.flatnonzero(np.hypot(displacements[:, 0], displacements[:, 1])
-                              > threshold)
-    if slipping.size == 0:
+    i = _slipping_element(np.hypot(displacements[:, 0], displacements[:, 1]),
+                          element_forces, threshold)
+    if i is None:
         return np.zeros(3)
-    i = slipping[np.argmax(element_forces[slipping, 2])]
     return frames.element_displacements_to_AG(
         displacements[i:i + 1], theta[i:i + 1], phi[i:i + 1], joint_angles, mount,
         R_AG_FG)[0]
+
+
+def _slipping_element(magnitudes, element_forces, threshold):
+    """select_slip_AG's element: the index of the largest F_z among one finger's elements
+    with |d_i| (magnitudes (N,), m) > threshold, None if none slip."""
+    slipping = np.flatnonzero(magnitudes > threshold)
+    if slipping.size == 0:
+        return None
+    return slipping[np.argmax(element_forces[slipping, 2])]
+
+
+def _element_slip_AG(inputs, k, i, theta, phi):
+    """select_slip_AG's displacement of finger k's element i, in AG (3,), m."""
+    return frames.element_displacements_to_AG(
+        inputs.displacements[k, i:i + 1], theta[i:i + 1], phi[i:i + 1],
+        inputs.finger_joint_angles[k], geo.FINGER_MOUNT_ANGLES[geo.FINGER_NAMES[k]],
+        inputs.R_AG_FG)[0]
 
 
 def element_positions_S(theta, phi):
@@ -457,38 +474,54 @@ def _offset_read(state, inputs, config, settled, element_theta, element_phi, ele
 
 def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
     """One 25 ms tick: returns the next FingerControllerState. element_p_S (N, 3): the
-    elements' positions on the dome (m; default from the angles and the dome radius)."""
+    elements' positions on the dome (m; default from the angles and the dome radius).
+
+    Each derived quantity is computed only where a transition or rule reads it, and so
+    each input is read only there: a tick between samples reads the sample index and
+    the arm's command and little else, and is skipped once idle (periodic_step.py)."""
     if element_p_S is None:
         element_p_S = element_positions_S(element_theta, element_phi)
     dt = config.period
-    forces = inputs.element_forces[:, :, 2].sum(axis=1)
-    max_displacement = np.hypot(inputs.displacements[..., 0],
-                                inputs.displacements[..., 1]).max()
+    mode = state.mode
     new_sample = inputs.sample != state.last_sample
-    slip_AG = np.zeros((2, 3))
-    if new_sample:
-        slip_AG = np.array([
-            select_slip_AG(inputs.displacements[k], inputs.element_forces[k], element_theta,
-                           element_phi, inputs.finger_joint_angles[k],
-                           geo.FINGER_MOUNT_ANGLES[finger], inputs.R_AG_FG,
-                           config.slip_threshold_release)
-            for k, finger in enumerate(geo.FINGER_NAMES)])
     # A sample taken while the fingers moved shows their own push (the contact patch
     # spreading), not slip: re-pushing on it would feed back on itself.
     settled = new_sample and not state.moved
     # ... and for a sample after it the patch still relaxes from that push.
     calm = settled and not state.moved_before
     moved_before = state.moved if new_sample else state.moved_before
-    slipping = settled and max_displacement > config.slip_threshold_grasp
-    # Force-based, so the fingers' own motion does not blind it: checked every sample.
-    short_of_margin = new_sample and np.any(
-        forces < config.grip_margin * carried_shear(inputs.element_forces, element_theta,
-                                                    element_phi))
+    predicting = config.force_limit == "predicted"
+    # F_k is kept from each new sample; between samples only the measured F2 and the
+    # force_drop release read it.
+    forces = None
+    if new_sample or not predicting or config.release == "force_drop":
+        forces = inputs.element_forces[:, :, 2].sum(axis=1)
+    sample_forces, previous_sample_forces = state.sample_forces, state.previous_sample_forces
+    slip_AG = np.zeros((2, 3))
+    if new_sample:
+        sample_forces, previous_sample_forces = forces, state.sample_forces
+        magnitudes = np.hypot(inputs.displacements[..., 0], inputs.displacements[..., 1])
+        for k in range(2):  # the arm's frame chain only for a finger that slips
+            i = _slipping_element(magnitudes[k], inputs.element_forces[k],
+                                  config.slip_threshold_release)
+            if i is not None:
+                slip_AG[k] = _element_slip_AG(inputs, k, i, element_theta, element_phi)
 
     def shear_S():  # only force_drop needs it, on two transitions
         return summed_shear_S(inputs.element_forces, element_theta, element_phi)
 
-    mode, repush, loosen = state.mode, state.repush_remaining, state.loosen_remaining
+    def setpoint():  # (grasp force, re-push velocity ratio), where closing reads them
+        return rules.grip_setpoint(config.grip, config.target_force(inputs.stiffness_class),
+                                   config.fixed_grip_force, inputs.velocity_ratio)
+
+    @functools.cache
+    def forces_ahead():  # F_k a sample ahead: F2 bounds it when predicting
+        if predicting:
+            return rules.predicted_force(sample_forces, previous_sample_forces,
+                                         config.force_lookahead_samples)
+        return 2.0 * sample_forces - previous_sample_forces
+
+    repush, loosen = state.repush_remaining, state.loosen_remaining
     x_AG_at_grasp = state.x_AG_at_grasp
     # On settled samples, not only calm ones: a turning object slips, and the hold
     # re-pushes on every other sample, so no sample is calm while it turns (measured: a
@@ -501,23 +534,6 @@ def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
     watch_shear_S, release_reference = state.watch_shear_S, state.release_reference
     watch_samples = state.watch_samples + int(mode == FingerMode.RELEASE_WATCH and new_sample)
     classified = config.grip == "classified"
-    target_force, velocity_ratio = rules.grip_setpoint(
-        config.grip, config.target_force(inputs.stiffness_class), config.fixed_grip_force,
-        inputs.velocity_ratio)
-    # A classified grasp force exists once the class is known (it sets F1 or the firm
-    # target).
-    below_target = (new_sample
-                    and (not classified or inputs.stiffness_class != UNCLASSIFIED)
-                    and np.any(forces < target_force))
-    sample_forces, previous_sample_forces = state.sample_forces, state.previous_sample_forces
-    if new_sample:
-        sample_forces, previous_sample_forces = forces, state.sample_forces
-    forces_ahead = 2.0 * sample_forces - previous_sample_forces
-    predicting = config.force_limit == "predicted"
-    if predicting:  # F2 bounds the prediction; the re-push stops on it too
-        forces_ahead = rules.predicted_force(sample_forces, previous_sample_forces,
-                                             config.force_lookahead_samples)
-    hold_force = forces_ahead if predicting else forces
 
     if (mode in (FingerMode.STANDBY, FingerMode.REGRASP_OPENED)
             and inputs.arm_command == ArmCommand.START_GRASP):
@@ -525,11 +541,11 @@ def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
         offset_before, watch_samples = np.nan, 0
     elif mode == FingerMode.GRASP and new_sample and (
             forces.max() > config.contact_force
-            or max_displacement > config.contact_displacement):
+            or magnitudes.max() > config.contact_displacement):
         mode = FingerMode.CLASSIFY if classified else FingerMode.REPUSH
     elif mode == FingerMode.CLASSIFY and inputs.stiffness_class != UNCLASSIFIED:
         mode = FingerMode.REPUSH
-    elif mode == FingerMode.REPUSH and np.all(forces_ahead >= target_force):
+    elif mode == FingerMode.REPUSH and np.all(forces_ahead() >= setpoint()[0]):
         mode = FingerMode.HOLD
     elif mode == FingerMode.HOLD and inputs.arm_command == ArmCommand.START_RELEASE:
         mode = FingerMode.RELEASE_WATCH
@@ -562,27 +578,37 @@ def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
     elif mode == FingerMode.RELEASE_ENDED and inputs.arm_command == ArmCommand.RETURN:
         mode = FingerMode.STANDBY
     # Hold: any slip re-pushes (seed 000 §IV step 3), and so does a grip short of its
-    # shear margin or relaxed below the grasp force. Watching for the ground: only slip
-    # toward +x_AG (the object sliding out of the grip) does; other slip would move the
-    # fingers and so blind the next samples, where the ground contact shows. A fixed
-    # grip only tops up to its force.
+    # shear margin or relaxed below the grasp force (all read on a new sample). Watching
+    # for the ground: only slip toward +x_AG (the object sliding out of the grip) does;
+    # other slip would move the fingers and so blind the next samples, where the ground
+    # contact shows. A fixed grip only tops up to its force.
     slip_repush = rules.repushes_on_slip(config.grip)
-    slipping_out = settled and np.any(slip_AG[:, 0] > config.slip_threshold_release)
-    if ((mode == FingerMode.HOLD
-         and (below_target or (slip_repush and (slipping or short_of_margin))))
-            or (mode == FingerMode.RELEASE_WATCH and slip_repush and slipping_out)):
-        if hold_force.max() < config.hold_max_force:
-            repush = config.hold_repush_distance
+    if mode == FingerMode.HOLD:
+        repushing = new_sample and (
+            ((not classified or inputs.stiffness_class != UNCLASSIFIED)  # F_k's target
+             and np.any(forces < setpoint()[0]))
+            or (slip_repush and (
+                (settled and magnitudes.max() > config.slip_threshold_grasp)
+                or np.any(forces < config.grip_margin * carried_shear(
+                    inputs.element_forces, element_theta, element_phi)))))
+    elif mode == FingerMode.RELEASE_WATCH:
+        repushing = (slip_repush and settled
+                     and np.any(slip_AG[:, 0] > config.slip_threshold_release))
+    else:
+        repushing = False
+    if repushing and (forces_ahead() if predicting else forces).max() < config.hold_max_force:
+        repush = config.hold_repush_distance
 
     # Closing distance of each finger this tick (m; negative opens).
-    repush_step = config.repush_speed * velocity_ratio * dt
     if mode in (FingerMode.GRASP, FingerMode.CLASSIFY):
         close = np.full(2, config.grasp_speed * dt)
     elif mode == FingerMode.REPUSH:
-        close = np.where(forces_ahead < target_force, repush_step, 0.0)
+        target_force, velocity_ratio = setpoint()
+        close = np.where(forces_ahead() < target_force,
+                         config.repush_speed * velocity_ratio * dt, 0.0)
     elif mode in (FingerMode.HOLD, FingerMode.RELEASE_WATCH) and repush > 0.0:
         hold_step = config.repush_speed * rules.hold_repush_ratio(
-            config.hold_repush, velocity_ratio) * dt
+            config.hold_repush, setpoint()[1]) * dt
         close = np.full(2, min(hold_step, repush))
         repush = _remaining(repush - close[0])
     elif mode in (FingerMode.LOOSEN, FingerMode.REGRASP_OPEN):
@@ -597,14 +623,14 @@ def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
         close = np.zeros(2)
     if predicting and mode in GRIPPING_MODES:
         if mode in (FingerMode.GRASP, FingerMode.CLASSIFY, FingerMode.REPUSH):
-            close = close * rules.closing_scale(forces_ahead, config.max_force,
+            close = close * rules.closing_scale(forces_ahead(), config.max_force,
                                                 config.force_slowdown_band)
         # Opening acts on the one-sample prediction: the rise a finished re-push step
         # showed does not go on for two samples, and opening on it cycles the grip.
         close = np.where(rules.passes_limit(rules.predicted_force(
             sample_forces, previous_sample_forces, 1.0), config.max_force),
                          -config.loosen_speed * dt, close)
-    elif np.any(close > 0.0) and forces.max() >= config.max_force:
+    elif not predicting and np.any(close > 0.0) and forces.max() >= config.max_force:
         if mode in (FingerMode.HOLD, FingerMode.RELEASE_WATCH):
             close, repush = np.zeros(2), 0.0  # F2 caps the hold re-push
         else:
@@ -613,7 +639,7 @@ def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
     half_gap = config.min_fingertip_separation / 2
     x = state.fingertip_x_FG + CLOSING_DIRECTION_FG * close
     x = np.array([max(x[0], half_gap), min(x[1], -half_gap)])
-    moved = bool(np.any(close != 0.0)) or (state.moved and not new_sample)
+    moved = bool(close[0] != 0.0 or close[1] != 0.0) or (state.moved and not new_sample)
     return FingerControllerState(mode, x, inputs.sample, repush, loosen, moved,
                                  sample_forces, previous_sample_forces, slip_AG,
                                  x_AG_at_grasp, watch_shear_S, release_reference,
