@@ -710,9 +710,9 @@ class FingerController(PeriodicStep):
         self._p_AG_FG_port = self.DeclareVectorInputPort(name="p_AG_FG", size=3)
         n = self._n
         self._readers = {  # FingerControllerInputs' fields: (ports, convert)
-            "element_forces": (self._force_ports, lambda *f: np.stack(f).reshape(2, n, 3)),
+            "element_forces": (self._force_ports, lambda *f: np.array(f).reshape(2, n, 3)),
             "displacements": (self._displacement_ports,
-                              lambda *d: np.stack(d).reshape(2, n, 2)),
+                              lambda *d: np.array(d).reshape(2, n, 2)),
             "sample": ((self._sample_port,), lambda v: v[0]),
             "stiffness_class": ((self._class_port,), lambda v: int(round(v[0]))),
             "velocity_ratio": ((self._ratio_port,), lambda v: v[0]),
