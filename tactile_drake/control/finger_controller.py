@@ -380,21 +380,19 @@ def select_slip_AG(displacements, element_forces, theta, phi, joint_angles, moun
                    R_AG_FG, threshold):
     """Seed 000 §IV: among one finger's elements with |d_i| > threshold, the one with the
     largest measured F_z, its displacement expressed in AG (3,), m; zeros if none slip."""
-    i = _slipping_element(np.hypot(displacements[:, 0], displacements[:, 1]),
-                          element_forces, threshold)
-    if i is None:
+    slipping = np.hypot(displacements[:, 0], displacements[:, 1]) > threshold
+    if not slipping.any():
         return np.zeros(3)
+    i = _slipping_element(slipping, element_forces)
     return frames.element_displacements_to_AG(
         displacements[i:i + 1], theta[i:i + 1], phi[i:i + 1], joint_angles, mount,
         R_AG_FG)[0]
 
 
-def _slipping_element(magnitudes, element_forces, threshold):
-    """select_slip_AG's element: the index of the largest F_z among one finger's elements
-    with |d_i| (magnitudes (N,), m) > threshold, None if none slip."""
-    slipping = np.flatnonzero(magnitudes > threshold)
-    if slipping.size == 0:
-        return None
+def _slipping_element(slipping, element_forces):
+    """select_slip_AG's element of one finger, some of whose elements slip (slipping (N,)
+    bool): the index of the largest measured F_z among them."""
+    slipping = np.flatnonzero(slipping)
     return slipping[np.argmax(element_forces[slipping, 2])]
 
 
@@ -501,11 +499,13 @@ def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
     if new_sample:
         sample_forces, previous_sample_forces = forces, state.sample_forces
         magnitudes = np.hypot(inputs.displacements[..., 0], inputs.displacements[..., 1])
-        for k in range(2):  # the arm's frame chain only for a finger that slips
-            i = _slipping_element(magnitudes[k], inputs.element_forces[k],
-                                  config.slip_threshold_release)
-            if i is not None:
-                slip_AG[k] = _element_slip_AG(inputs, k, i, element_theta, element_phi)
+        slipping = magnitudes > config.slip_threshold_release
+        if slipping.any():  # the arm's frame chain only for a finger that slips
+            for k in range(2):
+                if slipping[k].any():
+                    slip_AG[k] = _element_slip_AG(
+                        inputs, k, _slipping_element(slipping[k], inputs.element_forces[k]),
+                        element_theta, element_phi)
 
     def shear_S():  # only force_drop needs it, on two transitions
         return summed_shear_S(inputs.element_forces, element_theta, element_phi)
