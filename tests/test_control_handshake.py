@@ -2,6 +2,7 @@
 stand-in for the plant and sensors: one whole grasp-lift-move-release handshake."""
 
 import numpy as np
+import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource
@@ -10,7 +11,7 @@ from tactile_drake import arm_geometry as geo
 from tactile_drake import frames
 from tactile_drake.control.arm_trajectory import ArmPhase, ArmTrajectory, ArmTrajectoryConfig
 from tactile_drake.control.finger_controller import FingerController, FingerMode
-from tactile_drake.control.handshake import FingerStatus
+from tactile_drake.control.handshake import ArmCommand, FingerStatus
 from tactile_drake.control.stiffness import STIFFNESS_CLASSES, StiffnessClassifier
 
 N = 41
@@ -132,3 +133,14 @@ def test_grasp_lift_move_release_handshake():
     np.testing.assert_allclose(p_AG, ArmTrajectoryConfig().p_AG_B, atol=1e-12)
     status = fingers.GetOutputPort("status").Eval(fingers.GetMyContextFromRoot(context))
     assert status[0] == FingerStatus.STANDBY
+
+
+def test_port_values_read_back_as_their_members():
+    for cls in (FingerStatus, ArmCommand):
+        for member in cls:
+            assert cls.from_port_value(np.float64(member)) is member
+            assert cls.from_port_value(float(member) + 1e-7) is member  # rounded
+    assert ArmCommand.from_port_value(-0.0) is ArmCommand.NONE
+    for bad in (np.nan, 17.0):
+        with pytest.raises(ValueError):
+            ArmCommand.from_port_value(bad)

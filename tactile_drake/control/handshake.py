@@ -33,7 +33,10 @@ class _PortEnum(enum.IntEnum):
     @classmethod
     def from_port_value(cls, value):
         """The member whose integer value is `value` (a float read from a port)."""
-        return cls(int(round(float(value))))
+        try:  # a port holds a member's value exactly: one dict look-up (an enum call is 1 us)
+            return _BY_PORT_VALUE[cls][value]
+        except KeyError:
+            return cls(int(round(float(value))))
 
 
 class FingerStatus(_PortEnum):
@@ -57,3 +60,7 @@ class ArmCommand(_PortEnum):
     START_RELEASE = 2
     RETURN = 3
     REGRASP = 4
+
+
+_BY_PORT_VALUE = {cls: {float(member): member for member in cls}
+                  for cls in (FingerStatus, ArmCommand)}
