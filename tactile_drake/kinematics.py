@@ -28,6 +28,8 @@ ARM_JOINT_LIMITS = {  # rad, as written in arm.sdf by scripts/generate_models.py
 }
 FINGER_JOINT_LIMITS = ((-0.5, 0.5), (math.radians(20), math.radians(160)),
                        (math.radians(-10), math.radians(160)))
+_ARM_LIMITS = tuple(ARM_JOINT_LIMITS.items())  # (name, (lower, upper)) in joint order
+_FINGER_LIMITS = tuple((f"theta{k + 1}", lim) for k, lim in enumerate(FINGER_JOINT_LIMITS))
 
 
 class UnreachableError(ValueError):
@@ -48,7 +50,7 @@ def arm_ik(p_AG_FG, R_AG_FG=R_AG_FG_GRASP, what="target"):
     R_T_AG = geo.R_TORSO_AG
     p_T_FG = R_T_AG @ np.asarray(p_AG_FG, dtype=float)
     p_T_wrist = p_T_FG + np.array([0.0, 0.0, geo.WRIST_TO_FG])
-    x, y, h = p_T_wrist
+    x, y, h = p_T_wrist.tolist()  # floats: the same arithmetic, without numpy scalars
     yaw = math.atan2(y, x)
     r = math.hypot(x, y)
     L1, L2 = geo.UPPER_ARM_LENGTH, geo.FOREARM_LENGTH
@@ -64,9 +66,9 @@ def arm_ik(p_AG_FG, R_AG_FG=R_AG_FG_GRASP, what="target"):
     wrist_pitch = -(shoulder_pitch + elbow)
     x_FG_T = R_T_AG @ R_AG_FG[:, 0]
     wrist_roll = _wrap(math.atan2(x_FG_T[1], x_FG_T[0]) - yaw)
-    q = np.array([yaw, shoulder_pitch, elbow, wrist_pitch, wrist_roll])
-    _check_limits(q, list(ARM_JOINT_LIMITS.items()), what)
-    return q
+    q = (yaw, shoulder_pitch, elbow, wrist_pitch, wrist_roll)
+    _check_limits(q, _ARM_LIMITS, what)
+    return np.array(q)
 
 
 def finger_ik(half_width, what="finger target"):
@@ -83,10 +85,9 @@ def finger_ik(half_width, what="finger target"):
                                "the finger's reach")
     theta3 = math.acos(cos3)  # bend toward the other finger
     theta2 = math.atan2(pz, px) - math.atan2(L3 * math.sin(theta3), L2 + L3 * math.cos(theta3))
-    q = np.array([0.0, theta2, theta3])
-    _check_limits(q, [(f"theta{k + 1}", lim) for k, lim in enumerate(FINGER_JOINT_LIMITS)],
-                  what)
-    return q
+    q = (0.0, theta2, theta3)
+    _check_limits(q, _FINGER_LIMITS, what)
+    return np.array(q)
 
 
 def joint_targets(p_AG_FG, half_width_1, half_width_2, R_AG_FG=R_AG_FG_GRASP):
