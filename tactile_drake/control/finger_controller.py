@@ -584,8 +584,11 @@ def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
     # contact shows. A fixed grip only tops up to its force.
     slip_repush = rules.repushes_on_slip(config.grip)
     if mode == FingerMode.HOLD:
+        # A classified grasp force exists once the class is known (it sets F1 or the
+        # firm target). The shear margin is force-based, so the fingers' own motion does
+        # not blind it: checked on every new sample, settled or not.
         repushing = new_sample and (
-            ((not classified or inputs.stiffness_class != UNCLASSIFIED)  # F_k's target
+            ((not classified or inputs.stiffness_class != UNCLASSIFIED)
              and np.any(forces < setpoint()[0]))
             or (slip_repush and (
                 (settled and magnitudes.max() > config.slip_threshold_grasp)
@@ -723,7 +726,8 @@ class FingerController(PeriodicStep):
             "p_AG_FG": ((self._p_AG_FG_port,), lambda v: v)}
 
     def next_state(self, context, state):
-        # Read lazily: the arm's frame chain only on a new sensor sample, the hand's
-        # command only where a rule uses it; an idle tick is skipped (periodic_step.py).
+        # Read lazily: the arm's frame chain only for a finger slipping on a new sensor
+        # sample, the hand's command only where a rule uses it; an idle tick is skipped
+        # (periodic_step.py).
         return step(state, self.recorded_inputs(context, self._readers), self._config,
                     self._theta, self._phi, self._p_S)
