@@ -85,7 +85,7 @@ RUNS = [
         Claim("grip force never exceeds F2 = 1.8 N", ("peak_total_normal_force_N",),
               lambda m: max(m["peak_total_normal_force_N"]) <= 1.8),
         Claim("a held object does not creep: <= 0.1 mm over 45 s at the heaviest load "
-              "(issue 12; its creep rate between pours x 45 s)",
+              "(issue 12; its creep rate while the fingers are still, x 45 s)",
               ("creep_over_45_s_at_heaviest_load_mm",),
               _le("creep_over_45_s_at_heaviest_load_mm", 0.1)),
     )),
