@@ -183,30 +183,6 @@ def test_bit_identical(x, y, same):
     assert bit_identical(x, y) is same
 
 
-@dc.dataclass(frozen=True)
-class _Pair:
-    a: np.ndarray
-    b: float
-
-
-@dc.dataclass(frozen=True)
-class _One:
-    a: float
-
-
-@pytest.mark.parametrize("x, y, same", [
-    (0.0, 0.0, True), (0.0, -0.0, False), (np.nan, np.nan, True), (1, 1.0, False),
-    (np.zeros(2), np.zeros(2), True), (np.zeros(2), np.zeros(3), False),
-    (np.zeros(2), np.zeros(2, dtype=np.float32), False),
-    (_Pair(np.ones(2), 1.0), _Pair(np.ones(2), 1.0), True),
-    (_Pair(np.ones(2), 1.0), _Pair(np.array([1.0, -0.0]), 1.0), False),
-    (CounterState(1, 2.0), CounterState(1, 2.0), True),
-    (CounterState(1, 2.0), CounterState(2, 2.0), False), (None, None, True),
-    (object(), object(), False), (_One(1.0), _One(1.0), True), (_One(1.0), _One(-0.0), False)])
-def test_bit_identical(x, y, same):
-    assert bit_identical(x, y) is same
-
-
 def test_outputs_stay_latched_with_contexts_stepped_in_turn():
     # Each step rewrites only the outputs that changed; whether the others hold the
     # right values depends on which state the context held, not on the last one stepped.
