@@ -244,6 +244,7 @@ FIELD_RANGES = {
     "finger_controller.carry_contact": Choice(finger_rules.CARRY_CONTACT_RULES),
     "finger_controller.carry_clearance": Range(0, 0.1, "m", low_open=True),
     "finger_controller.pivot": Choice(finger_rules.PIVOT_RULES),
+    "finger_controller.hold_repush": Choice(finger_rules.HOLD_REPUSH_RULES),
     "finger_controller.pivot_offset": Range(0, 0.05, "m", low_open=True),
     "finger_controller.pivot_min_rise": Range(0, 0.05, "m", low_open=True),
     "finger_controller.pivot_max_rise": Range(0, 0.1, "m", low_open=True),
