@@ -182,6 +182,9 @@ def test_an_os_error_writing_the_replay_names_it(tmp_path, monkeypatch):
     ("simulator_config.max_step_size=-1", "'simulator_config.max_step_size'"),
     ("simulator_config.integration_scheme=bogus",
      "'simulator_config.integration_scheme' must be one of 'bogacki_shampine3'"),
+    # Drake's CENIC takes only a continuous plant, which the station refuses.
+    ("simulator_config.integration_scheme=cenic",
+     "'simulator_config.integration_scheme' must be one of"),
     ("simulator_config.accuracy=.nan", "'simulator_config.accuracy'"),
     ("stiffness.velocity_ratios=[.nan,1,1]", "'stiffness.velocity_ratios[0]'"),
     ("random_seed=-1", "'random_seed' must be an integer within [0, 4294967295]"),

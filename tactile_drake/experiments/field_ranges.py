@@ -156,8 +156,11 @@ FIELD_RANGES = {
     "random_seed": Range(0, 2**32 - 1, integer=True),
     "duration_s": Range(0, 3600, "s", low_open=True),
     # Drake's SimulatorConfig. The plant is discrete, so the integrator only steps the
-    # controllers' periodic events; the ranges keep it a real integrator.
-    "simulator_config.integration_scheme": Choice(tuple(GetIntegrationSchemes())),
+    # controllers' periodic events; the ranges keep it a real integrator. Not 'cenic':
+    # Drake's CENIC integrator takes only a continuous plant (time_step 0), which the
+    # station refuses.
+    "simulator_config.integration_scheme": Choice(tuple(
+        scheme for scheme in GetIntegrationSchemes() if scheme != "cenic")),
     "simulator_config.max_step_size": Range(0, 10, "s", low_open=True),
     "simulator_config.accuracy": Range(0, 1, low_open=True),
     "simulator_config.use_error_control": Choice((True, False)),
