@@ -34,7 +34,7 @@ def creep_free_plant_config():
     (SapDriver), f_n per contact point: triangles split each polygon into more points,
     the step scales the solver term, and below it the tolerance does nothing. Creep at
     114 g over 45 s (the fingers still; CPU s of the 85 s run): the station's plant
-    (10 ms, polygon, 1e-5) 0.57 mm (27 s); at 20 ms 1.17 mm, with 2.12 mm slip; polygon
+    (10 ms, polygon, 1e-5) 0.57 mm (27 s); at 20 ms 1.17 mm (a line fit), 2.12 mm slip; polygon
     1e-6 4 ms 0.24; triangle 1e-6 10 ms 0.17 (1e-7 the same: the solver term sets the
     floor), 4 ms 0.083 (95 s); a 5 mm cup mesh (not 20) with triangles 1e-6: 10 ms 0.11,
     6 ms 0.079, 4 ms 0.058, each ~1.4x the cost of the 20 mm mesh."""
