@@ -213,7 +213,8 @@ def test_a_pour_spread_over_a_second_is_met_by_the_shear_margin_before_any_slip(
 def test_a_cup_standing_5_mm_off_the_grasping_point_is_still_held(y_mm):
     """The fingers push it between them; the grip is topped up to F1 before the first
     pour (it settled at 0.43 N once and the cup fell). Its slip is not bounded here: off
-    centre the 60 ml step tilts it between the fingers (2.7-3.2 mm measured)."""
+    centre the 60 ml step tilts it between the fingers (2.9-4.8 mm measured on the
+    creep-free plant, caught by the hold re-push at v_p; at 0.25 x v_p it fell)."""
     scenario = load_scenario(overrides=[f"scene.object_position_mm=[{y_mm}, -200]"],
                              defaults=weight_change.default_scenario())
     metrics = run_experiment("weight-change", scenario, progress=False).metrics
