@@ -380,28 +380,14 @@ def select_slip_AG(displacements, element_forces, theta, phi, joint_angles, moun
                    R_AG_FG, threshold):
     """Seed 000 §IV: among one finger's elements with |d_i| > threshold, the one with the
     largest measured F_z, its displacement expressed in AG (3,), m; zeros if none slip."""
-    slipping = np.hypot(displacements[:, 0], displacements[:, 1]) > threshold
-    if not slipping.any():
+    slipping = np.flatnonzero(np.hypot(displacements[:, 0], displacements[:, 1])
+                              > threshold)
+    if slipping.size == 0:
         return np.zeros(3)
-    i = _slipping_element(slipping, element_forces)
+    i = slipping[np.argmax(element_forces[slipping, 2])]
     return frames.element_displacements_to_AG(
         displacements[i:i + 1], theta[i:i + 1], phi[i:i + 1], joint_angles, mount,
         R_AG_FG)[0]
-
-
-def _slipping_element(slipping, element_forces):
-    """select_slip_AG's element of one finger, some of whose elements slip (slipping (N,)
-    bool): the index of the largest measured F_z among them."""
-    slipping = np.flatnonzero(slipping)
-    return slipping[np.argmax(element_forces[slipping, 2])]
-
-
-def _element_slip_AG(inputs, k, i, theta, phi):
-    """select_slip_AG's displacement of finger k's element i, in AG (3,), m."""
-    return frames.element_displacements_to_AG(
-        inputs.displacements[k, i:i + 1], theta[i:i + 1], phi[i:i + 1],
-        inputs.finger_joint_angles[k], geo.FINGER_MOUNT_ANGLES[geo.FINGER_NAMES[k]],
-        inputs.R_AG_FG)[0]
 
 
 def element_positions_S(theta, phi):
@@ -500,12 +486,13 @@ def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
         sample_forces, previous_sample_forces = forces, state.sample_forces
         magnitudes = np.hypot(inputs.displacements[..., 0], inputs.displacements[..., 1])
         slipping = magnitudes > config.slip_threshold_release
-        if slipping.any():  # the arm's frame chain only for a finger that slips
-            for k in range(2):
-                if slipping[k].any():
-                    slip_AG[k] = _element_slip_AG(
-                        inputs, k, _slipping_element(slipping[k], inputs.element_forces[k]),
-                        element_theta, element_phi)
+        for k, finger in enumerate(geo.FINGER_NAMES):
+            if slipping[k].any():  # the arm's frame chain only for a finger that slips
+                slip_AG[k] = select_slip_AG(
+                    inputs.displacements[k], inputs.element_forces[k], element_theta,
+                    element_phi, inputs.finger_joint_angles[k],
+                    geo.FINGER_MOUNT_ANGLES[finger], inputs.R_AG_FG,
+                    config.slip_threshold_release)
 
     def shear_S():  # only force_drop needs it, on two transitions
         return summed_shear_S(inputs.element_forces, element_theta, element_phi)
