@@ -57,18 +57,15 @@ def scene_directives(url):
 
 
 def default_plant_config():
-    # 10 ms: the scripted squeeze lifts the same 34-35 mm at 1, 5 and 10 ms. Larger steps
-    # need Drake's hydroelastic margin on the free objects (at 20-25 ms a block lying on
-    # the floor chatters and walks without it: Drake's flat-on-flat instability); with
-    # it, 25 ms transfers ~1.3-1.7x faster (robust-transfer 98/100, F2 in 100/100:
-    # docs/sweeps/robust-transfer-25ms) but the held block slips twice as far (0.44 ->
-    # 0.82 mm) and a carry meeting a 45 mm table is dragged instead of stopped: not the
-    # default yet.
+    # 25 ms, one step per 40 Hz controller tick: the plant costs about 2.5x less than at
+    # 10 ms. It needs Drake's hydroelastic margin on the free objects (models/objects/*.sdf:
+    # at 20-25 ms a block lying on the floor chatters and walks without it, Drake's
+    # flat-on-flat instability). The weight change runs its own smaller step (creep).
     # Stiction tolerance 10 um/s: the lagged model's friction is regularised with
     # max(v_s, a solver term), and a held object creeps at about that speed times
     # r / sqrt(1 - r^2) (r = load / friction limit); with Drake's 0.1 mm/s the held cup
     # of the weight change crept 0.10-0.16 mm/s, with 10 um/s 0.01-0.03 mm/s.
-    return MultibodyPlantConfig(time_step=0.01,
+    return MultibodyPlantConfig(time_step=0.025,
                                 contact_model="hydroelastic_with_fallback",
                                 discrete_contact_approximation="lagged",
                                 stiction_tolerance=1.0e-5)

@@ -658,6 +658,20 @@ def test_carry_contact_needs_the_rule_a_carry_and_a_settled_sample(config, comma
     assert out.mode == FingerMode.HOLD
 
 
+@pytest.mark.parametrize("config, x_AG, x_AG_at_grasp, repushes", [
+    (STOP, -SLIP, 0.25, False),   # carried clear: not falling, the next sample stays calm
+    (STOP, +SLIP, 0.25, True),    # sliding out of the grip: re-push
+    (STOP, -SLIP, 0.235, True),   # risen 15 mm: still leaving its floor
+    (CONFIG, -SLIP, 0.25, True)])  # the papers' hold: any slip re-pushes
+def test_while_carried_clear_only_slip_out_of_the_grip_repushes(config, x_AG, x_AG_at_grasp,
+                                                               repushes):
+    # One finger's slip: no carry contact (that needs both), only the hold's re-push.
+    state = _state(FingerMode.HOLD, last_sample=0.0, x_AG_at_grasp=x_AG_at_grasp)
+    out = step(state, _inputs(displacements=_slip(x_AG), sample=1.0), config, THETA, PHI)
+    assert out.mode == FingerMode.HOLD
+    assert bool(out.repush_remaining > 0.0) is repushes
+
+
 # Pivot regrasp (the default): the offset of the centre of mass from the shear's moment.
 # As in the transfer, the pinch axis is y_AG: the fingers' poles face -y_AG and +y_AG.
 R_AG_FG_PINCH_Y = frames.R_x(np.pi / 2) @ R_AG_FG

@@ -94,6 +94,19 @@ def test_carry_contact_is_settled_minus_x_AG_slip_on_both_fingers_while_carrying
     assert rules.carry_contact(slip_AG, DR, settled, carrying, rise, 0.01) is fires
 
 
+@pytest.mark.parametrize("x_AG, carrying, rise, watching", [
+    ((-5, 0), True, 0.02, True),    # pushed, or twisted: not falling
+    ((+5, -5), True, 0.02, False),  # one finger slides out of the grip
+    ((+3, +3), True, 0.02, True),   # below dr_L
+    ((-5, 0), False, 0.02, False),  # not carrying
+    ((-5, 0), True, 0.005, False)])  # still leaving its floor
+def test_watching_carry_is_a_carry_clear_of_the_floor_without_slip_out_of_the_grip(
+        x_AG, carrying, rise, watching):
+    slip_AG = np.zeros((2, 3))
+    slip_AG[:, 0] = np.array(x_AG) * 1e-6
+    assert rules.watching_carry(carrying, rise, 0.01, slip_AG, DR) is watching
+
+
 def test_centre_of_mass_offset_is_the_moment_about_y_AG_over_the_weight():
     # Hanging 8 mm along z_AG: the domes carry p x (W x_AG) = 8 mm * W * y_AG.
     W, d = 0.37, 0.008

@@ -116,9 +116,9 @@ PAPER = ("finger_controller.force_limit=measured", "finger_controller.carry_cont
 @pytest.mark.slow
 def test_the_default_keeps_the_true_force_within_F2_where_the_papers_pass_it(
         tmp_path_factory):
-    """The wood block at yaw 8 deg: the papers' rules, acting on the 100 ms-old measured
-    force, reach a true 1.83 N; the predicted force limit stays below F2."""
-    scene = ("scene.object=wood_block", "scene.object_yaw_deg=8")
+    """The wood block at yaw 10 deg: the papers' rules, acting on the 100 ms-old measured
+    force, reach a true 1.88 N; the predicted force limit stays below F2 (1.53 N)."""
+    scene = ("scene.object=wood_block", "scene.object_yaw_deg=10")
     paper, _ = _run(tmp_path_factory, *scene, *PAPER)
     robust, _ = _run(tmp_path_factory, *scene)
     assert max(paper["peak_total_normal_force_N"]) > F2 and not paper["success"]

@@ -578,7 +578,11 @@ def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
             ((not classified or inputs.stiffness_class != UNCLASSIFIED)
              and np.any(forces < setpoint()[0]))
             or (slip_repush and (
-                (settled and magnitudes.max() > config.slip_threshold_grasp)
+                (settled and magnitudes.max() > config.slip_threshold_grasp
+                 and not (config.carry_contact == "stop" and rules.watching_carry(
+                     inputs.arm_command == ArmCommand.NONE,
+                     x_AG_at_grasp - inputs.p_AG_FG[0], config.carry_clearance, slip_AG,
+                     config.slip_threshold_release)))
                 or np.any(forces < config.grip_margin * carried_shear(
                     inputs.element_forces, element_theta, element_phi)))))
     elif mode == FingerMode.RELEASE_WATCH:

@@ -31,8 +31,8 @@ Force limits (F2), on every tick the fingers hold or close on the object:
     measured        the papers': closing stops (an emergency stop while grasping, the end
                     of a hold re-push step) once a measured F_k >= F2. The reading is a
                     100 ms sample and lags the true force (the sensor's own averaging),
-                    so a hard object closed on passes F2 in between (1.83 N measured
-                    on the wood block at yaw 8 deg)
+                    so a hard object closed on passes F2 in between (1.88 N measured
+                    on the wood block at yaw 10 deg)
     predicted       F2 bounds the force predicted `lookahead` samples ahead from the last
                     two samples' rise (the object's stiffness x the closing speed, as the
                     sensor sees it): the closing slows linearly over a band below F2 and
@@ -49,7 +49,11 @@ Contact while carrying (HOLD, the arm lifting or moving to B, before the descent
                     which stops, and keep holding: a blocked transfer, not a dragged
                     object. Not a set-down: the carry meets a higher surface at its edge
                     (measured: released there, the paper box and the wood block fell
-                    beside the 45-47 mm table)
+                    beside the 45-47 mm table). Carried clear of that floor, only slip
+                    out of the grip (+x_AG) re-pushes (watching_carry): at 25 ms plant
+                    steps the first sample after the paper box met a 45 mm table showed
+                    mostly slip against the carry (z_AG), the re-push it started moved
+                    the fingers through every later sample, and the box was dragged
 Hold re-push speed (a step started by slip, a short shear margin or a relaxed grip):
     classified      the papers': v_p x the class's velocity ratio, as the grasp's re-push
     fast            v_p x max(the class's ratio, 1): a soft object's slip is caught at v_p,
@@ -169,6 +173,16 @@ def carry_contact(slip_AG, threshold, settled, carrying, rise, clearance):
     since the grasp (below that, the grip still settles as the object leaves its floor)."""
     return bool(carrying and settled and rise >= clearance
                 and np.all(slip_AG[:, 0] < -threshold))
+
+
+def watching_carry(carrying, rise, clearance, slip_AG, threshold):
+    """While the arm carries the held object clear of its floor (rise >= clearance, m),
+    a slip that pulls it out of the grip (toward +x_AG beyond threshold on either finger,
+    slip_AG (2, 3) m) still re-pushes; any other slip does not: the object is not
+    falling, and a re-push step would move the fingers through the next sample, which
+    then cannot show whether something pushes the object (carry_contact reads calm
+    samples only)."""
+    return bool(carrying and rise >= clearance and not np.any(slip_AG[:, 0] > threshold))
 
 
 def centre_of_mass_offset(moment_AG, force_AG, min_load):
