@@ -159,6 +159,18 @@ def _add_arm_scene(parser, plant, scene, handles):
         if spec.welded:
             plant.WeldFrames(plant.world_frame(), handles.object_body.body_frame(),
                              _object_pose(scene, handles))
+        elif scene.object_hydroelastic_margin_mm > 0:
+            _set_hydroelastic_margin(plant, handles.scene_graph, handles.object_body,
+                                     scene.object_hydroelastic_margin_mm * 1e-3)
+
+
+def _set_hydroelastic_margin(plant, scene_graph, body, margin):
+    """Drake's hydroelastic margin (m) on the body's collision geometries."""
+    inspector = scene_graph.model_inspector()
+    for gid in plant.GetCollisionGeometriesForBody(body):
+        props = ProximityProperties(inspector.GetProximityProperties(gid))
+        props.UpdateProperty("hydroelastic", "margin", margin)
+        scene_graph.AssignRole(plant.get_source_id(), gid, props, RoleAssign.kReplace)
 
 
 def _object_pose(scene, handles):

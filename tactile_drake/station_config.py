@@ -41,6 +41,12 @@ class SceneConfig:
     place_surface_height_mm: float = 20.0
     # (y_AG, z_AG) of the place table's centre.
     place_table_position_mm: list[float] = dc.field(default_factory=lambda: [250.0, -100.0])
+    # Drake's hydroelastic margin (speculative contact constraints) on a free object: at
+    # 20-25 ms plant steps a block lying on the floor chatters and walks without it (the
+    # first step drops it g h^2 = 3.9-6.1 mm into the floor; Drake's flat-on-flat
+    # instability, drake#21514); with it, it settles after drops of up to 10 mm. It adds
+    # no force at a distance; the sensor ignores the skirt's negative pressures. 0: none.
+    object_hydroelastic_margin_mm: float = 1.0
     # Press rig only: tilt of the pressed surface about the rig's y axis.
     press_tilt_deg: float = 0.0
 
@@ -114,6 +120,9 @@ class StationConfig:
         require(isinstance(scene.object_mass_scale, (int, float))
                 and 0.1 <= scene.object_mass_scale <= 10, "scene.object_mass_scale",
                 f"must be within [0.1, 10], got {scene.object_mass_scale}")
+        require(scene.object_hydroelastic_margin_mm >= 0,
+                "scene.object_hydroelastic_margin_mm",
+                f"must be >= 0 mm, got {scene.object_hydroelastic_margin_mm}")
         require(scene.object_mass_scale == 1.0 or not scene.object
                 or not OBJECTS[scene.object].welded, "scene.object_mass_scale",
                 f"must be 1 for '{scene.object}', which is welded to the world")

@@ -95,8 +95,22 @@ def test_missing_model_file_is_named():
 @pytest.mark.parametrize("object_name", ["paper_box", "wood_block", "aluminium_block",
                                          "paper_cup"])
 def test_objects_rest_on_the_floor_without_drifting(object_name):
+    assert _floor_drift(object_name) < 0.6e-3  # settling into its penetration, no walking
+
+
+def test_without_the_margin_the_aluminium_block_walks_on_the_floor_at_the_stations_step():
+    """Drake's flat-on-flat instability at 25 ms steps (5.8 mm in 5 s; 0.6 um with the
+    margin): what the margin is there for."""
+    assert _floor_drift("aluminium_block", margin_mm=0.0) > 1e-3
+
+
+def _floor_drift(object_name, margin_mm=None):
+    """The largest distance (m) the object moves from where it starts over 5 s on the
+    floor at the station's default plant step, the arm well clear."""
     config = StationConfig()
     config.scene.object = object_name
+    if margin_mm is not None:
+        config.scene.object_hydroelastic_margin_mm = margin_mm
     diagram, station = MakeStation(config)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
@@ -111,7 +125,18 @@ def test_objects_rest_on_the_floor_without_drifting(object_name):
         simulator.AdvanceTo(t)
         p = plant.EvalBodyPoseInWorld(plant_context, station.object_body).translation()
         drift = max(drift, np.linalg.norm(p - p0))
-    assert drift < 0.6e-3  # settling into its equilibrium penetration, no walking
+    return drift
+
+
+@pytest.mark.parametrize("object_name, margin", [("paper_cup", 1e-3), ("sinusoid_object", None)])
+def test_a_free_object_gets_the_hydroelastic_margin_a_welded_one_not(object_name, margin):
+    config = StationConfig()
+    config.scene.object = object_name
+    _, station = MakeStation(config)
+    inspector = station.scene_graph.model_inspector()
+    for gid in station.plant.GetCollisionGeometriesForBody(station.object_body):
+        props = inspector.GetProximityProperties(gid)
+        assert (props.GetPropertyOrDefault("hydroelastic", "margin", None)) == margin
 
 
 def test_finger_joints_carry_their_drives_reflected_inertia():

@@ -186,6 +186,7 @@ FIELD_RANGES = {
     "scene.object_position_mm": _positions("mm", 1000, 2, "[y_AG, z_AG]"),
     "scene.object_yaw_deg": Range(-180, 180, "deg"),
     "scene.object_mass_scale": Range(0.1, 10),
+    "scene.object_hydroelastic_margin_mm": Range(0, 10, "mm"),
     "scene.place_surface_height_mm": Range(0, 100, "mm"),
     "scene.place_table_position_mm": _positions("mm", 1000, 2, "[y_AG, z_AG]"),
     "scene.press_tilt_deg": Range(-60, 60, "deg"),

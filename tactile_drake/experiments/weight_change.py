@@ -33,8 +33,8 @@ def creep_free_plant_config():
     regularisation eps = max(stiction_tolerance, mu sigma w_t dt f_n), sigma = 1e-3 fixed
     (SapDriver), f_n per contact point: triangles split each polygon into more points,
     the step scales the solver term, and below it the tolerance does nothing. Creep at
-    114 g over 45 s (the fingers still; CPU s of the 85 s run): the station's plant
-    (10 ms, polygon, 1e-5) 0.57 mm (27 s); at 20 ms 1.17 mm (a line fit), 2.12 mm slip; polygon
+    114 g over 45 s (the fingers still; CPU s of the 85 s run): polygon 1e-5 at 10 ms
+    (the station's plant until it went to 25 ms) 0.57 mm (27 s); at 20 ms 1.17 mm (a line fit), 2.12 mm slip; polygon
     1e-6 4 ms 0.24; triangle 1e-6 10 ms 0.17 (1e-7 the same: the solver term sets the
     floor), 4 ms 0.083 (95 s); a 5 mm cup mesh (not 20) with triangles 1e-6: 10 ms 0.11,
     6 ms 0.079, 4 ms 0.058, each ~1.4x the cost of the 20 mm mesh."""
@@ -50,10 +50,13 @@ def default_scenario():
     (issue 12), where the station's plant let it drift 0.6 mm in 45 s. With that
     friction a sudden load is a real test of the grip: the cup 5 mm off the grasping
     point at the 60 ml pour slides out unless the hold re-push catches it at v_p
-    (finger_controller.hold_repush=fast; at the papers' 0.25 x v_p it fell, 32 mm)."""
+    (finger_controller.hold_repush=fast; at the papers' 0.25 x v_p it fell, 32 mm).
+    No hydroelastic margin on the cup: at 4 ms nothing chatters on the floor, and with
+    the margin that cup fell at the 60 ml pour (32 mm)."""
     return carry_scenario(CUP_GRASP_POINT_AG, duration_s=85.0,
                           plant_config=creep_free_plant_config(),
-                          scene=SceneConfig(object="paper_cup"))
+                          scene=SceneConfig(object="paper_cup",
+                                            object_hydroelastic_margin_mm=0.0))
 
 
 def check_scenario(scenario):
