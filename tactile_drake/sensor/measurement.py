@@ -5,11 +5,13 @@ from __future__ import annotations
 import numpy as np
 
 from tactile_drake.sensor.calibration import Calibration
-from tactile_drake.sensor.camera import OpticsParams, camera_geometry
+from tactile_drake.sensor.camera import SPOT_REACH_EDGES, OpticsParams, camera_geometry
 from tactile_drake.sensor.dome import DomeLayout
 from tactile_drake.sensor.image_processing import (noise_stays_dark, process_image,
                                                    process_windows)
-from tactile_drake.sensor.optics import read_noise_draws, render_image, render_spots
+from tactile_drake.sensor.kernels import render_windows
+from tactile_drake.sensor.optics import (edge_lookup, lit_pixels_clip, noise_tables,
+                                         read_noise_draws, render_image, spot_laws)
 
 
 def measure(layout: DomeLayout, optics: OpticsParams, calibration: Calibration,
@@ -80,10 +82,19 @@ def _measure_loaded_windows(layout, optics, true_loads_E, loaded, previous_centr
         span = np.take(geometry.flat_span, loaded, axis=0)
         start = int(span[:, 0].min())
         draw = read_noise_draws(rng, int(span[:, 1].max()) + 1, start)
-    _, index, grey = render_spots(layout, optics, true_loads_E, draw, start)
-    # Unrendered pixels and the padding read as background (dg = 0), like the image's.
-    windows = np.full((loaded.size, geometry.flat_index.shape[1]),
-                      optics.background_level, dtype=np.uint8)
-    windows[:, :index.shape[1]] = np.where(index < size * size, grey,
-                                           np.uint8(optics.background_level))
+    loads = np.asarray(true_loads_E, dtype=float)
+    radius, peak, u_mm, k = spot_laws(optics, geometry, loads[loaded])
+    table, c, c0 = edge_lookup(optics)
+    if draw is None:
+        offset, draw = np.zeros(1, np.float32), np.zeros(0, np.uint16)
+    else:
+        offset = noise_tables(optics)[0]
+    # render_spots' arithmetic on the loaded windows alone; unrendered pixels and the
+    # padding read as background (dg = 0), like the image's.
+    windows = render_windows(
+        loaded, k, geometry.flat_index.shape[1], radius, peak, u_mm, geometry.e_mm,
+        geometry.flat_index, size * size, draw, start, offset,
+        np.float32(optics.background_level + 0.5), table, c, c0,
+        bool(radius.min() < SPOT_REACH_EDGES * optics.spot_edge_mm), lit_pixels_clip(optics),
+        np.uint8(optics.background_level))
     return process_windows(windows, loaded, layout, optics, previous_centroids_mm)

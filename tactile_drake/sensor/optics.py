@@ -93,6 +93,19 @@ _EDGE_TABLE[0] = 0.0
 _EDGE_TABLE[-1] = 1.0
 
 
+def edge_lookup(optics: OpticsParams):
+    """(table, c, c0): the edge table, entry (rho - d) c + c0 (float32) for t = (rho - d) / s."""
+    return (_EDGE_TABLE, np.float32(1.0 / (optics.spot_edge_mm * _EDGE_STEP)),
+            np.float32(SPOT_REACH_EDGES / _EDGE_STEP + 0.5))  # + 0.5: nearest entry
+
+
+def lit_pixels_clip(optics: OpticsParams) -> bool:
+    """Whether a lit pixel (spot + background + noise + 1/2) can leave [0, 255]."""
+    if optics.read_noise_sigma > 0.0:
+        return noise_tables(optics)[2]
+    return optics.background_level + 0.5 + optics.spot_brightness >= 256.0
+
+
 def spot_intensity(d_mm, radius_mm, optics: OpticsParams, brightness=None):
     """Spot grey levels above background at element-plane distance d [mm] from
     the spot centre, for lit radius rho [mm] and brightness b (default the
@@ -104,8 +117,7 @@ def spot_intensity(d_mm, radius_mm, optics: OpticsParams, brightness=None):
     term, which makes the spot vanish as rho -> 0, is below 0.3 grey level when
     rho >= SPOT_REACH_EDGES s and is then skipped.
     """
-    c = np.float32(1.0 / (optics.spot_edge_mm * _EDGE_STEP))
-    c0 = np.float32(SPOT_REACH_EDGES / _EDGE_STEP + 0.5)  # + 0.5: nearest entry
+    _, c, c0 = edge_lookup(optics)
     rho = np.asarray(radius_mm, dtype=np.float32)
     d = np.asarray(d_mm, dtype=np.float32)
     b = optics.spot_brightness if brightness is None else np.asarray(brightness, np.float32)
@@ -162,6 +174,26 @@ def read_noise_draws(rng, n, start=0):
     return words.view(np.uint16)[start - 4 * skipped:n - 4 * skipped]
 
 
+def spot_laws(optics: OpticsParams, geometry, load):
+    """The three laws for the (L, 3) positive loads `load`, in one pass (this runs per
+    sample): float32 (L,) radius [mm], (L,) peak brightness, (L, 2) shift u [mm], and
+    k, how many of each window's first pixels the widest spot can reach."""
+    normal = load[:, 2]
+    tip2 = optics.spot_tip_radius_mm ** 2
+    radius = np.sqrt(tip2 + (optics.spot_radius_max_mm ** 2 - tip2) * normal
+                     / (normal + optics.collapse_force_N)).astype(np.float32)
+    peak = (optics.spot_brightness * -np.expm1(normal * (-1.0 / optics.contact_force_N))
+            ).astype(np.float32)
+    u_mm = (optics.shear_u_max_mm * np.tanh(load[:, :2] * (
+        1.0 / optics.shear_force_scale_N))).astype(np.float32)
+    # Pixels are sorted by radius: beyond the largest reach every window stays
+    # background (the spot is exactly 0 there), so skip them.
+    reach = optics.spot_reach_mm(radius) + np.hypot(u_mm[:, 0], u_mm[:, 1])
+    step = min(int(np.ceil(reach.max() / geometry.radius_step_mm)),
+               geometry.pixels_within.size - 1)
+    return radius, peak, u_mm, int(geometry.pixels_within[step])
+
+
 def render_spots(layout: DomeLayout, optics: OpticsParams, loads_E, draw=None,
                  draw_start=0):
     """The loaded elements' windows of the CCD image.
@@ -185,27 +217,9 @@ def render_spots(layout: DomeLayout, optics: OpticsParams, loads_E, draw=None,
     loaded = np.flatnonzero(loads_E[:, 2] > 0.0)
     if not loaded.size:
         return loaded, np.zeros((0, 0), dtype=int), np.zeros((0, 0), dtype=np.uint8)
-    if optics.read_noise_sigma > 0.0:
-        offset, _, clip = noise_tables(optics)
-    else:
-        clip = optics.background_level + 0.5 + optics.spot_brightness >= 256.0
+    clip = lit_pixels_clip(optics)
     every = loaded.size == layout.n_elements
-    load = loads_E if every else loads_E[loaded]
-    # The three laws for positive loads, in one pass (this runs per sample).
-    normal = load[:, 2]
-    tip2 = optics.spot_tip_radius_mm ** 2
-    radius = np.sqrt(tip2 + (optics.spot_radius_max_mm ** 2 - tip2) * normal
-                     / (normal + optics.collapse_force_N)).astype(np.float32)
-    peak = (optics.spot_brightness * -np.expm1(normal * (-1.0 / optics.contact_force_N))
-            ).astype(np.float32)
-    u_mm = (optics.shear_u_max_mm * np.tanh(load[:, :2] * (
-        1.0 / optics.shear_force_scale_N))).astype(np.float32)
-    # Pixels are sorted by radius: beyond the largest reach every window stays
-    # background (the spot is exactly 0 there), so skip them.
-    reach = optics.spot_reach_mm(radius) + np.hypot(u_mm[:, 0], u_mm[:, 1])
-    step = min(int(np.ceil(reach.max() / geometry.radius_step_mm)),
-               geometry.pixels_within.size - 1)
-    k = int(geometry.pixels_within[step])
+    radius, peak, u_mm, k = spot_laws(optics, geometry, loads_E if every else loads_E[loaded])
     if every:
         index = geometry.flat_index[:, :k]
         e_x, e_y = geometry.e_mm[:, :, :k]
@@ -220,7 +234,7 @@ def render_spots(layout: DomeLayout, optics: OpticsParams, loads_E, draw=None,
     lit = spot_intensity(d_mm, radius[:, None], optics, peak[:, None])
     # Background, read noise and + 1/2, so that truncation rounds.
     if optics.read_noise_sigma > 0.0:
-        lit += np.take(offset, np.take(draw, index - draw_start if draw_start else index,
+        lit += np.take(noise_tables(optics)[0], np.take(draw, index - draw_start if draw_start else index,
                                        mode="clip"))
     else:
         lit += np.float32(optics.background_level + 0.5)
