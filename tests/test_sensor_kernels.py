@@ -4,10 +4,13 @@ import dataclasses
 
 import numpy as np
 import pytest
+from pydrake.math import RigidTransform, RollPitchYaw
 
 from tactile_drake.sensor.camera import SPOT_REACH_EDGES, OpticsParams, camera_geometry
 from tactile_drake.sensor.dome import DomeLayout, dense_layout
-from tactile_drake.sensor.kernels import render_windows
+from tactile_drake.sensor.contact_sampling import sample_contacts
+from tactile_drake.sensor.element_loads import element_loads
+from tactile_drake.sensor.kernels import _pairwise_sum, render_windows
 from tactile_drake.sensor.optics import (edge_lookup, lit_pixels_clip, noise_tables,
                                          read_noise_draws, render_spots, spot_laws)
 from tactile_drake.sensor.bench import scaled_optics
@@ -58,3 +61,120 @@ def test_render_windows_is_render_spots(case):
             bool(radius.min() < SPOT_REACH_EDGES * optics.spot_edge_mm),
             lit_pixels_clip(optics), np.uint8(optics.background_level))
         np.testing.assert_array_equal(windows, expected)
+
+
+def test_pairwise_sum_is_numpy_sum():
+    rng = np.random.default_rng(0)
+    for n in [0, 1, 7, 8, 9, 127, 128, 129, 136, 255, 256, 257, 1000, 4099]:
+        a = rng.standard_normal(n) * 10.0 ** rng.uniform(-8, 8, n)
+        assert _pairwise_sum(a) == a.sum() or n == 0
+
+
+def random_patch(rng, m):
+    """m samples on and around the dome (some outside the cap, one at So)."""
+    direction = rng.standard_normal((m, 3))
+    direction[:, 2] = np.abs(direction[:, 2]) + 0.3
+    p_SQ = 0.01 * direction / np.linalg.norm(direction, axis=1)[:, None]
+    if m > 3:
+        p_SQ[3] = 0.0
+    n_S = p_SQ / np.maximum(np.linalg.norm(p_SQ, axis=1), 1e-12)[:, None]
+    return (p_SQ, rng.uniform(0.0, 5e4, m), rng.uniform(1e-8, 1e-7, m), n_S,
+            rng.standard_normal(3), 1e-3 * rng.standard_normal(3))
+
+
+@pytest.mark.parametrize("layout", [DomeLayout(), dense_layout(164)])
+def test_element_loads_compiled_is_numpy(layout):
+    rng = np.random.default_rng(3)
+    for m in [1, 2, 9, 130, 320, 777]:
+        patch = random_patch(rng, m)
+        compiled = element_loads(layout, *patch)
+        reference = element_loads(layout, *patch, compiled=False)
+        assert compiled.keys() == reference.keys()
+        for key, value in reference.items():
+            np.testing.assert_array_equal(compiled[key], value, err_msg=key)
+
+
+class FakeField:
+    def __init__(self, values):
+        self.EvaluateAtVertex = lambda v: float(values[v])
+
+
+class FakeMesh:
+    def __init__(self, vertices, face_data):
+        self._vertices, self._face_data = vertices, face_data
+        # As a triangle mesh: every face's first three vertices.
+        self._triangles, i = [], 0
+        while i < len(face_data):
+            self._triangles.append(face_data[i + 1:i + 4])
+            i += face_data[i] + 1
+
+    def num_elements(self):
+        return len(self._triangles)
+
+    def element(self, f):
+        return type("Triangle", (), {"vertex": lambda _, k: self._triangles[f][k]})()
+
+    def num_vertices(self):
+        return len(self._vertices)
+
+    def vertex(self, v):
+        return self._vertices[v]
+
+    def face_data(self):
+        return self._face_data
+
+
+class FakeContact:
+    """The parts of a Drake HydroelasticContactInfo and polygon ContactSurface that
+    sample_contacts reads."""
+
+    def __init__(self, rng, n_faces, triangles=False):
+        self.triangles = triangles
+        vertices = list(rng.uniform(-0.01, 0.01, (3 * n_faces + 6, 3)))
+        face_data = []
+        for _ in range(n_faces):
+            size = int(rng.integers(3, 7))
+            face_data += [size, *rng.choice(len(vertices), size, replace=False).tolist()]
+        vertices[1] = vertices[0]  # a repeated vertex: some degenerate fan triangles
+        self.mesh = FakeMesh(vertices, face_data)
+        self.field = FakeField(rng.uniform(-1e3, 1e5, len(vertices)))
+        self.wrench = (rng.standard_normal(3), 1e-3 * rng.standard_normal(3))
+        self.centre = rng.uniform(-0.01, 0.01, 3)
+
+    def is_triangle(self):
+        return self.triangles
+
+    def poly_mesh_W(self):
+        return self.mesh
+
+    def poly_e_MN(self):
+        return self.field
+
+    tri_mesh_W, tri_e_MN = poly_mesh_W, poly_e_MN
+
+    def num_faces(self):
+        return len(self.mesh._face_data)
+
+    def centroid(self):
+        return self.centre
+
+    def F_Ac_W(self):
+        wrench = type("Wrench", (), {})()
+        wrench.translational = lambda: self.wrench[0]
+        wrench.rotational = lambda: self.wrench[1]
+        return wrench
+
+
+def test_sample_contacts_compiled_is_numpy():
+    rng = np.random.default_rng(5)
+    X_WS = RigidTransform(RollPitchYaw(0.3, -0.2, 1.1), [0.01, -0.02, 0.3])
+    for n_faces, level, triangles in [(1, 1, False), (5, 2, False), (24, 2, False),
+                                      (60, 3, False), (24, 2, True)]:
+        contacts = [(fake, fake, sign) for fake, sign in
+                    [(FakeContact(rng, n_faces, triangles), 1.0),
+                     (FakeContact(rng, 3, triangles), -1.0)]]
+        compiled = sample_contacts(contacts, X_WS, level)
+        reference = sample_contacts(contacts, X_WS, level, compiled=False)
+        for field in dataclasses.fields(reference):
+            np.testing.assert_array_equal(getattr(compiled, field.name),
+                                          getattr(reference, field.name), field.name)

@@ -18,6 +18,7 @@ import functools
 import numpy as np
 
 from tactile_drake.contact_summary import dome_contacts
+from tactile_drake.sensor.kernels import fan_samples, triangle_samples
 from tactile_drake.sensor.vectors import cross
 
 
@@ -129,15 +130,49 @@ def sample_dome_contact(contact_results, dome_geometry_id, X_WS, level=2):
     return sample_contacts(dome_contacts(contact_results, dome_geometry_id), X_WS, level)
 
 
-def sample_contacts(contacts, X_WS, level=2):
-    """sample_dome_contact of the dome's contacts, as dome_contacts lists them."""
+def _surface_samples(surface, sign, bary):
+    """(p_W (M, 3), pressure (M,), area (M,), n_W (M, 3)) of one contact surface, the
+    pressure not yet clipped at 0; numpy, the reference of kernels.fan_samples."""
+    A, B, C = _surface_triangles(surface)
+    k = len(bary)
+    w0, w1, w2 = bary.T  # (k,) weights of the corners A, B, C
+    # Face normal points into M; out of the dome when the dome is N.
+    A_W = A[:, :3]
+    n = cross(B[:, :3] - A_W, C[:, :3] - A_W)
+    area = 0.5 * np.sqrt(np.add.reduce(n * n, axis=1))  # numpy.linalg.norm's sums
+    keep = area > 0
+    if not keep.all():
+        A, B, C, n, area = (x[keep] for x in (A, B, C, n, area))
+    n_W = -sign * n / (2 * area[:, None])
+    # Barycentric sums, in the order numpy.einsum took them (bit-identical signals).
+    p_WQ = ((w0[:, None] * A[:, None, :3] + w1[:, None] * B[:, None, :3])
+            + w2[:, None] * C[:, None, :3])
+    pressure = (w0 * A[:, 3, None] + w2 * C[:, 3, None]) + w1 * B[:, 3, None]
+    return (p_WQ.reshape(-1, 3), pressure.reshape(-1), np.repeat(area / k, k),
+            np.repeat(n_W, k, axis=0))
+
+
+def _surface_samples_compiled(surface, sign, bary):
+    """_surface_samples in kernels.fan_samples / triangle_samples (same numbers)."""
+    if surface.is_triangle():
+        A, B, C = _surface_triangles(surface)
+        rows = np.arange(len(A))
+        return triangle_samples(A, rows, B, rows, C, bary, sign)
+    mesh = surface.poly_mesh_W()
+    ring, successor, face, _, sizes = fan_indices(tuple(mesh.face_data()))
+    return fan_samples(_vertex_table(mesh, surface.poly_e_MN()), ring, successor, face,
+                       sizes, bary, sign)
+
+
+def sample_contacts(contacts, X_WS, level=2, compiled=True):
+    """sample_dome_contact of the dome's contacts, as dome_contacts lists them
+    (`compiled`: through the kernels, else numpy; the same numbers)."""
     if not contacts:
         return DomeContactSamples.empty()
     R_SW = X_WS.rotation().inverse()
     p_WS = X_WS.translation()
     bary = _barycentric_grid(level)
-    k = len(bary)
-    w0, w1, w2 = bary.T  # (k,) weights of the corners A, B, C
+    surface_samples = _surface_samples_compiled if compiled else _surface_samples
     pieces = []
     f_W, m_W_about_S, faces = np.zeros(3), np.zeros(3), 0
     for info, surface, sign in contacts:
@@ -147,23 +182,9 @@ def sample_contacts(contacts, X_WS, level=2):
         p_WC = np.asarray(surface.centroid())
         f_W += f
         m_W_about_S += sign * F.rotational() + cross(p_WC - p_WS, f)
-        A, B, C = _surface_triangles(surface)
-        if len(A) == 0:
-            continue
-        # Face normal points into M; out of the dome when the dome is N.
-        A_W = A[:, :3]
-        n = cross(B[:, :3] - A_W, C[:, :3] - A_W)
-        area = 0.5 * np.sqrt(np.add.reduce(n * n, axis=1))  # numpy.linalg.norm's sums
-        keep = area > 0
-        if not keep.all():
-            A, B, C, n, area = (x[keep] for x in (A, B, C, n, area))
-        n_W = -sign * n / (2 * area[:, None])
-        # Barycentric sums, in the order numpy.einsum took them (bit-identical signals).
-        p_WQ = ((w0[:, None] * A[:, None, :3] + w1[:, None] * B[:, None, :3])
-                + w2[:, None] * C[:, None, :3])
-        pressure = (w0 * A[:, 3, None] + w2 * C[:, 3, None]) + w1 * B[:, 3, None]
-        pieces.append((p_WQ.reshape(-1, 3), pressure.reshape(-1), np.repeat(area / k, k),
-                       np.repeat(n_W, k, axis=0)))
+        piece = surface_samples(surface, sign, bary)
+        if len(piece[1]):
+            pieces.append(piece)
     if not pieces:
         return DomeContactSamples.empty()
     if len(pieces) == 1:

@@ -71,7 +71,8 @@ class DomeLayout:
     p_SE (N, 3) element centres on the sphere [m], R_S_E (N, 3, 3), z_SE (N, 3) the
     elements' outward normals (R_S_E[:, :, 2]),
     ring_index (N,), cap_polar_rad: polar angle beyond which the dome is not
-    sensed (last ring + half the last ring spacing).
+    sensed (last ring + half the last ring spacing); assign_to_elements' constants
+    u_SE (N, 3) the centres' unit directions and cos_cap.
     """
 
     radius_m: float = 0.010
@@ -116,8 +117,8 @@ class DomeLayout:
         # assign_to_elements' constants (it runs per sensor sample).
         u_SE_unit = self.p_SE / self.radius_m
         u_SE_unit.setflags(write=False)
-        object.__setattr__(self, "_u_SE", u_SE_unit)
-        object.__setattr__(self, "_cos_cap", np.cos(self.cap_polar_rad))
+        object.__setattr__(self, "u_SE", u_SE_unit)
+        object.__setattr__(self, "cos_cap", np.cos(self.cap_polar_rad))
         z_SE = np.ascontiguousarray(self.R_S_E[:, :, 2])
         z_SE.setflags(write=False)
         object.__setattr__(self, "z_SE", z_SE)
@@ -174,11 +175,11 @@ class DomeLayout:
         at_So = norm == 0.0
         if at_So.any():  # rare: the where and the or only then
             u = p_SQ / np.where(at_So, 1.0, norm)[:, None]
-            outside = at_So | (u[:, 2] < self._cos_cap)
+            outside = at_So | (u[:, 2] < self.cos_cap)
         else:
             u = p_SQ / norm[:, None]
-            outside = u[:, 2] < self._cos_cap
-        index = np.argmax(u @ self._u_SE.T, axis=1)
+            outside = u[:, 2] < self.cos_cap
+        index = np.argmax(u @ self.u_SE.T, axis=1)
         index[outside] = -1
         return index
 

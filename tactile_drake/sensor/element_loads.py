@@ -34,11 +34,12 @@ from __future__ import annotations
 import numpy as np
 
 from tactile_drake.sensor.dome import DomeLayout
+from tactile_drake.sensor.kernels import element_forces, patch_moments, unit_directions
 from tactile_drake.sensor.vectors import cross
 
 
 def element_loads(layout: DomeLayout, p_SQ, pressure_Pa, area_m2, n_S, f_S,
-                  m_S_So) -> dict:
+                  m_S_So, compiled=True) -> dict:
     """True per-element loads from a sampled contact patch.
 
     Args:
@@ -56,7 +57,8 @@ def element_loads(layout: DomeLayout, p_SQ, pressure_Pa, area_m2, n_S, f_S,
         "element_of_sample": (M,) element index of each sample (-1 outside the cap);
         "torsion_Nm": torsional moment about n_bar through c that the traction
             field carries (equals the plant's) [N m].
-    With no pressure (sum pA == 0) all loads are zero.
+    With no pressure (sum pA == 0) all loads are zero. `compiled`: through the
+    kernels (patch_moments, element_forces), else numpy; the same numbers.
     """
     p_SQ = np.atleast_2d(np.asarray(p_SQ, dtype=float))
     pA = np.asarray(pressure_Pa, dtype=float) * np.asarray(area_m2, dtype=float)
@@ -72,6 +74,8 @@ def element_loads(layout: DomeLayout, p_SQ, pressure_Pa, area_m2, n_S, f_S,
                 "f_S_unsensed": np.zeros(3), "element_of_sample": owner,
                 "torsion_Nm": 0.0}
 
+    if compiled:
+        return _element_loads_compiled(layout, p_SQ, pA, n_S, f_S, m_S_So)
     owner = layout.assign_to_elements(p_SQ)
     # Lumped pressure: along the owning element's inward normal, or the sample's
     # own normal outside the cap.
@@ -110,3 +114,17 @@ def element_loads(layout: DomeLayout, p_SQ, pressure_Pa, area_m2, n_S, f_S,
     return {"loads_E": loads_E, "f_S_elements": f_S_elements,
             "f_S_unsensed": f_S_unsensed, "element_of_sample": owner,
             "torsion_Nm": float(k * polar_moment)}
+
+
+def _element_loads_compiled(layout, p_SQ, pA, n_S, f_S, m_S_So):
+    """element_loads' model in kernels; the matrix products stay in numpy (BLAS rounds
+    them its own way)."""
+    u, outside = unit_directions(p_SQ, layout.cos_cap)
+    owner = np.argmax(u @ layout.u_SE.T, axis=1)
+    f_pressure, r, n_bar, a, torsion, _ = patch_moments(p_SQ, pA, n_S, owner, outside,
+                                                        layout.z_SE, f_S, m_S_So)
+    loads_E, f_S_elements, f_S_unsensed, torsion_Nm = element_forces(
+        pA, owner, f_pressure, r, r @ n_bar, n_bar, a, torsion, layout.R_S_E)
+    return {"loads_E": loads_E, "f_S_elements": f_S_elements,
+            "f_S_unsensed": f_S_unsensed, "element_of_sample": owner,
+            "torsion_Nm": torsion_Nm}

@@ -59,3 +59,204 @@ def render_windows(rows, k, width, radius, peak, u_mm, e_mm, flat_index, n_pixel
                 lit = min(max(lit, np.float32(0.0)), np.float32(255.0))
             windows[i, p] = np.uint8(lit)
     return windows
+
+
+@njit(cache=True)
+def _pairwise_block(a, lo, n):
+    """numpy's pairwise sum of a block of n <= 128 entries from a[lo]."""
+    if n < 8:
+        total = -0.0
+        for i in range(lo, lo + n):
+            total += a[i]
+        return total
+    r = a[lo:lo + 8].copy()
+    i = 8
+    while i < n - n % 8:
+        for j in range(8):
+            r[j] += a[lo + i + j]
+        i += 8
+    total = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    for i in range(lo + i, lo + n):
+        total += a[i]
+    return total
+
+
+@njit(cache=True)
+def _pairwise_sum(a):
+    """numpy's pairwise summation of a contiguous float64 vector (ndarray.sum): blocks
+    of up to 128 entries (8 accumulators), the halves of a longer range added.
+    Iterative: numba's cache does not reload recursive functions safely."""
+    # Post-order walk of the halving tree: tasks (kind, lo, n), kind 0 = sum the
+    # range, 1 = add the two sums on top of the value stack.
+    tasks = np.empty((128, 3), np.int64)
+    values = np.empty(64)
+    tasks[0, 0], tasks[0, 1], tasks[0, 2] = 0, 0, a.size
+    n_tasks, n_values = 1, 0
+    while n_tasks:
+        n_tasks -= 1
+        kind, lo, n = tasks[n_tasks, 0], tasks[n_tasks, 1], tasks[n_tasks, 2]
+        if kind == 1:
+            n_values -= 1
+            values[n_values - 1] = values[n_values - 1] + values[n_values]
+        elif n <= 128:
+            values[n_values] = _pairwise_block(a, lo, n)
+            n_values += 1
+        else:
+            half = n // 2
+            half -= half % 8
+            tasks[n_tasks, 0] = 1
+            tasks[n_tasks + 1, 0], tasks[n_tasks + 1, 1] = 0, lo + half
+            tasks[n_tasks + 1, 2] = n - half
+            tasks[n_tasks + 2, 0], tasks[n_tasks + 2, 1], tasks[n_tasks + 2, 2] = 0, lo, half
+            n_tasks += 3
+    return values[0]
+
+
+@njit(cache=True)
+def fan_samples(table, ring, successor, face, sizes, bary, sign):
+    """contact_sampling's per-surface sampling of a polygon mesh (fan_triangles, then
+    the barycentric grid): (p_W (M, 3), pressure (M,), area (M,), n_W (M, 3)), the
+    pressure not yet clipped at 0.
+
+    table: _vertex_table (V, 4); ring, successor, face, sizes: fan_indices;
+    bary: _barycentric_grid (K, 3); sign: +1 when the dome is M, -1 when N."""
+    n_faces = sizes.shape[0]
+    centre = np.zeros((n_faces, 4))
+    for t in range(ring.size):
+        for col in range(4):
+            centre[face[t], col] += table[ring[t], col]
+    for f in range(n_faces):
+        for col in range(4):
+            centre[f, col] /= sizes[f, 0]
+    C = np.empty((ring.size, 4))
+    for t in range(ring.size):
+        C[t] = centre[face[t]]
+    return triangle_samples(table, ring, table, successor, C, bary, sign)
+
+
+@njit(cache=True)
+def triangle_samples(A_rows, a, B_rows, b, C, bary, sign):
+    """The samples of the triangles (A_rows[a[t]], B_rows[b[t]], C[t]) (position in W,
+    pressure), as fan_samples returns them; degenerate triangles are skipped."""
+    T, k = C.shape[0], bary.shape[0]
+    p_W = np.empty((T * k, 3))
+    pressure = np.empty(T * k)
+    area = np.empty(T * k)
+    n_W = np.empty((T * k, 3))
+    m = 0
+    for t in range(T):
+        A, B, Ct = A_rows[a[t]], B_rows[b[t]], C[t]
+        u0, u1, u2 = B[0] - A[0], B[1] - A[1], B[2] - A[2]
+        v0, v1, v2 = Ct[0] - A[0], Ct[1] - A[1], Ct[2] - A[2]
+        n0, n1, n2 = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
+        tri_area = 0.5 * np.sqrt((n0 * n0 + n1 * n1) + n2 * n2)
+        if not tri_area > 0:
+            continue
+        twice = 2 * tri_area
+        n0, n1, n2 = -sign * n0 / twice, -sign * n1 / twice, -sign * n2 / twice
+        share = tri_area / k
+        for q in range(k):
+            w0, w1, w2 = bary[q, 0], bary[q, 1], bary[q, 2]
+            for col in range(3):
+                p_W[m, col] = (w0 * A[col] + w1 * B[col]) + w2 * Ct[col]
+            pressure[m] = (w0 * A[3] + w2 * Ct[3]) + w1 * B[3]
+            area[m] = share
+            n_W[m, 0], n_W[m, 1], n_W[m, 2] = n0, n1, n2
+            m += 1
+    return p_W[:m], pressure[:m], area[:m], n_W[:m]
+
+
+@njit(cache=True)
+def unit_directions(p_SQ, cos_cap):
+    """DomeLayout.assign_to_elements up to its matrix product: each point's unit
+    direction u (M, 3) and whether it lies outside the cap (or at So)."""
+    M = p_SQ.shape[0]
+    u = np.empty((M, 3))
+    outside = np.empty(M, np.bool_)
+    for i in range(M):
+        x, y, z = p_SQ[i, 0], p_SQ[i, 1], p_SQ[i, 2]
+        norm = np.sqrt((x * x + y * y) + z * z)
+        if norm == 0.0:
+            u[i, 0], u[i, 1], u[i, 2] = x, y, z
+            outside[i] = True
+        else:
+            u[i, 0], u[i, 1], u[i, 2] = x / norm, y / norm, z / norm
+            outside[i] = u[i, 2] < cos_cap
+    return u, outside
+
+
+@njit(cache=True)
+def patch_moments(p_SQ, pA, n_S, owner, outside, z_SE, f_S, m_S_So):
+    """element_loads up to r @ n_bar: (f_pressure (M, 3), r (M, 3), n_bar, a,
+    torsion, total), owner set to -1 outside the cap (in place)."""
+    M = p_SQ.shape[0]
+    total = _pairwise_sum(pA)
+    f_pressure = np.empty((M, 3))
+    c, n_bar, f_lumped = np.zeros(3), np.zeros(3), np.zeros(3)
+    for i in range(M):
+        if outside[i]:
+            owner[i] = -1
+            z = n_S[i]
+        else:
+            z = z_SE[owner[i]]
+        for col in range(3):
+            f_pressure[i, col] = -pA[i] * z[col]
+            c[col] += pA[i] * p_SQ[i, col]
+            n_bar[col] += pA[i] * n_S[i, col]
+            f_lumped[col] += f_pressure[i, col]
+    for col in range(3):
+        c[col] /= total
+    n_bar /= np.sqrt((n_bar[0] * n_bar[0] + n_bar[1] * n_bar[1]) + n_bar[2] * n_bar[2])
+    r = np.empty((M, 3))
+    m_lumped = np.zeros(3)
+    for i in range(M):
+        r0, r1, r2 = p_SQ[i, 0] - c[0], p_SQ[i, 1] - c[1], p_SQ[i, 2] - c[2]
+        r[i, 0], r[i, 1], r[i, 2] = r0, r1, r2
+        f0, f1, f2 = f_pressure[i, 0], f_pressure[i, 1], f_pressure[i, 2]
+        m_lumped[0] += r1 * f2 - r2 * f1
+        m_lumped[1] += r2 * f0 - r0 * f2
+        m_lumped[2] += r0 * f1 - r1 * f0
+    a = np.empty(3)
+    for col in range(3):
+        a[col] = (f_S[col] - f_lumped[col]) / total
+    m_c = np.array([m_S_So[0] - (c[1] * f_S[2] - c[2] * f_S[1]),
+                    m_S_So[1] - (c[2] * f_S[0] - c[0] * f_S[2]),
+                    m_S_So[2] - (c[0] * f_S[1] - c[1] * f_S[0])])
+    torsion = ((n_bar[0] * (m_c[0] - m_lumped[0]) + n_bar[1] * (m_c[1] - m_lumped[1]))
+               + n_bar[2] * (m_c[2] - m_lumped[2]))
+    return f_pressure, r, n_bar, a, torsion, total
+
+
+@njit(cache=True)
+def element_forces(pA, owner, f_pressure, r, r_along, n_bar, a, torsion, R_S_E):
+    """element_loads from r_along = r @ n_bar on: (loads_E (N, 3), f_S_elements
+    (N, 3), f_S_unsensed (3,), k * polar moment)."""
+    M, n = pA.shape[0], R_S_E.shape[0]
+    weighted = np.empty(M)
+    for i in range(M):
+        p0 = r[i, 0] - r_along[i] * n_bar[0]
+        p1 = r[i, 1] - r_along[i] * n_bar[1]
+        p2 = r[i, 2] - r_along[i] * n_bar[2]
+        weighted[i] = pA[i] * ((p0 * p0 + p1 * p1) + p2 * p2)
+    polar_moment = _pairwise_sum(weighted)
+    k = torsion / polar_moment if polar_moment > 0.0 else 0.0
+    f_elements = np.zeros((n, 3))
+    f_unsensed = np.zeros(3)
+    for i in range(M):
+        r0, r1, r2 = r[i, 0], r[i, 1], r[i, 2]
+        t0 = a[0] + k * (n_bar[1] * r2 - n_bar[2] * r1)
+        t1 = a[1] + k * (n_bar[2] * r0 - n_bar[0] * r2)
+        t2 = a[2] + k * (n_bar[0] * r1 - n_bar[1] * r0)
+        e = owner[i]
+        target = f_elements[e] if e >= 0 else f_unsensed
+        target[0] += f_pressure[i, 0] + pA[i] * t0
+        target[1] += f_pressure[i, 1] + pA[i] * t1
+        target[2] += f_pressure[i, 2] + pA[i] * t2
+    loads_E = np.empty((n, 3))
+    for e in range(n):
+        for col in range(3):
+            loads_E[e, col] = ((R_S_E[e, 0, col] * f_elements[e, 0]
+                                + R_S_E[e, 1, col] * f_elements[e, 1])
+                               + R_S_E[e, 2, col] * f_elements[e, 2])
+        loads_E[e, 2] = -loads_E[e, 2]
+    return loads_E, f_elements, f_unsensed, k * polar_moment
