@@ -8,9 +8,12 @@ from pydrake.math import RigidTransform, RollPitchYaw
 
 from tactile_drake.sensor.camera import SPOT_REACH_EDGES, OpticsParams, camera_geometry
 from tactile_drake.sensor.dome import DomeLayout, dense_layout
+from tactile_drake.sensor.calibration import load_default_calibration, run_calibration
 from tactile_drake.sensor.contact_sampling import sample_contacts
 from tactile_drake.sensor.element_loads import element_loads
+from tactile_drake.sensor.image_processing import process_image, process_windows
 from tactile_drake.sensor.kernels import _pairwise_sum, render_windows
+from tactile_drake.sensor.optics import render_image
 from tactile_drake.sensor.optics import (edge_lookup, lit_pixels_clip, noise_tables,
                                          read_noise_draws, render_spots, spot_laws)
 from tactile_drake.sensor.bench import scaled_optics
@@ -68,6 +71,65 @@ def test_pairwise_sum_is_numpy_sum():
     for n in [0, 1, 7, 8, 9, 127, 128, 129, 136, 255, 256, 257, 1000, 4099]:
         a = rng.standard_normal(n) * 10.0 ** rng.uniform(-8, 8, n)
         assert _pairwise_sum(a) == a.sum() or n == 0
+        a32 = a.astype(np.float32)
+        assert _pairwise_sum(a32) == a32.sum() or n == 0
+
+
+def assert_same_dicts(compiled, reference):
+    assert compiled.keys() == reference.keys()
+    for key, value in reference.items():
+        np.testing.assert_array_equal(compiled[key], value, err_msg=key)
+
+
+@pytest.mark.parametrize("case", range(len(CASES)))
+def test_process_windows_compiled_is_numpy(case):
+    """On whole images (every window, noise included) and on the loaded windows."""
+    layout, optics = CASES[case]
+    geometry = camera_geometry(layout, optics)
+    rng = np.random.default_rng(10 + case)
+    previous = None
+    for _ in range(8):
+        loads = random_loads(rng, layout.n_elements)
+        image = render_image(layout, optics, loads, rng)
+        assert_same_dicts(process_image(image, layout, optics, previous),
+                          process_image_numpy(image, layout, optics, previous))
+        loaded = np.flatnonzero(loads[:, 2] > 0.0)
+        windows = np.take(np.append(image.ravel(), np.uint8(optics.background_level)),
+                          geometry.flat_index[loaded])
+        reference = process_windows(windows, loaded, layout, optics, previous,
+                                    compiled=False)
+        assert_same_dicts(process_windows(windows, loaded, layout, optics, previous),
+                          reference)
+        previous = reference["centroid_mm"]
+
+
+def process_image_numpy(image, layout, optics, previous):
+    geometry = camera_geometry(layout, optics)
+    buffer = np.append(image.ravel(), np.uint8(optics.background_level))
+    return process_windows(np.take(buffer, geometry.flat_index), None, layout, optics,
+                           previous, compiled=False)
+
+
+@pytest.mark.parametrize("which", ["default", "dense"])
+def test_calibrated_forces_compiled_is_numpy(which):
+    if which == "default":
+        calibration = load_default_calibration()
+    else:
+        layout = dense_layout(164)
+        calibration = run_calibration(scaled_optics(layout), seed=0, layout=layout,
+                                      n_frames=1, n_normal=4, n_shear=2)
+    n = calibration.layout.n_elements
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        # G from 0 to past the last knot, centroids past the knots on both sides.
+        G = np.where(rng.random(n) < 0.3, 0.0, rng.uniform(0.0, 1.5, n)
+                     * calibration.normal_G_knots[:, -1])
+        centroid = rng.uniform(-1.5, 1.5, (n, 2)) * np.abs(
+            calibration.shear_centroid_knots[:, :, -1]).T
+        centroid[G == 0.0] = np.nan
+        centroid[rng.random(n) < 0.05, 1] = np.nan
+        np.testing.assert_array_equal(calibration.forces(G, centroid),
+                                      calibration.forces(G, centroid, compiled=False))
 
 
 def random_patch(rng, m):

@@ -33,6 +33,7 @@ import numpy as np
 from tactile_drake.sensor.camera import OpticsParams
 from tactile_drake.sensor.dome import DomeLayout
 from tactile_drake.sensor.image_processing import process_image
+from tactile_drake.sensor.kernels import calibrated_forces
 from tactile_drake.sensor.optics import render_image
 
 FORMAT = "tactile_drake sensor calibration"
@@ -143,10 +144,17 @@ class Calibration:
         force[np.isnan(force)] = 0.0
         return force.reshape(2, -1).T
 
-    def forces(self, G, centroid_mm):
+    def forces(self, G, centroid_mm, compiled=True):
         """(N, 3) (F_x, F_y, F_z) per element [N] from G (N,) and centroid_mm (N, 2),
-        evaluated only for the elements with a spot (G > 0); the others read 0."""
+        evaluated only for the elements with a spot (G > 0); the others read 0.
+        `compiled`: through kernels.calibrated_forces, else numpy (the same numbers)."""
         G = np.asarray(G, dtype=float)
+        if compiled:
+            g, f = self._g, self._f
+            return calibrated_forces(
+                G, np.asarray(centroid_mm, dtype=float), g.shifted, g.slope, g.intercept,
+                g.offset, g.first, g.last, f.shifted, f.slope, f.intercept, f.offset,
+                f.first, f.last)
         rows = np.flatnonzero(G > 0.0)
         forces = np.zeros((self.layout.n_elements, 3))
         if rows.size:

@@ -33,6 +33,7 @@ import numpy as np
 
 from tactile_drake.sensor.camera import OpticsParams, camera_geometry
 from tactile_drake.sensor.dome import DomeLayout
+from tactile_drake.sensor.kernels import window_moments
 from tactile_drake.sensor.optics import noise_tables
 
 
@@ -84,7 +85,7 @@ def process_image(image, layout: DomeLayout, optics: OpticsParams,
 
 
 def process_windows(windows, rows, layout: DomeLayout, optics: OpticsParams,
-                    previous_centroids_mm=None) -> dict:
+                    previous_centroids_mm=None, compiled=True) -> dict:
     """process_image from the window pixels (camera.py) of the elements `rows`, the
     others' windows being dark (G = 0, no spot).
 
@@ -93,9 +94,20 @@ def process_windows(windows, rows, layout: DomeLayout, optics: OpticsParams,
             CameraGeometry.flat_index order (padding at background level).
         rows: (L,) element indices of the windows, or None for all N in order.
         layout, optics, previous_centroids_mm: as process_image.
+        compiled: through kernels.window_moments, else numpy (the same numbers).
     Returns process_image's dict.
     """
     geometry = camera_geometry(layout, optics)
+    if compiled:
+        n = layout.n_elements
+        previous = (np.zeros((0, 2)) if previous_centroids_mm is None
+                    else np.asarray(previous_centroids_mm, dtype=float))
+        G, detected, centroid, displacement = window_moments(
+            windows, np.arange(n) if rows is None else rows, _increment_table(optics),
+            geometry.e_mm, geometry.element_pixel_area_mm2,
+            float(optics.detection_threshold), n, previous)
+        return {"G": G, "detected": detected,
+                "centroid_mm": centroid, "displacement_mm": displacement}
     e_mm, pixel_area = geometry.e_mm, geometry.element_pixel_area_mm2
     if rows is not None:
         e_mm, pixel_area = e_mm[:, rows], pixel_area[rows]

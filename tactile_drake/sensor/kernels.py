@@ -63,9 +63,9 @@ def render_windows(rows, k, width, radius, peak, u_mm, e_mm, flat_index, n_pixel
 
 @njit(cache=True)
 def _pairwise_block(a, lo, n):
-    """numpy's pairwise sum of a block of n <= 128 entries from a[lo]."""
+    """numpy's pairwise sum of a block of n <= 128 entries from a[lo], in a's dtype."""
     if n < 8:
-        total = -0.0
+        total = -np.zeros(1, a.dtype)[0]
         for i in range(lo, lo + n):
             total += a[i]
         return total
@@ -89,7 +89,7 @@ def _pairwise_sum(a):
     # Post-order walk of the halving tree: tasks (kind, lo, n), kind 0 = sum the
     # range, 1 = add the two sums on top of the value stack.
     tasks = np.empty((128, 3), np.int64)
-    values = np.empty(64)
+    values = np.empty(64, a.dtype)
     tasks[0, 0], tasks[0, 1], tasks[0, 2] = 0, 0, a.size
     n_tasks, n_values = 1, 0
     while n_tasks:
@@ -260,3 +260,92 @@ def element_forces(pA, owner, f_pressure, r, r_along, n_bar, a, torsion, R_S_E):
                                + R_S_E[e, 2, col] * f_elements[e, 2])
         loads_E[e, 2] = -loads_E[e, 2]
     return loads_E, f_elements, f_unsensed, k * polar_moment
+
+
+@njit(cache=True)
+def _einsum_dot(x, y):
+    """sum(x * y) of two float32 vectors as numpy.einsum takes it (this numpy's
+    x86-64-v2 build: four SSE lanes, blocks of 16 products added last to first, no
+    fused multiply-add, the lanes summed (0 + 1) + (2 + 3))."""
+    n = x.size
+    lanes = np.zeros(4, np.float32)
+    i = 0
+    while n - i >= 16:
+        for lane in range(4):
+            v = lanes[lane]
+            for block in range(3, -1, -1):
+                v = x[i + 4 * block + lane] * y[i + 4 * block + lane] + v
+            lanes[lane] = v
+        i += 16
+    while i < n:
+        for lane in range(min(4, n - i)):
+            lanes[lane] = x[i + lane] * y[i + lane] + lanes[lane]
+        i += 4
+    return (lanes[0] + lanes[1]) + (lanes[2] + lanes[3])
+
+
+@njit(cache=True)
+def window_moments(windows, rows, increment, e_mm, pixel_area, detection_threshold, n,
+                   previous):
+    """image_processing.process_windows: (G (n,), detected (n,), centroid_mm (n, 2),
+    displacement_mm (n, 2)) from the (L, K) windows of elements `rows`; previous:
+    the previous centroids (n, 2), or (0, 2) for none."""
+    G = np.zeros(n)
+    detected = np.zeros(n, np.bool_)
+    centroid = np.full((n, 2), np.nan)
+    dg = np.empty(windows.shape[1], np.float32)
+    for i in range(rows.size):
+        e = rows[i]
+        for p in range(dg.size):
+            dg[p] = increment[windows[i, p]]
+        grey = np.float64(_pairwise_sum(dg))
+        G_e = grey * pixel_area[e]
+        if G_e >= detection_threshold:
+            G[e] = G_e
+            detected[e] = True
+            centroid[e, 0] = np.float64(_einsum_dot(dg, e_mm[0, e])) / grey
+            centroid[e, 1] = np.float64(_einsum_dot(dg, e_mm[1, e])) / grey
+    displacement = np.zeros((n, 2))
+    if previous.shape[0]:
+        for e in range(n):
+            for axis in range(2):
+                d = centroid[e, axis] - previous[e, axis]
+                displacement[e, axis] = 0.0 if d != d else d
+    return G, detected, centroid, displacement
+
+
+@njit(cache=True)
+def _row_curve(shifted, slope, intercept, offset, first, last, x):
+    """calibration.RowCurves at x on the curve with this offset and segment range."""
+    v = x + offset
+    lo, hi = 0, shifted.size  # searchsorted (left): first entry >= v
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if shifted[mid] < v:
+            lo = mid + 1
+        else:
+            hi = mid
+    if v != v:  # NaN sorts last
+        lo = shifted.size
+    j = min(max(lo - 1, first), last)
+    return slope[j] * x + intercept[j]
+
+
+@njit(cache=True)
+def calibrated_forces(G, centroid, g_shifted, g_slope, g_intercept, g_offset, g_first,
+                      g_last, f_shifted, f_slope, f_intercept, f_offset, f_first, f_last):
+    """Calibration.forces: (N, 3) (F_x, F_y, F_z) from G (N,) and centroid (N, 2),
+    from the RowCurves arrays of g (N curves) and f (2N: x_G rows, then y_G)."""
+    n = G.size
+    forces = np.zeros((n, 3))
+    for e in range(n):
+        if not G[e] > 0.0:
+            continue
+        for axis in range(2):
+            row = e + axis * n
+            force = _row_curve(f_shifted, f_slope, f_intercept, f_offset[row],
+                               f_first[row], f_last[row], centroid[e, axis])
+            forces[e, axis] = 0.0 if force != force else force
+        forces[e, 2] = _row_curve(g_shifted, g_slope, g_intercept, g_offset[e],
+                                  g_first[e], g_last[e], G[e])
+    return forces
