@@ -36,6 +36,23 @@ def random_loads(rng, n):
 
 
 @pytest.mark.parametrize("case", range(len(CASES)))
+def test_spot_laws_compiled_is_numpy(case):
+    layout, optics = CASES[case]
+    geometry = camera_geometry(layout, optics)
+    rng = np.random.default_rng(20 + case)
+    for _ in range(200):
+        loads = random_loads(rng, layout.n_elements)
+        load = loads[loads[:, 2] > 0.0]
+        if not load.size:
+            continue
+        compiled = spot_laws(optics, geometry, load)
+        reference = spot_laws(optics, geometry, load, compiled=False)
+        for a, b in zip(compiled, reference):
+            np.testing.assert_array_equal(a, b)
+            assert np.asarray(a).dtype == np.asarray(b).dtype
+
+
+@pytest.mark.parametrize("case", range(len(CASES)))
 def test_render_windows_is_render_spots(case):
     layout, optics = CASES[case]
     geometry = camera_geometry(layout, optics)

@@ -15,6 +15,28 @@ from numba import njit
 
 
 @njit(cache=True)
+def spot_arithmetic(normal, brightening, shearing, tip2, collapse_span, collapse_force,
+                    brightness, u_max, reach_margin, radius_step, last_step):
+    """optics.spot_laws around its transcendental functions: brightening =
+    expm1(-F_z / F_b), shearing = tanh(F_t / F_s) (numpy's). Returns float32
+    radius, peak, u_mm and the pixels_within step of the widest reach."""
+    n = normal.size
+    radius = np.empty(n, np.float32)
+    peak = np.empty(n, np.float32)
+    u_mm = np.empty((n, 2), np.float32)
+    widest = np.float32(-np.inf)
+    for i in range(n):
+        radius[i] = np.float32(np.sqrt(tip2 + collapse_span * normal[i]
+                                       / (normal[i] + collapse_force)))
+        peak[i] = np.float32(brightness * -brightening[i])
+        u_mm[i, 0] = np.float32(u_max * shearing[i, 0])
+        u_mm[i, 1] = np.float32(u_max * shearing[i, 1])
+        reach = (radius[i] + reach_margin) + np.hypot(u_mm[i, 0], u_mm[i, 1])
+        widest = max(widest, reach)
+    return radius, peak, u_mm, min(int(np.ceil(widest / radius_step)), last_step)
+
+
+@njit(cache=True)
 def render_windows(rows, k, width, radius, peak, u_mm, e_mm, flat_index, n_pixels,
                    draw, draw_start, offset, plain_offset, edge_table, c, c0,
                    second_edge, clip, background):

@@ -53,6 +53,7 @@ from scipy import special
 
 from tactile_drake.sensor.camera import SPOT_REACH_EDGES, OpticsParams, camera_geometry
 from tactile_drake.sensor.dome import DomeLayout
+from tactile_drake.sensor.kernels import spot_arithmetic
 
 
 def spot_radius_mm(normal_N, optics: OpticsParams):
@@ -174,18 +175,27 @@ def read_noise_draws(rng, n, start=0):
     return words.view(np.uint16)[start - 4 * skipped:n - 4 * skipped]
 
 
-def spot_laws(optics: OpticsParams, geometry, load):
+def spot_laws(optics: OpticsParams, geometry, load, compiled=True):
     """The three laws for the (L, 3) positive loads `load`, in one pass (this runs per
     sample): float32 (L,) radius [mm], (L,) peak brightness, (L, 2) shift u [mm], and
-    k, how many of each window's first pixels the widest spot can reach."""
+    k, how many of each window's first pixels the widest spot can reach.
+    `compiled`: the arithmetic around tanh and expm1 in kernels.spot_arithmetic (the
+    same numbers), else numpy."""
     normal = load[:, 2]
+    brightening = np.expm1(normal * (-1.0 / optics.contact_force_N))
+    shearing = np.tanh(load[:, :2] * (1.0 / optics.shear_force_scale_N))
     tip2 = optics.spot_tip_radius_mm ** 2
+    if compiled:
+        radius, peak, u_mm, step = spot_arithmetic(
+            normal, brightening, shearing, tip2, optics.spot_radius_max_mm ** 2 - tip2,
+            optics.collapse_force_N, optics.spot_brightness, optics.shear_u_max_mm,
+            np.float32(SPOT_REACH_EDGES * optics.spot_edge_mm),
+            np.float32(geometry.radius_step_mm), geometry.pixels_within.size - 1)
+        return radius, peak, u_mm, int(geometry.pixels_within[step])
     radius = np.sqrt(tip2 + (optics.spot_radius_max_mm ** 2 - tip2) * normal
                      / (normal + optics.collapse_force_N)).astype(np.float32)
-    peak = (optics.spot_brightness * -np.expm1(normal * (-1.0 / optics.contact_force_N))
-            ).astype(np.float32)
-    u_mm = (optics.shear_u_max_mm * np.tanh(load[:, :2] * (
-        1.0 / optics.shear_force_scale_N))).astype(np.float32)
+    peak = (optics.spot_brightness * -brightening).astype(np.float32)
+    u_mm = (optics.shear_u_max_mm * shearing).astype(np.float32)
     # Pixels are sorted by radius: beyond the largest reach every window stays
     # background (the spot is exactly 0 there), so skip them.
     reach = optics.spot_reach_mm(radius) + np.hypot(u_mm[:, 0], u_mm[:, 1])
