@@ -12,7 +12,7 @@ from tactile_drake.sensor.calibration import load_default_calibration, run_calib
 from tactile_drake.sensor.contact_sampling import sample_contacts
 from tactile_drake.sensor.element_loads import element_loads
 from tactile_drake.sensor.image_processing import process_image, process_windows
-from tactile_drake.sensor.kernels import _pairwise_sum, render_windows
+from tactile_drake.sensor.kernels import _pairwise_sum, nearest_elements, render_windows
 from tactile_drake.sensor.optics import render_image
 from tactile_drake.sensor.optics import (edge_lookup, lit_pixels_clip, noise_tables,
                                          read_noise_draws, render_spots, spot_laws)
@@ -171,6 +171,20 @@ def test_element_loads_compiled_is_numpy(layout):
         assert compiled.keys() == reference.keys()
         for key, value in reference.items():
             np.testing.assert_array_equal(compiled[key], value, err_msg=key)
+
+
+@pytest.mark.parametrize("layout", [DomeLayout(), dense_layout(164)])
+def test_nearest_elements_is_assign_to_elements_or_defers(layout):
+    rng = np.random.default_rng(8)
+    p_SQ = random_patch(rng, 2000)[0][4:]  # not So
+    owner, settled = nearest_elements(p_SQ, layout.cos_cap, layout.u_SE)
+    assert settled
+    np.testing.assert_array_equal(owner, layout.assign_to_elements(p_SQ))
+    # Midway between two elements (a tie up to rounding), or at So: numpy decides.
+    midway = layout.u_SE[1] + layout.u_SE[2]
+    for point in (midway, np.zeros(3)):
+        assert not nearest_elements(np.vstack([p_SQ[:5], point]), layout.cos_cap,
+                                    layout.u_SE)[1]
 
 
 class FakeField:

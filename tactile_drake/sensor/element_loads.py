@@ -34,7 +34,7 @@ from __future__ import annotations
 import numpy as np
 
 from tactile_drake.sensor.dome import DomeLayout
-from tactile_drake.sensor.kernels import element_forces, patch_moments, unit_directions
+from tactile_drake.sensor.kernels import element_forces, nearest_elements, patch_moments
 from tactile_drake.sensor.vectors import cross
 
 
@@ -117,12 +117,13 @@ def element_loads(layout: DomeLayout, p_SQ, pressure_Pa, area_m2, n_S, f_S,
 
 
 def _element_loads_compiled(layout, p_SQ, pA, n_S, f_S, m_S_So):
-    """element_loads' model in kernels; the matrix products stay in numpy (BLAS rounds
-    them its own way)."""
-    u, outside = unit_directions(p_SQ, layout.cos_cap)
-    owner = np.argmax(u @ layout.u_SE.T, axis=1)
-    f_pressure, r, n_bar, a, torsion, _ = patch_moments(p_SQ, pA, n_S, owner, outside,
-                                                        layout.z_SE, f_S, m_S_So)
+    """element_loads' model in kernels; r @ n_bar stays in numpy (BLAS rounds it its
+    own way)."""
+    owner, settled = nearest_elements(p_SQ, layout.cos_cap, layout.u_SE)
+    if not settled:
+        owner = layout.assign_to_elements(p_SQ)
+    f_pressure, r, n_bar, a, torsion, _ = patch_moments(p_SQ, pA, n_S, owner, layout.z_SE,
+                                                        f_S, m_S_So)
     loads_E, f_S_elements, f_S_unsensed, torsion_Nm = element_forces(
         pA, owner, f_pressure, r, r @ n_bar, n_bar, a, torsion, layout.R_S_E)
     return {"loads_E": loads_E, "f_S_elements": f_S_elements,

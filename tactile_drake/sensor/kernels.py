@@ -188,36 +188,49 @@ def triangle_samples(A_rows, a, B_rows, b, C, bary, sign):
     return p_W[:m], pressure[:m], area[:m], n_W[:m]
 
 
+# Bound on how far two roundings of a 3-term dot product of unit vectors lie apart
+# (each is within 3 eps of the exact value): a larger lead picks the same element.
+_DOT_LEAD = 1e-14
+
+
 @njit(cache=True)
-def unit_directions(p_SQ, cos_cap):
-    """DomeLayout.assign_to_elements up to its matrix product: each point's unit
-    direction u (M, 3) and whether it lies outside the cap (or at So)."""
-    M = p_SQ.shape[0]
-    u = np.empty((M, 3))
-    outside = np.empty(M, np.bool_)
+def nearest_elements(p_SQ, cos_cap, u_SE):
+    """DomeLayout.assign_to_elements: (owner (M,), settled). Each point's direction u
+    is dotted with every element's; the nearest is the largest dot, as numpy's
+    argmax of u @ u_SE.T finds it whenever it leads the runner-up by more than
+    _DOT_LEAD (BLAS rounds the products its own way). settled is False when some
+    point's lead is smaller (or it sits at So): then recompute with numpy."""
+    M, n = p_SQ.shape[0], u_SE.shape[0]
+    owner = np.empty(M, np.int64)
     for i in range(M):
         x, y, z = p_SQ[i, 0], p_SQ[i, 1], p_SQ[i, 2]
         norm = np.sqrt((x * x + y * y) + z * z)
         if norm == 0.0:
-            u[i, 0], u[i, 1], u[i, 2] = x, y, z
-            outside[i] = True
-        else:
-            u[i, 0], u[i, 1], u[i, 2] = x / norm, y / norm, z / norm
-            outside[i] = u[i, 2] < cos_cap
-    return u, outside
+            return owner, False
+        x, y, z = x / norm, y / norm, z / norm
+        best, runner_up, index = -np.inf, -np.inf, 0
+        for e in range(n):
+            dot = (x * u_SE[e, 0] + y * u_SE[e, 1]) + z * u_SE[e, 2]
+            if dot > best:
+                best, runner_up, index = dot, best, e
+            elif dot > runner_up:
+                runner_up = dot
+        if not best - runner_up > _DOT_LEAD:
+            return owner, False
+        owner[i] = -1 if z < cos_cap else index
+    return owner, True
 
 
 @njit(cache=True)
-def patch_moments(p_SQ, pA, n_S, owner, outside, z_SE, f_S, m_S_So):
+def patch_moments(p_SQ, pA, n_S, owner, z_SE, f_S, m_S_So):
     """element_loads up to r @ n_bar: (f_pressure (M, 3), r (M, 3), n_bar, a,
-    torsion, total), owner set to -1 outside the cap (in place)."""
+    torsion, total); owner: assign_to_elements'."""
     M = p_SQ.shape[0]
     total = _pairwise_sum(pA)
     f_pressure = np.empty((M, 3))
     c, n_bar, f_lumped = np.zeros(3), np.zeros(3), np.zeros(3)
     for i in range(M):
-        if outside[i]:
-            owner[i] = -1
+        if owner[i] < 0:
             z = n_S[i]
         else:
             z = z_SE[owner[i]]
