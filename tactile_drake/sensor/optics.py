@@ -94,6 +94,7 @@ _EDGE_TABLE[0] = 0.0
 _EDGE_TABLE[-1] = 1.0
 
 
+@functools.lru_cache(maxsize=8)
 def edge_lookup(optics: OpticsParams):
     """(table, c, c0): the edge table, entry (rho - d) c + c0 (float32) for t = (rho - d) / s."""
     return (_EDGE_TABLE, np.float32(1.0 / (optics.spot_edge_mm * _EDGE_STEP)),
