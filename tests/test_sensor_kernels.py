@@ -78,7 +78,7 @@ def test_render_windows_is_render_spots(case):
             loaded, k, geometry.flat_index.shape[1], radius, peak, u_mm, geometry.e_mm,
             geometry.flat_index, size * size, draw, start, offset,
             np.float32(optics.background_level + 0.5), table, c, c0,
-            bool(radius.min() < SPOT_REACH_EDGES * optics.spot_edge_mm),
+            np.float32(SPOT_REACH_EDGES * optics.spot_edge_mm),
             lit_pixels_clip(optics), np.uint8(optics.background_level))
         np.testing.assert_array_equal(windows, expected)
 

@@ -37,9 +37,18 @@ def spot_arithmetic(normal, brightening, shearing, tip2, collapse_span, collapse
 
 
 @njit(cache=True)
+def draw_span(flat_span, rows):
+    """(first, last) flat pixel index over the windows of elements `rows`."""
+    first, last = flat_span[rows[0], 0], flat_span[rows[0], 1]
+    for e in rows[1:]:
+        first, last = min(first, flat_span[e, 0]), max(last, flat_span[e, 1])
+    return first, last
+
+
+@njit(cache=True)
 def render_windows(rows, k, width, radius, peak, u_mm, e_mm, flat_index, n_pixels,
                    draw, draw_start, offset, plain_offset, edge_table, c, c0,
-                   second_edge, clip, background):
+                   edge_reach, clip, background):
     """optics.render_spots + measurement's window assembly: (L, width) uint8 grey
     values of the windows of elements `rows`, their first k pixels rendered, the
     rest and the padding (flat index >= n_pixels) at `background`.
@@ -47,10 +56,13 @@ def render_windows(rows, k, width, radius, peak, u_mm, e_mm, flat_index, n_pixel
     radius, peak, u_mm: optics.spot_laws of the rows' loads; e_mm, flat_index: the
     CameraGeometry's; draw (from flat pixel draw_start) and offset: the read noise
     and its table, or draw of size 0 for no noise, then plain_offset is added
-    instead; edge_table, c, c0, second_edge: spot_intensity's table and constants
-    (float32) and whether the second edge term counts; clip: whether lit pixels
-    may leave [0, 255]."""
+    instead; edge_table, c, c0: spot_intensity's table and constants (float32),
+    edge_reach (float32): the radius below which its second edge term counts (for
+    every spot, as there); clip: whether lit pixels may leave [0, 255]."""
     windows = np.full((rows.size, width), background, np.uint8)
+    second_edge = False
+    for i in range(rows.size):
+        second_edge |= radius[i] < edge_reach
     last_entry = edge_table.size - 1
     last_draw = draw.size - 1
     minus_c = -c

@@ -9,7 +9,7 @@ from tactile_drake.sensor.camera import SPOT_REACH_EDGES, OpticsParams, camera_g
 from tactile_drake.sensor.dome import DomeLayout
 from tactile_drake.sensor.image_processing import (noise_stays_dark, process_image,
                                                    process_windows)
-from tactile_drake.sensor.kernels import render_windows
+from tactile_drake.sensor.kernels import draw_span, render_windows
 from tactile_drake.sensor.optics import (edge_lookup, lit_pixels_clip, noise_tables,
                                          read_noise_draws, render_image, spot_laws)
 
@@ -76,25 +76,21 @@ def _measure_loaded_windows(layout, optics, true_loads_E, loaded, previous_centr
     `loaded` alone (valid when noise_stays_dark: every other pixel reads dg = 0)."""
     geometry = camera_geometry(layout, optics)
     size = optics.image_size_px
-    draw, start = None, 0
+    draw, start = np.zeros(0, np.uint16), 0
     if optics.read_noise_sigma > 0.0:
         # Only the draws from the loaded windows' first pixel to their last.
-        span = np.take(geometry.flat_span, loaded, axis=0)
-        start = int(span[:, 0].min())
-        draw = read_noise_draws(rng, int(span[:, 1].max()) + 1, start)
-    loads = np.asarray(true_loads_E, dtype=float)
-    radius, peak, u_mm, k = spot_laws(optics, geometry, loads[loaded])
+        start, last = draw_span(geometry.flat_span, loaded)
+        draw = read_noise_draws(rng, last + 1, start)
+    radius, peak, u_mm, k = spot_laws(optics, geometry,
+                                      np.asarray(true_loads_E, dtype=float)[loaded])
     table, c, c0 = edge_lookup(optics)
-    if draw is None:
-        offset, draw = np.zeros(1, np.float32), np.zeros(0, np.uint16)
-    else:
-        offset = noise_tables(optics)[0]
+    offset = noise_tables(optics)[0] if draw.size else np.zeros(1, np.float32)
     # render_spots' arithmetic on the loaded windows alone; unrendered pixels and the
     # padding read as background (dg = 0), like the image's.
     windows = render_windows(
         loaded, k, geometry.flat_index.shape[1], radius, peak, u_mm, geometry.e_mm,
         geometry.flat_index, size * size, draw, start, offset,
         np.float32(optics.background_level + 0.5), table, c, c0,
-        bool(radius.min() < SPOT_REACH_EDGES * optics.spot_edge_mm), lit_pixels_clip(optics),
+        np.float32(SPOT_REACH_EDGES * optics.spot_edge_mm), lit_pixels_clip(optics),
         np.uint8(optics.background_level))
     return process_windows(windows, loaded, layout, optics, previous_centroids_mm)
