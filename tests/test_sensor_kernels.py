@@ -177,14 +177,14 @@ def test_element_loads_compiled_is_numpy(layout):
 def test_nearest_elements_is_assign_to_elements_or_defers(layout):
     rng = np.random.default_rng(8)
     p_SQ = random_patch(rng, 2000)[0][4:]  # not So
-    owner, settled = nearest_elements(p_SQ, layout.cos_cap, layout.u_SE)
+    owner, settled = nearest_elements(p_SQ, layout.cos_cap, layout.u_SE_T)
     assert settled
     np.testing.assert_array_equal(owner, layout.assign_to_elements(p_SQ))
     # Midway between two elements (a tie up to rounding), or at So: numpy decides.
     midway = layout.u_SE[1] + layout.u_SE[2]
     for point in (midway, np.zeros(3)):
         assert not nearest_elements(np.vstack([p_SQ[:5], point]), layout.cos_cap,
-                                    layout.u_SE)[1]
+                                    layout.u_SE_T)[1]
 
 
 class FakeField:

@@ -72,7 +72,8 @@ class DomeLayout:
     elements' outward normals (R_S_E[:, :, 2]),
     ring_index (N,), cap_polar_rad: polar angle beyond which the dome is not
     sensed (last ring + half the last ring spacing); assign_to_elements' constants
-    u_SE (N, 3) the centres' unit directions and cos_cap.
+    u_SE (N, 3) the centres' unit directions (u_SE_T: transposed, contiguous) and
+    cos_cap.
     """
 
     radius_m: float = 0.010
@@ -118,6 +119,9 @@ class DomeLayout:
         u_SE_unit = self.p_SE / self.radius_m
         u_SE_unit.setflags(write=False)
         object.__setattr__(self, "u_SE", u_SE_unit)
+        u_SE_T = np.ascontiguousarray(u_SE_unit.T)
+        u_SE_T.setflags(write=False)
+        object.__setattr__(self, "u_SE_T", u_SE_T)
         object.__setattr__(self, "cos_cap", np.cos(self.cap_polar_rad))
         z_SE = np.ascontiguousarray(self.R_S_E[:, :, 2])
         z_SE.setflags(write=False)

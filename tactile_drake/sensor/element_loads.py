@@ -119,7 +119,7 @@ def element_loads(layout: DomeLayout, p_SQ, pressure_Pa, area_m2, n_S, f_S,
 def _element_loads_compiled(layout, p_SQ, pA, n_S, f_S, m_S_So):
     """element_loads' model in kernels; r @ n_bar stays in numpy (BLAS rounds it its
     own way)."""
-    owner, settled = nearest_elements(p_SQ, layout.cos_cap, layout.u_SE)
+    owner, settled = nearest_elements(p_SQ, layout.cos_cap, layout.u_SE_T)
     if not settled:
         owner = layout.assign_to_elements(p_SQ)
     f_pressure, r, n_bar, a, torsion, _ = patch_moments(p_SQ, pA, n_S, owner, layout.z_SE,

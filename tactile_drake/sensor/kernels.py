@@ -206,27 +206,32 @@ _DOT_LEAD = 1e-14
 
 
 @njit(cache=True)
-def nearest_elements(p_SQ, cos_cap, u_SE):
+def nearest_elements(p_SQ, cos_cap, u_SE_T):
     """DomeLayout.assign_to_elements: (owner (M,), settled). Each point's direction u
-    is dotted with every element's; the nearest is the largest dot, as numpy's
-    argmax of u @ u_SE.T finds it whenever it leads the runner-up by more than
-    _DOT_LEAD (BLAS rounds the products its own way). settled is False when some
-    point's lead is smaller (or it sits at So): then recompute with numpy."""
-    M, n = p_SQ.shape[0], u_SE.shape[0]
+    is dotted with every element's (u_SE_T: their directions as columns); the
+    nearest is the largest dot, as numpy's argmax of u @ u_SE.T finds it whenever it
+    leads the runner-up by more than _DOT_LEAD (BLAS rounds the products its own
+    way). settled is False when some point's lead is smaller (or it sits at So):
+    then recompute with numpy."""
+    M, n = p_SQ.shape[0], u_SE_T.shape[1]
     owner = np.empty(M, np.int64)
+    dot = np.empty(n)
+    u_x, u_y, u_z = u_SE_T[0], u_SE_T[1], u_SE_T[2]
     for i in range(M):
         x, y, z = p_SQ[i, 0], p_SQ[i, 1], p_SQ[i, 2]
         norm = np.sqrt((x * x + y * y) + z * z)
         if norm == 0.0:
             return owner, False
         x, y, z = x / norm, y / norm, z / norm
-        best, runner_up, index = -np.inf, -np.inf, 0
-        for e in range(n):
-            dot = (x * u_SE[e, 0] + y * u_SE[e, 1]) + z * u_SE[e, 2]
-            if dot > best:
-                best, runner_up, index = dot, best, e
-            elif dot > runner_up:
-                runner_up = dot
+        for e in range(n):  # a loop of its own, so that it vectorises
+            dot[e] = (x * u_x[e] + y * u_y[e]) + z * u_z[e]
+        best, runner_up, index = dot[0], -np.inf, 0
+        for e in range(1, n):
+            if dot[e] > runner_up:
+                if dot[e] > best:
+                    best, runner_up, index = dot[e], best, e
+                else:
+                    runner_up = dot[e]
         if not best - runner_up > _DOT_LEAD:
             return owner, False
         owner[i] = -1 if z < cos_cap else index
