@@ -241,42 +241,47 @@ def nearest_elements(p_SQ, cos_cap, u_SE_T):
 @njit(cache=True)
 def patch_moments(p_SQ, pA, n_S, owner, z_SE, f_S, m_S_So):
     """element_loads up to r @ n_bar: (f_pressure (M, 3), r (M, 3), n_bar, a,
-    torsion, total); owner: assign_to_elements'."""
+    torsion, total); owner: assign_to_elements'. (Scalar code: numba's row views
+    cost more than the arithmetic here.)"""
     M = p_SQ.shape[0]
     total = _pairwise_sum(pA)
     f_pressure = np.empty((M, 3))
-    c, n_bar, f_lumped = np.zeros(3), np.zeros(3), np.zeros(3)
+    c0 = c1 = c2 = n0 = n1 = n2 = g0 = g1 = g2 = 0.0
     for i in range(M):
-        if owner[i] < 0:
-            z = n_S[i]
+        e, w = owner[i], pA[i]
+        if e < 0:  # outside the cap: along the sample's own normal
+            z0, z1, z2 = n_S[i, 0], n_S[i, 1], n_S[i, 2]
         else:
-            z = z_SE[owner[i]]
-        for col in range(3):
-            f_pressure[i, col] = -pA[i] * z[col]
-            c[col] += pA[i] * p_SQ[i, col]
-            n_bar[col] += pA[i] * n_S[i, col]
-            f_lumped[col] += f_pressure[i, col]
-    for col in range(3):
-        c[col] /= total
-    n_bar /= np.sqrt((n_bar[0] * n_bar[0] + n_bar[1] * n_bar[1]) + n_bar[2] * n_bar[2])
+            z0, z1, z2 = z_SE[e, 0], z_SE[e, 1], z_SE[e, 2]
+        f0, f1, f2 = -w * z0, -w * z1, -w * z2
+        f_pressure[i, 0], f_pressure[i, 1], f_pressure[i, 2] = f0, f1, f2
+        c0 += w * p_SQ[i, 0]
+        c1 += w * p_SQ[i, 1]
+        c2 += w * p_SQ[i, 2]
+        n0 += w * n_S[i, 0]
+        n1 += w * n_S[i, 1]
+        n2 += w * n_S[i, 2]
+        g0 += f0
+        g1 += f1
+        g2 += f2
+    c0, c1, c2 = c0 / total, c1 / total, c2 / total
+    norm = np.sqrt((n0 * n0 + n1 * n1) + n2 * n2)
+    n0, n1, n2 = n0 / norm, n1 / norm, n2 / norm
     r = np.empty((M, 3))
-    m_lumped = np.zeros(3)
+    h0 = h1 = h2 = 0.0
     for i in range(M):
-        r0, r1, r2 = p_SQ[i, 0] - c[0], p_SQ[i, 1] - c[1], p_SQ[i, 2] - c[2]
+        r0, r1, r2 = p_SQ[i, 0] - c0, p_SQ[i, 1] - c1, p_SQ[i, 2] - c2
         r[i, 0], r[i, 1], r[i, 2] = r0, r1, r2
         f0, f1, f2 = f_pressure[i, 0], f_pressure[i, 1], f_pressure[i, 2]
-        m_lumped[0] += r1 * f2 - r2 * f1
-        m_lumped[1] += r2 * f0 - r0 * f2
-        m_lumped[2] += r0 * f1 - r1 * f0
-    a = np.empty(3)
-    for col in range(3):
-        a[col] = (f_S[col] - f_lumped[col]) / total
-    m_c = np.array([m_S_So[0] - (c[1] * f_S[2] - c[2] * f_S[1]),
-                    m_S_So[1] - (c[2] * f_S[0] - c[0] * f_S[2]),
-                    m_S_So[2] - (c[0] * f_S[1] - c[1] * f_S[0])])
-    torsion = ((n_bar[0] * (m_c[0] - m_lumped[0]) + n_bar[1] * (m_c[1] - m_lumped[1]))
-               + n_bar[2] * (m_c[2] - m_lumped[2]))
-    return f_pressure, r, n_bar, a, torsion, total
+        h0 += r1 * f2 - r2 * f1
+        h1 += r2 * f0 - r0 * f2
+        h2 += r0 * f1 - r1 * f0
+    a = np.array([(f_S[0] - g0) / total, (f_S[1] - g1) / total, (f_S[2] - g2) / total])
+    m0 = m_S_So[0] - (c1 * f_S[2] - c2 * f_S[1])
+    m1 = m_S_So[1] - (c2 * f_S[0] - c0 * f_S[2])
+    m2 = m_S_So[2] - (c0 * f_S[1] - c1 * f_S[0])
+    torsion = (n0 * (m0 - h0) + n1 * (m1 - h1)) + n2 * (m2 - h2)
+    return f_pressure, r, np.array([n0, n1, n2]), a, torsion, total
 
 
 @njit(cache=True)
@@ -284,34 +289,33 @@ def element_forces(pA, owner, f_pressure, r, r_along, n_bar, a, torsion, R_S_E):
     """element_loads from r_along = r @ n_bar on: (loads_E (N, 3), f_S_elements
     (N, 3), f_S_unsensed (3,), k * polar moment)."""
     M, n = pA.shape[0], R_S_E.shape[0]
+    b0, b1, b2 = n_bar[0], n_bar[1], n_bar[2]
     weighted = np.empty(M)
     for i in range(M):
-        p0 = r[i, 0] - r_along[i] * n_bar[0]
-        p1 = r[i, 1] - r_along[i] * n_bar[1]
-        p2 = r[i, 2] - r_along[i] * n_bar[2]
+        p0 = r[i, 0] - r_along[i] * b0
+        p1 = r[i, 1] - r_along[i] * b1
+        p2 = r[i, 2] - r_along[i] * b2
         weighted[i] = pA[i] * ((p0 * p0 + p1 * p1) + p2 * p2)
     polar_moment = _pairwise_sum(weighted)
     k = torsion / polar_moment if polar_moment > 0.0 else 0.0
-    f_elements = np.zeros((n, 3))
-    f_unsensed = np.zeros(3)
+    a0, a1, a2 = a[0], a[1], a[2]
+    # Per-element sums in sample order (bincount's), the unsensed last row.
+    f_sums = np.zeros((n + 1, 3))
     for i in range(M):
         r0, r1, r2 = r[i, 0], r[i, 1], r[i, 2]
-        t0 = a[0] + k * (n_bar[1] * r2 - n_bar[2] * r1)
-        t1 = a[1] + k * (n_bar[2] * r0 - n_bar[0] * r2)
-        t2 = a[2] + k * (n_bar[0] * r1 - n_bar[1] * r0)
-        e = owner[i]
-        target = f_elements[e] if e >= 0 else f_unsensed
-        target[0] += f_pressure[i, 0] + pA[i] * t0
-        target[1] += f_pressure[i, 1] + pA[i] * t1
-        target[2] += f_pressure[i, 2] + pA[i] * t2
+        e = owner[i] if owner[i] >= 0 else n
+        w = pA[i]
+        f_sums[e, 0] += f_pressure[i, 0] + w * (a0 + k * (b1 * r2 - b2 * r1))
+        f_sums[e, 1] += f_pressure[i, 1] + w * (a1 + k * (b2 * r0 - b0 * r2))
+        f_sums[e, 2] += f_pressure[i, 2] + w * (a2 + k * (b0 * r1 - b1 * r0))
     loads_E = np.empty((n, 3))
     for e in range(n):
         for col in range(3):
-            loads_E[e, col] = ((R_S_E[e, 0, col] * f_elements[e, 0]
-                                + R_S_E[e, 1, col] * f_elements[e, 1])
-                               + R_S_E[e, 2, col] * f_elements[e, 2])
+            loads_E[e, col] = ((R_S_E[e, 0, col] * f_sums[e, 0]
+                                + R_S_E[e, 1, col] * f_sums[e, 1])
+                               + R_S_E[e, 2, col] * f_sums[e, 2])
         loads_E[e, 2] = -loads_E[e, 2]
-    return loads_E, f_elements, f_unsensed, k * polar_moment
+    return loads_E, f_sums[:n].copy(), f_sums[n].copy(), k * polar_moment
 
 
 @njit(cache=True)
