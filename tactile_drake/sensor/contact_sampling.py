@@ -157,7 +157,7 @@ def _surface_samples_compiled(surface, sign, bary):
     if surface.is_triangle():
         A, B, C = _surface_triangles(surface)
         rows = np.arange(len(A))
-        return triangle_samples(A, rows, B, rows, C, bary, sign)
+        return triangle_samples(A, rows, B, rows, C, rows, bary, sign)
     mesh = surface.poly_mesh_W()
     ring, successor, face, _, sizes = fan_indices(tuple(mesh.face_data()))
     return fan_samples(_vertex_table(mesh, surface.poly_e_MN()), ring, successor, face,

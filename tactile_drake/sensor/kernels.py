@@ -162,26 +162,27 @@ def fan_samples(table, ring, successor, face, sizes, bary, sign):
     for f in range(n_faces):
         for col in range(4):
             centre[f, col] /= sizes[f, 0]
-    C = np.empty((ring.size, 4))
-    for t in range(ring.size):
-        C[t] = centre[face[t]]
-    return triangle_samples(table, ring, table, successor, C, bary, sign)
+    return triangle_samples(table, ring, table, successor, centre, face, bary, sign)
 
 
 @njit(cache=True)
-def triangle_samples(A_rows, a, B_rows, b, C, bary, sign):
-    """The samples of the triangles (A_rows[a[t]], B_rows[b[t]], C[t]) (position in W,
-    pressure), as fan_samples returns them; degenerate triangles are skipped."""
-    T, k = C.shape[0], bary.shape[0]
+def triangle_samples(A_rows, a, B_rows, b, C_rows, c, bary, sign):
+    """The samples of the triangles (A_rows[a[t]], B_rows[b[t]], C_rows[c[t]])
+    (position in W, pressure), as fan_samples returns them; degenerate triangles
+    are skipped."""
+    T, k = a.size, bary.shape[0]
     p_W = np.empty((T * k, 3))
     pressure = np.empty(T * k)
     area = np.empty(T * k)
     n_W = np.empty((T * k, 3))
     m = 0
     for t in range(T):
-        A, B, Ct = A_rows[a[t]], B_rows[b[t]], C[t]
-        u0, u1, u2 = B[0] - A[0], B[1] - A[1], B[2] - A[2]
-        v0, v1, v2 = Ct[0] - A[0], Ct[1] - A[1], Ct[2] - A[2]
+        i, j, l = a[t], b[t], c[t]
+        A0, A1, A2, A3 = A_rows[i, 0], A_rows[i, 1], A_rows[i, 2], A_rows[i, 3]
+        B0, B1, B2, B3 = B_rows[j, 0], B_rows[j, 1], B_rows[j, 2], B_rows[j, 3]
+        C0, C1, C2, C3 = C_rows[l, 0], C_rows[l, 1], C_rows[l, 2], C_rows[l, 3]
+        u0, u1, u2 = B0 - A0, B1 - A1, B2 - A2
+        v0, v1, v2 = C0 - A0, C1 - A1, C2 - A2
         n0, n1, n2 = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
         tri_area = 0.5 * np.sqrt((n0 * n0 + n1 * n1) + n2 * n2)
         if not tri_area > 0:
@@ -191,9 +192,10 @@ def triangle_samples(A_rows, a, B_rows, b, C, bary, sign):
         share = tri_area / k
         for q in range(k):
             w0, w1, w2 = bary[q, 0], bary[q, 1], bary[q, 2]
-            for col in range(3):
-                p_W[m, col] = (w0 * A[col] + w1 * B[col]) + w2 * Ct[col]
-            pressure[m] = (w0 * A[3] + w2 * Ct[3]) + w1 * B[3]
+            p_W[m, 0] = (w0 * A0 + w1 * B0) + w2 * C0
+            p_W[m, 1] = (w0 * A1 + w1 * B1) + w2 * C1
+            p_W[m, 2] = (w0 * A2 + w1 * B2) + w2 * C2
+            pressure[m] = (w0 * A3 + w2 * C3) + w1 * B3
             area[m] = share
             n_W[m, 0], n_W[m, 1], n_W[m, 2] = n0, n1, n2
             m += 1
