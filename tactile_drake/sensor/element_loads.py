@@ -58,7 +58,8 @@ def element_loads(layout: DomeLayout, p_SQ, pressure_Pa, area_m2, n_S, f_S,
         "torsion_Nm": torsional moment about n_bar through c that the traction
             field carries (equals the plant's) [N m].
     With no pressure (sum pA == 0) all loads are zero. `compiled`: through the
-    kernels (patch_moments, element_forces), else numpy; the same numbers.
+    kernels (nearest_elements, patch_moments, element_forces), else numpy; the same
+    numbers.
     """
     p_SQ = np.atleast_2d(np.asarray(p_SQ, dtype=float))
     pA = np.asarray(pressure_Pa, dtype=float) * np.asarray(area_m2, dtype=float)
