@@ -1,20 +1,48 @@
 """Compiled (numba) loops for the sensor's per-sample hot path.
 
 One sample works on a few hundred contact samples and a few loaded windows, where
-numpy's per-call cost (~2 µs) dominates. Each kernel here performs the same IEEE
-operations, in the same order, as the numpy reference it replaces (named in its
-docstring; tests/test_sensor_kernels.py checks bit-identity), so the signals do
-not change. numba compiles without fastmath (no reassociation, no fused
-multiply-add), and cache=True keeps the machine code beside this file after the
-first call. Transcendental functions (tanh, expm1) stay in numpy: its SIMD
-versions need not round like libm's.
+numpy's per-call cost (~2 µs) dominates. Each kernel performs the IEEE operations,
+in the order, of the numpy code the signals were first made with (numpy's pairwise
+sum; for the window moments this numpy build's einsum lanes), so on this machine the
+signals are bit-identical to those. Another machine's numpy may order its einsum
+lanes or BLAS products differently: tests/test_sensor_kernels.py therefore checks
+the kernels against numpy references to within rounding, not bit for bit. numba
+compiles without fastmath (no reassociation, no fused multiply-add). Transcendental
+functions (tanh, expm1) stay in numpy: its SIMD versions need not round like libm's.
+
+cache=True keeps the machine code in __pycache__ beside this file (or numba's user
+cache dir, or NUMBA_CACHE_DIR) after the first call, which compiles every kernel
+once (README, sensor). Where none of those is writable the kernels compile anew in
+each process, with a warning, rather than fail at import.
 """
+
+import warnings
 
 import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+def _probe():
+    return 0
+
+
+def _cache_available():
+    """Whether numba finds somewhere to write this module's cache."""
+    try:
+        njit(cache=True)(_probe)
+    except RuntimeError as error:  # "cannot cache function ...: no locator available"
+        if "no locator" not in str(error):
+            raise
+        warnings.warn(f"{error}: the sensor kernels compile anew in each process (set "
+                      "NUMBA_CACHE_DIR to a writable directory)", RuntimeWarning)
+        return False
+    return True
+
+
+_kernel = njit(cache=_cache_available())
+
+
+@_kernel
 def spot_arithmetic(normal, brightening, shearing, tip2, collapse_span, collapse_force,
                     brightness, u_max, reach_margin, radius_step, last_step):
     """optics.spot_laws around its transcendental functions: brightening =
@@ -36,7 +64,7 @@ def spot_arithmetic(normal, brightening, shearing, tip2, collapse_span, collapse
     return radius, peak, u_mm, min(int(np.ceil(widest / radius_step)), last_step)
 
 
-@njit(cache=True)
+@_kernel
 def draw_span(flat_span, rows):
     """(first, last) flat pixel index over the windows of elements `rows`."""
     first, last = flat_span[rows[0], 0], flat_span[rows[0], 1]
@@ -45,7 +73,7 @@ def draw_span(flat_span, rows):
     return first, last
 
 
-@njit(cache=True)
+@_kernel
 def render_windows(rows, k, width, radius, peak, u_mm, e_mm, flat_index, n_pixels,
                    draw, draw_start, offset, plain_offset, edge_table, c, c0,
                    edge_reach, clip, background):
@@ -95,7 +123,7 @@ def render_windows(rows, k, width, radius, peak, u_mm, e_mm, flat_index, n_pixel
     return windows
 
 
-@njit(cache=True)
+@_kernel
 def _pairwise_block(a, lo, n):
     """numpy's pairwise sum of a block of n <= 128 entries from a[lo], in a's dtype."""
     if n < 8:
@@ -115,7 +143,7 @@ def _pairwise_block(a, lo, n):
     return total
 
 
-@njit(cache=True)
+@_kernel
 def _pairwise_sum(a):
     """numpy's pairwise summation of a contiguous float64 vector (ndarray.sum): blocks
     of up to 128 entries (8 accumulators), the halves of a longer range added.
@@ -146,7 +174,7 @@ def _pairwise_sum(a):
     return values[0]
 
 
-@njit(cache=True)
+@_kernel
 def fan_samples(table, ring, successor, face, sizes, bary, sign):
     """contact_sampling's per-surface sampling of a polygon mesh (fan_triangles, then
     the barycentric grid): (p_W (M, 3), pressure (M,), area (M,), n_W (M, 3)), the
@@ -165,7 +193,7 @@ def fan_samples(table, ring, successor, face, sizes, bary, sign):
     return triangle_samples(table, ring, table, successor, centre, face, bary, sign)
 
 
-@njit(cache=True)
+@_kernel
 def triangle_samples(A_rows, a, B_rows, b, C_rows, c, bary, sign):
     """The samples of the triangles (A_rows[a[t]], B_rows[b[t]], C_rows[c[t]])
     (position in W, pressure), as fan_samples returns them; degenerate triangles
@@ -207,7 +235,7 @@ def triangle_samples(A_rows, a, B_rows, b, C_rows, c, bary, sign):
 _DOT_LEAD = 1e-14
 
 
-@njit(cache=True)
+@_kernel
 def nearest_elements(p_SQ, cos_cap, u_SE_T):
     """DomeLayout.assign_to_elements: (owner (M,), settled). Each point's direction u
     is dotted with every element's (u_SE_T: their directions as columns); the
@@ -240,7 +268,7 @@ def nearest_elements(p_SQ, cos_cap, u_SE_T):
     return owner, True
 
 
-@njit(cache=True)
+@_kernel
 def patch_moments(p_SQ, pA, n_S, owner, z_SE, f_S, m_S_So):
     """element_loads up to r @ n_bar: (f_pressure (M, 3), r (M, 3), n_bar, a,
     torsion, total); owner: assign_to_elements'. (Scalar code: numba's row views
@@ -286,7 +314,7 @@ def patch_moments(p_SQ, pA, n_S, owner, z_SE, f_S, m_S_So):
     return f_pressure, r, np.array([n0, n1, n2]), a, torsion, total
 
 
-@njit(cache=True)
+@_kernel
 def element_forces(pA, owner, f_pressure, r, r_along, n_bar, a, torsion, R_S_E):
     """element_loads from r_along = r @ n_bar on: (loads_E (N, 3), f_S_elements
     (N, 3), f_S_unsensed (3,), k * polar moment)."""
@@ -320,7 +348,7 @@ def element_forces(pA, owner, f_pressure, r, r_along, n_bar, a, torsion, R_S_E):
     return loads_E, f_sums[:n].copy(), f_sums[n].copy(), k * polar_moment
 
 
-@njit(cache=True)
+@_kernel
 def _einsum_dot(x, y):
     """sum(x * y) of two float32 vectors as numpy.einsum takes it (this numpy's
     x86-64-v2 build: four SSE lanes, blocks of 16 products added last to first, no
@@ -342,7 +370,7 @@ def _einsum_dot(x, y):
     return (lanes[0] + lanes[1]) + (lanes[2] + lanes[3])
 
 
-@njit(cache=True)
+@_kernel
 def window_moments(windows, rows, increment, e_mm, pixel_area, detection_threshold, n,
                    previous):
     """image_processing.process_windows: (G (n,), detected (n,), centroid_mm (n, 2),
@@ -372,7 +400,7 @@ def window_moments(windows, rows, increment, e_mm, pixel_area, detection_thresho
     return G, detected, centroid, displacement
 
 
-@njit(cache=True)
+@_kernel
 def _row_curve(shifted, slope, intercept, offset, first, last, x):
     """calibration.RowCurves at x on the curve with this offset and segment range."""
     v = x + offset
@@ -389,7 +417,7 @@ def _row_curve(shifted, slope, intercept, offset, first, last, x):
     return slope[j] * x + intercept[j]
 
 
-@njit(cache=True)
+@_kernel
 def calibrated_forces(G, centroid, g_shifted, g_slope, g_intercept, g_offset, g_first,
                       g_last, f_shifted, f_slope, f_intercept, f_offset, f_first, f_last):
     """Calibration.forces: (N, 3) (F_x, F_y, F_z) from G (N,) and centroid (N, 2),
