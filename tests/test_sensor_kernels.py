@@ -1,23 +1,40 @@
-"""The compiled kernels against the numpy code they replace: bit-identical."""
+"""The compiled kernels against numpy references and independent expectations.
+
+On this machine the kernels reproduce numpy's summation order bit for bit (the
+signals do not change); another machine's numpy may order its einsum lanes or BLAS
+products otherwise, so float results are compared to within rounding: float64 ones
+to rtol 1e-12 and their summation bound (M eps of the quantity's scale, M the terms
+summed), the float32 window sums to theirs. Integer results (grey values, owners,
+the pixels a spot reaches) are exact: they come from element-wise IEEE arithmetic,
+correctly rounded on any machine, or from a documented tie rule.
+"""
 
 import dataclasses
+import math
+import warnings
 
 import numpy as np
 import pytest
-from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.math import RigidTransform
 
-from tactile_drake.sensor.camera import SPOT_REACH_EDGES, OpticsParams, camera_geometry
-from tactile_drake.sensor.dome import DomeLayout, dense_layout
-from tactile_drake.sensor.calibration import load_default_calibration, run_calibration
-from tactile_drake.sensor.contact_sampling import sample_contacts
-from tactile_drake.sensor.element_loads import element_loads
-from tactile_drake.sensor.image_processing import process_image, process_windows
-from tactile_drake.sensor.kernels import _pairwise_sum, nearest_elements, render_windows
-from tactile_drake.sensor.optics import render_image
-from tactile_drake.sensor.optics import (edge_lookup, lit_pixels_clip, noise_tables,
-                                         read_noise_draws, render_spots, spot_laws)
+from tactile_drake.sensor import kernels
 from tactile_drake.sensor.bench import scaled_optics
+from tactile_drake.sensor.calibration import load_default_calibration, run_calibration
+from tactile_drake.sensor.camera import OpticsParams, camera_geometry
+from tactile_drake.sensor.contact_sampling import (_barycentric_grid, _vertex_table,
+                                                   fan_triangles, sample_contacts)
+from tactile_drake.sensor.dome import DomeLayout, dense_layout
+from tactile_drake.sensor.element_loads import element_loads
+from tactile_drake.sensor.image_processing import (increment_table, process_image,
+                                                   process_windows)
+from tactile_drake.sensor.kernels import _pairwise_sum, nearest_elements
+from tactile_drake.sensor.optics import (NO_DRAWS, contact_brightness, lit_pixels_clip,
+                                         noise_tables, read_noise_draws, render_image,
+                                         render_windows, shear_displacement_mm,
+                                         spot_intensity, spot_laws, spot_radius_mm)
 
+EPS = np.finfo(float).eps
+EPS32 = float(np.finfo(np.float32).eps)
 OPTICS = OpticsParams()
 CASES = [(DomeLayout(), OPTICS),
          (DomeLayout(), dataclasses.replace(OPTICS, read_noise_sigma=0.0)),
@@ -36,24 +53,53 @@ def random_loads(rng, n):
 
 
 @pytest.mark.parametrize("case", range(len(CASES)))
-def test_spot_laws_compiled_is_numpy(case):
+def test_spot_laws_are_the_three_laws(case):
     layout, optics = CASES[case]
     geometry = camera_geometry(layout, optics)
     rng = np.random.default_rng(20 + case)
-    for _ in range(200):
-        loads = random_loads(rng, layout.n_elements)
-        load = loads[loads[:, 2] > 0.0]
-        if not load.size:
-            continue
-        compiled = spot_laws(optics, geometry, load)
-        reference = spot_laws(optics, geometry, load, compiled=False)
-        for a, b in zip(compiled, reference):
-            np.testing.assert_array_equal(a, b)
-            assert np.asarray(a).dtype == np.asarray(b).dtype
+    for _ in range(50):
+        load = random_loads(rng, layout.n_elements)
+        load = load[load[:, 2] > 0.0]
+        radius, peak, u_mm, k = spot_laws(optics, geometry, load)
+        assert radius.dtype == peak.dtype == u_mm.dtype == np.float32
+        # float64 laws rounded to float32: within an ulp or two of the kernel's.
+        for got, law in ((radius, spot_radius_mm(load[:, 2], optics)),
+                         (peak, contact_brightness(load[:, 2], optics)),
+                         (u_mm, shear_displacement_mm(load[:, :2], optics))):
+            np.testing.assert_allclose(got, law.astype(np.float32), rtol=2 * EPS32,
+                                       atol=2 * EPS32 * np.abs(law).max())
+        # Pixels are sorted by radius: k covers the widest spot's reach.
+        reach = optics.spot_reach_mm(radius) + np.hypot(u_mm[:, 0], u_mm[:, 1])
+        step = min(math.ceil(reach.max() / geometry.radius_step_mm),
+                   geometry.pixels_within.size - 1)
+        assert k == geometry.pixels_within[step]
+
+
+def reference_windows(layout, optics, loads, loaded, draw, start):
+    """render_windows in numpy: spot_intensity at each pixel of the first k."""
+    geometry = camera_geometry(layout, optics)
+    radius, peak, u_mm, k = spot_laws(optics, geometry, loads[loaded])
+    index = geometry.flat_index[loaded, :k]
+    e_x, e_y = geometry.e_mm[:, loaded, :k]
+    dx, dy = e_x - u_mm[:, :1], e_y - u_mm[:, 1:]
+    lit = spot_intensity(np.sqrt(dx * dx + dy * dy), radius[:, None], optics,
+                         peak[:, None])
+    if draw.size:
+        lit += noise_tables(optics)[0][draw[np.clip(index - start, 0, draw.size - 1)]]
+    else:
+        lit += np.float32(optics.background_level + 0.5)
+    if lit_pixels_clip(optics):
+        lit = np.clip(lit, np.float32(0.0), np.float32(255.0))
+    background = np.uint8(optics.background_level)
+    windows = np.full((loaded.size, geometry.flat_index.shape[1]), background, np.uint8)
+    windows[:, :k] = np.where(index < optics.image_size_px ** 2, lit.astype(np.uint8),
+                              background)
+    return windows
 
 
 @pytest.mark.parametrize("case", range(len(CASES)))
-def test_render_windows_is_render_spots(case):
+def test_render_windows_is_spot_intensity_per_pixel(case):
+    """Element-wise float32 arithmetic (no sums): the grey values agree exactly."""
     layout, optics = CASES[case]
     geometry = camera_geometry(layout, optics)
     size = optics.image_size_px
@@ -61,74 +107,90 @@ def test_render_windows_is_render_spots(case):
     for _ in range(20):
         loads = random_loads(rng, layout.n_elements)
         loaded = np.flatnonzero(loads[:, 2] > 0.0)
-        draw, start, offset = np.zeros(0, np.uint16), 0, np.zeros(1, np.float32)
+        draw, start = NO_DRAWS, 0
         if optics.read_noise_sigma > 0.0:
             start = int(rng.integers(0, geometry.flat_span[loaded, 0].min() + 1))
             draw = read_noise_draws(rng, size * size + 1, start)
-            offset = noise_tables(optics)[0]
-        _, index, grey = render_spots(layout, optics, loads, draw if draw.size else None,
-                                      start)
-        expected = np.full((loaded.size, geometry.flat_index.shape[1]),
-                           optics.background_level, dtype=np.uint8)
-        expected[:, :index.shape[1]] = np.where(index < size * size, grey,
-                                                np.uint8(optics.background_level))
-        radius, peak, u_mm, k = spot_laws(optics, geometry, loads[loaded])
-        table, c, c0 = edge_lookup(optics)
-        windows = render_windows(
-            loaded, k, geometry.flat_index.shape[1], radius, peak, u_mm, geometry.e_mm,
-            geometry.flat_index, size * size, draw, start, offset,
-            np.float32(optics.background_level + 0.5), table, c, c0,
-            np.float32(SPOT_REACH_EDGES * optics.spot_edge_mm),
-            lit_pixels_clip(optics), np.uint8(optics.background_level))
-        np.testing.assert_array_equal(windows, expected)
+        windows, _ = render_windows(layout, optics, loads, loaded, draw, start)
+        np.testing.assert_array_equal(
+            windows, reference_windows(layout, optics, loads, loaded, draw, start))
 
 
-def test_pairwise_sum_is_numpy_sum():
+def test_pairwise_sum_is_within_its_rounding_bound():
     rng = np.random.default_rng(0)
     for n in [0, 1, 7, 8, 9, 127, 128, 129, 136, 255, 256, 257, 1000, 4099]:
         a = rng.standard_normal(n) * 10.0 ** rng.uniform(-8, 8, n)
-        assert _pairwise_sum(a) == a.sum() or n == 0
-        a32 = a.astype(np.float32)
-        assert _pairwise_sum(a32) == a32.sum() or n == 0
+        for x, eps in ((a, EPS), (a.astype(np.float32), EPS32)):
+            exact = math.fsum(x.astype(float))
+            # 16 terms per accumulator, then the 8 and the halving tree.
+            bound = (19 + math.log2(max(n, 1))) * eps * np.abs(x).astype(float).sum()
+            assert abs(float(_pairwise_sum(x)) - exact) <= bound
+            assert abs(float(_pairwise_sum(x)) - float(x.sum())) <= 2 * bound
 
 
-def assert_same_dicts(compiled, reference):
-    assert compiled.keys() == reference.keys()
-    for key, value in reference.items():
-        np.testing.assert_array_equal(compiled[key], value, err_msg=key)
+def reference_moments(windows, rows, layout, optics, previous):
+    """Eqs. (5)-(9) in float64 (the kernel sums in float32); rows: all when None."""
+    geometry = camera_geometry(layout, optics)
+    n = layout.n_elements
+    rows = np.arange(n) if rows is None else rows
+    dg = increment_table(optics)[windows].astype(float)
+    grey = dg.sum(axis=1)
+    G = np.zeros(n)
+    G[rows] = grey * geometry.element_pixel_area_mm2[rows]
+    centroid = np.full((n, 2), np.nan)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        centroid[rows] = np.einsum("lk,clk->lc", dg,
+                                   geometry.e_mm[:, rows].astype(float)) / grey[:, None]
+    displacement = np.zeros((n, 2)) if previous is None else centroid - previous
+    return G, centroid, np.nan_to_num(displacement, nan=0.0)
+
+
+def assert_moments(result, windows, rows, layout, optics, previous):
+    G, centroid, displacement = reference_moments(windows, rows, layout, optics, previous)
+    # float32 sums of at most K terms: within K eps32 (relative, and of the window's
+    # extent for the centroid).
+    K = windows.shape[1]
+    extent = np.abs(camera_geometry(layout, optics).e_mm).max()
+    tie = np.abs(G - optics.detection_threshold) <= K * EPS32 * G
+    detected = G >= optics.detection_threshold
+    assert np.array_equal(result["detected"][~tie], detected[~tie])
+    seen = result["detected"] & detected
+    np.testing.assert_allclose(result["G"][seen], G[seen], rtol=K * EPS32)
+    assert not result["G"][~result["detected"]].any()
+    assert np.isnan(result["centroid_mm"][~result["detected"]]).all()
+    np.testing.assert_allclose(result["centroid_mm"][seen], centroid[seen], rtol=0,
+                               atol=2 * K * EPS32 * extent)
+    both = result["detected"] & (False if previous is None else ~np.isnan(previous[:, 0]))
+    np.testing.assert_allclose(result["displacement_mm"][both & detected],
+                               displacement[both & detected], rtol=0,
+                               atol=2 * K * EPS32 * extent)
+    assert not result["displacement_mm"][~both].any()
 
 
 @pytest.mark.parametrize("case", range(len(CASES)))
-def test_process_windows_compiled_is_numpy(case):
+def test_window_moments_are_the_float64_moments(case):
     """On whole images (every window, noise included) and on the loaded windows."""
     layout, optics = CASES[case]
     geometry = camera_geometry(layout, optics)
     rng = np.random.default_rng(10 + case)
-    previous = None
+    previous, spots = None, 0
     for _ in range(8):
         loads = random_loads(rng, layout.n_elements)
         image = render_image(layout, optics, loads, rng)
-        assert_same_dicts(process_image(image, layout, optics, previous),
-                          process_image_numpy(image, layout, optics, previous))
-        loaded = np.flatnonzero(loads[:, 2] > 0.0)
         windows = np.take(np.append(image.ravel(), np.uint8(optics.background_level)),
-                          geometry.flat_index[loaded])
-        reference = process_windows(windows, loaded, layout, optics, previous,
-                                    compiled=False)
-        assert_same_dicts(process_windows(windows, loaded, layout, optics, previous),
-                          reference)
-        previous = reference["centroid_mm"]
-
-
-def process_image_numpy(image, layout, optics, previous):
-    geometry = camera_geometry(layout, optics)
-    buffer = np.append(image.ravel(), np.uint8(optics.background_level))
-    return process_windows(np.take(buffer, geometry.flat_index), None, layout, optics,
-                           previous, compiled=False)
+                          geometry.flat_index)
+        result = process_image(image, layout, optics, previous)
+        assert_moments(result, windows, None, layout, optics, previous)
+        loaded = np.flatnonzero(loads[:, 2] > 0.0)
+        result = process_windows(windows[loaded], loaded, layout, optics, previous)
+        assert_moments(result, windows[loaded], loaded, layout, optics, previous)
+        previous = result["centroid_mm"]
+        spots += result["detected"].sum()
+    assert spots > 8 * 0.1 * layout.n_elements  # the loads light spots
 
 
 @pytest.mark.parametrize("which", ["default", "dense"])
-def test_calibrated_forces_compiled_is_numpy(which):
+def test_calibrated_forces_are_normal_and_shear_force(which):
     if which == "default":
         calibration = load_default_calibration()
     else:
@@ -145,8 +207,11 @@ def test_calibrated_forces_compiled_is_numpy(which):
             calibration.shear_centroid_knots[:, :, -1]).T
         centroid[G == 0.0] = np.nan
         centroid[rng.random(n) < 0.05, 1] = np.nan
-        np.testing.assert_array_equal(calibration.forces(G, centroid),
-                                      calibration.forces(G, centroid, compiled=False))
+        expected = np.column_stack([calibration.shear_force(centroid),
+                                    calibration.normal_force(G)])
+        expected[G == 0.0] = 0.0
+        np.testing.assert_allclose(calibration.forces(G, centroid), expected,
+                                   rtol=1e-12, atol=4 * EPS)
 
 
 def random_patch(rng, m):
@@ -161,20 +226,56 @@ def random_patch(rng, m):
             rng.standard_normal(3), 1e-3 * rng.standard_normal(3))
 
 
+def reference_element_loads(layout, p_SQ, pressure, area, n_S, f_S, m_S_So):
+    """element_loads' model (its module docstring) in numpy."""
+    pA = pressure * area
+    total = pA.sum()
+    owner = layout.assign_to_elements(p_SQ)
+    sensed = owner >= 0
+    f_pressure = -pA[:, None] * np.where(sensed[:, None], layout.z_SE[owner], n_S)
+    c = (pA[:, None] * p_SQ).sum(axis=0) / total
+    n_bar = (pA[:, None] * n_S).sum(axis=0)
+    n_bar /= np.linalg.norm(n_bar)
+    r = p_SQ - c
+    a = (f_S - f_pressure.sum(axis=0)) / total
+    torsion = n_bar @ (m_S_So - np.cross(c, f_S) - np.cross(r, f_pressure).sum(axis=0))
+    r_perp = r - np.outer(r @ n_bar, n_bar)
+    polar_moment = pA @ (r_perp * r_perp).sum(axis=1)
+    k = torsion / polar_moment if polar_moment > 0.0 else 0.0
+    f_SQ = f_pressure + pA[:, None] * (a + k * np.cross(n_bar, r))
+    f_S_elements = np.zeros((layout.n_elements, 3))
+    np.add.at(f_S_elements, owner[sensed], f_SQ[sensed])
+    loads_E = np.einsum("nji,nj->ni", layout.R_S_E, f_S_elements)
+    loads_E[:, 2] *= -1.0
+    return {"loads_E": loads_E, "f_S_elements": f_S_elements,
+            "f_S_unsensed": f_SQ[~sensed].sum(axis=0), "element_of_sample": owner,
+            "torsion_Nm": k * polar_moment}
+
+
 @pytest.mark.parametrize("layout", [DomeLayout(), dense_layout(164)])
-def test_element_loads_compiled_is_numpy(layout):
+def test_element_loads_are_the_numpy_model(layout):
     rng = np.random.default_rng(3)
     for m in [1, 2, 9, 130, 320, 777]:
         patch = random_patch(rng, m)
-        compiled = element_loads(layout, *patch)
-        reference = element_loads(layout, *patch, compiled=False)
-        assert compiled.keys() == reference.keys()
-        for key, value in reference.items():
-            np.testing.assert_array_equal(compiled[key], value, err_msg=key)
+        result = element_loads(layout, *patch)
+        reference = reference_element_loads(layout, *patch)
+        assert result.keys() == reference.keys()
+        np.testing.assert_array_equal(result["element_of_sample"],
+                                      reference["element_of_sample"])
+        # Forces: the summation bound of the patch's scale, sum(pA) + |f_S| [N];
+        # the torsion that of its moments about So (radius 10 mm).
+        force = patch[1] @ patch[2] + np.linalg.norm(patch[4])
+        for key, scale in (("loads_E", force), ("f_S_elements", force),
+                           ("f_S_unsensed", force),
+                           ("torsion_Nm", 0.01 * force + np.linalg.norm(patch[5]))):
+            np.testing.assert_allclose(result[key], reference[key], rtol=1e-12,
+                                       atol=m * EPS * scale, err_msg=key)
 
 
 @pytest.mark.parametrize("layout", [DomeLayout(), dense_layout(164)])
 def test_nearest_elements_is_assign_to_elements_or_defers(layout):
+    """Owners exact: where the nearest element leads by over kernels._DOT_LEAD any
+    rounding of the dots picks it; otherwise the kernel defers to numpy."""
     rng = np.random.default_rng(8)
     p_SQ = random_patch(rng, 2000)[0][4:]  # not So
     owner, settled = nearest_elements(p_SQ, layout.cos_cap, layout.u_SE_T)
@@ -196,16 +297,16 @@ class FakeMesh:
     def __init__(self, vertices, face_data):
         self._vertices, self._face_data = vertices, face_data
         # As a triangle mesh: every face's first three vertices.
-        self._triangles, i = [], 0
+        self.triangles, i = [], 0
         while i < len(face_data):
-            self._triangles.append(face_data[i + 1:i + 4])
+            self.triangles.append(face_data[i + 1:i + 4])
             i += face_data[i] + 1
 
     def num_elements(self):
-        return len(self._triangles)
+        return len(self.triangles)
 
     def element(self, f):
-        return type("Triangle", (), {"vertex": lambda _, k: self._triangles[f][k]})()
+        return type("Triangle", (), {"vertex": lambda _, k: self.triangles[f][k]})()
 
     def num_vertices(self):
         return len(self._vertices)
@@ -258,16 +359,63 @@ class FakeContact:
         return wrench
 
 
-def test_sample_contacts_compiled_is_numpy():
+def reference_samples(contact, sign, bary):
+    """A contact's samples in numpy: each (fan) triangle's barycentric grid, its
+    area shared equally, the face normal (into M) out of the dome when it is N."""
+    table = _vertex_table(contact.mesh, contact.field)
+    if contact.triangles:
+        A, B, C = (table[list(t)] for t in zip(*contact.mesh.triangles))
+    else:
+        A, B, C = fan_triangles(contact.mesh.face_data(), table)
+    n = np.cross(B[:, :3] - A[:, :3], C[:, :3] - A[:, :3])
+    area = 0.5 * np.linalg.norm(n, axis=1)
+    keep = area > 0.0
+    corners = np.stack([A, B, C], axis=1)[keep]  # (T, 3, 4)
+    samples = np.einsum("qc,tcj->tqj", bary, corners).reshape(-1, 4)
+    k = len(bary)
+    n_W = np.repeat(-sign * n[keep] / (2.0 * area[keep, None]), k, axis=0)
+    return samples[:, :3], samples[:, 3], np.repeat(area[keep] / k, k), n_W
+
+
+def test_sample_contacts_are_the_numpy_samples():
     rng = np.random.default_rng(5)
-    X_WS = RigidTransform(RollPitchYaw(0.3, -0.2, 1.1), [0.01, -0.02, 0.3])
     for n_faces, level, triangles in [(1, 1, False), (5, 2, False), (24, 2, False),
                                       (60, 3, False), (24, 2, True)]:
         contacts = [(fake, fake, sign) for fake, sign in
                     [(FakeContact(rng, n_faces, triangles), 1.0),
                      (FakeContact(rng, 3, triangles), -1.0)]]
-        compiled = sample_contacts(contacts, X_WS, level)
-        reference = sample_contacts(contacts, X_WS, level, compiled=False)
-        for field in dataclasses.fields(reference):
-            np.testing.assert_array_equal(getattr(compiled, field.name),
-                                          getattr(reference, field.name), field.name)
+        # X_WS = identity: the samples in S are those in W, to the bit.
+        samples = sample_contacts(contacts, RigidTransform(), level)
+        p, pressure, area, n_W = (np.concatenate(x) for x in zip(*[
+            reference_samples(fake, sign, _barycentric_grid(level))
+            for fake, _, sign in contacts]))
+        field = max(np.abs(fake.field.EvaluateAtVertex(v)) for fake, _, _ in contacts
+                    for v in range(fake.mesh.num_vertices()))
+        # Three-term barycentric sums of corners within 10 mm: a few ulps of that.
+        np.testing.assert_allclose(samples.p_SQ, p, rtol=0, atol=4 * EPS * 0.01)
+        np.testing.assert_allclose(samples.pressure, np.maximum(pressure, 0.0), rtol=0,
+                                   atol=4 * EPS * field)
+        np.testing.assert_allclose(samples.area, area, rtol=1e-12)
+        np.testing.assert_allclose(samples.n_S, n_W, rtol=0, atol=1e-12)
+
+
+def test_an_unwritable_cache_compiles_without_one(monkeypatch):
+    """No writable cache location: a warning, and the kernels still compile."""
+    def no_locator(**options):
+        raise RuntimeError("cannot cache function '_probe': no locator available for "
+                           "file 'kernels.py'")
+
+    monkeypatch.setattr(kernels, "njit", no_locator)
+    with pytest.warns(RuntimeWarning, match="NUMBA_CACHE_DIR"):
+        assert not kernels._cache_available()
+
+    def other_error(**options):
+        raise RuntimeError("something else")
+
+    monkeypatch.setattr(kernels, "njit", other_error)
+    with pytest.raises(RuntimeError, match="something else"):
+        kernels._cache_available()
+    monkeypatch.undo()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert kernels._cache_available()

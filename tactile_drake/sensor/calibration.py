@@ -69,18 +69,15 @@ class RowCurves:
         # Each segment as y = intercept + slope x (one gather less per call).
         self.intercept = self.y_knots - self.slope * self.x_knots
 
-    def __call__(self, x, rows=None):
-        """x: (N,) -> (N,), or one x per curve of `rows` (indices); NaN in, NaN out."""
+    def __call__(self, x):
+        """x: (N,) -> (N,), one x per curve; NaN in, NaN out."""
         x = np.asarray(x, dtype=float)
-        offset, first, last = self.offset, self.first, self.last
-        if rows is not None:
-            offset, first, last = offset[rows], first[rows], last[rows]
         # x beyond its row's knots lands in a neighbouring row's range, and the
         # clip then selects the row's own end segment: extrapolation is correct.
-        j = np.searchsorted(self.shifted, x + offset)
+        j = np.searchsorted(self.shifted, x + self.offset)
         j -= 1
-        np.maximum(j, first, out=j)  # (np.clip is several times slower)
-        np.minimum(j, last, out=j)
+        np.maximum(j, self.first, out=j)  # (np.clip is several times slower)
+        np.minimum(j, self.last, out=j)
         y = np.take(self.slope, j)
         y *= x
         y += np.take(self.intercept, j)
@@ -126,41 +123,29 @@ class Calibration:
         object.__setattr__(self, "_f", RowCurves(
             self.shear_centroid_knots.reshape(2 * n, -1), self.shear_F_knots))
 
-    def normal_force(self, G, rows=None):
-        """F_z = g(G) per element [N]; 0 where G == 0 (no spot). G: (N,), or one G
-        per element of `rows` (indices)."""
+    def normal_force(self, G):
+        """F_z = g(G) per element [N] for G (N,); 0 where G == 0 (no spot)."""
         G = np.asarray(G, dtype=float)
-        force = self._g(G, rows)
+        force = self._g(G)
         force[G <= 0.0] = 0.0
         return force
 
-    def shear_force(self, centroid_mm, rows=None):
-        """(F_x, F_y) = (f(x_G), f(y_G)) per element [N]; 0 where the centroid is
-        NaN (no spot). centroid_mm: (N, 2) from process_image, or one row per
-        element of `rows` (indices)."""
-        if rows is not None:
-            rows = np.concatenate([rows, np.asarray(rows) + self.layout.n_elements])
-        force = self._f(np.asarray(centroid_mm, dtype=float).T.ravel(), rows)
+    def shear_force(self, centroid_mm):
+        """(F_x, F_y) = (f(x_G), f(y_G)) per element [N] for centroid_mm (N, 2) from
+        process_image; 0 where the centroid is NaN (no spot)."""
+        force = self._f(np.asarray(centroid_mm, dtype=float).T.ravel())
         force[np.isnan(force)] = 0.0
         return force.reshape(2, -1).T
 
-    def forces(self, G, centroid_mm, compiled=True):
-        """(N, 3) (F_x, F_y, F_z) per element [N] from G (N,) and centroid_mm (N, 2),
-        evaluated only for the elements with a spot (G > 0); the others read 0.
-        `compiled`: through kernels.calibrated_forces, else numpy (the same numbers)."""
-        G = np.asarray(G, dtype=float)
-        if compiled:
-            g, f = self._g, self._f
-            return calibrated_forces(
-                G, np.asarray(centroid_mm, dtype=float), g.shifted, g.slope, g.intercept,
-                g.offset, g.first, g.last, f.shifted, f.slope, f.intercept, f.offset,
-                f.first, f.last)
-        rows = np.flatnonzero(G > 0.0)
-        forces = np.zeros((self.layout.n_elements, 3))
-        if rows.size:
-            forces[rows, :2] = self.shear_force(np.asarray(centroid_mm)[rows], rows)
-            forces[rows, 2] = self.normal_force(G[rows], rows)
-        return forces
+    def forces(self, G, centroid_mm):
+        """(N, 3) (F_x, F_y, F_z) per element [N] from G (N,) and centroid_mm (N, 2):
+        shear_force and normal_force for the elements with a spot (G > 0), in
+        kernels.calibrated_forces; the others read 0."""
+        g, f = self._g, self._f
+        return calibrated_forces(
+            np.asarray(G, dtype=float), np.asarray(centroid_mm, dtype=float), g.shifted,
+            g.slope, g.intercept, g.offset, g.first, g.last, f.shifted, f.slope,
+            f.intercept, f.offset, f.first, f.last)
 
     def check_compatible(self, layout: DomeLayout, optics: OpticsParams, source="") -> None:
         """ValueError naming the first differing parameter, if any."""

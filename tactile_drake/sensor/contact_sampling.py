@@ -73,7 +73,8 @@ def fan_triangles(face_data, vertex_table):
     face_data is PolygonSurfaceMesh.face_data(), [n, v_0, ..., v_{n-1}, n, ...]. Every
     (convex) polygon is fanned about the mean of its vertices; the field is linear over
     the face, so its value there is the mean of the vertex values. Corner A runs over
-    each ring, B is its successor, C the centre."""
+    each ring, B is its successor, C the centre. The sampler fans in
+    kernels.fan_samples; this numpy form is the reference tests check it against."""
     ring, successor, face, bins, sizes = fan_indices(tuple(face_data))
     A, B = vertex_table[ring], vertex_table[successor]
     # One bincount for the four columns: it sums each ring in order from 0.0, as the
@@ -110,19 +111,6 @@ def fan_indices(face_data):
     return arrays
 
 
-def _surface_triangles(surface):
-    """(A, B, C): the (T, 4) corners of the surface's triangles, position in W and
-    pressure."""
-    if surface.is_triangle():
-        mesh = surface.tri_mesh_W()
-        table = _vertex_table(mesh, surface.tri_e_MN())
-        idx = np.array([[mesh.element(f).vertex(k) for k in range(3)]
-                        for f in range(mesh.num_elements())]).reshape(-1, 3)
-        return table[idx[:, 0]], table[idx[:, 1]], table[idx[:, 2]]
-    mesh = surface.poly_mesh_W()
-    return fan_triangles(mesh.face_data(), _vertex_table(mesh, surface.poly_e_MN()))
-
-
 def sample_dome_contact(contact_results, dome_geometry_id, X_WS, level=2):
     """Samples of every hydroelastic contact on the dome, expressed in S.
 
@@ -131,48 +119,30 @@ def sample_dome_contact(contact_results, dome_geometry_id, X_WS, level=2):
 
 
 def _surface_samples(surface, sign, bary):
-    """(p_W (M, 3), pressure (M,), area (M,), n_W (M, 3)) of one contact surface, the
-    pressure not yet clipped at 0; numpy, the reference of kernels.fan_samples."""
-    A, B, C = _surface_triangles(surface)
-    k = len(bary)
-    w0, w1, w2 = bary.T  # (k,) weights of the corners A, B, C
-    # Face normal points into M; out of the dome when the dome is N.
-    A_W = A[:, :3]
-    n = cross(B[:, :3] - A_W, C[:, :3] - A_W)
-    area = 0.5 * np.sqrt(np.add.reduce(n * n, axis=1))  # numpy.linalg.norm's sums
-    keep = area > 0
-    if not keep.all():
-        A, B, C, n, area = (x[keep] for x in (A, B, C, n, area))
-    n_W = -sign * n / (2 * area[:, None])
-    # Barycentric sums, in the order numpy.einsum took them (bit-identical signals).
-    p_WQ = ((w0[:, None] * A[:, None, :3] + w1[:, None] * B[:, None, :3])
-            + w2[:, None] * C[:, None, :3])
-    pressure = (w0 * A[:, 3, None] + w2 * C[:, 3, None]) + w1 * B[:, 3, None]
-    return (p_WQ.reshape(-1, 3), pressure.reshape(-1), np.repeat(area / k, k),
-            np.repeat(n_W, k, axis=0))
-
-
-def _surface_samples_compiled(surface, sign, bary):
-    """_surface_samples in kernels.fan_samples / triangle_samples (same numbers)."""
+    """(p_W (M, 3), pressure (M,), area (M,), n_W (M, 3)) of one contact surface (the
+    face normals point into M: out of the dome when the dome is N), the pressure not
+    yet clipped at 0. A polygon mesh is fanned as fan_triangles does, in
+    kernels.fan_samples."""
     if surface.is_triangle():
-        A, B, C = _surface_triangles(surface)
-        rows = np.arange(len(A))
-        return triangle_samples(A, rows, B, rows, C, rows, bary, sign)
+        mesh = surface.tri_mesh_W()
+        table = _vertex_table(mesh, surface.tri_e_MN())
+        elements = [mesh.element(f) for f in range(mesh.num_elements())]
+        a, b, c = (np.array([e.vertex(k) for e in elements], dtype=np.int64)
+                   for k in range(3))
+        return triangle_samples(table, a, table, b, table, c, bary, sign)
     mesh = surface.poly_mesh_W()
     ring, successor, face, _, sizes = fan_indices(tuple(mesh.face_data()))
     return fan_samples(_vertex_table(mesh, surface.poly_e_MN()), ring, successor, face,
                        sizes, bary, sign)
 
 
-def sample_contacts(contacts, X_WS, level=2, compiled=True):
-    """sample_dome_contact of the dome's contacts, as dome_contacts lists them
-    (`compiled`: through the kernels, else numpy; the same numbers)."""
+def sample_contacts(contacts, X_WS, level=2):
+    """sample_dome_contact of the dome's contacts, as dome_contacts lists them."""
     if not contacts:
         return DomeContactSamples.empty()
     R_SW = X_WS.rotation().inverse()
     p_WS = X_WS.translation()
     bary = _barycentric_grid(level)
-    surface_samples = _surface_samples_compiled if compiled else _surface_samples
     pieces = []
     f_W, m_W_about_S, faces = np.zeros(3), np.zeros(3), 0
     for info, surface, sign in contacts:
@@ -182,7 +152,7 @@ def sample_contacts(contacts, X_WS, level=2, compiled=True):
         p_WC = np.asarray(surface.centroid())
         f_W += f
         m_W_about_S += sign * F.rotational() + cross(p_WC - p_WS, f)
-        piece = surface_samples(surface, sign, bary)
+        piece = _surface_samples(surface, sign, bary)
         if len(piece[1]):
             pieces.append(piece)
     if not pieces:

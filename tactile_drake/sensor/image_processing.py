@@ -38,7 +38,7 @@ from tactile_drake.sensor.optics import noise_tables
 
 
 @functools.lru_cache(maxsize=8)
-def _increment_table(optics: OpticsParams):
+def increment_table(optics: OpticsParams):
     """dg for each 8-bit grey value (a look-up replaces per-pixel arithmetic)."""
     grey = np.arange(256, dtype=np.float32)
     return np.maximum(grey - np.float32(optics.background_level + optics.pixel_threshold),
@@ -52,7 +52,7 @@ def noise_stays_dark(optics: OpticsParams) -> bool:
     only the loaded elements' windows need processing."""
     if optics.read_noise_sigma == 0.0:
         return True
-    return not _increment_table(optics)[noise_tables(optics)[1]].any()
+    return not increment_table(optics)[noise_tables(optics)[1]].any()
 
 
 def process_image(image, layout: DomeLayout, optics: OpticsParams,
@@ -85,53 +85,26 @@ def process_image(image, layout: DomeLayout, optics: OpticsParams,
 
 
 def process_windows(windows, rows, layout: DomeLayout, optics: OpticsParams,
-                    previous_centroids_mm=None, compiled=True) -> dict:
+                    previous_centroids_mm=None) -> dict:
     """process_image from the window pixels (camera.py) of the elements `rows`, the
-    others' windows being dark (G = 0, no spot).
+    others' windows being dark (G = 0, no spot), in kernels.window_moments.
 
     Args:
         windows: (L, K) uint8 grey values of the windows' pixels, in
             CameraGeometry.flat_index order (padding at background level).
         rows: (L,) element indices of the windows, or None for all N in order.
         layout, optics, previous_centroids_mm: as process_image.
-        compiled: through kernels.window_moments, else numpy (the same numbers).
-    Returns process_image's dict.
+    Returns process_image's dict. The sums over a window's pixels are float32: their
+    rounding (< 1e-5 relative, < 0.01 um on a centroid) is far below the read noise,
+    and they cost a third of float64 ones.
     """
     geometry = camera_geometry(layout, optics)
-    if compiled:
-        n = layout.n_elements
-        previous = (np.zeros((0, 2)) if previous_centroids_mm is None
-                    else np.asarray(previous_centroids_mm, dtype=float))
-        G, detected, centroid, displacement = window_moments(
-            windows, np.arange(n) if rows is None else rows, _increment_table(optics),
-            geometry.e_mm, geometry.element_pixel_area_mm2,
-            float(optics.detection_threshold), n, previous)
-        return {"G": G, "detected": detected,
-                "centroid_mm": centroid, "displacement_mm": displacement}
-    e_mm, pixel_area = geometry.e_mm, geometry.element_pixel_area_mm2
-    if rows is not None:
-        e_mm, pixel_area = e_mm[:, rows], pixel_area[rows]
-    dg = np.take(_increment_table(optics), windows)
-    # float32 sums: their rounding (< 1e-5 relative, < 0.01 um on a centroid)
-    # is far below the read noise, and they cost a third of float64 ones.
-    grey_px = dg.sum(axis=1).astype(np.float64)
-    G = grey_px * pixel_area
-    detected = G >= optics.detection_threshold
-    # Eqs. (6)-(7) for all windows at once (one (2, L) contraction).
-    moment = np.einsum("nk,cnk->nc", dg, e_mm).astype(np.float64)
-    centroid = np.divide(moment, grey_px[:, None], out=np.full_like(moment, np.nan),
-                         where=detected[:, None])
-    G[~detected] = 0.0
-    if rows is not None:
-        n = layout.n_elements
-        G_rows, detected_rows, centroid_rows = G, detected, centroid
-        G, detected = np.zeros(n), np.zeros(n, dtype=bool)
-        centroid = np.full((n, 2), np.nan)
-        G[rows], detected[rows], centroid[rows] = G_rows, detected_rows, centroid_rows
-    if previous_centroids_mm is None:
-        displacement = np.zeros_like(centroid)
-    else:
-        displacement = centroid - previous_centroids_mm
-        displacement[np.isnan(displacement)] = 0.0
+    n = layout.n_elements
+    previous = (np.zeros((0, 2)) if previous_centroids_mm is None
+                else np.asarray(previous_centroids_mm, dtype=float))
+    G, detected, centroid, displacement = window_moments(
+        windows, np.arange(n) if rows is None else rows, increment_table(optics),
+        geometry.e_mm, geometry.element_pixel_area_mm2, float(optics.detection_threshold),
+        n, previous)
     return {"G": G, "detected": detected,
             "centroid_mm": centroid, "displacement_mm": displacement}

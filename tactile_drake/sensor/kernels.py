@@ -77,9 +77,10 @@ def draw_span(flat_span, rows):
 def render_windows(rows, k, width, radius, peak, u_mm, e_mm, flat_index, n_pixels,
                    draw, draw_start, offset, plain_offset, edge_table, c, c0,
                    edge_reach, clip, background):
-    """optics.render_spots + measurement's window assembly: (L, width) uint8 grey
-    values of the windows of elements `rows`, their first k pixels rendered, the
-    rest and the padding (flat index >= n_pixels) at `background`.
+    """optics.render_windows' pixels: (L, width) uint8 grey values of the windows of
+    elements `rows`, their first k pixels rendered (optics.spot_intensity's law, its
+    edge table's nearest entry), the rest and the padding (flat index >= n_pixels)
+    at `background`.
 
     radius, peak, u_mm: optics.spot_laws of the rows' loads; e_mm, flat_index: the
     CameraGeometry's; draw (from flat pixel draw_start) and offset: the read noise
@@ -269,12 +270,11 @@ def nearest_elements(p_SQ, cos_cap, u_SE_T):
 
 
 @_kernel
-def patch_moments(p_SQ, pA, n_S, owner, z_SE, f_S, m_S_So):
+def patch_moments(p_SQ, pA, total, n_S, owner, z_SE, f_S, m_S_So):
     """element_loads up to r @ n_bar: (f_pressure (M, 3), r (M, 3), n_bar, a,
-    torsion, total); owner: assign_to_elements'. (Scalar code: numba's row views
-    cost more than the arithmetic here.)"""
+    torsion); total: sum(pA); owner: assign_to_elements'. (Scalar code: numba's row
+    views cost more than the arithmetic here.)"""
     M = p_SQ.shape[0]
-    total = _pairwise_sum(pA)
     f_pressure = np.empty((M, 3))
     c0 = c1 = c2 = n0 = n1 = n2 = g0 = g1 = g2 = 0.0
     for i in range(M):
@@ -311,7 +311,7 @@ def patch_moments(p_SQ, pA, n_S, owner, z_SE, f_S, m_S_So):
     m1 = m_S_So[1] - (c2 * f_S[0] - c0 * f_S[2])
     m2 = m_S_So[2] - (c0 * f_S[1] - c1 * f_S[0])
     torsion = (n0 * (m0 - h0) + n1 * (m1 - h1)) + n2 * (m2 - h2)
-    return f_pressure, r, np.array([n0, n1, n2]), a, torsion, total
+    return f_pressure, r, np.array([n0, n1, n2]), a, torsion
 
 
 @_kernel

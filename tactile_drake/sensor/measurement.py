@@ -5,13 +5,13 @@ from __future__ import annotations
 import numpy as np
 
 from tactile_drake.sensor.calibration import Calibration
-from tactile_drake.sensor.camera import SPOT_REACH_EDGES, OpticsParams, camera_geometry
+from tactile_drake.sensor.camera import OpticsParams, camera_geometry
 from tactile_drake.sensor.dome import DomeLayout
 from tactile_drake.sensor.image_processing import (noise_stays_dark, process_image,
                                                    process_windows)
-from tactile_drake.sensor.kernels import draw_span, render_windows
-from tactile_drake.sensor.optics import (edge_lookup, lit_pixels_clip, noise_tables,
-                                         read_noise_draws, render_image, spot_laws)
+from tactile_drake.sensor.kernels import draw_span
+from tactile_drake.sensor.optics import (NO_DRAWS, read_noise_draws, render_image,
+                                         render_windows)
 
 
 def measure(layout: DomeLayout, optics: OpticsParams, calibration: Calibration,
@@ -74,23 +74,11 @@ def _measure_loaded_windows(layout, optics, true_loads_E, loaded, previous_centr
                             rng):
     """process_image of render_image's image, from the windows of the loaded elements
     `loaded` alone (valid when noise_stays_dark: every other pixel reads dg = 0)."""
-    geometry = camera_geometry(layout, optics)
-    size = optics.image_size_px
-    draw, start = np.zeros(0, np.uint16), 0
+    draw, start = NO_DRAWS, 0
     if optics.read_noise_sigma > 0.0:
         # Only the draws from the loaded windows' first pixel to their last.
-        start, last = draw_span(geometry.flat_span, loaded)
+        start, last = draw_span(camera_geometry(layout, optics).flat_span, loaded)
         draw = read_noise_draws(rng, last + 1, start)
-    radius, peak, u_mm, k = spot_laws(optics, geometry,
-                                      np.asarray(true_loads_E, dtype=float)[loaded])
-    table, c, c0 = edge_lookup(optics)
-    offset = noise_tables(optics)[0] if draw.size else np.zeros(1, np.float32)
-    # render_spots' arithmetic on the loaded windows alone; unrendered pixels and the
-    # padding read as background (dg = 0), like the image's.
-    windows = render_windows(
-        loaded, k, geometry.flat_index.shape[1], radius, peak, u_mm, geometry.e_mm,
-        geometry.flat_index, size * size, draw, start, offset,
-        np.float32(optics.background_level + 0.5), table, c, c0,
-        np.float32(SPOT_REACH_EDGES * optics.spot_edge_mm), lit_pixels_clip(optics),
-        np.uint8(optics.background_level))
+    # Unrendered pixels and the padding read as background (dg = 0), like the image's.
+    windows, _ = render_windows(layout, optics, true_loads_E, loaded, draw, start)
     return process_windows(windows, loaded, layout, optics, previous_centroids_mm)

@@ -53,7 +53,7 @@ from scipy import special
 
 from tactile_drake.sensor.camera import SPOT_REACH_EDGES, OpticsParams, camera_geometry
 from tactile_drake.sensor.dome import DomeLayout
-from tactile_drake.sensor.kernels import spot_arithmetic
+from tactile_drake.sensor import kernels
 
 
 def spot_radius_mm(normal_N, optics: OpticsParams):
@@ -111,7 +111,9 @@ def lit_pixels_clip(optics: OpticsParams) -> bool:
 def spot_intensity(d_mm, radius_mm, optics: OpticsParams, brightness=None):
     """Spot grey levels above background at element-plane distance d [mm] from
     the spot centre, for lit radius rho [mm] and brightness b (default the
-    full spot_brightness) (broadcasts; float32 in, out; the renderer's hot loop).
+    full spot_brightness) (broadcasts; float32 in, out). The renderer evaluates it
+    per pixel in kernels.render_windows; this numpy form is the reference that
+    tests/test_sensor_kernels.py checks the kernel against.
 
     b [Phi((rho - d) / s) - Phi((-rho - d) / s)], Phi the standard normal CDF,
     s = spot_edge_mm: a lit disc whose rim is blurred by a Gaussian (the radial
@@ -176,83 +178,56 @@ def read_noise_draws(rng, n, start=0):
     return words.view(np.uint16)[start - 4 * skipped:n - 4 * skipped]
 
 
-def spot_laws(optics: OpticsParams, geometry, load, compiled=True):
+def spot_laws(optics: OpticsParams, geometry, load):
     """The three laws for the (L, 3) positive loads `load`, in one pass (this runs per
-    sample): float32 (L,) radius [mm], (L,) peak brightness, (L, 2) shift u [mm], and
-    k, how many of each window's first pixels the widest spot can reach.
-    `compiled`: the arithmetic around tanh and expm1 in kernels.spot_arithmetic (the
-    same numbers), else numpy."""
+    sample): float32 (L,) radius [mm] (spot_radius_mm), (L,) peak brightness
+    (contact_brightness), (L, 2) shift u [mm] (shear_displacement_mm), and k, how
+    many of each window's first pixels the widest spot can reach (pixels are sorted
+    by radius: beyond the largest reach every window stays background). The
+    arithmetic around tanh and expm1 is kernels.spot_arithmetic's."""
     normal = load[:, 2]
     brightening = np.expm1(normal * (-1.0 / optics.contact_force_N))
     shearing = np.tanh(load[:, :2] * (1.0 / optics.shear_force_scale_N))
     tip2 = optics.spot_tip_radius_mm ** 2
-    if compiled:
-        radius, peak, u_mm, step = spot_arithmetic(
-            normal, brightening, shearing, tip2, optics.spot_radius_max_mm ** 2 - tip2,
-            optics.collapse_force_N, optics.spot_brightness, optics.shear_u_max_mm,
-            np.float32(SPOT_REACH_EDGES * optics.spot_edge_mm),
-            np.float32(geometry.radius_step_mm), geometry.pixels_within.size - 1)
-        return radius, peak, u_mm, int(geometry.pixels_within[step])
-    radius = np.sqrt(tip2 + (optics.spot_radius_max_mm ** 2 - tip2) * normal
-                     / (normal + optics.collapse_force_N)).astype(np.float32)
-    peak = (optics.spot_brightness * -brightening).astype(np.float32)
-    u_mm = (optics.shear_u_max_mm * shearing).astype(np.float32)
-    # Pixels are sorted by radius: beyond the largest reach every window stays
-    # background (the spot is exactly 0 there), so skip them.
-    reach = optics.spot_reach_mm(radius) + np.hypot(u_mm[:, 0], u_mm[:, 1])
-    step = min(int(np.ceil(reach.max() / geometry.radius_step_mm)),
-               geometry.pixels_within.size - 1)
+    radius, peak, u_mm, step = kernels.spot_arithmetic(
+        normal, brightening, shearing, tip2, optics.spot_radius_max_mm ** 2 - tip2,
+        optics.collapse_force_N, optics.spot_brightness, optics.shear_u_max_mm,
+        np.float32(SPOT_REACH_EDGES * optics.spot_edge_mm),
+        np.float32(geometry.radius_step_mm), geometry.pixels_within.size - 1)
     return radius, peak, u_mm, int(geometry.pixels_within[step])
 
 
-def render_spots(layout: DomeLayout, optics: OpticsParams, loads_E, draw=None,
-                 draw_start=0):
-    """The loaded elements' windows of the CCD image.
+NO_DRAWS = np.zeros(0, np.uint16)  # no read noise
+
+
+def render_windows(layout: DomeLayout, optics: OpticsParams, loads_E, loaded,
+                   draw=NO_DRAWS, draw_start=0):
+    """The windows (camera.py) of the loaded elements, in kernels.render_windows.
 
     Args:
         layout, optics, loads_E: as render_image.
+        loaded: (L,) indices of elements with a normal load > 0 (at least one).
         draw: the image's read-noise draws (read_noise_draws) of flat pixels
-            draw_start.. onward (H*W + 1 of them from 0, or at least through the
-            loaded windows' last pixel), or None when optics.read_noise_sigma == 0.
-            Padding reads the last draw given (its grey value is not part of the
-            image).
-    Returns (loaded, index, grey):
-        loaded: (L,) indices of the elements with a normal load > 0;
-        index: (L, k) flat pixel indices of their windows' first k pixels (those
-            within reach of the widest spot; H*W for the windows' padding);
-        grey: (L, k) uint8 grey values there. Every other pixel of the image is
-            background (with read noise).
+            draw_start.. onward, at least through the windows' last pixel; NO_DRAWS
+            when optics.read_noise_sigma == 0.
+    Returns (windows, k):
+        windows: (L, K) uint8 grey values in CameraGeometry.flat_index order, the
+            first k pixels of each rendered (spot + background + read noise), the
+            others and the padding at background_level;
+        k: how many pixels of each window the widest spot can reach (spot_laws).
     """
     geometry = camera_geometry(layout, optics)
-    loads_E = np.asarray(loads_E, dtype=float)
-    loaded = np.flatnonzero(loads_E[:, 2] > 0.0)
-    if not loaded.size:
-        return loaded, np.zeros((0, 0), dtype=int), np.zeros((0, 0), dtype=np.uint8)
-    clip = lit_pixels_clip(optics)
-    every = loaded.size == layout.n_elements
-    radius, peak, u_mm, k = spot_laws(optics, geometry, loads_E if every else loads_E[loaded])
-    if every:
-        index = geometry.flat_index[:, :k]
-        e_x, e_y = geometry.e_mm[:, :, :k]
-    else:
-        index = np.take(geometry.flat_index[:, :k], loaded, axis=0)
-        e_x, e_y = np.take(geometry.e_mm[:, :, :k], loaded, axis=1)
-    dx, dy = e_x - u_mm[:, 0, None], e_y - u_mm[:, 1, None]
-    dx *= dx
-    dy *= dy
-    dx += dy
-    d_mm = np.sqrt(dx, out=dx)  # np.hypot is several times slower
-    lit = spot_intensity(d_mm, radius[:, None], optics, peak[:, None])
-    # Background, read noise and + 1/2, so that truncation rounds.
-    if optics.read_noise_sigma > 0.0:
-        lit += np.take(noise_tables(optics)[0], np.take(draw, index - draw_start if draw_start else index,
-                                       mode="clip"))
-    else:
-        lit += np.float32(optics.background_level + 0.5)
-    if clip:
-        np.maximum(lit, np.float32(0.0), out=lit)
-        np.minimum(lit, np.float32(255.0), out=lit)
-    return loaded, index, lit.astype(np.uint8)
+    radius, peak, u_mm, k = spot_laws(optics, geometry,
+                                      np.asarray(loads_E, dtype=float)[loaded])
+    table, c, c0 = edge_lookup(optics)
+    offset = noise_tables(optics)[0] if draw.size else np.zeros(1, np.float32)
+    windows = kernels.render_windows(
+        loaded, k, geometry.flat_index.shape[1], radius, peak, u_mm, geometry.e_mm,
+        geometry.flat_index, optics.image_size_px ** 2, draw, draw_start, offset,
+        np.float32(optics.background_level + 0.5), table, c, c0,
+        np.float32(SPOT_REACH_EDGES * optics.spot_edge_mm), lit_pixels_clip(optics),
+        np.uint8(optics.background_level))
+    return windows, k
 
 
 def render_image(layout: DomeLayout, optics: OpticsParams, loads_E, rng=None):
@@ -272,14 +247,16 @@ def render_image(layout: DomeLayout, optics: OpticsParams, loads_E, rng=None):
     """
     size = optics.image_size_px
     # One scratch pixel past the image absorbs the windows' padding (camera.py).
-    draw = None
+    draw = NO_DRAWS
     if optics.read_noise_sigma > 0.0:
         draw = read_noise_draws(rng, size * size + 1)
         # An unlit pixel is one table look-up (np.take is faster than fancy indexing).
         image = np.take(noise_tables(optics)[1], draw)
     else:
         image = np.full(size * size + 1, optics.background_level, dtype=np.uint8)
-    _, index, grey = render_spots(layout, optics, loads_E, draw)
-    # In-window pixels are unique across elements; padding hits the scratch pixel.
-    image[index] = grey
+    loaded = np.flatnonzero(np.asarray(loads_E)[:, 2] > 0.0)
+    if loaded.size:
+        windows, k = render_windows(layout, optics, loads_E, loaded, draw)
+        # In-window pixels are unique across elements; padding hits the scratch pixel.
+        image[camera_geometry(layout, optics).flat_index[loaded, :k]] = windows[:, :k]
     return image[:-1].reshape(size, size)
