@@ -51,9 +51,9 @@ import functools
 import numpy as np
 from scipy import special
 
+from tactile_drake.sensor import kernels
 from tactile_drake.sensor.camera import SPOT_REACH_EDGES, OpticsParams, camera_geometry
 from tactile_drake.sensor.dome import DomeLayout
-from tactile_drake.sensor import kernels
 
 
 def spot_radius_mm(normal_N, optics: OpticsParams):
@@ -96,7 +96,8 @@ _EDGE_TABLE[-1] = 1.0
 
 @functools.lru_cache(maxsize=8)
 def edge_lookup(optics: OpticsParams):
-    """(table, c, c0): the edge table, entry (rho - d) c + c0 (float32) for t = (rho - d) / s."""
+    """(table, c, c0): the edge table and its entry (rho - d) c + c0 (float32) for
+    t = (rho - d) / s."""
     return (_EDGE_TABLE, np.float32(1.0 / (optics.spot_edge_mm * _EDGE_STEP)),
             np.float32(SPOT_REACH_EDGES / _EDGE_STEP + 0.5))  # + 0.5: nearest entry
 
