@@ -9,7 +9,9 @@ from tactile_drake.sensor.camera import OpticsParams, camera_geometry
 from tactile_drake.sensor.dome import DomeLayout
 from tactile_drake.sensor.image_processing import (noise_stays_dark, process_image,
                                                    process_windows)
-from tactile_drake.sensor.optics import read_noise_draws, render_image, render_spots
+from tactile_drake.sensor.kernels import draw_span
+from tactile_drake.sensor.optics import (NO_DRAWS, read_noise_draws, render_image,
+                                         render_windows)
 
 
 def measure(layout: DomeLayout, optics: OpticsParams, calibration: Calibration,
@@ -72,18 +74,11 @@ def _measure_loaded_windows(layout, optics, true_loads_E, loaded, previous_centr
                             rng):
     """process_image of render_image's image, from the windows of the loaded elements
     `loaded` alone (valid when noise_stays_dark: every other pixel reads dg = 0)."""
-    geometry = camera_geometry(layout, optics)
-    size = optics.image_size_px
-    draw, start = None, 0
+    draw, start = NO_DRAWS, 0
     if optics.read_noise_sigma > 0.0:
         # Only the draws from the loaded windows' first pixel to their last.
-        span = np.take(geometry.flat_span, loaded, axis=0)
-        start = int(span[:, 0].min())
-        draw = read_noise_draws(rng, int(span[:, 1].max()) + 1, start)
-    _, index, grey = render_spots(layout, optics, true_loads_E, draw, start)
+        start, last = draw_span(camera_geometry(layout, optics).flat_span, loaded)
+        draw = read_noise_draws(rng, last + 1, start)
     # Unrendered pixels and the padding read as background (dg = 0), like the image's.
-    windows = np.full((loaded.size, geometry.flat_index.shape[1]),
-                      optics.background_level, dtype=np.uint8)
-    windows[:, :index.shape[1]] = np.where(index < size * size, grey,
-                                           np.uint8(optics.background_level))
+    windows, _ = render_windows(layout, optics, true_loads_E, loaded, draw, start)
     return process_windows(windows, loaded, layout, optics, previous_centroids_mm)

@@ -1,0 +1,437 @@
+"""Compiled (numba) loops for the sensor's per-sample hot path.
+
+One sample works on a few hundred contact samples and a few loaded windows, where
+numpy's per-call cost (~2 µs) dominates. Each kernel performs the IEEE operations,
+in the order, of the numpy code the signals were first made with (numpy's pairwise
+sum; for the window moments this numpy build's einsum lanes), so on this machine the
+signals are bit-identical to those. Another machine's numpy may order its einsum
+lanes or BLAS products differently: tests/test_sensor_kernels.py therefore checks
+the kernels against numpy references to within rounding, not bit for bit. numba
+compiles without fastmath (no reassociation, no fused multiply-add). Transcendental
+functions (tanh, expm1) stay in numpy: its SIMD versions need not round like libm's.
+
+cache=True keeps the machine code in __pycache__ beside this file (or numba's user
+cache dir, or NUMBA_CACHE_DIR) after the first call, which compiles every kernel
+once (README, sensor). Where none of those is writable the kernels compile anew in
+each process, with a warning, rather than fail at import.
+"""
+
+import warnings
+
+import numpy as np
+from numba import njit
+
+
+def _probe():
+    return 0
+
+
+def _cache_available():
+    """Whether numba finds somewhere to write this module's cache."""
+    try:
+        njit(cache=True)(_probe)
+    except RuntimeError as error:  # "cannot cache function ...: no locator available"
+        if "no locator" not in str(error):
+            raise
+        warnings.warn(f"{error}: the sensor kernels compile anew in each process (set "
+                      "NUMBA_CACHE_DIR to a writable directory)", RuntimeWarning)
+        return False
+    return True
+
+
+_kernel = njit(cache=_cache_available())
+
+
+@_kernel
+def spot_arithmetic(normal, brightening, shearing, tip2, collapse_span, collapse_force,
+                    brightness, u_max, reach_margin, radius_step, last_step):
+    """optics.spot_laws around its transcendental functions: brightening =
+    expm1(-F_z / F_b), shearing = tanh(F_t / F_s) (numpy's). Returns float32
+    radius, peak, u_mm and the pixels_within step of the widest reach."""
+    n = normal.size
+    radius = np.empty(n, np.float32)
+    peak = np.empty(n, np.float32)
+    u_mm = np.empty((n, 2), np.float32)
+    widest = np.float32(-np.inf)
+    for i in range(n):
+        radius[i] = np.float32(np.sqrt(tip2 + collapse_span * normal[i]
+                                       / (normal[i] + collapse_force)))
+        peak[i] = np.float32(brightness * -brightening[i])
+        u_mm[i, 0] = np.float32(u_max * shearing[i, 0])
+        u_mm[i, 1] = np.float32(u_max * shearing[i, 1])
+        reach = (radius[i] + reach_margin) + np.hypot(u_mm[i, 0], u_mm[i, 1])
+        widest = max(widest, reach)
+    return radius, peak, u_mm, min(int(np.ceil(widest / radius_step)), last_step)
+
+
+@_kernel
+def draw_span(flat_span, rows):
+    """(first, last) flat pixel index over the windows of elements `rows`."""
+    first, last = flat_span[rows[0], 0], flat_span[rows[0], 1]
+    for e in rows[1:]:
+        first, last = min(first, flat_span[e, 0]), max(last, flat_span[e, 1])
+    return first, last
+
+
+@_kernel
+def render_windows(rows, k, width, radius, peak, u_mm, e_mm, flat_index, n_pixels,
+                   draw, draw_start, offset, plain_offset, edge_table, c, c0,
+                   edge_reach, clip, background):
+    """optics.render_windows' pixels: (L, width) uint8 grey values of the windows of
+    elements `rows`, their first k pixels rendered (optics.spot_intensity's law, its
+    edge table's nearest entry), the rest and the padding (flat index >= n_pixels)
+    at `background`.
+
+    radius, peak, u_mm: optics.spot_laws of the rows' loads; e_mm, flat_index: the
+    CameraGeometry's; draw (from flat pixel draw_start) and offset: the read noise
+    and its table, or draw of size 0 for no noise, then plain_offset is added
+    instead; edge_table, c, c0: spot_intensity's table and constants (float32),
+    edge_reach (float32): the radius below which its second edge term counts (for
+    every spot, as there); clip: whether lit pixels may leave [0, 255]."""
+    windows = np.full((rows.size, width), background, np.uint8)
+    second_edge = False
+    for i in range(rows.size):
+        second_edge |= radius[i] < edge_reach
+    last_entry = edge_table.size - 1
+    last_draw = draw.size - 1
+    minus_c = -c
+    for i in range(rows.size):
+        e = rows[i]
+        ux, uy, b = u_mm[i, 0], u_mm[i, 1], peak[i]
+        rho_c = radius[i] * c
+        upper, lower = rho_c + c0, c0 - rho_c
+        for p in range(k):
+            index = flat_index[e, p]
+            if index >= n_pixels:
+                continue
+            dx = e_mm[0, e, p] - ux
+            dy = e_mm[1, e, p] - uy
+            d = np.sqrt(dx * dx + dy * dy)
+            t = d * minus_c
+            j = min(max(np.int32(t + upper), 0), last_entry)
+            lit = edge_table[j]
+            if second_edge:
+                j = min(max(np.int32(t + lower), 0), last_entry)
+                lit = lit - edge_table[j]
+            lit = lit * b
+            if last_draw >= 0:
+                lit = lit + offset[draw[min(max(index - draw_start, 0), last_draw)]]
+            else:
+                lit = lit + plain_offset
+            if clip:
+                lit = min(max(lit, np.float32(0.0)), np.float32(255.0))
+            windows[i, p] = np.uint8(lit)
+    return windows
+
+
+@_kernel
+def _pairwise_block(a, lo, n):
+    """numpy's pairwise sum of a block of n <= 128 entries from a[lo], in a's dtype."""
+    if n < 8:
+        total = -np.zeros(1, a.dtype)[0]
+        for i in range(lo, lo + n):
+            total += a[i]
+        return total
+    r = a[lo:lo + 8].copy()
+    i = 8
+    while i < n - n % 8:
+        for j in range(8):
+            r[j] += a[lo + i + j]
+        i += 8
+    total = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    for i in range(lo + i, lo + n):
+        total += a[i]
+    return total
+
+
+@_kernel
+def _pairwise_sum(a):
+    """numpy's pairwise summation of a contiguous float64 vector (ndarray.sum): blocks
+    of up to 128 entries (8 accumulators), the halves of a longer range added.
+    Iterative: numba's cache does not reload recursive functions safely."""
+    # Post-order walk of the halving tree: tasks (kind, lo, n), kind 0 = sum the
+    # range, 1 = add the two sums on top of the value stack.
+    tasks = np.empty((128, 3), np.int64)
+    values = np.empty(64, a.dtype)
+    tasks[0, 0], tasks[0, 1], tasks[0, 2] = 0, 0, a.size
+    n_tasks, n_values = 1, 0
+    while n_tasks:
+        n_tasks -= 1
+        kind, lo, n = tasks[n_tasks, 0], tasks[n_tasks, 1], tasks[n_tasks, 2]
+        if kind == 1:
+            n_values -= 1
+            values[n_values - 1] = values[n_values - 1] + values[n_values]
+        elif n <= 128:
+            values[n_values] = _pairwise_block(a, lo, n)
+            n_values += 1
+        else:
+            half = n // 2
+            half -= half % 8
+            tasks[n_tasks, 0] = 1
+            tasks[n_tasks + 1, 0], tasks[n_tasks + 1, 1] = 0, lo + half
+            tasks[n_tasks + 1, 2] = n - half
+            tasks[n_tasks + 2, 0], tasks[n_tasks + 2, 1], tasks[n_tasks + 2, 2] = 0, lo, half
+            n_tasks += 3
+    return values[0]
+
+
+@_kernel
+def fan_samples(table, ring, successor, face, sizes, bary, sign):
+    """contact_sampling's per-surface sampling of a polygon mesh (fan_triangles, then
+    the barycentric grid): (p_W (M, 3), pressure (M,), area (M,), n_W (M, 3)), the
+    pressure not yet clipped at 0.
+
+    table: _vertex_table (V, 4); ring, successor, face, sizes: fan_indices;
+    bary: _barycentric_grid (K, 3); sign: +1 when the dome is M, -1 when N."""
+    n_faces = sizes.shape[0]
+    centre = np.zeros((n_faces, 4))
+    for t in range(ring.size):
+        for col in range(4):
+            centre[face[t], col] += table[ring[t], col]
+    for f in range(n_faces):
+        for col in range(4):
+            centre[f, col] /= sizes[f, 0]
+    return triangle_samples(table, ring, table, successor, centre, face, bary, sign)
+
+
+@_kernel
+def triangle_samples(A_rows, a, B_rows, b, C_rows, c, bary, sign):
+    """The samples of the triangles (A_rows[a[t]], B_rows[b[t]], C_rows[c[t]])
+    (position in W, pressure), as fan_samples returns them; degenerate triangles
+    are skipped."""
+    T, k = a.size, bary.shape[0]
+    p_W = np.empty((T * k, 3))
+    pressure = np.empty(T * k)
+    area = np.empty(T * k)
+    n_W = np.empty((T * k, 3))
+    m = 0
+    for t in range(T):
+        i, j, l = a[t], b[t], c[t]
+        A0, A1, A2, A3 = A_rows[i, 0], A_rows[i, 1], A_rows[i, 2], A_rows[i, 3]
+        B0, B1, B2, B3 = B_rows[j, 0], B_rows[j, 1], B_rows[j, 2], B_rows[j, 3]
+        C0, C1, C2, C3 = C_rows[l, 0], C_rows[l, 1], C_rows[l, 2], C_rows[l, 3]
+        u0, u1, u2 = B0 - A0, B1 - A1, B2 - A2
+        v0, v1, v2 = C0 - A0, C1 - A1, C2 - A2
+        n0, n1, n2 = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
+        tri_area = 0.5 * np.sqrt((n0 * n0 + n1 * n1) + n2 * n2)
+        if not tri_area > 0:
+            continue
+        twice = 2 * tri_area
+        n0, n1, n2 = -sign * n0 / twice, -sign * n1 / twice, -sign * n2 / twice
+        share = tri_area / k
+        for q in range(k):
+            w0, w1, w2 = bary[q, 0], bary[q, 1], bary[q, 2]
+            p_W[m, 0] = (w0 * A0 + w1 * B0) + w2 * C0
+            p_W[m, 1] = (w0 * A1 + w1 * B1) + w2 * C1
+            p_W[m, 2] = (w0 * A2 + w1 * B2) + w2 * C2
+            pressure[m] = (w0 * A3 + w2 * C3) + w1 * B3
+            area[m] = share
+            n_W[m, 0], n_W[m, 1], n_W[m, 2] = n0, n1, n2
+            m += 1
+    return p_W[:m], pressure[:m], area[:m], n_W[:m]
+
+
+# Bound on how far two roundings of a 3-term dot product of unit vectors lie apart
+# (each is within 3 eps of the exact value): a larger lead picks the same element.
+_DOT_LEAD = 1e-14
+
+
+@_kernel
+def nearest_elements(p_SQ, cos_cap, u_SE_T):
+    """DomeLayout.assign_to_elements: (owner (M,), settled). Each point's direction u
+    is dotted with every element's (u_SE_T: their directions as columns); the
+    nearest is the largest dot, as numpy's argmax of u @ u_SE.T finds it whenever it
+    leads the runner-up by more than _DOT_LEAD (BLAS rounds the products its own
+    way). settled is False when some point's lead is smaller (or it sits at So):
+    then recompute with numpy."""
+    M, n = p_SQ.shape[0], u_SE_T.shape[1]
+    owner = np.empty(M, np.int64)
+    dot = np.empty(n)
+    u_x, u_y, u_z = u_SE_T[0], u_SE_T[1], u_SE_T[2]
+    for i in range(M):
+        x, y, z = p_SQ[i, 0], p_SQ[i, 1], p_SQ[i, 2]
+        norm = np.sqrt((x * x + y * y) + z * z)
+        if norm == 0.0:
+            return owner, False
+        x, y, z = x / norm, y / norm, z / norm
+        for e in range(n):  # a loop of its own, so that it vectorises
+            dot[e] = (x * u_x[e] + y * u_y[e]) + z * u_z[e]
+        best, runner_up, index = dot[0], -np.inf, 0
+        for e in range(1, n):
+            if dot[e] > runner_up:
+                if dot[e] > best:
+                    best, runner_up, index = dot[e], best, e
+                else:
+                    runner_up = dot[e]
+        if not best - runner_up > _DOT_LEAD:
+            return owner, False
+        owner[i] = -1 if z < cos_cap else index
+    return owner, True
+
+
+@_kernel
+def patch_moments(p_SQ, pA, total, n_S, owner, z_SE, f_S, m_S_So):
+    """element_loads up to r @ n_bar: (f_pressure (M, 3), r (M, 3), n_bar, a,
+    torsion); total: sum(pA); owner: assign_to_elements'. (Scalar code: numba's row
+    views cost more than the arithmetic here.)"""
+    M = p_SQ.shape[0]
+    f_pressure = np.empty((M, 3))
+    c0 = c1 = c2 = n0 = n1 = n2 = g0 = g1 = g2 = 0.0
+    for i in range(M):
+        e, w = owner[i], pA[i]
+        if e < 0:  # outside the cap: along the sample's own normal
+            z0, z1, z2 = n_S[i, 0], n_S[i, 1], n_S[i, 2]
+        else:
+            z0, z1, z2 = z_SE[e, 0], z_SE[e, 1], z_SE[e, 2]
+        f0, f1, f2 = -w * z0, -w * z1, -w * z2
+        f_pressure[i, 0], f_pressure[i, 1], f_pressure[i, 2] = f0, f1, f2
+        c0 += w * p_SQ[i, 0]
+        c1 += w * p_SQ[i, 1]
+        c2 += w * p_SQ[i, 2]
+        n0 += w * n_S[i, 0]
+        n1 += w * n_S[i, 1]
+        n2 += w * n_S[i, 2]
+        g0 += f0
+        g1 += f1
+        g2 += f2
+    c0, c1, c2 = c0 / total, c1 / total, c2 / total
+    norm = np.sqrt((n0 * n0 + n1 * n1) + n2 * n2)
+    n0, n1, n2 = n0 / norm, n1 / norm, n2 / norm
+    r = np.empty((M, 3))
+    h0 = h1 = h2 = 0.0
+    for i in range(M):
+        r0, r1, r2 = p_SQ[i, 0] - c0, p_SQ[i, 1] - c1, p_SQ[i, 2] - c2
+        r[i, 0], r[i, 1], r[i, 2] = r0, r1, r2
+        f0, f1, f2 = f_pressure[i, 0], f_pressure[i, 1], f_pressure[i, 2]
+        h0 += r1 * f2 - r2 * f1
+        h1 += r2 * f0 - r0 * f2
+        h2 += r0 * f1 - r1 * f0
+    a = np.array([(f_S[0] - g0) / total, (f_S[1] - g1) / total, (f_S[2] - g2) / total])
+    m0 = m_S_So[0] - (c1 * f_S[2] - c2 * f_S[1])
+    m1 = m_S_So[1] - (c2 * f_S[0] - c0 * f_S[2])
+    m2 = m_S_So[2] - (c0 * f_S[1] - c1 * f_S[0])
+    torsion = (n0 * (m0 - h0) + n1 * (m1 - h1)) + n2 * (m2 - h2)
+    return f_pressure, r, np.array([n0, n1, n2]), a, torsion
+
+
+@_kernel
+def element_forces(pA, owner, f_pressure, r, r_along, n_bar, a, torsion, R_S_E):
+    """element_loads from r_along = r @ n_bar on: (loads_E (N, 3), f_S_elements
+    (N, 3), f_S_unsensed (3,), k * polar moment)."""
+    M, n = pA.shape[0], R_S_E.shape[0]
+    b0, b1, b2 = n_bar[0], n_bar[1], n_bar[2]
+    weighted = np.empty(M)
+    for i in range(M):
+        p0 = r[i, 0] - r_along[i] * b0
+        p1 = r[i, 1] - r_along[i] * b1
+        p2 = r[i, 2] - r_along[i] * b2
+        weighted[i] = pA[i] * ((p0 * p0 + p1 * p1) + p2 * p2)
+    polar_moment = _pairwise_sum(weighted)
+    k = torsion / polar_moment if polar_moment > 0.0 else 0.0
+    a0, a1, a2 = a[0], a[1], a[2]
+    # Per-element sums in sample order (bincount's), the unsensed last row.
+    f_sums = np.zeros((n + 1, 3))
+    for i in range(M):
+        r0, r1, r2 = r[i, 0], r[i, 1], r[i, 2]
+        e = owner[i] if owner[i] >= 0 else n
+        w = pA[i]
+        f_sums[e, 0] += f_pressure[i, 0] + w * (a0 + k * (b1 * r2 - b2 * r1))
+        f_sums[e, 1] += f_pressure[i, 1] + w * (a1 + k * (b2 * r0 - b0 * r2))
+        f_sums[e, 2] += f_pressure[i, 2] + w * (a2 + k * (b0 * r1 - b1 * r0))
+    loads_E = np.empty((n, 3))
+    for e in range(n):
+        for col in range(3):
+            loads_E[e, col] = ((R_S_E[e, 0, col] * f_sums[e, 0]
+                                + R_S_E[e, 1, col] * f_sums[e, 1])
+                               + R_S_E[e, 2, col] * f_sums[e, 2])
+        loads_E[e, 2] = -loads_E[e, 2]
+    return loads_E, f_sums[:n].copy(), f_sums[n].copy(), k * polar_moment
+
+
+@_kernel
+def _einsum_dot(x, y):
+    """sum(x * y) of two float32 vectors as numpy.einsum takes it (this numpy's
+    x86-64-v2 build: four SSE lanes, blocks of 16 products added last to first, no
+    fused multiply-add, the lanes summed (0 + 1) + (2 + 3))."""
+    n = x.size
+    lanes = np.zeros(4, np.float32)
+    i = 0
+    while n - i >= 16:
+        for lane in range(4):
+            v = lanes[lane]
+            for block in range(3, -1, -1):
+                v = x[i + 4 * block + lane] * y[i + 4 * block + lane] + v
+            lanes[lane] = v
+        i += 16
+    while i < n:
+        for lane in range(min(4, n - i)):
+            lanes[lane] = x[i + lane] * y[i + lane] + lanes[lane]
+        i += 4
+    return (lanes[0] + lanes[1]) + (lanes[2] + lanes[3])
+
+
+@_kernel
+def window_moments(windows, rows, increment, e_mm, pixel_area, detection_threshold, n,
+                   previous):
+    """image_processing.process_windows: (G (n,), detected (n,), centroid_mm (n, 2),
+    displacement_mm (n, 2)) from the (L, K) windows of elements `rows`; previous:
+    the previous centroids (n, 2), or (0, 2) for none."""
+    G = np.zeros(n)
+    detected = np.zeros(n, np.bool_)
+    centroid = np.full((n, 2), np.nan)
+    dg = np.empty(windows.shape[1], np.float32)
+    for i in range(rows.size):
+        e = rows[i]
+        for p in range(dg.size):
+            dg[p] = increment[windows[i, p]]
+        grey = np.float64(_pairwise_sum(dg))
+        G_e = grey * pixel_area[e]
+        if G_e >= detection_threshold:
+            G[e] = G_e
+            detected[e] = True
+            centroid[e, 0] = np.float64(_einsum_dot(dg, e_mm[0, e])) / grey
+            centroid[e, 1] = np.float64(_einsum_dot(dg, e_mm[1, e])) / grey
+    displacement = np.zeros((n, 2))
+    if previous.shape[0]:
+        for e in range(n):
+            for axis in range(2):
+                d = centroid[e, axis] - previous[e, axis]
+                displacement[e, axis] = 0.0 if d != d else d
+    return G, detected, centroid, displacement
+
+
+@_kernel
+def _row_curve(shifted, slope, intercept, offset, first, last, x):
+    """calibration.RowCurves at x on the curve with this offset and segment range."""
+    v = x + offset
+    lo, hi = 0, shifted.size  # searchsorted (left): first entry >= v
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if shifted[mid] < v:
+            lo = mid + 1
+        else:
+            hi = mid
+    if v != v:  # NaN sorts last
+        lo = shifted.size
+    j = min(max(lo - 1, first), last)
+    return slope[j] * x + intercept[j]
+
+
+@_kernel
+def calibrated_forces(G, centroid, g_shifted, g_slope, g_intercept, g_offset, g_first,
+                      g_last, f_shifted, f_slope, f_intercept, f_offset, f_first, f_last):
+    """Calibration.forces: (N, 3) (F_x, F_y, F_z) from G (N,) and centroid (N, 2),
+    from the RowCurves arrays of g (N curves) and f (2N: x_G rows, then y_G)."""
+    n = G.size
+    forces = np.zeros((n, 3))
+    for e in range(n):
+        if not G[e] > 0.0:
+            continue
+        for axis in range(2):
+            row = e + axis * n
+            force = _row_curve(f_shifted, f_slope, f_intercept, f_offset[row],
+                               f_first[row], f_last[row], centroid[e, axis])
+            forces[e, axis] = 0.0 if force != force else force
+        forces[e, 2] = _row_curve(g_shifted, g_slope, g_intercept, g_offset[e],
+                                  g_first[e], g_last[e], G[e])
+    return forces
