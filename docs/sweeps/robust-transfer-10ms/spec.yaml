@@ -27,6 +27,6 @@ parameters:
     max: 35.0
 variants:
   paper: [finger_controller.force_limit=measured, finger_controller.carry_contact=ignore,
-    finger_controller.pivot=ignore, finger_controller.release_settle_samples=0]
+    finger_controller.pivot=ignore, finger_controller.hold_repush=classified, finger_controller.release_settle_samples=0]
   robust: []
 plugins: []
