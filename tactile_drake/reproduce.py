@@ -191,23 +191,31 @@ def _run_one(experiment, overrides, out_dir, overwrite, progress):
     return result.metrics["real_time_factor"]
 
 
+def plant_step_count(experiment, scenario):
+    """The plant steps a run takes: its cost, a step costing about the same in every
+    experiment."""
+    return experiment.simulated_time_s(scenario) / scenario.plant_config.time_step
+
+
 def reproduce(out_dir, overwrite=False, progress=True, runs=None, workers=1):
     """Run each experiment into out_dir/NAME (as `tactile-drake run` does: the same
     `run_experiment`), then write out_dir/report.md. Every scenario and run directory is
     checked before the first run starts; a failing run raises its own error. With
     workers > 1 the runs share that many processes (spawned: each builds its own
-    diagrams), the longest simulations first; a run's progress lines are then left out."""
+    diagrams), the most plant steps first (what a run costs: the weight change's 85 s
+    on its 4 ms plant outlast the exploration's 519 s at 25 ms); a run's progress lines
+    are then left out."""
     out_dir = Path(out_dir)
     runs = RUNS if runs is None else runs
     report = out_dir / "report.md"
     check_file_target(report, "report", make_folder=True)
-    simulated_s = {}
+    plant_steps = {}
     for run in runs:
         experiment = get_experiment(run.experiment)
         scenario = load_scenario(overrides=run.overrides,
                                  defaults=experiment.default_scenario())
         check_run(run.experiment, scenario, out_dir / run.name, overwrite=overwrite)
-        simulated_s[run.name] = experiment.simulated_time_s(scenario)
+        plant_steps[run.name] = plant_step_count(experiment, scenario)
     start = time.perf_counter()
 
     def done(run, real_time_factor):
@@ -225,7 +233,7 @@ def reproduce(out_dir, overwrite=False, progress=True, runs=None, workers=1):
                 mp_context=multiprocessing.get_context("spawn")) as pool:
             futures = {pool.submit(_run_one, run.experiment, run.overrides,
                                    out_dir / run.name, overwrite, False): run
-                       for run in sorted(runs, key=lambda r: -simulated_s[r.name])}
+                       for run in sorted(runs, key=lambda r: -plant_steps[r.name])}
             for future in concurrent.futures.as_completed(futures):
                 done(futures[future], future.result())
     # Read back as written (checked whole), in the report's order.

@@ -1,5 +1,6 @@
-from tactile_drake.registry import EXPERIMENTS
-from tactile_drake.reproduce import RUNS, Claim, Run, _verdict, reproduce
+from tactile_drake.experiments.scenario import load_scenario
+from tactile_drake.registry import EXPERIMENTS, get_experiment
+from tactile_drake.reproduce import RUNS, Claim, Run, _verdict, plant_step_count, reproduce
 
 
 def test_reproduce_writes_a_report_with_every_run_and_claim(tmp_path):
@@ -69,3 +70,16 @@ def test_weight_change_creep_claim_reads_its_metric():
     verdicts = [_verdict(creep, {"creep_over_45_s_at_heaviest_load_mm": v})
                 for v in (0.098, 0.1, 0.64, None)]
     assert verdicts == ["yes", "yes", "**no**", "**no**"]
+
+
+def test_the_runs_that_take_the_most_plant_steps_are_the_weight_change_and_exploration():
+    """What the parallel reproduce starts first: the weight change's 85 s on its 4 ms
+    plant, then the exploration's 519 s at the station's 25 ms."""
+    steps = {}
+    for run in RUNS:
+        experiment = get_experiment(run.experiment)
+        scenario = load_scenario(overrides=run.overrides,
+                                 defaults=experiment.default_scenario())
+        steps[run.name] = plant_step_count(experiment, scenario)
+    assert sorted(steps, key=lambda name: -steps[name])[:2] == ["weight-change",
+                                                                "exploration"]
