@@ -112,7 +112,12 @@ def _accepted_fields_run_with_finite_signals(path_value, experiment):
     counts = COUNTS["fields, simulated"]
     scenario = _check_field(path, value, experiment, counts)
     assume(scenario is not None)  # the refused ones are the fast test's
-    scenario.duration_s = min(scenario.duration_s, 0.5)
+    # At most 0.5 s, 2000 plant steps and 2 s paced by a target real-time rate: the
+    # ranges accept a 1e-300 s step and a rate of 1e-300, each valid and endless.
+    rate = scenario.simulator_config.target_realtime_rate
+    scenario.duration_s = min(scenario.duration_s, 0.5,
+                              2000 * scenario.plant_config.time_step,
+                              2.0 * rate if rate > 0 else 0.5)
     try:
         registry.check_run(experiment, scenario)
     except ScenarioError:
