@@ -34,10 +34,11 @@ def creep_free_plant_config():
     (SapDriver), f_n per contact point: triangles split each polygon into more points,
     the step scales the solver term, and below it the tolerance does nothing. Creep at
     114 g over 45 s (the fingers still; CPU s of the 85 s run): polygon 1e-5 at 10 ms
-    (the station's plant until it went to 25 ms) 0.57 mm (27 s); at 20 ms 1.17 mm (a line fit), 2.12 mm slip; polygon
-    1e-6 4 ms 0.24; triangle 1e-6 10 ms 0.17 (1e-7 the same: the solver term sets the
-    floor), 4 ms 0.083 (95 s); a 5 mm cup mesh (not 20) with triangles 1e-6: 10 ms 0.11,
-    6 ms 0.079, 4 ms 0.058, each ~1.4x the cost of the 20 mm mesh."""
+    (the station's plant until it went to 25 ms) 0.57 mm (27 s); at 20 ms 1.17 mm (a
+    line fit), 2.12 mm slip; polygon 1e-6 4 ms 0.24; triangle 1e-6 10 ms 0.17 (1e-7 the
+    same: the solver term sets the floor), 4 ms 0.083 (95 s); a 5 mm cup mesh (not 20)
+    with triangles 1e-6: 10 ms 0.11, 6 ms 0.079, 4 ms 0.058, each ~1.4x the cost of the
+    20 mm mesh."""
     config = default_plant_config()
     config.time_step = 0.004
     config.contact_surface_representation = "triangle"
@@ -47,7 +48,7 @@ def creep_free_plant_config():
 
 def default_scenario():
     """On creep_free_plant_config: a cup held well inside its friction cone stays put
-    (issue 12), where the station's plant let it drift 0.6 mm in 45 s. With that
+    (issue 12), where a 10 ms polygon plant let it drift 0.6 mm in 45 s. With that
     friction a sudden load is a real test of the grip: the cup 5 mm off the grasping
     point at the 60 ml pour slides out unless the hold re-push catches it at v_p
     (finger_controller.hold_repush=fast; at the papers' 0.25 x v_p it fell, 32 mm).
