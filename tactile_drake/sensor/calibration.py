@@ -51,7 +51,9 @@ class RowCurves:
     evaluated one x per curve, extending the end segments linearly.
 
     The rows' knots are shifted apart by a per-row offset into one sorted array,
-    so a single searchsorted finds every row's segment (a vectorised interp).
+    so a single searchsorted finds every row's segment (a vectorised interp). A
+    sample evaluates these arrays in kernels.calibrated_forces; calling the curves
+    (normal_force, shear_force) is the numpy form the tests check that kernel against.
     """
 
     def __init__(self, x_knots, y_knots):
@@ -124,7 +126,8 @@ class Calibration:
             self.shear_centroid_knots.reshape(2 * n, -1), self.shear_F_knots))
 
     def normal_force(self, G):
-        """F_z = g(G) per element [N] for G (N,); 0 where G == 0 (no spot)."""
+        """F_z = g(G) per element [N] for G (N,); 0 where G == 0 (no spot). The
+        reference form of the normal force `forces` computes in a kernel."""
         G = np.asarray(G, dtype=float)
         force = self._g(G)
         force[G <= 0.0] = 0.0
@@ -132,7 +135,8 @@ class Calibration:
 
     def shear_force(self, centroid_mm):
         """(F_x, F_y) = (f(x_G), f(y_G)) per element [N] for centroid_mm (N, 2) from
-        process_image; 0 where the centroid is NaN (no spot)."""
+        process_image; 0 where the centroid is NaN (no spot). The reference form of
+        the shear `forces` computes in a kernel."""
         force = self._f(np.asarray(centroid_mm, dtype=float).T.ravel())
         force[np.isnan(force)] = 0.0
         return force.reshape(2, -1).T
