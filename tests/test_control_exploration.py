@@ -10,6 +10,7 @@ from pydrake.systems.analysis import Simulator
 from tactile_drake import arm_geometry as geo
 from tactile_drake.analysis.exploration_metrics import (contour_errors,
                                                        reconstruct_contour, share_in_band)
+from tactile_drake.control.periodic_step import bit_identical
 from tactile_drake.control.exploration import (
     ExplorationConfig, ExplorationController, ExplorationFlag, ExplorationInputs,
     ExplorationState, exploration_step, surface_gap)
@@ -98,6 +99,46 @@ def test_system_approaches_then_touches_and_holds():
     assert system.GetOutputPort("touched").Eval(context)[0] == 1.0
     np.testing.assert_allclose(targets.Eval(context),
                                [0.035 - 2 * STEP, -0.035 + 3 * STEP], atol=1e-15)
+
+
+class CountingController(ExplorationController):
+    steps = 0
+
+    def next_state(self, context, state):
+        self.steps += 1
+        return super().next_state(context, state)
+
+
+def test_holding_ticks_between_samples_are_skipped_and_match_the_pure_step():
+    """A new sample every 4 ticks; both fingers approach, then from tick 8 finger 1 is in
+    the band and finger 2 below it, and from tick 20 both are in it. Every tick's state
+    is bit-identical to stepping exploration_step on every tick, and once both hold,
+    the two ticks after the first of each sample are skipped."""
+    system = CountingController()
+    simulator = Simulator(system)
+    context = simulator.get_mutable_context()
+    reference = system.get_step_state(context)
+    for tick in range(40):
+        sample = np.float64(tick // SAMPLE_TICKS)  # a scalar as the port gives it
+        forces = _forces(*((0.0, 0.0) if tick < 8 else (IN_BAND, 0.0) if tick < 20
+                           else (IN_BAND, IN_BAND)))
+        displacements = _displacements()
+        for k in (0, 1):
+            system.GetInputPort(f"finger{k + 1}_element_forces").FixValue(
+                context, forces[k].ravel())
+            system.GetInputPort(f"finger{k + 1}_displacements").FixValue(
+                context, displacements[k].ravel())
+        system.GetInputPort("sensor_sample").FixValue(context, [sample])
+        simulator.AdvanceTo((tick + 0.5) * DT)  # the update at tick * DT
+        reference = exploration_step(
+            reference, ExplorationInputs(forces, displacements, sample), CONFIG)
+        assert bit_identical(system.get_step_state(context), reference), tick
+        np.testing.assert_array_equal(
+            system.GetOutputPort("fingertip_targets").Eval(context),
+            reference.fingertip_x_FG)
+    assert reference.flags == (ExplorationFlag.HOLD,) * 2
+    # Ticks 20-39 (five samples) both hold: two ticks of each sample skipped.
+    assert system.steps <= 40 - 2 * 5
 
 
 @pytest.mark.parametrize("kwargs, field", [

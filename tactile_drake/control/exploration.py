@@ -197,7 +197,6 @@ class ExplorationController(PeriodicStep):
                          outputs={"fingertip_targets": lambda s: s.fingertip_x_FG,
                                   "flags": lambda s: [float(f) for f in s.flags],
                                   "touched": lambda s: [float(s.touched)]})
-        self._n = num_elements
         self._force_ports = [self.DeclareVectorInputPort(
             name=f"finger{k}_element_forces", size=3 * num_elements)
             for k in geo.FINGER_NAMES]
@@ -205,12 +204,16 @@ class ExplorationController(PeriodicStep):
             name=f"finger{k}_displacements", size=2 * num_elements)
             for k in geo.FINGER_NAMES]
         self._sample_port = self.DeclareVectorInputPort(name="sensor_sample", size=1)
+        n = num_elements
+        self._readers = {  # ExplorationInputs' fields: (ports, convert)
+            "element_forces": (self._force_ports, lambda *f: np.array(f).reshape(2, n, 3)),
+            "displacements": (self._displacement_ports,
+                              lambda *d: np.array(d).reshape(2, n, 2)),
+            "sample": ((self._sample_port,), lambda v: v[0])}
 
     def next_state(self, context, state):
-        inputs = ExplorationInputs(
-            element_forces=np.stack([p.Eval(context).reshape(self._n, 3)
-                                     for p in self._force_ports]),
-            displacements=np.stack([p.Eval(context).reshape(self._n, 2)
-                                    for p in self._displacement_ports]),
-            sample=self._sample_port.Eval(context)[0])
-        return exploration_step(state, inputs, self._config)
+        # Through recorded_inputs: a tick between samples with both fingers holding
+        # (most of a run) gives the same state, so the ticks after it are skipped until
+        # a sample arrives (periodic_step.py).
+        return exploration_step(state, self.recorded_inputs(context, self._readers),
+                                self._config)
