@@ -6,10 +6,23 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.collections import PolyCollection  # noqa: E402
 import numpy as np  # noqa: E402
 
 from tactile_drake.analysis.signals import SENSORS, element_signal, truth  # noqa: E402
 from tactile_drake.analysis.transfer_metrics import compute, slip_x_AG  # noqa: E402
+
+
+def _bars(ax, x, height, width, **kwargs):
+    """ax.bar(x, height, width, **kwargs) drawn as one PolyCollection: a run has a bar
+    per sensor sample (1200 in 120 s), and ax.bar's one patch per bar took 1.4 s."""
+    left, right = x - width / 2, x + width / 2
+    zero = np.zeros_like(height)
+    corners = np.stack([np.column_stack(c) for c in ((left, zero), (left, height),
+                                                     (right, height), (right, zero))],
+                       axis=1)
+    ax.add_collection(PolyCollection(corners, linewidths=0, **kwargs))  # as bars: no edge
+    ax.autoscale_view()
 
 
 def _slip_and_position(ax, signals, scenario, window=None):
@@ -20,8 +33,8 @@ def _slip_and_position(ax, signals, scenario, window=None):
         keep, keep_slip = (t >= window[0]) & (t <= window[1]), \
             (t_slip >= window[0]) & (t_slip <= window[1])
         t, x_tip, t_slip, x_slip = t[keep], x_tip[keep], t_slip[keep_slip], x_slip[keep_slip]
-    ax.bar(t_slip, x_slip * 1e3, width=0.08, color="tab:red",
-           label="slip dx_AG of max-force slipping element")
+    _bars(ax, t_slip, x_slip * 1e3, width=0.08, color="tab:red",
+          label="slip dx_AG of max-force slipping element")
     ax.axhline(scenario.finger_controller.slip_threshold_release * 1e6, color="grey", lw=0.6,
                ls="--")
     ax.axhline(-scenario.finger_controller.slip_threshold_release * 1e6, color="grey",
