@@ -60,7 +60,7 @@ def test_idle_ticks_are_skipped_and_every_tick_matches_the_pure_step():
                            ("p_AG_FG", None)):
             system.GetInputPort(port or name).FixValue(
                 context, np.ravel(np.asarray(values[name], dtype=float)))
-        simulator.AdvanceTo(tick * CONFIG.period)
+        simulator.AdvanceTo((tick + 0.5) * CONFIG.period)  # the update at tick * period
         reference = step(reference, FingerControllerInputs(**values), CONFIG, THETA, PHI)
         assert bit_identical(system.get_step_state(context), reference), tick
         np.testing.assert_array_equal(
