@@ -3,8 +3,8 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from tactile_drake import arm_geometry as geo
-from tactile_drake.sensor.contact_sampling import (_barycentric_grid, fan_indices,
-                                                   fan_triangles, sample_dome_contact)
+from tactile_drake.sensor.contact_sampling import (_barycentric_grid, fan_triangles,
+                                                   sample_dome_contact)
 from tactile_drake.station import MakeStation
 from tactile_drake.station_config import press_rig_config
 
@@ -46,18 +46,6 @@ def test_fan_triangles_fans_each_polygon_about_its_vertex_mean():
     square, triangle = table[:4].mean(axis=0), table[[1, 4, 2]].mean(axis=0)
     assert np.allclose(C, [square] * 4 + [triangle] * 3)
     assert np.allclose(C[0], [0.5, 0.5, 0.0, 0.5])
-
-
-def test_fan_indices_of_a_square_and_a_triangle():
-    ring, successor, face, bins, sizes = fan_indices((4, 0, 1, 2, 3, 3, 1, 4, 2))
-    assert ring.tolist() == [0, 1, 2, 3, 1, 4, 2]
-    assert successor.tolist() == [1, 2, 3, 0, 4, 2, 1]
-    assert face.tolist() == [0, 0, 0, 0, 1, 1, 1]
-    assert bins.tolist() == [b for f in face.tolist() for b in range(4 * f, 4 * f + 4)]
-    assert sizes.tolist() == [[4], [3]]
-    assert fan_indices((4, 0, 1, 2, 3, 3, 1, 4, 2)) is fan_indices((4, 0, 1, 2, 3, 3, 1,
-                                                                   4, 2))  # cached
-    assert not ring.flags.writeable
 
 
 @pytest.mark.parametrize("hint, representation",

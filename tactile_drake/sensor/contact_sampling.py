@@ -18,8 +18,7 @@ import functools
 import numpy as np
 
 from tactile_drake.contact_summary import dome_contacts
-from tactile_drake.sensor.kernels import fan_samples, triangle_samples
-from tactile_drake.sensor.vectors import cross
+from tactile_drake.sensor.kernels import contact_samples
 
 
 @dc.dataclass
@@ -74,28 +73,13 @@ def fan_triangles(face_data, vertex_table):
     (convex) polygon is fanned about the mean of its vertices; the field is linear over
     the face, so its value there is the mean of the vertex values. Corner A runs over
     each ring, B is its successor, C the centre. The sampler fans in
-    kernels.fan_samples; this numpy form is the reference tests check it against."""
-    ring, successor, face, bins, sizes = fan_indices(tuple(face_data))
-    A, B = vertex_table[ring], vertex_table[successor]
-    # One bincount for the four columns: it sums each ring in order from 0.0, as the
-    # signals were made (numpy's reductions pair terms differently).
-    centre = np.bincount(bins, A.ravel()).reshape(-1, 4)
-    centre /= sizes
-    return A, B, centre[face]
-
-
-@functools.lru_cache(maxsize=16)
-def fan_indices(face_data):
-    """fan_triangles' index arrays for face_data (a tuple; cached, since a contact's
-    polygons mostly stay the same from one sample to the next while its vertices
-    move): the vertex of each ring entry and of its successor, the face of each,
-    the bincount bins (4 face + column) of their rows, and each face's size (F, 1)."""
+    kernels.contact_samples; this numpy form is the reference tests check it against."""
     data = np.asarray(face_data)
     starts = []
     i = 0
-    while i < len(face_data):
+    while i < data.size:
         starts.append(i)
-        i += face_data[i] + 1
+        i += data[i] + 1
     sizes = data[starts]
     in_ring = np.ones(data.size, dtype=bool)
     in_ring[starts] = False
@@ -104,11 +88,10 @@ def fan_indices(face_data):
     successor = position + 1
     successor[np.cumsum(sizes) - 1] = np.array(starts, dtype=int) + 1
     face = np.repeat(np.arange(sizes.size), sizes)
-    bins = ((4 * face)[:, None] + np.arange(4)).ravel()
-    arrays = (data[position], data[successor], face, bins, sizes[:, None])
-    for array in arrays:
-        array.setflags(write=False)  # shared by the cache
-    return arrays
+    A, B = vertex_table[data[position]], vertex_table[data[successor]]
+    centre = np.zeros((sizes.size, 4))
+    np.add.at(centre, face, A)
+    return A, B, (centre / sizes[:, None])[face]
 
 
 def sample_dome_contact(contact_results, dome_geometry_id, X_WS, level=2):
@@ -118,50 +101,43 @@ def sample_dome_contact(contact_results, dome_geometry_id, X_WS, level=2):
     return sample_contacts(dome_contacts(contact_results, dome_geometry_id), X_WS, level)
 
 
-def _surface_samples(surface, sign, bary):
-    """(p_W (M, 3), pressure (M,), area (M,), n_W (M, 3)) of one contact surface (the
-    face normals point into M: out of the dome when the dome is N), the pressure not
-    yet clipped at 0. A polygon mesh is fanned as fan_triangles does, in
-    kernels.fan_samples."""
+def _faces(surface):
+    """(mesh, field, faces, 1 for a triangle mesh else 0): faces as face_data lists
+    them, [n, v_0, ..., v_{n-1}, ...]."""
     if surface.is_triangle():
         mesh = surface.tri_mesh_W()
-        table = _vertex_table(mesh, surface.tri_e_MN())
-        elements = [mesh.element(f) for f in range(mesh.num_elements())]
-        a, b, c = (np.array([e.vertex(k) for e in elements], dtype=np.int64)
-                   for k in range(3))
-        return triangle_samples(table, a, table, b, table, c, bary, sign)
+        faces = []
+        for f in range(mesh.num_elements()):
+            element = mesh.element(f)
+            faces += (3, element.vertex(0), element.vertex(1), element.vertex(2))
+        return mesh, surface.tri_e_MN(), faces, 1
     mesh = surface.poly_mesh_W()
-    ring, successor, face, _, sizes = fan_indices(tuple(mesh.face_data()))
-    return fan_samples(_vertex_table(mesh, surface.poly_e_MN()), ring, successor, face,
-                       sizes, bary, sign)
+    return mesh, surface.poly_e_MN(), mesh.face_data(), 0
 
 
 def sample_contacts(contacts, X_WS, level=2):
-    """sample_dome_contact of the dome's contacts, as dome_contacts lists them."""
+    """sample_dome_contact of the dome's contacts, as dome_contacts lists them: the
+    surfaces read here, sampled in kernels.contact_samples (the face normals point
+    into M: out of the dome when the dome is N)."""
     if not contacts:
         return DomeContactSamples.empty()
-    R_SW = X_WS.rotation().inverse()
-    p_WS = X_WS.translation()
-    bary = _barycentric_grid(level)
-    pieces = []
-    f_W, m_W_about_S, faces = np.zeros(3), np.zeros(3), 0
+    tables, faces, rows, wrenches, n_faces = [], [], [], [], 0
+    n_vertices = 0
     for info, surface, sign in contacts:
-        faces += surface.num_faces()
+        n_faces += surface.num_faces()
+        mesh, field, face_data, triangles = _faces(surface)
         F = info.F_Ac_W()
-        f = sign * F.translational()
-        p_WC = np.asarray(surface.centroid())
-        f_W += f
-        m_W_about_S += sign * F.rotational() + cross(p_WC - p_WS, f)
-        piece = _surface_samples(surface, sign, bary)
-        if len(piece[1]):
-            pieces.append(piece)
-    if not pieces:
+        rows.append((len(faces), len(faces) + len(face_data), n_vertices, triangles))
+        wrenches.append(np.concatenate([[sign], F.translational(), F.rotational(),
+                                        surface.centroid()]))
+        tables.append(_vertex_table(mesh, field))
+        faces += face_data
+        n_vertices += len(tables[-1])
+    p_SQ, pressure, area, n_S, f_S, m_S_So = contact_samples(
+        tables[0] if len(tables) == 1 else np.concatenate(tables),
+        np.array(faces, dtype=np.int64), np.array(rows, dtype=np.int64),
+        np.array(wrenches), _barycentric_grid(level), X_WS.rotation().matrix(),
+        X_WS.translation())
+    if not pressure.size:
         return DomeContactSamples.empty()
-    if len(pieces) == 1:
-        p_WQ, pressure, area, n_W = pieces[0]
-    else:
-        p_WQ, pressure, area, n_W = (np.concatenate(x) for x in zip(*pieces))
-    R = R_SW.matrix()
-    p_SQ = (p_WQ - p_WS) @ R.T
-    return DomeContactSamples(p_SQ, np.maximum(pressure, 0.0), area, n_W @ R.T, R @ f_W,
-                              R @ m_W_about_S, faces)
+    return DomeContactSamples(p_SQ, pressure, area, n_S, f_S, m_S_So, n_faces)

@@ -34,7 +34,9 @@ from __future__ import annotations
 import numpy as np
 
 from tactile_drake.sensor.dome import DomeLayout
-from tactile_drake.sensor.kernels import element_forces, nearest_elements, patch_moments
+from tactile_drake.sensor import kernels
+
+_FIND_OWNERS = np.zeros(0, dtype=np.int64)  # element_loads' kernel finds them
 
 
 def element_loads(layout: DomeLayout, p_SQ, pressure_Pa, area_m2, n_S, f_S,
@@ -58,29 +60,17 @@ def element_loads(layout: DomeLayout, p_SQ, pressure_Pa, area_m2, n_S, f_S,
             field carries (equals the plant's) [N m].
     With no pressure (sum pA == 0) all loads are zero.
     """
-    p_SQ = np.atleast_2d(np.asarray(p_SQ, dtype=float))
-    pA = np.asarray(pressure_Pa, dtype=float) * np.asarray(area_m2, dtype=float)
-    n_S = np.atleast_2d(np.asarray(n_S, dtype=float))
-    f_S = np.asarray(f_S, dtype=float)
-    m_S_So = np.asarray(m_S_So, dtype=float)
-    n = layout.n_elements
-    total = pA.sum()
-    if not total > 0.0:
-        owner = (layout.assign_to_elements(p_SQ) if len(p_SQ)
-                 else np.zeros(0, dtype=np.int64))  # no contact: the common case
-        return {"loads_E": np.zeros((n, 3)), "f_S_elements": np.zeros((n, 3)),
-                "f_S_unsensed": np.zeros(3), "element_of_sample": owner,
-                "torsion_Nm": 0.0}
-
-    # Nearest elements, lumped pressure, c, n_bar, a, torsion and the per-element
-    # sums in kernels; r @ n_bar stays in numpy (BLAS rounds it its own way).
-    owner, settled = nearest_elements(p_SQ, layout.cos_cap, layout.u_SE_T)
+    p_SQ, n_S = np.asarray(p_SQ, dtype=float), np.asarray(n_S, dtype=float)
+    arrays = (p_SQ, np.asarray(pressure_Pa, dtype=float), np.asarray(area_m2, dtype=float),
+              n_S, np.asarray(f_S, dtype=float), np.asarray(m_S_So, dtype=float),
+              layout.cos_cap, layout.u_SE_T, layout.z_SE, layout.R_S_E)
+    # The whole model in one kernel; where it defers on the owners (a sample midway
+    # between two elements, or at So), numpy finds them.
+    loads_E, f_S_elements, f_S_unsensed, owner, torsion_Nm, settled = \
+        kernels.element_loads(*arrays, _FIND_OWNERS)
     if not settled:
-        owner = layout.assign_to_elements(p_SQ)
-    f_pressure, r, n_bar, a, torsion = patch_moments(p_SQ, pA, total, n_S, owner,
-                                                     layout.z_SE, f_S, m_S_So)
-    loads_E, f_S_elements, f_S_unsensed, torsion_Nm = element_forces(
-        pA, owner, f_pressure, r, r @ n_bar, n_bar, a, torsion, layout.R_S_E)
+        loads_E, f_S_elements, f_S_unsensed, owner, torsion_Nm, _ = \
+            kernels.element_loads(*arrays, layout.assign_to_elements(p_SQ))
     return {"loads_E": loads_E, "f_S_elements": f_S_elements,
             "f_S_unsensed": f_S_unsensed, "element_of_sample": owner,
             "torsion_Nm": torsion_Nm}

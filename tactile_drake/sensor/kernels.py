@@ -3,11 +3,13 @@
 One sample works on a few hundred contact samples and a few loaded windows, where
 numpy's per-call cost (~2 µs) dominates. Each kernel performs the IEEE operations,
 in the order, of the numpy code the signals were first made with (numpy's pairwise
-sum; for the window moments this numpy build's einsum lanes), so on this machine the
-signals are bit-identical to those. Another machine's numpy may order its einsum
-lanes or BLAS products differently: tests/test_sensor_kernels.py therefore checks
-the kernels against numpy references to within rounding, not bit for bit. numba
-compiles without fastmath (no reassociation, no fused multiply-add). Transcendental
+sum; for the window moments this numpy build's einsum lanes; for the 3-term matrix
+products the fused multiply-adds of its OpenBLAS, written out with _fma), so on this
+machine the signals are bit-identical to those. Another machine's numpy may order its
+einsum lanes or BLAS products differently: tests/test_sensor_kernels.py therefore
+checks the kernels against numpy references to within rounding, not bit for bit.
+numba compiles without fastmath (no reassociation, no fused multiply-add but the
+explicit ones). Transcendental
 functions (tanh, expm1) stay in numpy: its SIMD versions need not round like libm's.
 
 cache=True keeps the machine code in __pycache__ beside this file (or numba's user
@@ -19,7 +21,8 @@ each process, with a warning, rather than fail at import.
 import warnings
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import intrinsic
 
 
 def _probe():
@@ -40,6 +43,35 @@ def _cache_available():
 
 
 _kernel = njit(cache=_cache_available())
+
+
+@intrinsic
+def _fma(typingctx, x, y, z):
+    """x * y + z rounded once (LLVM's fma: one instruction where the CPU has it)."""
+    def codegen(context, builder, signature, args):
+        return builder.fma(*args)
+    return types.float64(types.float64, types.float64, types.float64), codegen
+
+
+# The 3-term products numpy hands to OpenBLAS (this build: its Haswell kernels), as
+# they round there (`0.0 +`: BLAS's y = 0 + (...), which turns a -0 into +0). R_SW is
+# Drake's matrix, column-major.
+@_kernel
+def _gemm_entry(a0, a1, a2, b0, b1, b2):
+    """An entry of (M, 3) @ R_SW.T for M >= 2 (dgemm: the terms fused in order)."""
+    return 0.0 + _fma(a2, b2, _fma(a1, b1, a0 * b0))
+
+
+@_kernel
+def _gemv_entry(a0, a1, a2, b0, b1, b2):
+    """An entry of r @ n_bar, r (M, 3) row-major, M >= 2 (dgemv's three-column tail)."""
+    return 0.0 + _fma(a2, b2, _fma(a0, b0, a1 * b1))
+
+
+@_kernel
+def _plain_entry(a0, a1, a2, b0, b1, b2):
+    """An entry of R_SW @ f (3,), of (1, 3) @ R_SW.T and of (1, 3) @ (3,): unfused."""
+    return 0.0 + ((a0 * b0 + a1 * b1) + a2 * b2)
 
 
 @_kernel
@@ -176,59 +208,118 @@ def _pairwise_sum(a):
 
 
 @_kernel
-def fan_samples(table, ring, successor, face, sizes, bary, sign):
-    """contact_sampling's per-surface sampling of a polygon mesh (fan_triangles, then
-    the barycentric grid): (p_W (M, 3), pressure (M,), area (M,), n_W (M, 3)), the
-    pressure not yet clipped at 0.
-
-    table: _vertex_table (V, 4); ring, successor, face, sizes: fan_indices;
-    bary: _barycentric_grid (K, 3); sign: +1 when the dome is M, -1 when N."""
-    n_faces = sizes.shape[0]
-    centre = np.zeros((n_faces, 4))
-    for t in range(ring.size):
-        for col in range(4):
-            centre[face[t], col] += table[ring[t], col]
-    for f in range(n_faces):
-        for col in range(4):
-            centre[f, col] /= sizes[f, 0]
-    return triangle_samples(table, ring, table, successor, centre, face, bary, sign)
+def _sample_triangle(A, i, B, j, C, l, bary, sign, p_W, pressure, area, n_W, m):
+    """The samples of triangle (A[i], B[j], C[l]) (rows: position in W, field value)
+    from p_W[m] on; returns the next m (m again for a degenerate triangle, skipped)."""
+    A0, A1, A2, A3 = A[i, 0], A[i, 1], A[i, 2], A[i, 3]
+    B0, B1, B2, B3 = B[j, 0], B[j, 1], B[j, 2], B[j, 3]
+    C0, C1, C2, C3 = C[l, 0], C[l, 1], C[l, 2], C[l, 3]
+    u0, u1, u2 = B0 - A0, B1 - A1, B2 - A2
+    v0, v1, v2 = C0 - A0, C1 - A1, C2 - A2
+    n0, n1, n2 = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
+    tri_area = 0.5 * np.sqrt((n0 * n0 + n1 * n1) + n2 * n2)
+    if not tri_area > 0:
+        return m
+    twice = 2 * tri_area
+    n0, n1, n2 = -sign * n0 / twice, -sign * n1 / twice, -sign * n2 / twice
+    k = bary.shape[0]
+    share = tri_area / k
+    for q in range(k):
+        w0, w1, w2 = bary[q, 0], bary[q, 1], bary[q, 2]
+        p_W[m, 0] = (w0 * A0 + w1 * B0) + w2 * C0
+        p_W[m, 1] = (w0 * A1 + w1 * B1) + w2 * C1
+        p_W[m, 2] = (w0 * A2 + w1 * B2) + w2 * C2
+        pressure[m] = (w0 * A3 + w2 * C3) + w1 * B3
+        area[m] = share
+        n_W[m, 0], n_W[m, 1], n_W[m, 2] = n0, n1, n2
+        m += 1
+    return m
 
 
 @_kernel
-def triangle_samples(A_rows, a, B_rows, b, C_rows, c, bary, sign):
-    """The samples of the triangles (A_rows[a[t]], B_rows[b[t]], C_rows[c[t]])
-    (position in W, pressure), as fan_samples returns them; degenerate triangles
-    are skipped."""
-    T, k = a.size, bary.shape[0]
-    p_W = np.empty((T * k, 3))
-    pressure = np.empty(T * k)
-    area = np.empty(T * k)
-    n_W = np.empty((T * k, 3))
+def _to_S(x_W, R_WS, origin):
+    """(x_W - origin) @ R_SW.T, as numpy's matmul rounds it (R_SW = R_WS.T)."""
+    M = x_W.shape[0]
+    x_S = np.empty((M, 3))
+    for i in range(M):
+        d0, d1, d2 = x_W[i, 0] - origin[0], x_W[i, 1] - origin[1], x_W[i, 2] - origin[2]
+        for j in range(3):
+            if M > 1:
+                x_S[i, j] = _gemm_entry(d0, d1, d2, R_WS[0, j], R_WS[1, j], R_WS[2, j])
+            else:
+                x_S[i, j] = _plain_entry(d0, d1, d2, R_WS[0, j], R_WS[1, j], R_WS[2, j])
+    return x_S
+
+
+@_kernel
+def contact_samples(table, faces, contacts, wrenches, bary, R_WS, p_WS):
+    """contact_sampling.sample_contacts: the samples of the dome's contact surfaces, in
+    S: (p_SQ (M, 3), pressure (M,) clipped at 0, area (M,), n_S (M, 3), f_S (3,),
+    m_S_So (3,)), with f_S and m_S_So 0 when no face has a sample.
+
+    table: the surfaces' _vertex_table rows, one after another; faces: their faces,
+    one after another, each [n, v_0, ..., v_{n-1}] (a polygon mesh's face_data;
+    vertex indices within the surface's own table); contacts (C, 4) int64: each
+    surface's first and end entry of faces, its first row of table, and 1 when it is
+    a triangle mesh (each face sampled as it is) or 0 (each face fanned about the mean
+    of its vertices: fan_triangles); wrenches (C, 10): each surface's sign (+1 when
+    the dome is M, -1 when N), F_Ac_W (translational, rotational) and centroid in W;
+    bary: _barycentric_grid (K, 3); R_WS, p_WS: X_WS's rotation matrix and origin."""
+    k = bary.shape[0]
+    bound = 0
+    for c in range(contacts.shape[0]):  # no more triangles than ring entries
+        bound += contacts[c, 1] - contacts[c, 0]
+    p_W = np.empty((bound * k, 3))
+    pressure = np.empty(bound * k)
+    area = np.empty(bound * k)
+    n_W = np.empty((bound * k, 3))
+    f_W = np.zeros(3)
+    m_W = np.zeros(3)
+    centre = np.empty((1, 4))
     m = 0
-    for t in range(T):
-        i, j, l = a[t], b[t], c[t]
-        A0, A1, A2, A3 = A_rows[i, 0], A_rows[i, 1], A_rows[i, 2], A_rows[i, 3]
-        B0, B1, B2, B3 = B_rows[j, 0], B_rows[j, 1], B_rows[j, 2], B_rows[j, 3]
-        C0, C1, C2, C3 = C_rows[l, 0], C_rows[l, 1], C_rows[l, 2], C_rows[l, 3]
-        u0, u1, u2 = B0 - A0, B1 - A1, B2 - A2
-        v0, v1, v2 = C0 - A0, C1 - A1, C2 - A2
-        n0, n1, n2 = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
-        tri_area = 0.5 * np.sqrt((n0 * n0 + n1 * n1) + n2 * n2)
-        if not tri_area > 0:
-            continue
-        twice = 2 * tri_area
-        n0, n1, n2 = -sign * n0 / twice, -sign * n1 / twice, -sign * n2 / twice
-        share = tri_area / k
-        for q in range(k):
-            w0, w1, w2 = bary[q, 0], bary[q, 1], bary[q, 2]
-            p_W[m, 0] = (w0 * A0 + w1 * B0) + w2 * C0
-            p_W[m, 1] = (w0 * A1 + w1 * B1) + w2 * C1
-            p_W[m, 2] = (w0 * A2 + w1 * B2) + w2 * C2
-            pressure[m] = (w0 * A3 + w2 * C3) + w1 * B3
-            area[m] = share
-            n_W[m, 0], n_W[m, 1], n_W[m, 2] = n0, n1, n2
-            m += 1
-    return p_W[:m], pressure[:m], area[:m], n_W[:m]
+    for c in range(contacts.shape[0]):
+        sign = wrenches[c, 0]
+        f0, f1, f2 = sign * wrenches[c, 1], sign * wrenches[c, 2], sign * wrenches[c, 3]
+        d0, d1, d2 = (wrenches[c, 7] - p_WS[0], wrenches[c, 8] - p_WS[1],
+                      wrenches[c, 9] - p_WS[2])
+        f_W[0], f_W[1], f_W[2] = f_W[0] + f0, f_W[1] + f1, f_W[2] + f2
+        m_W[0] += sign * wrenches[c, 4] + (d1 * f2 - d2 * f1)
+        m_W[1] += sign * wrenches[c, 5] + (d2 * f0 - d0 * f2)
+        m_W[2] += sign * wrenches[c, 6] + (d0 * f1 - d1 * f0)
+        rows = table[contacts[c, 2]:]
+        i, end = contacts[c, 0], contacts[c, 1]
+        while i < end:
+            size = faces[i]
+            ring = faces[i + 1:i + 1 + size]
+            if contacts[c, 3]:
+                m = _sample_triangle(rows, ring[0], rows, ring[1], rows, ring[2], bary,
+                                     sign, p_W, pressure, area, n_W, m)
+            else:
+                # The face's centre, each column summed in ring order from 0.0.
+                for col in range(4):
+                    centre[0, col] = 0.0
+                for v in ring:
+                    for col in range(4):
+                        centre[0, col] += rows[v, col]
+                for col in range(4):
+                    centre[0, col] /= size
+                for t in range(size):
+                    m = _sample_triangle(rows, ring[t], rows, ring[(t + 1) % size], centre,
+                                         0, bary, sign, p_W, pressure, area, n_W, m)
+            i += size + 1
+    f_S = np.zeros(3)
+    m_S_So = np.zeros(3)
+    if m:
+        for j in range(3):
+            f_S[j] = _plain_entry(R_WS[0, j], R_WS[1, j], R_WS[2, j],
+                                  f_W[0], f_W[1], f_W[2])
+            m_S_So[j] = _plain_entry(R_WS[0, j], R_WS[1, j], R_WS[2, j],
+                                     m_W[0], m_W[1], m_W[2])
+    for i in range(m):
+        if pressure[i] < 0.0:  # numpy.maximum's: NaN stays
+            pressure[i] = 0.0
+    return (_to_S(p_W[:m], R_WS, p_WS), pressure[:m], area[:m],
+            _to_S(n_W[:m], R_WS, np.zeros(3)), f_S, m_S_So)
 
 
 # Bound on how far two roundings of a 3-term dot product of unit vectors lie apart
@@ -270,7 +361,7 @@ def nearest_elements(p_SQ, cos_cap, u_SE_T):
 
 
 @_kernel
-def patch_moments(p_SQ, pA, total, n_S, owner, z_SE, f_S, m_S_So):
+def _patch_moments(p_SQ, pA, total, n_S, owner, z_SE, f_S, m_S_So):
     """element_loads up to r @ n_bar: (f_pressure (M, 3), r (M, 3), n_bar, a,
     torsion); total: sum(pA); owner: assign_to_elements'. (Scalar code: numba's row
     views cost more than the arithmetic here.)"""
@@ -315,7 +406,7 @@ def patch_moments(p_SQ, pA, total, n_S, owner, z_SE, f_S, m_S_So):
 
 
 @_kernel
-def element_forces(pA, owner, f_pressure, r, r_along, n_bar, a, torsion, R_S_E):
+def _element_forces(pA, owner, f_pressure, r, r_along, n_bar, a, torsion, R_S_E):
     """element_loads from r_along = r @ n_bar on: (loads_E (N, 3), f_S_elements
     (N, 3), f_S_unsensed (3,), k * polar moment)."""
     M, n = pA.shape[0], R_S_E.shape[0]
@@ -346,6 +437,39 @@ def element_forces(pA, owner, f_pressure, r, r_along, n_bar, a, torsion, R_S_E):
                                + R_S_E[e, 2, col] * f_sums[e, 2])
         loads_E[e, 2] = -loads_E[e, 2]
     return loads_E, f_sums[:n].copy(), f_sums[n].copy(), k * polar_moment
+
+
+@_kernel
+def element_loads(p_SQ, pressure, area, n_S, f_S, m_S_So, cos_cap, u_SE_T, z_SE, R_S_E,
+                  owner):
+    """element_loads.element_loads: (loads_E (N, 3), f_S_elements (N, 3), f_S_unsensed
+    (3,), owner (M,), torsion_Nm, settled).
+
+    cos_cap, u_SE_T, z_SE, R_S_E: the DomeLayout's; owner: each sample's element, or
+    an empty array to find them here (nearest_elements). settled is False when
+    nearest_elements defers: then find owner with DomeLayout.assign_to_elements and
+    call again (the other results are then not computed)."""
+    M, n = p_SQ.shape[0], R_S_E.shape[0]
+    pA = pressure * area
+    total = _pairwise_sum(pA)
+    if owner.size != M:
+        owner, settled = nearest_elements(p_SQ, cos_cap, u_SE_T)
+        if not settled:
+            return np.zeros((n, 3)), np.zeros((n, 3)), np.zeros(3), owner, 0.0, False
+    if not total > 0.0:  # no pressure (no contact: the common case)
+        return np.zeros((n, 3)), np.zeros((n, 3)), np.zeros(3), owner, 0.0, True
+    f_pressure, r, n_bar, a, torsion = _patch_moments(p_SQ, pA, total, n_S, owner, z_SE,
+                                                      f_S, m_S_So)
+    b0, b1, b2 = n_bar[0], n_bar[1], n_bar[2]
+    r_along = np.empty(M)  # r @ n_bar
+    for i in range(M):
+        if M > 1:
+            r_along[i] = _gemv_entry(r[i, 0], r[i, 1], r[i, 2], b0, b1, b2)
+        else:
+            r_along[i] = _plain_entry(r[i, 0], r[i, 1], r[i, 2], b0, b1, b2)
+    loads_E, f_S_elements, f_S_unsensed, torsion_Nm = _element_forces(
+        pA, owner, f_pressure, r, r_along, n_bar, a, torsion, R_S_E)
+    return loads_E, f_S_elements, f_S_unsensed, owner, torsion_Nm, True
 
 
 @_kernel
@@ -435,3 +559,4 @@ def calibrated_forces(G, centroid, g_shifted, g_slope, g_intercept, g_offset, g_
         forces[e, 2] = _row_curve(g_shifted, g_slope, g_intercept, g_offset[e],
                                   g_first[e], g_last[e], G[e])
     return forces
+
