@@ -12,7 +12,7 @@ from tactile_drake.sensor.calibration import (CALIBRATED_SHEAR_N, DEFAULT_PATH,
 from tactile_drake.sensor.camera import OpticsParams
 from tactile_drake.sensor.dome import DomeLayout
 from tactile_drake.sensor.image_processing import noise_stays_dark, process_image
-from tactile_drake.sensor.measurement import draws_noise, measure
+from tactile_drake.sensor.measurement import measure
 from tactile_drake.sensor.optics import render_image
 
 LAYOUT = DomeLayout()
@@ -30,7 +30,8 @@ def test_normal_force_round_trip_within_3_percent(calibration):
     for force in rng.uniform(0.05, 2.0, 12).tolist() + [0.05, 2.0]:
         true = np.zeros((41, 3))
         true[:, 2] = force
-        measured = measure(LAYOUT, OPTICS, calibration, true, None, rng)["forces_E"]
+        measured = measure(LAYOUT, OPTICS, calibration, true, None,
+                           rng.integers(2**32))["forces_E"]
         np.testing.assert_allclose(measured[:, 2], force, rtol=0.03)
         assert np.all(np.abs(measured[:, :2]) < 0.03)
 
@@ -44,7 +45,7 @@ def test_every_sample_within_3_percent_or_2_mN_from_the_detection_limit(calibrat
     true[:, 2] = force
     tolerance = max(0.03 * force, 0.002)
     for _ in range(20):
-        out = measure(LAYOUT, OPTICS, calibration, true, None, rng)
+        out = measure(LAYOUT, OPTICS, calibration, true, None, rng.integers(2**32))
         assert out["detected"].all()
         assert np.max(np.abs(out["forces_E"][:, 2] - force)) <= tolerance
 
@@ -54,7 +55,8 @@ def test_below_the_detection_limit_reads_zero_within_the_absolute_tolerance(cali
     for force in (1e-4, 3e-4, 6e-4):
         true = np.zeros((41, 3))
         true[:, 2] = force
-        measured = measure(LAYOUT, OPTICS, calibration, true, None, rng)["forces_E"][:, 2]
+        measured = measure(LAYOUT, OPTICS, calibration, true, None,
+                           rng.integers(2**32))["forces_E"][:, 2]
         assert np.all((measured == 0.0) | (np.abs(measured - force) <= 0.002))
 
 
@@ -83,7 +85,8 @@ def test_distributed_patch_total_normal_force_within_5_percent(calibration, cent
     on = loads[:, 2] > 0.0
     assert 10 <= on.sum() <= 25 and loads[:, 2].max() <= 0.3
     for _ in range(5):
-        measured = measure(LAYOUT, OPTICS, calibration, loads, None, rng)["forces_E"]
+        measured = measure(LAYOUT, OPTICS, calibration, loads, None,
+                           rng.integers(2**32))["forces_E"]
         assert measured[:, 2].sum() == pytest.approx(loads[:, 2].sum(), rel=0.05)
 
 
@@ -95,8 +98,8 @@ def test_shear_round_trip_within_3_percent(calibration, axis):
         true = np.zeros((41, 3))
         true[:, 2] = SHEAR_CALIBRATION_NORMAL_N
         true[:, axis] = force
-        samples = [measure(LAYOUT, OPTICS, calibration, true, None, rng)["forces_E"]
-                   for _ in range(10)]
+        samples = [measure(LAYOUT, OPTICS, calibration, true, None,
+                           rng.integers(2**32))["forces_E"] for _ in range(10)]
         np.testing.assert_allclose(np.mean(samples, axis=0)[:, axis], force, rtol=0.03)
 
 
@@ -104,7 +107,8 @@ def test_no_contact_reads_zero(calibration):
     rng = np.random.default_rng(2)
     previous = None
     for _ in range(20):
-        out = measure(LAYOUT, OPTICS, calibration, np.zeros((41, 3)), previous, rng)
+        out = measure(LAYOUT, OPTICS, calibration, np.zeros((41, 3)), previous,
+                      rng.integers(2**32))
         previous = out["centroid_mm"]
         assert not out["forces_E"].any() and not out["displacement_mm"].any()
         assert not out["G"].any()
@@ -187,10 +191,9 @@ def test_measure_from_the_loaded_windows_equals_processing_the_whole_image(calib
         true = np.zeros((41, 3))
         loaded = rng.permutation(41)[:n_loaded]
         true[loaded] = rng.uniform([-0.3, -0.3, 1e-4], [0.3, 0.3, 2.0], (n_loaded, 3))
-        # With nothing loaded no noise is drawn, and no generator is needed.
-        assert draws_noise(OPTICS, true) == (n_loaded > 0)
-        noise = np.random.default_rng(seed) if n_loaded else None
-        fast = measure(LAYOUT, OPTICS, calibration, true, previous, noise)
+        # With nothing loaded no noise is drawn, and no seed is needed.
+        fast = measure(LAYOUT, OPTICS, calibration, true, previous,
+                       seed if n_loaded else None)
         full = _measure_through_the_image(OPTICS, calibration, true, previous, seed)
         for key in ("G", "detected", "centroid_mm", "displacement_mm", "forces_E"):
             np.testing.assert_array_equal(fast[key], full[key], err_msg=key)
@@ -203,7 +206,7 @@ def test_noise_that_can_pass_the_threshold_processes_the_whole_image():
     calibration = run_calibration(loud, n_frames=1, n_normal=4, n_shear=2)
     true = np.zeros((41, 3))
     true[3] = (0.1, 0.0, 0.5)
-    fast = measure(LAYOUT, loud, calibration, true, None, np.random.default_rng(1))
+    fast = measure(LAYOUT, loud, calibration, true, None, 1)
     full = _measure_through_the_image(loud, calibration, true, None, 1)
     for key in ("G", "centroid_mm", "forces_E"):
         np.testing.assert_array_equal(fast[key], full[key], err_msg=key)

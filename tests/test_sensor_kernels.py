@@ -28,6 +28,7 @@ from tactile_drake.sensor.element_loads import element_loads
 from tactile_drake.sensor.image_processing import (increment_table, process_image,
                                                    process_windows)
 from tactile_drake.sensor.kernels import _pairwise_sum, nearest_elements
+from tactile_drake.sensor.measurement import entropy_words
 from tactile_drake.sensor.optics import (NO_DRAWS, contact_brightness, lit_pixels_clip,
                                          noise_tables, read_noise_draws, render_image,
                                          render_windows, shear_displacement_mm,
@@ -397,6 +398,22 @@ def test_sample_contacts_are_the_numpy_samples():
                                    atol=4 * EPS * field)
         np.testing.assert_allclose(samples.area, area, rtol=1e-12)
         np.testing.assert_allclose(samples.n_S, n_W, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("noise_seed", [0, 7, 2**32 - 1, 2**32, 2**64 + 3, (0, 0),
+                                        (5, 123456), (2**33, 1, 2, 3, 4, 5)])
+def test_noise_draws_are_numpys_pcg64(noise_seed):
+    """Integer arithmetic: the draws are numpy's own on any machine."""
+    from numpy.random.bit_generator import _coerce_to_uint32_array
+    words = entropy_words(noise_seed)
+    np.testing.assert_array_equal(words, _coerce_to_uint32_array(noise_seed))
+    for start, stop in [(0, 1), (0, 9), (3, 4), (5, 1000), (40001, 40003),
+                        (123457, 130000)]:
+        np.testing.assert_array_equal(
+            kernels.noise_draws(words, start, stop),
+            read_noise_draws(np.random.default_rng(noise_seed), stop, start))
+    with pytest.raises(ValueError, match="non-negative"):
+        entropy_words((3, -1))
 
 
 def test_an_unwritable_cache_compiles_without_one(monkeypatch):

@@ -10,7 +10,7 @@ import numpy as np
 from tactile_drake.sensor.calibration import run_calibration
 from tactile_drake.sensor.camera import OpticsParams
 from tactile_drake.sensor.dome import DomeLayout, dense_layout
-from tactile_drake.sensor.measurement import measure
+from tactile_drake.sensor.measurement import Measurement
 
 
 def scaled_optics(layout: DomeLayout) -> OpticsParams:
@@ -32,7 +32,7 @@ def scaled_optics(layout: DomeLayout) -> OpticsParams:
 
 def time_measure(n_elements_layout: int = 41, repeats: int = 200,
                  loaded_fraction: float = 1.0, seed: int = 0) -> float:
-    """Median wall time [s] of one measure() call.
+    """Median wall time [s] of one measurement (measure(), as a sensor runs it).
 
     Args:
         n_elements_layout: element count (41 -> the paper's layout, else
@@ -51,11 +51,11 @@ def time_measure(n_elements_layout: int = 41, repeats: int = 200,
     loaded = rng.permutation(layout.n_elements)[: int(round(loaded_fraction
                                                              * layout.n_elements))]
     loads_E[loaded] = (0.3, 0.0, 1.0)
-    previous = measure(layout, optics, calibration, loads_E, None, rng)["centroid_mm"]
+    measure = Measurement(layout, optics, calibration)
+    previous = measure(loads_E, None, (seed, 0))["centroid_mm"]
     times = []
-    for _ in range(repeats):
+    for k in range(repeats):
         start = time.perf_counter()
-        previous = measure(layout, optics, calibration, loads_E, previous,
-                           rng)["centroid_mm"]
+        previous = measure(loads_E, previous, (seed, k + 1))["centroid_mm"]
         times.append(time.perf_counter() - start)
     return float(np.median(times))

@@ -141,11 +141,17 @@ class Calibration:
         force[np.isnan(force)] = 0.0
         return force.reshape(2, -1).T
 
+    def curves(self):
+        """(g, f): the RowCurves of F_z = g(G) (N rows) and of (F_x, F_y) = f(x_G, y_G)
+        (2N rows: the x_G curves, then the y_G ones), as kernels.calibrated_forces
+        takes them."""
+        return self._g, self._f
+
     def forces(self, G, centroid_mm):
         """(N, 3) (F_x, F_y, F_z) per element [N] from G (N,) and centroid_mm (N, 2):
         shear_force and normal_force for the elements with a spot (G > 0), in
         kernels.calibrated_forces; the others read 0."""
-        g, f = self._g, self._f
+        g, f = self.curves()
         return calibrated_forces(
             np.asarray(G, dtype=float), np.asarray(centroid_mm, dtype=float), g.shifted,
             g.slope, g.intercept, g.offset, g.first, g.last, f.shifted, f.slope,

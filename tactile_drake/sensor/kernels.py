@@ -22,6 +22,7 @@ import warnings
 
 import numpy as np
 from numba import njit, types
+from llvmlite import ir
 from numba.extending import intrinsic
 
 
@@ -97,7 +98,7 @@ def spot_arithmetic(normal, brightening, shearing, tip2, collapse_span, collapse
 
 
 @_kernel
-def draw_span(flat_span, rows):
+def _draw_span(flat_span, rows):
     """(first, last) flat pixel index over the windows of elements `rows`."""
     first, last = flat_span[rows[0], 0], flat_span[rows[0], 1]
     for e in rows[1:]:
@@ -560,3 +561,200 @@ def calibrated_forces(G, centroid, g_shifted, g_slope, g_intercept, g_offset, g_
                                   g_first[e], g_last[e], G[e])
     return forces
 
+
+# numpy's PCG64 seeded by SeedSequence (numpy.random.default_rng(entropy)), for the read
+# noise of a sample without building a Generator (~30 µs): integer arithmetic, the same
+# words on any machine (tests/test_sensor_kernels.py checks them against numpy's).
+_M32 = np.uint64(0xFFFFFFFF)
+_S16, _S32, _S58, _S63, _ONE = (np.uint64(16), np.uint64(32), np.uint64(58), np.uint64(63),
+                                np.uint64(1))
+_INIT_A, _MULT_A = np.uint64(0x43b0d7e5), np.uint64(0x931e8875)
+_INIT_B, _MULT_B = np.uint64(0x8b51f9dd), np.uint64(0x58f38ded)
+_MIX_L, _MIX_R = np.uint64(0xca01f9dd), np.uint64(0x4973f715)
+_PCG_MULT_HI, _PCG_MULT_LO = np.uint64(0x2360ED051FC65DA4), np.uint64(0x4385DF649FCCF645)
+
+
+@_kernel
+def _hashmix(value, hash_const):
+    """SeedSequence's hashmix: (hashed value, next hash constant), uint32 in uint64."""
+    value ^= hash_const
+    hash_const = (hash_const * _MULT_A) & _M32
+    value = (value * hash_const) & _M32
+    return value ^ (value >> _S16), hash_const
+
+
+@_kernel
+def _mix(x, y):
+    result = (_MIX_L * x - _MIX_R * y) & _M32
+    return result ^ (result >> _S16)
+
+
+def _wide(builder, hi, lo):
+    i128 = ir.IntType(128)
+    return builder.or_(builder.shl(builder.zext(hi, i128), ir.Constant(i128, 64)),
+                       builder.zext(lo, i128))
+
+
+def _halves(context, builder, signature, value):
+    i64 = ir.IntType(64)
+    return context.make_tuple(builder, signature.return_type, [
+        builder.trunc(builder.lshr(value, ir.Constant(value.type, 64)), i64),
+        builder.trunc(value, i64)])
+
+
+def _int128_op(name):
+    """A uint64 (high, low) pair op of 128-bit integers, in LLVM's i128 (mod 2^128)."""
+    def op(typingctx, a_hi, a_lo, b_hi, b_lo):
+        def codegen(context, builder, signature, args):
+            a, b = _wide(builder, *args[:2]), _wide(builder, *args[2:])
+            return _halves(context, builder, signature, getattr(builder, name)(a, b))
+        return types.UniTuple(types.uint64, 2)(types.uint64, types.uint64, types.uint64,
+                                               types.uint64), codegen
+    return intrinsic(op)
+
+
+_mul128, _add128 = _int128_op("mul"), _int128_op("add")
+
+
+@_kernel
+def _pcg64_step(state):
+    """PCG64's LCG step of state [state_hi, state_lo, inc_hi, inc_lo], in place."""
+    hi, lo = _mul128(state[0], state[1], _PCG_MULT_HI, _PCG_MULT_LO)
+    state[0], state[1] = _add128(hi, lo, state[2], state[3])
+
+
+@_kernel
+def pcg64_state(entropy):
+    """[state_hi, state_lo, inc_hi, inc_lo] (uint64) of
+    numpy.random.PCG64(numpy.random.SeedSequence(entropy)), entropy given as its uint32
+    words (SeedSequence's pool of 4, mixed, then generate_state(4, uint64))."""
+    pool = np.zeros(4, np.uint64)
+    hash_const = _INIT_A
+    for i in range(4):
+        word = np.uint64(entropy[i]) if i < entropy.size else np.uint64(0)
+        pool[i], hash_const = _hashmix(word, hash_const)
+    for i_src in range(4):
+        for i_dst in range(4):
+            if i_src != i_dst:
+                hashed, hash_const = _hashmix(pool[i_src], hash_const)
+                pool[i_dst] = _mix(pool[i_dst], hashed)
+    for i_src in range(4, entropy.size):
+        for i_dst in range(4):
+            hashed, hash_const = _hashmix(np.uint64(entropy[i_src]), hash_const)
+            pool[i_dst] = _mix(pool[i_dst], hashed)
+    words = np.empty(8, np.uint64)
+    hash_const = _INIT_B
+    for i in range(8):
+        value = pool[i % 4] ^ hash_const
+        hash_const = (hash_const * _MULT_B) & _M32
+        value = (value * hash_const) & _M32
+        words[i] = value ^ (value >> _S16)
+    seed = np.empty(4, np.uint64)  # generate_state's uint64 view: low word first
+    for i in range(4):
+        seed[i] = words[2 * i] | (words[2 * i + 1] << _S32)
+    # pcg_setseq_128_srandom_r: inc = (seq << 1) | 1; step; state += seed; step.
+    state = np.zeros(4, np.uint64)
+    state[2] = (seed[2] << _ONE) | (seed[3] >> _S63)
+    state[3] = (seed[3] << _ONE) | _ONE
+    _pcg64_step(state)
+    state[0], state[1] = _add128(state[0], state[1], seed[0], seed[1])
+    _pcg64_step(state)
+    return state
+
+
+@_kernel
+def _pcg64_advance(state, delta):
+    """PCG64.advance(delta) in place (delta >= 0): the LCG's jump ahead."""
+    mult_hi, mult_lo = np.uint64(0), _ONE
+    plus_hi, plus_lo = np.uint64(0), np.uint64(0)
+    cur_mult_hi, cur_mult_lo = _PCG_MULT_HI, _PCG_MULT_LO
+    cur_plus_hi, cur_plus_lo = state[2], state[3]
+    remaining = np.uint64(delta)
+    while remaining > 0:
+        if remaining & _ONE:
+            mult_hi, mult_lo = _mul128(mult_hi, mult_lo, cur_mult_hi, cur_mult_lo)
+            plus_hi, plus_lo = _mul128(plus_hi, plus_lo, cur_mult_hi, cur_mult_lo)
+            plus_hi, plus_lo = _add128(plus_hi, plus_lo, cur_plus_hi, cur_plus_lo)
+        one_hi, one_lo = _add128(cur_mult_hi, cur_mult_lo, np.uint64(0), _ONE)
+        cur_plus_hi, cur_plus_lo = _mul128(one_hi, one_lo, cur_plus_hi, cur_plus_lo)
+        cur_mult_hi, cur_mult_lo = _mul128(cur_mult_hi, cur_mult_lo, cur_mult_hi,
+                                           cur_mult_lo)
+        remaining >>= _ONE
+    hi, lo = _mul128(mult_hi, mult_lo, state[0], state[1])
+    state[0], state[1] = _add128(hi, lo, plus_hi, plus_lo)
+
+
+@_kernel
+def noise_draws(entropy, start, stop):
+    """optics.read_noise_draws(numpy.random.default_rng(entropy), stop, start): the
+    uint16 draws of flat pixels start..stop-1 (each of PCG64's 64-bit words split in
+    four, low bits first; the words before start // 4 jumped over)."""
+    state = pcg64_state(entropy)
+    first = start // 4
+    _pcg64_advance(state, first)
+    hi, lo, inc_hi, inc_lo = state[0], state[1], state[2], state[3]
+    words = np.empty((stop + 3) // 4 - first, np.uint64)
+    for w in range(words.size):
+        # The LCG step, then the XSL-RR output (random_raw).
+        hi, lo = _mul128(hi, lo, _PCG_MULT_HI, _PCG_MULT_LO)
+        hi, lo = _add128(hi, lo, inc_hi, inc_lo)
+        value = hi ^ lo
+        rot = hi >> _S58
+        words[w] = (value >> rot) | (value << ((np.uint64(64) - rot) & _S63))
+    return words.view(np.uint16)[start - 4 * first:stop - 4 * first]
+
+
+@_kernel
+def measure_windows(loads_E, brightening, shearing, entropy, spot, spot32, pixels_within,
+                    flat_index, e_mm, flat_span, pixel_area, n_pixels, noise_offset,
+                    edge_table, clip, background, increment, detection_threshold,
+                    previous, g_curves, g_offset, g_range, f_curves, f_offset, f_range):
+    """measurement.Measurement of the loaded windows alone (read noise that never
+    passes the pixel threshold): (forces_E (N, 3), G (N,), detected (N,), centroid_mm
+    (N, 2), displacement_mm (N, 2)), every element dark when none is loaded.
+
+    loads_E (N, 3); brightening, shearing: optics.spot_laws' expm1 and tanh terms for
+    every element; entropy: the read noise's seed words (noise_draws), noise_offset
+    its table (noise_tables), or of size 0 for no noise; spot (float64): tip², the
+    collapse span, collapse force, brightness, u_max; spot32 (float32): the reach
+    margin, the pixels_within radius step, the noiseless offset and edge_lookup's c,
+    c0 and edge reach (render_windows); previous: (N, 2) centroids, or (0, 2);
+    g_*, f_*: the calibration's RowCurves ((shifted, slope, intercept) rows, offsets,
+    (first, last) rows) of g and f."""
+    n = loads_E.shape[0]
+    n_loaded = 0
+    for e in range(n):
+        n_loaded += loads_E[e, 2] > 0.0
+    if not n_loaded:
+        return (np.zeros((n, 3)), np.zeros(n), np.zeros(n, np.bool_),
+                np.full((n, 2), np.nan), np.zeros((n, 2)))
+    loaded = np.empty(n_loaded, np.int64)
+    normal = np.empty(n_loaded)
+    bright = np.empty(n_loaded)
+    shear = np.empty((n_loaded, 2))
+    i = 0
+    for e in range(n):
+        if loads_E[e, 2] > 0.0:
+            loaded[i], normal[i], bright[i] = e, loads_E[e, 2], brightening[e]
+            shear[i, 0], shear[i, 1] = shearing[e, 0], shearing[e, 1]
+            i += 1
+    draw, start = np.zeros(0, np.uint16), 0
+    if noise_offset.size:
+        # Only the draws from the loaded windows' first pixel to their last.
+        start, last = _draw_span(flat_span, loaded)
+        draw = noise_draws(entropy, start, last + 1)
+    radius, peak, u_mm, step = spot_arithmetic(
+        normal, bright, shear, spot[0], spot[1], spot[2], spot[3], spot[4], spot32[0],
+        spot32[1], pixels_within.size - 1)
+    windows = render_windows(
+        loaded, pixels_within[step], flat_index.shape[1], radius, peak, u_mm, e_mm,
+        flat_index, n_pixels, draw, start,
+        noise_offset if noise_offset.size else np.zeros(1, np.float32), spot32[2],
+        edge_table, spot32[3], spot32[4], spot32[5], clip, background)
+    G, detected, centroid, displacement = window_moments(
+        windows, loaded, increment, e_mm, pixel_area, detection_threshold, n, previous)
+    forces = calibrated_forces(
+        G, centroid, g_curves[0], g_curves[1], g_curves[2], g_offset, g_range[0],
+        g_range[1], f_curves[0], f_curves[1], f_curves[2], f_offset, f_range[0],
+        f_range[1])
+    return forces, G, detected, centroid, displacement

@@ -33,7 +33,7 @@ from pydrake.systems.framework import LeafSystem
 from tactile_drake.contact_summary import dome_contacts
 from tactile_drake.sensor.contact_sampling import sample_contacts
 from tactile_drake.sensor.element_loads import element_loads
-from tactile_drake.sensor.measurement import draws_noise, measure
+from tactile_drake.sensor.measurement import Measurement
 from tactile_drake.sensor.optics import render_image
 
 
@@ -44,11 +44,11 @@ class OpticalTactileSensor(LeafSystem):
         super().__init__()
         if not period > 0:
             raise ValueError(f"OpticalTactileSensor: period must be > 0 s, got {period}")
-        calibration.check_compatible(layout, optics)
+        self._measure = Measurement(layout, optics, calibration)  # checks compatibility
         self._body_index = int(body_index)
         self._X_BS = X_BS
         self._dome_id = dome_geometry_id
-        self._layout, self._optics, self._calibration = layout, optics, calibration
+        self._layout, self._optics = layout, optics
         self._seed = seed
         self._samples_per_edge = samples_per_edge
         n = layout.n_elements
@@ -68,10 +68,11 @@ class OpticalTactileSensor(LeafSystem):
             prerequisites_of_calc={self.xd_ticket()})
         self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=period, offset_sec=0.0,
                                                     update=self._update)
-        # Most samples see no contact on the dome; without read noise to draw, such a
-        # sample is the same every time: taken once here, written again when it recurs.
+        # Most samples see no contact on the dome; when the read noise alone stays dark
+        # such a sample is the same every time: taken once here, written again when it
+        # recurs.
         self._no_contact_values = None
-        if not draws_noise(optics, np.zeros((n, 3))):
+        if self._measure.windows_only:
             values = self._state_values(*self._sample([], RigidTransform(), None, 0), 0)
             self._no_contact_values = values[:-1]
 
@@ -79,8 +80,9 @@ class OpticalTactileSensor(LeafSystem):
         size = self._optics.image_size_px
         return np.full((size, size), self._optics.background_level, dtype=np.uint8)
 
-    def _rng(self, sample_index):
-        return np.random.default_rng([self._seed, sample_index])
+    def _noise_seed(self, sample_index):
+        """The read noise of sample `sample_index` is default_rng(this)'s."""
+        return (self._seed, sample_index)
 
     def sample(self, contact_results, X_WS, previous_centroids_mm, sample_index):
         """One sample as pure data (also used by the tests and the benchmark)."""
@@ -91,17 +93,14 @@ class OpticalTactileSensor(LeafSystem):
         s = sample_contacts(contacts, X_WS, self._samples_per_edge)
         truth = element_loads(self._layout, s.p_SQ, s.pressure, s.area, s.n_S, s.f_S,
                               s.m_S_So)
-        # No generator (its seeding costs) when nothing needs noise (no contact).
-        rng = (self._rng(sample_index) if draws_noise(self._optics, truth["loads_E"])
-               else None)
-        measured = measure(self._layout, self._optics, self._calibration, truth["loads_E"],
-                           previous_centroids_mm, rng)
+        measured = self._measure(truth["loads_E"], previous_centroids_mm,
+                                 self._noise_seed(sample_index))
         return s, truth, measured
 
     def image(self, true_loads_E, sample_index):
         """The CCD image of sample `sample_index` (0, 1, ...) with these true loads."""
         return render_image(self._layout, self._optics, true_loads_E,
-                            self._rng(sample_index))
+                            np.random.default_rng(self._noise_seed(sample_index)))
 
     def _calc_image(self, context, output):
         discrete = context.get_discrete_state()
