@@ -347,9 +347,6 @@ class FakeContact:
 
     tri_mesh_W, tri_e_MN = poly_mesh_W, poly_e_MN
 
-    def num_faces(self):
-        return len(self.mesh._face_data)
-
     def centroid(self):
         return self.centre
 
@@ -387,6 +384,7 @@ def test_sample_contacts_are_the_numpy_samples():
                      (FakeContact(rng, 3, triangles), -1.0)]]
         # X_WS = identity: the samples in S are those in W, to the bit.
         samples = sample_contacts(contacts, RigidTransform(), level)
+        assert samples.num_faces == sum(len(fake.mesh.triangles) for fake, _, _ in contacts)
         p, pressure, area, n_W = (np.concatenate(x) for x in zip(*[
             reference_samples(fake, sign, _barycentric_grid(level))
             for fake, _, sign in contacts]))

@@ -121,10 +121,8 @@ def sample_contacts(contacts, X_WS, level=2):
     into M: out of the dome when the dome is N)."""
     if not contacts:
         return DomeContactSamples.empty()
-    tables, faces, rows, wrenches, n_faces = [], [], [], [], 0
-    n_vertices = 0
+    tables, faces, rows, wrenches, n_vertices = [], [], [], [], 0
     for info, surface, sign in contacts:
-        n_faces += surface.num_faces()
         mesh, field, face_data, triangles = _faces(surface)
         F = info.F_Ac_W()
         rows.append((len(faces), len(faces) + len(face_data), n_vertices, triangles))
@@ -133,11 +131,10 @@ def sample_contacts(contacts, X_WS, level=2):
         tables.append(_vertex_table(mesh, field))
         faces += face_data
         n_vertices += len(tables[-1])
-    p_SQ, pressure, area, n_S, f_S, m_S_So = contact_samples(
+    p_SQ, pressure, area, n_S, f_S, m_S_So, n_faces = contact_samples(
         tables[0] if len(tables) == 1 else np.concatenate(tables),
         np.array(faces, dtype=np.int64), np.array(rows, dtype=np.int64),
-        np.array(wrenches), _barycentric_grid(level), X_WS.rotation().matrix(),
-        X_WS.translation())
+        np.array(wrenches), _barycentric_grid(level), X_WS.GetAsMatrix4())
     if not pressure.size:
         return DomeContactSamples.empty()
     return DomeContactSamples(p_SQ, pressure, area, n_S, f_S, m_S_So, n_faces)

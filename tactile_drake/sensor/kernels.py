@@ -253,10 +253,11 @@ def _to_S(x_W, R_WS, origin):
 
 
 @_kernel
-def contact_samples(table, faces, contacts, wrenches, bary, R_WS, p_WS):
+def contact_samples(table, faces, contacts, wrenches, bary, X_WS):
     """contact_sampling.sample_contacts: the samples of the dome's contact surfaces, in
     S: (p_SQ (M, 3), pressure (M,) clipped at 0, area (M,), n_S (M, 3), f_S (3,),
-    m_S_So (3,)), with f_S and m_S_So 0 when no face has a sample.
+    m_S_So (3,), the number of faces), with f_S and m_S_So 0 when no face has a
+    sample.
 
     table: the surfaces' _vertex_table rows, one after another; faces: their faces,
     one after another, each [n, v_0, ..., v_{n-1}] (a polygon mesh's face_data;
@@ -265,7 +266,8 @@ def contact_samples(table, faces, contacts, wrenches, bary, R_WS, p_WS):
     a triangle mesh (each face sampled as it is) or 0 (each face fanned about the mean
     of its vertices: fan_triangles); wrenches (C, 10): each surface's sign (+1 when
     the dome is M, -1 when N), F_Ac_W (translational, rotational) and centroid in W;
-    bary: _barycentric_grid (K, 3); R_WS, p_WS: X_WS's rotation matrix and origin."""
+    bary: _barycentric_grid (K, 3); X_WS: the pose of S, (4, 4)."""
+    R_WS, p_WS = X_WS[:3, :3], X_WS[:3, 3]
     k = bary.shape[0]
     bound = 0
     for c in range(contacts.shape[0]):  # no more triangles than ring entries
@@ -277,7 +279,7 @@ def contact_samples(table, faces, contacts, wrenches, bary, R_WS, p_WS):
     f_W = np.zeros(3)
     m_W = np.zeros(3)
     centre = np.empty((1, 4))
-    m = 0
+    m = n_faces = 0
     for c in range(contacts.shape[0]):
         sign = wrenches[c, 0]
         f0, f1, f2 = sign * wrenches[c, 1], sign * wrenches[c, 2], sign * wrenches[c, 3]
@@ -292,6 +294,7 @@ def contact_samples(table, faces, contacts, wrenches, bary, R_WS, p_WS):
         while i < end:
             size = faces[i]
             ring = faces[i + 1:i + 1 + size]
+            n_faces += 1
             if contacts[c, 3]:
                 m = _sample_triangle(rows, ring[0], rows, ring[1], rows, ring[2], bary,
                                      sign, p_W, pressure, area, n_W, m)
@@ -320,7 +323,7 @@ def contact_samples(table, faces, contacts, wrenches, bary, R_WS, p_WS):
         if pressure[i] < 0.0:  # numpy.maximum's: NaN stays
             pressure[i] = 0.0
     return (_to_S(p_W[:m], R_WS, p_WS), pressure[:m], area[:m],
-            _to_S(n_W[:m], R_WS, np.zeros(3)), f_S, m_S_So)
+            _to_S(n_W[:m], R_WS, np.zeros(3)), f_S, m_S_So, n_faces)
 
 
 # Bound on how far two roundings of a 3-term dot product of unit vectors lie apart
