@@ -279,14 +279,37 @@ def test_nearest_elements_is_assign_to_elements_or_defers(layout):
     rounding of the dots picks it; otherwise the kernel defers to numpy."""
     rng = np.random.default_rng(8)
     p_SQ = random_patch(rng, 2000)[0][4:]  # not So
-    owner, settled = nearest_elements(p_SQ, layout.cos_cap, layout.u_SE_T)
+    owner, settled = nearest_elements(p_SQ, layout.cos_cap, layout.u_SE_T,
+                                      layout.cos_clear)
     assert settled
     np.testing.assert_array_equal(owner, layout.assign_to_elements(p_SQ))
     # Midway between two elements (a tie up to rounding), or at So: numpy decides.
     midway = layout.u_SE[1] + layout.u_SE[2]
     for point in (midway, np.zeros(3)):
         assert not nearest_elements(np.vstack([p_SQ[:5], point]), layout.cos_cap,
-                                    layout.u_SE_T)[1]
+                                    layout.u_SE_T, layout.cos_clear)[1]
+
+
+@pytest.mark.parametrize("layout", [DomeLayout(), dense_layout(164)])
+def test_nearest_elements_keeps_the_previous_element_only_when_clear(layout):
+    """Points marching from each element to its nearest neighbour: where the kernel
+    keeps the previous point's element (DomeLayout.cos_clear) it is numpy's, and at
+    the midpoint it still defers."""
+    u = layout.u_SE
+    angle = np.arccos(np.clip(u @ u.T, -1.0, 1.0))
+    np.fill_diagonal(angle, np.inf)
+    t = np.array([0.0, 0.3, 0.45, 0.499, 0.501, 0.55, 0.7, 1.0])
+    for e in range(layout.n_elements):
+        f = int(np.argmin(angle[e]))
+        w = angle[e, f]  # along the great circle from e to f
+        points = (np.sin((1.0 - t) * w)[:, None] * u[e]
+                  + np.sin(t * w)[:, None] * u[f]) / np.sin(w)
+        owner, settled = nearest_elements(points, layout.cos_cap, layout.u_SE_T,
+                                          layout.cos_clear)
+        assert settled
+        np.testing.assert_array_equal(owner, layout.assign_to_elements(points))
+        assert not nearest_elements(np.vstack([u[e], u[e] + u[f]]), layout.cos_cap,
+                                    layout.u_SE_T, layout.cos_clear)[1]
 
 
 class FakeField:

@@ -72,8 +72,9 @@ class DomeLayout:
     elements' outward normals (R_S_E[:, :, 2]),
     ring_index (N,), cap_polar_rad: polar angle beyond which the dome is not
     sensed (last ring + half the last ring spacing); assign_to_elements' constants
-    u_SE (N, 3) the centres' unit directions (u_SE_T: transposed, contiguous) and
-    cos_cap.
+    u_SE (N, 3) the centres' unit directions (u_SE_T: transposed, contiguous),
+    cos_cap and cos_clear (N,): a point whose direction's dot with u_SE[i] exceeds
+    cos_clear[i] is nearest element i.
     """
 
     radius_m: float = 0.010
@@ -123,6 +124,14 @@ class DomeLayout:
         u_SE_T.setflags(write=False)
         object.__setattr__(self, "u_SE_T", u_SE_T)
         object.__setattr__(self, "cos_cap", np.cos(self.cap_polar_rad))
+        # A point within half the angle from an element to its nearest neighbour is
+        # nearer it than any other (triangle inequality); the margin keeps that true
+        # of the rounded dots, by more than kernels._DOT_LEAD.
+        angle = np.arccos(np.clip(u_SE_unit @ u_SE_unit.T, -1.0, 1.0))
+        np.fill_diagonal(angle, np.inf)
+        cos_clear = np.cos(0.5 * angle.min(axis=1)) + 1e-13
+        cos_clear.setflags(write=False)
+        object.__setattr__(self, "cos_clear", cos_clear)
         z_SE = np.ascontiguousarray(self.R_S_E[:, :, 2])
         z_SE.setflags(write=False)
         object.__setattr__(self, "z_SE", z_SE)

@@ -63,7 +63,7 @@ def element_loads(layout: DomeLayout, p_SQ, pressure_Pa, area_m2, n_S, f_S,
     p_SQ, n_S = np.asarray(p_SQ, dtype=float), np.asarray(n_S, dtype=float)
     arrays = (p_SQ, np.asarray(pressure_Pa, dtype=float), np.asarray(area_m2, dtype=float),
               n_S, np.asarray(f_S, dtype=float), np.asarray(m_S_So, dtype=float),
-              layout.cos_cap, layout.u_SE_T, layout.z_SE, layout.R_S_E)
+              layout.cos_cap, layout.u_SE_T, layout.cos_clear, layout.z_SE, layout.R_S_E)
     # The whole model in one kernel; where it defers on the owners (a sample midway
     # between two elements, or at So), numpy finds them.
     loads_E, f_S_elements, f_S_unsensed, owner, torsion_Nm, settled = \

@@ -332,34 +332,39 @@ _DOT_LEAD = 1e-14
 
 
 @_kernel
-def nearest_elements(p_SQ, cos_cap, u_SE_T):
+def nearest_elements(p_SQ, cos_cap, u_SE_T, cos_clear):
     """DomeLayout.assign_to_elements: (owner (M,), settled). Each point's direction u
     is dotted with every element's (u_SE_T: their directions as columns); the
     nearest is the largest dot, as numpy's argmax of u @ u_SE.T finds it whenever it
     leads the runner-up by more than _DOT_LEAD (BLAS rounds the products its own
     way). settled is False when some point's lead is smaller (or it sits at So):
-    then recompute with numpy."""
+    then recompute with numpy. A point whose dot with the previous point's element
+    exceeds DomeLayout.cos_clear there is that element's without the other dots
+    (neighbouring samples mostly share one)."""
     M, n = p_SQ.shape[0], u_SE_T.shape[1]
     owner = np.empty(M, np.int64)
     dot = np.empty(n)
     u_x, u_y, u_z = u_SE_T[0], u_SE_T[1], u_SE_T[2]
+    index = -1
     for i in range(M):
         x, y, z = p_SQ[i, 0], p_SQ[i, 1], p_SQ[i, 2]
         norm = np.sqrt((x * x + y * y) + z * z)
         if norm == 0.0:
             return owner, False
         x, y, z = x / norm, y / norm, z / norm
-        for e in range(n):  # a loop of its own, so that it vectorises
-            dot[e] = (x * u_x[e] + y * u_y[e]) + z * u_z[e]
-        best, runner_up, index = dot[0], -np.inf, 0
-        for e in range(1, n):
-            if dot[e] > runner_up:
-                if dot[e] > best:
-                    best, runner_up, index = dot[e], best, e
-                else:
-                    runner_up = dot[e]
-        if not best - runner_up > _DOT_LEAD:
-            return owner, False
+        if not (index >= 0 and (x * u_x[index] + y * u_y[index]) + z * u_z[index]
+                > cos_clear[index]):
+            for e in range(n):  # a loop of its own, so that it vectorises
+                dot[e] = (x * u_x[e] + y * u_y[e]) + z * u_z[e]
+            best, runner_up, index = dot[0], -np.inf, 0
+            for e in range(1, n):
+                if dot[e] > runner_up:
+                    if dot[e] > best:
+                        best, runner_up, index = dot[e], best, e
+                    else:
+                        runner_up = dot[e]
+            if not best - runner_up > _DOT_LEAD:
+                return owner, False
         owner[i] = -1 if z < cos_cap else index
     return owner, True
 
@@ -444,12 +449,12 @@ def _element_forces(pA, owner, f_pressure, r, r_along, n_bar, a, torsion, R_S_E)
 
 
 @_kernel
-def element_loads(p_SQ, pressure, area, n_S, f_S, m_S_So, cos_cap, u_SE_T, z_SE, R_S_E,
-                  owner):
+def element_loads(p_SQ, pressure, area, n_S, f_S, m_S_So, cos_cap, u_SE_T, cos_clear, z_SE,
+                  R_S_E, owner):
     """element_loads.element_loads: (loads_E (N, 3), f_S_elements (N, 3), f_S_unsensed
     (3,), owner (M,), torsion_Nm, settled).
 
-    cos_cap, u_SE_T, z_SE, R_S_E: the DomeLayout's; owner: each sample's element, or
+    cos_cap, u_SE_T, cos_clear, z_SE, R_S_E: the DomeLayout's; owner: each sample's element, or
     an empty array to find them here (nearest_elements). settled is False when
     nearest_elements defers: then find owner with DomeLayout.assign_to_elements and
     call again (the other results are then not computed)."""
@@ -457,7 +462,7 @@ def element_loads(p_SQ, pressure, area, n_S, f_S, m_S_So, cos_cap, u_SE_T, z_SE,
     pA = pressure * area
     total = _pairwise_sum(pA)
     if owner.size != M:
-        owner, settled = nearest_elements(p_SQ, cos_cap, u_SE_T)
+        owner, settled = nearest_elements(p_SQ, cos_cap, u_SE_T, cos_clear)
         if not settled:
             return np.zeros((n, 3)), np.zeros((n, 3)), np.zeros(3), owner, 0.0, False
     if not total > 0.0:  # no pressure (no contact: the common case)
