@@ -125,8 +125,11 @@ def test_pairwise_sum_is_within_its_rounding_bound():
             exact = math.fsum(x.astype(float))
             # 16 terms per accumulator, then the 8 and the halving tree.
             bound = (19 + math.log2(max(n, 1))) * eps * np.abs(x).astype(float).sum()
-            assert abs(float(_pairwise_sum(x)) - exact) <= bound
-            assert abs(float(_pairwise_sum(x)) - float(x.sum())) <= 2 * bound
+            assert abs(float(_pairwise_sum(x, n)) - exact) <= bound
+            assert abs(float(_pairwise_sum(x, n)) - float(x.sum())) <= 2 * bound
+            # A zero tail is skipped unread, to the bit.
+            padded = np.concatenate([np.abs(x), np.zeros(300, x.dtype)])
+            assert _pairwise_sum(padded, n) == _pairwise_sum(padded, padded.size)
 
 
 def reference_moments(windows, rows, layout, optics, previous):

@@ -103,8 +103,8 @@ def process_windows(windows, rows, layout: DomeLayout, optics: OpticsParams,
     previous = (np.zeros((0, 2)) if previous_centroids_mm is None
                 else np.asarray(previous_centroids_mm, dtype=float))
     G, detected, centroid, displacement = window_moments(
-        windows, np.arange(n) if rows is None else rows, increment_table(optics),
-        geometry.e_mm, geometry.element_pixel_area_mm2, float(optics.detection_threshold),
-        n, previous)
+        windows, np.arange(n) if rows is None else rows, windows.shape[1],
+        increment_table(optics), geometry.e_mm, geometry.element_pixel_area_mm2,
+        float(optics.detection_threshold), n, previous)
     return {"G": G, "detected": detected,
             "centroid_mm": centroid, "displacement_mm": displacement}

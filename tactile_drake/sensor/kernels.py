@@ -178,10 +178,12 @@ def _pairwise_block(a, lo, n):
 
 
 @_kernel
-def _pairwise_sum(a):
+def _pairwise_sum(a, nonzero):
     """numpy's pairwise summation of a contiguous float64 vector (ndarray.sum): blocks
     of up to 128 entries (8 accumulators), the halves of a longer range added.
-    Iterative: numba's cache does not reload recursive functions safely."""
+    Iterative: numba's cache does not reload recursive functions safely. The entries
+    from `nonzero` on must be +0 (or a.size): a range of them sums to +0 unread, and
+    adding +0 changes no partial sum of non-negative terms."""
     # Post-order walk of the halving tree: tasks (kind, lo, n), kind 0 = sum the
     # range, 1 = add the two sums on top of the value stack.
     tasks = np.empty((128, 3), np.int64)
@@ -194,6 +196,9 @@ def _pairwise_sum(a):
         if kind == 1:
             n_values -= 1
             values[n_values - 1] = values[n_values - 1] + values[n_values]
+        elif lo >= nonzero:
+            values[n_values] = 0.0
+            n_values += 1
         elif n <= 128:
             values[n_values] = _pairwise_block(a, lo, n)
             n_values += 1
@@ -426,7 +431,7 @@ def _element_forces(pA, owner, f_pressure, r, r_along, n_bar, a, torsion, R_S_E)
         p1 = r[i, 1] - r_along[i] * b1
         p2 = r[i, 2] - r_along[i] * b2
         weighted[i] = pA[i] * ((p0 * p0 + p1 * p1) + p2 * p2)
-    polar_moment = _pairwise_sum(weighted)
+    polar_moment = _pairwise_sum(weighted, M)
     k = torsion / polar_moment if polar_moment > 0.0 else 0.0
     a0, a1, a2 = a[0], a[1], a[2]
     # Per-element sums in sample order (bincount's), the unsensed last row.
@@ -460,7 +465,7 @@ def element_loads(p_SQ, pressure, area, n_S, f_S, m_S_So, cos_cap, u_SE_T, cos_c
     call again (the other results are then not computed)."""
     M, n = p_SQ.shape[0], R_S_E.shape[0]
     pA = pressure * area
-    total = _pairwise_sum(pA)
+    total = _pairwise_sum(pA, M)
     if owner.size != M:
         owner, settled = nearest_elements(p_SQ, cos_cap, u_SE_T, cos_clear)
         if not settled:
@@ -504,26 +509,32 @@ def _einsum_dot(x, y):
 
 
 @_kernel
-def window_moments(windows, rows, increment, e_mm, pixel_area, detection_threshold, n,
-                   previous):
+def window_moments(windows, rows, k, increment, e_mm, pixel_area, detection_threshold,
+                   n, previous):
     """image_processing.process_windows: (G (n,), detected (n,), centroid_mm (n, 2),
-    displacement_mm (n, 2)) from the (L, K) windows of elements `rows`; previous:
-    the previous centroids (n, 2), or (0, 2) for none."""
+    displacement_mm (n, 2)) from the (L, K) windows of elements `rows`, whose pixels
+    from k on are background (dg = 0: k = K when that is not known); previous: the
+    previous centroids (n, 2), or (0, 2) for none. The sums skip the zero tail without
+    changing a bit: the pairwise sum's subtrees in it are +0, and the einsum's lanes
+    are taken over whole blocks of 16 (zero products leave a lane as it is)."""
     G = np.zeros(n)
     detected = np.zeros(n, np.bool_)
     centroid = np.full((n, 2), np.nan)
-    dg = np.empty(windows.shape[1], np.float32)
+    K = windows.shape[1]
+    k = min(k, K)
+    lanes = min(K, -(-k // 16) * 16)
+    dg = np.zeros(K, np.float32)
     for i in range(rows.size):
         e = rows[i]
-        for p in range(dg.size):
+        for p in range(k):
             dg[p] = increment[windows[i, p]]
-        grey = np.float64(_pairwise_sum(dg))
+        grey = np.float64(_pairwise_sum(dg, k))
         G_e = grey * pixel_area[e]
         if G_e >= detection_threshold:
             G[e] = G_e
             detected[e] = True
-            centroid[e, 0] = np.float64(_einsum_dot(dg, e_mm[0, e])) / grey
-            centroid[e, 1] = np.float64(_einsum_dot(dg, e_mm[1, e])) / grey
+            centroid[e, 0] = np.float64(_einsum_dot(dg[:lanes], e_mm[0, e, :lanes])) / grey
+            centroid[e, 1] = np.float64(_einsum_dot(dg[:lanes], e_mm[1, e, :lanes])) / grey
     displacement = np.zeros((n, 2))
     if previous.shape[0]:
         for e in range(n):
@@ -754,13 +765,14 @@ def measure_windows(loads_E, brightening, shearing, entropy, spot, spot32, pixel
     radius, peak, u_mm, step = spot_arithmetic(
         normal, bright, shear, spot[0], spot[1], spot[2], spot[3], spot[4], spot32[0],
         spot32[1], pixels_within.size - 1)
+    k = pixels_within[step]
     windows = render_windows(
-        loaded, pixels_within[step], flat_index.shape[1], radius, peak, u_mm, e_mm,
+        loaded, k, flat_index.shape[1], radius, peak, u_mm, e_mm,
         flat_index, n_pixels, draw, start,
         noise_offset if noise_offset.size else np.zeros(1, np.float32), spot32[2],
         edge_table, spot32[3], spot32[4], spot32[5], clip, background)
     G, detected, centroid, displacement = window_moments(
-        windows, loaded, increment, e_mm, pixel_area, detection_threshold, n, previous)
+        windows, loaded, k, increment, e_mm, pixel_area, detection_threshold, n, previous)
     forces = calibrated_forces(
         G, centroid, g_curves[0], g_curves[1], g_curves[2], g_offset, g_range[0],
         g_range[1], f_curves[0], f_curves[1], f_curves[2], f_offset, f_range[0],
