@@ -15,7 +15,7 @@ import warnings
 
 import numpy as np
 import pytest
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RollPitchYaw
 
 from tactile_drake.sensor import kernels
 from tactile_drake.sensor.bench import scaled_optics
@@ -378,8 +378,7 @@ class FakeContact:
 
     def F_Ac_W(self):
         wrench = type("Wrench", (), {})()
-        wrench.translational = lambda: self.wrench[0]
-        wrench.rotational = lambda: self.wrench[1]
+        wrench.get_coeffs = lambda: np.concatenate([self.wrench[1], self.wrench[0]])
         return wrench
 
 
@@ -408,20 +407,29 @@ def test_sample_contacts_are_the_numpy_samples():
         contacts = [(fake, fake, sign) for fake, sign in
                     [(FakeContact(rng, n_faces, triangles), 1.0),
                      (FakeContact(rng, 3, triangles), -1.0)]]
-        # X_WS = identity: the samples in S are those in W, to the bit.
-        samples = sample_contacts(contacts, RigidTransform(), level)
+        X_WS = RigidTransform(RollPitchYaw(0.3, -0.2, 0.5), [0.01, -0.02, 0.03])
+        samples = sample_contacts(contacts, X_WS, level)
         assert samples.num_faces == sum(len(fake.mesh.triangles) for fake, _, _ in contacts)
         p, pressure, area, n_W = (np.concatenate(x) for x in zip(*[
             reference_samples(fake, sign, _barycentric_grid(level))
             for fake, _, sign in contacts]))
+        R_SW, p_WS = X_WS.rotation().inverse().matrix(), X_WS.translation()
         field = max(np.abs(fake.field.EvaluateAtVertex(v)) for fake, _, _ in contacts
                     for v in range(fake.mesh.num_vertices()))
-        # Three-term barycentric sums of corners within 10 mm: a few ulps of that.
-        np.testing.assert_allclose(samples.p_SQ, p, rtol=0, atol=4 * EPS * 0.01)
+        # Three-term sums of corners within 10 mm (the samples), then of offsets
+        # within 50 mm (to S): a few ulps of those.
+        np.testing.assert_allclose(samples.p_SQ, (p - p_WS) @ R_SW.T, rtol=0,
+                                   atol=8 * EPS * 0.05)
         np.testing.assert_allclose(samples.pressure, np.maximum(pressure, 0.0), rtol=0,
                                    atol=4 * EPS * field)
         np.testing.assert_allclose(samples.area, area, rtol=1e-12)
-        np.testing.assert_allclose(samples.n_S, n_W, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(samples.n_S, n_W @ R_SW.T, rtol=0, atol=1e-12)
+        # The plant's wrench on the dome: each contact's, signed, about So, in S.
+        f_W = sum(sign * fake.wrench[0] for fake, _, sign in contacts)
+        m_W = sum(sign * fake.wrench[1] + np.cross(fake.centre - p_WS, sign * fake.wrench[0])
+                  for fake, _, sign in contacts)
+        np.testing.assert_allclose(samples.f_S, R_SW @ f_W, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(samples.m_S_So, R_SW @ m_W, rtol=0, atol=1e-15)
 
 
 @pytest.mark.parametrize("noise_seed", [0, 7, 2**32 - 1, 2**32, 2**64 + 3, (0, 0),

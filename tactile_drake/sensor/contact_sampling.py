@@ -124,17 +124,17 @@ def sample_contacts(contacts, X_WS, level=2):
     tables, faces, rows, wrenches, n_vertices = [], [], [], [], 0
     for info, surface, sign in contacts:
         mesh, field, face_data, triangles = _faces(surface)
-        F = info.F_Ac_W()
+        F = info.F_Ac_W()  # get_coeffs: (rotational, translational)
         rows.append((len(faces), len(faces) + len(face_data), n_vertices, triangles))
-        wrenches.append(np.concatenate([[sign], F.translational(), F.rotational(),
-                                        surface.centroid()]))
+        wrenches.append(np.concatenate([[sign], F.get_coeffs(), surface.centroid()]))
         tables.append(_vertex_table(mesh, field))
         faces += face_data
         n_vertices += len(tables[-1])
     p_SQ, pressure, area, n_S, f_S, m_S_So, n_faces = contact_samples(
         tables[0] if len(tables) == 1 else np.concatenate(tables),
         np.array(faces, dtype=np.int64), np.array(rows, dtype=np.int64),
-        np.array(wrenches), _barycentric_grid(level), X_WS.GetAsMatrix4())
+        wrenches[0][None] if len(wrenches) == 1 else np.array(wrenches),
+        _barycentric_grid(level), X_WS.GetAsMatrix4())
     if not pressure.size:
         return DomeContactSamples.empty()
     return DomeContactSamples(p_SQ, pressure, area, n_S, f_S, m_S_So, n_faces)

@@ -243,18 +243,16 @@ def _sample_triangle(A, i, B, j, C, l, bary, sign, p_W, pressure, area, n_W, m):
 
 
 @_kernel
-def _to_S(x_W, R_WS, origin):
-    """(x_W - origin) @ R_SW.T, as numpy's matmul rounds it (R_SW = R_WS.T)."""
-    M = x_W.shape[0]
-    x_S = np.empty((M, 3))
-    for i in range(M):
-        d0, d1, d2 = x_W[i, 0] - origin[0], x_W[i, 1] - origin[1], x_W[i, 2] - origin[2]
+def _to_S(x, m, R_WS, origin):
+    """x[:m] = (x[:m] - origin) @ R_SW.T in place, as numpy's matmul rounds it
+    (R_SW = R_WS.T)."""
+    for i in range(m):
+        d0, d1, d2 = x[i, 0] - origin[0], x[i, 1] - origin[1], x[i, 2] - origin[2]
         for j in range(3):
-            if M > 1:
-                x_S[i, j] = _gemm_entry(d0, d1, d2, R_WS[0, j], R_WS[1, j], R_WS[2, j])
+            if m > 1:
+                x[i, j] = _gemm_entry(d0, d1, d2, R_WS[0, j], R_WS[1, j], R_WS[2, j])
             else:
-                x_S[i, j] = _plain_entry(d0, d1, d2, R_WS[0, j], R_WS[1, j], R_WS[2, j])
-    return x_S
+                x[i, j] = _plain_entry(d0, d1, d2, R_WS[0, j], R_WS[1, j], R_WS[2, j])
 
 
 @_kernel
@@ -270,7 +268,8 @@ def contact_samples(table, faces, contacts, wrenches, bary, X_WS):
     surface's first and end entry of faces, its first row of table, and 1 when it is
     a triangle mesh (each face sampled as it is) or 0 (each face fanned about the mean
     of its vertices: fan_triangles); wrenches (C, 10): each surface's sign (+1 when
-    the dome is M, -1 when N), F_Ac_W (translational, rotational) and centroid in W;
+    the dome is M, -1 when N), F_Ac_W (rotational, translational: get_coeffs) and
+    centroid in W;
     bary: _barycentric_grid (K, 3); X_WS: the pose of S, (4, 4)."""
     R_WS, p_WS = X_WS[:3, :3], X_WS[:3, 3]
     k = bary.shape[0]
@@ -287,13 +286,13 @@ def contact_samples(table, faces, contacts, wrenches, bary, X_WS):
     m = n_faces = 0
     for c in range(contacts.shape[0]):
         sign = wrenches[c, 0]
-        f0, f1, f2 = sign * wrenches[c, 1], sign * wrenches[c, 2], sign * wrenches[c, 3]
+        f0, f1, f2 = sign * wrenches[c, 4], sign * wrenches[c, 5], sign * wrenches[c, 6]
         d0, d1, d2 = (wrenches[c, 7] - p_WS[0], wrenches[c, 8] - p_WS[1],
                       wrenches[c, 9] - p_WS[2])
         f_W[0], f_W[1], f_W[2] = f_W[0] + f0, f_W[1] + f1, f_W[2] + f2
-        m_W[0] += sign * wrenches[c, 4] + (d1 * f2 - d2 * f1)
-        m_W[1] += sign * wrenches[c, 5] + (d2 * f0 - d0 * f2)
-        m_W[2] += sign * wrenches[c, 6] + (d0 * f1 - d1 * f0)
+        m_W[0] += sign * wrenches[c, 1] + (d1 * f2 - d2 * f1)
+        m_W[1] += sign * wrenches[c, 2] + (d2 * f0 - d0 * f2)
+        m_W[2] += sign * wrenches[c, 3] + (d0 * f1 - d1 * f0)
         rows = table[contacts[c, 2]:]
         i, end = contacts[c, 0], contacts[c, 1]
         while i < end:
@@ -327,8 +326,9 @@ def contact_samples(table, faces, contacts, wrenches, bary, X_WS):
     for i in range(m):
         if pressure[i] < 0.0:  # numpy.maximum's: NaN stays
             pressure[i] = 0.0
-    return (_to_S(p_W[:m], R_WS, p_WS), pressure[:m], area[:m],
-            _to_S(n_W[:m], R_WS, np.zeros(3)), f_S, m_S_So, n_faces)
+    _to_S(p_W, m, R_WS, p_WS)
+    _to_S(n_W, m, R_WS, np.zeros(3))
+    return p_W[:m], pressure[:m], area[:m], n_W[:m], f_S, m_S_So, n_faces
 
 
 # Bound on how far two roundings of a 3-term dot product of unit vectors lie apart
