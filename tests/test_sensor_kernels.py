@@ -32,7 +32,8 @@ from tactile_drake.sensor.measurement import entropy_words
 from tactile_drake.sensor.optics import (NO_DRAWS, contact_brightness, lit_pixels_clip,
                                          noise_tables, read_noise_draws, render_image,
                                          render_windows, shear_displacement_mm,
-                                         spot_intensity, spot_laws, spot_radius_mm)
+                                         spot_intensity, spot_laws, spot_radius_mm,
+                                         window_word_runs)
 
 EPS = np.finfo(float).eps
 EPS32 = float(np.finfo(np.float32).eps)
@@ -110,7 +111,7 @@ def test_render_windows_is_spot_intensity_per_pixel(case):
         loaded = np.flatnonzero(loads[:, 2] > 0.0)
         draw, start = NO_DRAWS, 0
         if optics.read_noise_sigma > 0.0:
-            start = int(rng.integers(0, geometry.flat_span[loaded, 0].min() + 1))
+            start = int(rng.integers(0, geometry.flat_index[loaded].min() + 1))
             draw = read_noise_draws(rng, size * size + 1, start)
         windows, _ = render_windows(layout, optics, loads, loaded, draw, start)
         np.testing.assert_array_equal(
@@ -434,18 +435,40 @@ def test_sample_contacts_are_the_numpy_samples():
 
 @pytest.mark.parametrize("noise_seed", [0, 7, 2**32 - 1, 2**32, 2**64 + 3, (0, 0),
                                         (5, 123456), (2**33, 1, 2, 3, 4, 5)])
-def test_noise_draws_are_numpys_pcg64(noise_seed):
-    """Integer arithmetic: the draws are numpy's own on any machine."""
+def test_noise_words_are_numpys_pcg64(noise_seed):
+    """Integer arithmetic: the words are numpy's own on any machine."""
     from numpy.random.bit_generator import _coerce_to_uint32_array
     words = entropy_words(noise_seed)
     np.testing.assert_array_equal(words, _coerce_to_uint32_array(noise_seed))
-    for start, stop in [(0, 1), (0, 9), (3, 4), (5, 1000), (40001, 40003),
-                        (123457, 130000)]:
-        np.testing.assert_array_equal(
-            kernels.noise_draws(words, start, stop),
-            read_noise_draws(np.random.default_rng(noise_seed), stop, start))
+    expected = np.random.default_rng(noise_seed).bit_generator.random_raw(70000)
+    fine, coarse = kernels.pcg64_jumps(16, 1), kernels.pcg64_jumps(70000 // 16 + 1, 16)
+    # Runs in any order, overlapping, at jump boundaries and between them.
+    runs = np.array([(3, 40), (0, 1), (16, 17), (255, 300), (20, 25), (69990, 70000),
+                     (40000, 40007)])
+    got, first = kernels.noise_words(words, runs, fine, coarse)
+    assert first == 0 and got.size == 70000
+    for w0, w1 in runs:
+        np.testing.assert_array_equal(got[w0:w1], expected[w0:w1])
     with pytest.raises(ValueError, match="non-negative"):
         entropy_words((3, -1))
+
+
+def test_window_word_runs_cover_each_windows_draws():
+    """read_noise_draws packs four draws in a word: every window pixel's word is in
+    one of its element's runs, one run per row, each no longer than its row's
+    pixels' words."""
+    layout, optics = CASES[3]
+    geometry = camera_geometry(layout, optics)
+    runs, run_start = window_word_runs(optics, geometry)
+    size = optics.image_size_px
+    for e, index in enumerate(geometry.flat_index):
+        index = index[index < size * size]
+        mine = runs[run_start[e]:run_start[e + 1]]
+        assert len(mine) == np.unique(index // size).size
+        word = index // 4
+        assert np.all(((word[:, None] >= mine[:, 0]) & (word[:, None] < mine[:, 1])
+                       ).sum(axis=1) >= 1)
+        assert (mine[:, 1] - mine[:, 0]).sum() <= index.size // 4 + 2 * len(mine)
 
 
 def test_an_unwritable_cache_compiles_without_one(monkeypatch):

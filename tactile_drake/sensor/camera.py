@@ -157,7 +157,6 @@ class CameraGeometry:
         radius_step_mm: radius grid step of pixels_within [mm].
         element_pixel_area_mm2: (N,) pixel area mapped onto the dome surface
             (pixel_mm^2 / cos theta) [mm^2].
-        flat_span: (N, 2) smallest and largest flat index of each window's pixels.
     """
 
     flat_index: np.ndarray
@@ -165,7 +164,6 @@ class CameraGeometry:
     pixels_within: np.ndarray
     radius_step_mm: float
     element_pixel_area_mm2: np.ndarray
-    flat_span: np.ndarray
 
 
 @functools.lru_cache(maxsize=16)
@@ -220,10 +218,8 @@ def camera_geometry(layout: DomeLayout, optics: OpticsParams) -> CameraGeometry:
     geometry = CameraGeometry(
         flat_index=flat_index, pixels_within=pixels_within, radius_step_mm=step,
         e_mm=np.ascontiguousarray(np.moveaxis(e_mm, -1, 0), dtype=np.float32),
-        element_pixel_area_mm2=px * px / np.cos(layout.theta),
-        flat_span=np.stack([np.where(keep, flat_index, size * size).min(axis=1),
-                            np.where(keep, flat_index, -1).max(axis=1)], axis=1))
+        element_pixel_area_mm2=px * px / np.cos(layout.theta))
     for value in (geometry.flat_index, geometry.e_mm, geometry.pixels_within,
-                  geometry.element_pixel_area_mm2, geometry.flat_span):
+                  geometry.element_pixel_area_mm2):
         value.setflags(write=False)
     return geometry

@@ -98,15 +98,6 @@ def spot_arithmetic(normal, brightening, shearing, tip2, collapse_span, collapse
 
 
 @_kernel
-def _draw_span(flat_span, rows):
-    """(first, last) flat pixel index over the windows of elements `rows`."""
-    first, last = flat_span[rows[0], 0], flat_span[rows[0], 1]
-    for e in rows[1:]:
-        first, last = min(first, flat_span[e, 0]), max(last, flat_span[e, 1])
-    return first, last
-
-
-@_kernel
 def render_windows(rows, k, width, radius, peak, u_mm, e_mm, flat_index, n_pixels,
                    draw, draw_start, offset, plain_offset, edge_table, c, c0,
                    edge_reach, clip, background):
@@ -682,59 +673,79 @@ def pcg64_state(entropy):
 
 
 @_kernel
-def _pcg64_advance(state, delta):
-    """PCG64.advance(delta) in place (delta >= 0): the LCG's jump ahead."""
-    mult_hi, mult_lo = np.uint64(0), _ONE
-    plus_hi, plus_lo = np.uint64(0), np.uint64(0)
-    cur_mult_hi, cur_mult_lo = _PCG_MULT_HI, _PCG_MULT_LO
-    cur_plus_hi, cur_plus_lo = state[2], state[3]
-    remaining = np.uint64(delta)
-    while remaining > 0:
-        if remaining & _ONE:
-            mult_hi, mult_lo = _mul128(mult_hi, mult_lo, cur_mult_hi, cur_mult_lo)
-            plus_hi, plus_lo = _mul128(plus_hi, plus_lo, cur_mult_hi, cur_mult_lo)
-            plus_hi, plus_lo = _add128(plus_hi, plus_lo, cur_plus_hi, cur_plus_lo)
-        one_hi, one_lo = _add128(cur_mult_hi, cur_mult_lo, np.uint64(0), _ONE)
-        cur_plus_hi, cur_plus_lo = _mul128(one_hi, one_lo, cur_plus_hi, cur_plus_lo)
-        cur_mult_hi, cur_mult_lo = _mul128(cur_mult_hi, cur_mult_lo, cur_mult_hi,
-                                           cur_mult_lo)
-        remaining >>= _ONE
-    hi, lo = _mul128(mult_hi, mult_lo, state[0], state[1])
-    state[0], state[1] = _add128(hi, lo, plus_hi, plus_lo)
+def _affine_after(A_hi, A_lo, G_hi, G_lo, B_hi, B_lo, H_hi, H_lo):
+    """The LCG jump (A, G) followed by (B, H): x -> B (A x + G c) + H c."""
+    A_hi, A_lo = _mul128(B_hi, B_lo, A_hi, A_lo)
+    G_hi, G_lo = _mul128(B_hi, B_lo, G_hi, G_lo)
+    G_hi, G_lo = _add128(G_hi, G_lo, H_hi, H_lo)
+    return A_hi, A_lo, G_hi, G_lo
 
 
 @_kernel
-def noise_draws(entropy, start, stop):
-    """optics.read_noise_draws(numpy.random.default_rng(entropy), stop, start): the
-    uint16 draws of flat pixels start..stop-1 (each of PCG64's 64-bit words split in
-    four, low bits first; the words before start // 4 jumped over)."""
-    state = pcg64_state(entropy)
-    first = start // 4
-    _pcg64_advance(state, first)
-    hi, lo, inc_hi, inc_lo = state[0], state[1], state[2], state[3]
-    words = np.empty((stop + 3) // 4 - first, np.uint64)
-    for w in range(words.size):
-        # The LCG step, then the XSL-RR output (random_raw).
-        hi, lo = _mul128(hi, lo, _PCG_MULT_HI, _PCG_MULT_LO)
-        hi, lo = _add128(hi, lo, inc_hi, inc_lo)
-        value = hi ^ lo
-        rot = hi >> _S58
-        words[w] = (value >> rot) | (value << ((np.uint64(64) - rot) & _S63))
-    return words.view(np.uint16)[start - 4 * first:stop - 4 * first]
+def pcg64_jumps(n, stride):
+    """(n, 4) uint64: row i is PCG64's jump by i * stride words, [A_hi, A_lo, G_hi,
+    G_lo]: state -> A state + G inc (A = a^d, G = 1 + a + ... + a^(d-1), a the
+    multiplier; numpy's advance computes the same map)."""
+    zero, one = np.uint64(0), _ONE
+    S_hi, S_lo, T_hi, T_lo = zero, one, zero, zero  # the jump by stride
+    for _ in range(stride):
+        S_hi, S_lo, T_hi, T_lo = _affine_after(S_hi, S_lo, T_hi, T_lo, _PCG_MULT_HI,
+                                               _PCG_MULT_LO, zero, one)
+    jumps = np.empty((n, 4), np.uint64)
+    A_hi, A_lo, G_hi, G_lo = zero, one, zero, zero
+    for i in range(n):
+        jumps[i, 0], jumps[i, 1], jumps[i, 2], jumps[i, 3] = A_hi, A_lo, G_hi, G_lo
+        A_hi, A_lo, G_hi, G_lo = _affine_after(A_hi, A_lo, G_hi, G_lo, S_hi, S_lo, T_hi,
+                                               T_lo)
+    return jumps
+
+
+@_kernel
+def noise_words(entropy, runs, jumps_fine, jumps_coarse):
+    """The 64-bit words w0..w1-1 of each run (w0, w1) of PCG64 seeded like
+    numpy.random.default_rng(entropy) (its random_raw after advance(w0)), in an array
+    from the runs' first word to their last (words outside the runs unset), and that
+    first word. jumps_fine: pcg64_jumps(J, 1); jumps_coarse: pcg64_jumps(., J), as far
+    as the last word. A run starts J-word jumps from the seeded state, not a walk."""
+    seeded = pcg64_state(entropy)
+    inc_hi, inc_lo = seeded[2], seeded[3]
+    first, end = runs[0, 0], runs[0, 1]
+    for r in range(1, runs.shape[0]):
+        first, end = min(first, runs[r, 0]), max(end, runs[r, 1])
+    words = np.empty(end - first, np.uint64)
+    J = jumps_fine.shape[0]
+    for r in range(runs.shape[0]):
+        w = runs[r, 0]
+        fine, coarse = jumps_fine[w % J], jumps_coarse[w // J]
+        A_hi, A_lo, G_hi, G_lo = _affine_after(fine[0], fine[1], fine[2], fine[3],
+                                               coarse[0], coarse[1], coarse[2], coarse[3])
+        hi, lo = _mul128(A_hi, A_lo, seeded[0], seeded[1])
+        G_hi, G_lo = _mul128(G_hi, G_lo, inc_hi, inc_lo)
+        hi, lo = _add128(hi, lo, G_hi, G_lo)
+        for w in range(runs[r, 0], runs[r, 1]):
+            # The LCG step, then the XSL-RR output (random_raw).
+            hi, lo = _mul128(hi, lo, _PCG_MULT_HI, _PCG_MULT_LO)
+            hi, lo = _add128(hi, lo, inc_hi, inc_lo)
+            value = hi ^ lo
+            rot = hi >> _S58
+            words[w - first] = (value >> rot) | (value << ((np.uint64(64) - rot) & _S63))
+    return words, first
 
 
 @_kernel
 def measure_windows(loads_E, brightening, shearing, entropy, spot, spot32, pixels_within,
-                    flat_index, e_mm, flat_span, pixel_area, n_pixels, noise_offset,
-                    edge_table, clip, background, increment, detection_threshold,
-                    previous, g_curves, g_offset, g_range, f_curves, f_offset, f_range):
+                    flat_index, e_mm, pixel_area, n_pixels, noise_offset, word_runs,
+                    run_start, jumps_fine, jumps_coarse, edge_table, clip, background,
+                    increment, detection_threshold, previous, g_curves, g_offset,
+                    g_range, f_curves, f_offset, f_range):
     """measurement.Measurement of the loaded windows alone (read noise that never
     passes the pixel threshold): (forces_E (N, 3), G (N,), detected (N,), centroid_mm
     (N, 2), displacement_mm (N, 2)), every element dark when none is loaded.
 
     loads_E (N, 3); brightening, shearing: optics.spot_laws' expm1 and tanh terms for
-    every element; entropy: the read noise's seed words (noise_draws), noise_offset
-    its table (noise_tables), or of size 0 for no noise; spot (float64): tip², the
+    every element; entropy: the read noise's seed words (pcg64_state), noise_offset
+    its table (noise_tables), or of size 0 for no noise, word_runs and run_start
+    optics.window_word_runs', jumps_*: noise_words'; spot (float64): tip², the
     collapse span, collapse force, brightness, u_max; spot32 (float32): the reach
     margin, the pixels_within radius step, the noiseless offset and edge_lookup's c,
     c0 and edge reach (render_windows); previous: (N, 2) centroids, or (0, 2);
@@ -759,9 +770,18 @@ def measure_windows(loads_E, brightening, shearing, entropy, spot, spot32, pixel
             i += 1
     draw, start = np.zeros(0, np.uint16), 0
     if noise_offset.size:
-        # Only the draws from the loaded windows' first pixel to their last.
-        start, last = _draw_span(flat_span, loaded)
-        draw = noise_draws(entropy, start, last + 1)
+        # Only the words (four draws each) of the loaded windows' rows.
+        n_runs = 0
+        for e in loaded:
+            n_runs += run_start[e + 1] - run_start[e]
+        runs = np.empty((n_runs, 2), np.int64)
+        r = 0
+        for e in loaded:
+            for q in range(run_start[e], run_start[e + 1]):
+                runs[r, 0], runs[r, 1] = word_runs[q, 0], word_runs[q, 1]
+                r += 1
+        words, first = noise_words(entropy, runs, jumps_fine, jumps_coarse)
+        draw, start = words.view(np.uint16), 4 * first
     radius, peak, u_mm, step = spot_arithmetic(
         normal, bright, shear, spot[0], spot[1], spot[2], spot[3], spot[4], spot32[0],
         spot32[1], pixels_within.size - 1)

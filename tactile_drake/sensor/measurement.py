@@ -13,10 +13,11 @@ from tactile_drake.sensor.dome import DomeLayout
 from tactile_drake.sensor.image_processing import (increment_table, noise_stays_dark,
                                                    process_image)
 from tactile_drake.sensor.optics import (edge_lookup, lit_pixels_clip, noise_tables,
-                                         render_image)
+                                         render_image, window_word_runs)
 
 _NO_PREVIOUS = np.zeros((0, 2))
 _NO_ENTROPY = np.zeros(0, dtype=np.uint32)
+_JUMP = 256  # the read noise's generator jumps in steps of 1 and of 256 words
 
 
 def entropy_words(noise_seed) -> np.ndarray:
@@ -52,6 +53,7 @@ class Measurement:
         geometry = camera_geometry(layout, optics)
         table, c, c0 = edge_lookup(optics)
         tip2 = optics.spot_tip_radius_mm ** 2
+        n_pixels = optics.image_size_px ** 2
         g, f = calibration.curves()
         self._constants = (
             np.array([tip2, optics.spot_radius_max_mm ** 2 - tip2, optics.collapse_force_N,
@@ -59,10 +61,12 @@ class Measurement:
             np.array([SPOT_REACH_EDGES * optics.spot_edge_mm, geometry.radius_step_mm,
                       optics.background_level + 0.5, c, c0,
                       SPOT_REACH_EDGES * optics.spot_edge_mm], dtype=np.float32),
-            geometry.pixels_within, geometry.flat_index, geometry.e_mm, geometry.flat_span,
-            geometry.element_pixel_area_mm2, optics.image_size_px ** 2,
+            geometry.pixels_within, geometry.flat_index, geometry.e_mm,
+            geometry.element_pixel_area_mm2, n_pixels,
             noise_tables(optics)[0] if optics.read_noise_sigma > 0.0
             else np.zeros(0, np.float32),
+            *window_word_runs(optics, geometry), kernels.pcg64_jumps(_JUMP, 1),
+            kernels.pcg64_jumps(n_pixels // (4 * _JUMP) + 1, _JUMP),
             table, lit_pixels_clip(optics), np.uint8(optics.background_level),
             increment_table(optics), float(optics.detection_threshold))
         self._curves = tuple(
@@ -130,7 +134,7 @@ def measure(layout: DomeLayout, optics: OpticsParams, calibration: Calibration,
         "G": (N,) [grey level * mm^2]; "detected": (N,) bool.
     When the read noise never passes the pixel threshold (the default optics) only
     the loaded elements' windows are rendered and processed, in
-    kernels.measure_windows, the noise drawn there (kernels.noise_draws); otherwise
+    kernels.measure_windows, the noise drawn there (kernels.noise_words); otherwise
     the whole image.
     """
     return _measurement(layout, optics, calibration)(true_loads_E, previous_centroids_mm,

@@ -179,6 +179,22 @@ def read_noise_draws(rng, n, start=0):
     return words.view(np.uint16)[start - 4 * skipped:n - 4 * skipped]
 
 
+def window_word_runs(optics: OpticsParams, geometry):
+    """The read-noise words (four draws each, read_noise_draws) that each window's
+    pixels take: (runs (R, 2) int64, [first, end) word of each window row, and
+    run_start (N + 1,): element e's runs are runs[run_start[e]:run_start[e + 1]])."""
+    size = optics.image_size_px
+    runs, run_start = [], [0]
+    for index in geometry.flat_index:
+        index = index[index < size * size]
+        row = index // size
+        for r in np.unique(row):
+            in_row = index[row == r]
+            runs.append((in_row.min() // 4, in_row.max() // 4 + 1))
+        run_start.append(len(runs))
+    return np.array(runs, dtype=np.int64), np.array(run_start, dtype=np.int64)
+
+
 def spot_laws(optics: OpticsParams, geometry, load):
     """The three laws for the (L, 3) positive loads `load`, in one pass (this runs per
     sample): float32 (L,) radius [mm] (spot_radius_mm), (L,) peak brightness
