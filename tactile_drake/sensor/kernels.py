@@ -262,7 +262,7 @@ def contact_samples(table, faces, contacts, wrenches, bary, X_WS):
     the dome is M, -1 when N), F_Ac_W (rotational, translational: get_coeffs) and
     centroid in W;
     bary: _barycentric_grid (K, 3); X_WS: the pose of S, (4, 4)."""
-    R_WS, p_WS = X_WS[:3, :3], X_WS[:3, 3]
+    R_WS, p_WS = X_WS[:3, :3], X_WS[:3, 3].copy()  # (one type for _to_S's origins)
     k = bary.shape[0]
     bound = 0
     for c in range(contacts.shape[0]):  # no more triangles than ring entries
@@ -273,8 +273,9 @@ def contact_samples(table, faces, contacts, wrenches, bary, X_WS):
     n_W = np.empty((bound * k, 3))
     f_W = np.zeros(3)
     m_W = np.zeros(3)
-    centre = np.empty((1, 4))
-    m = n_faces = 0
+    centre, centre_row = np.empty((1, 4)), np.int64(0)
+    # int64, not literal 0s: each distinct argument type compiles _sample_triangle again.
+    m = n_faces = np.int64(0)
     for c in range(contacts.shape[0]):
         sign = wrenches[c, 0]
         f0, f1, f2 = sign * wrenches[c, 4], sign * wrenches[c, 5], sign * wrenches[c, 6]
@@ -284,27 +285,28 @@ def contact_samples(table, faces, contacts, wrenches, bary, X_WS):
         m_W[0] += sign * wrenches[c, 1] + (d1 * f2 - d2 * f1)
         m_W[1] += sign * wrenches[c, 2] + (d2 * f0 - d0 * f2)
         m_W[2] += sign * wrenches[c, 3] + (d0 * f1 - d1 * f0)
-        rows = table[contacts[c, 2]:]
+        row = contacts[c, 2]  # the surface's first row of table
         i, end = contacts[c, 0], contacts[c, 1]
         while i < end:
             size = faces[i]
             ring = faces[i + 1:i + 1 + size]
             n_faces += 1
             if contacts[c, 3]:
-                m = _sample_triangle(rows, ring[0], rows, ring[1], rows, ring[2], bary,
-                                     sign, p_W, pressure, area, n_W, m)
+                m = _sample_triangle(table, row + ring[0], table, row + ring[1], table,
+                                     row + ring[2], bary, sign, p_W, pressure, area, n_W, m)
             else:
                 # The face's centre, each column summed in ring order from 0.0.
                 for col in range(4):
                     centre[0, col] = 0.0
                 for v in ring:
                     for col in range(4):
-                        centre[0, col] += rows[v, col]
+                        centre[0, col] += table[row + v, col]
                 for col in range(4):
                     centre[0, col] /= size
                 for t in range(size):
-                    m = _sample_triangle(rows, ring[t], rows, ring[(t + 1) % size], centre,
-                                         0, bary, sign, p_W, pressure, area, n_W, m)
+                    m = _sample_triangle(table, row + ring[t], table,
+                                         row + ring[(t + 1) % size], centre, centre_row, bary,
+                                         sign, p_W, pressure, area, n_W, m)
             i += size + 1
     f_S = np.zeros(3)
     m_S_So = np.zeros(3)
