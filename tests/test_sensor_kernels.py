@@ -451,6 +451,8 @@ def test_noise_words_are_numpys_pcg64(noise_seed):
         np.testing.assert_array_equal(got[w0:w1], expected[w0:w1])
     with pytest.raises(ValueError, match="non-negative"):
         entropy_words((3, -1))
+    with pytest.raises(TypeError):
+        entropy_words((3, 1.5))
 
 
 def test_window_word_runs_cover_each_windows_draws():

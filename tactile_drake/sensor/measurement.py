@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import operator
 
 import numpy as np
 
@@ -26,7 +27,7 @@ def entropy_words(noise_seed) -> np.ndarray:
     word)."""
     words = []
     for value in (noise_seed,) if isinstance(noise_seed, (int, np.integer)) else noise_seed:
-        value = int(value)
+        value = operator.index(value)  # an integer (SeedSequence refuses floats too)
         if value < 0:
             raise ValueError(f"noise seed {noise_seed!r}: expected non-negative integers")
         words.append(value & 0xFFFFFFFF)
