@@ -112,7 +112,7 @@ def test_render_windows_is_spot_intensity_per_pixel(case):
         draw, start = NO_DRAWS, 0
         if optics.read_noise_sigma > 0.0:
             start = int(rng.integers(0, geometry.flat_index[loaded].min() + 1))
-            draw = read_noise_draws(rng, size * size + 1, start)
+            draw = read_noise_draws(rng, size * size + 1)[start:]
         windows, _ = render_windows(layout, optics, loads, loaded, draw, start)
         np.testing.assert_array_equal(
             windows, reference_windows(layout, optics, loads, loaded, draw, start))

@@ -8,9 +8,8 @@ import pytest
 from tactile_drake.sensor.camera import OpticsParams, camera_geometry
 from tactile_drake.sensor.dome import DomeLayout, dense_layout
 from tactile_drake.sensor.image_processing import process_image
-from tactile_drake.sensor.optics import (contact_brightness, read_noise_draws,
-                                         render_image, shear_displacement_mm,
-                                         spot_radius_mm)
+from tactile_drake.sensor.optics import (contact_brightness, render_image,
+                                         shear_displacement_mm, spot_radius_mm)
 
 LAYOUT = DomeLayout()
 OPTICS = OpticsParams()
@@ -202,13 +201,3 @@ def test_bad_optics_are_rejected():
         OpticsParams(background_level=100, spot_brightness=200.0)
     with pytest.raises(ValueError, match="spot_tip_radius_mm"):
         OpticsParams(spot_tip_radius_mm=0.6, spot_radius_max_mm=0.5)
-
-
-@pytest.mark.parametrize("start", [0, 3, 4, 4001, 39999])
-def test_read_noise_draws_from_a_start_pixel_skip_the_words_before_it(start):
-    every, skipped = np.random.default_rng([5, 1]), np.random.default_rng([5, 1])
-    n = 200 * 200 + 1
-    assert np.array_equal(read_noise_draws(skipped, n, start),
-                          read_noise_draws(every, n)[start:])
-    # Both generators end in the same state.
-    assert every.bit_generator.random_raw() == skipped.bit_generator.random_raw()

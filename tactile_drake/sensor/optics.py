@@ -163,20 +163,12 @@ def noise_tables(optics: OpticsParams):
     return offset.astype(np.float32), background.astype(np.uint8), bool(clip)
 
 
-def read_noise_draws(rng, n, start=0):
-    """The uniform 16-bit read-noise draws of an image's flat pixels start..n-1, in
-    flat pixel order (the H*W pixels, then the scratch pixel): the generator's raw
-    64-bit words split into four (twice as fast as rng.integers). The words before
-    `start` are skipped by advancing the generator (PCG64's jump), not drawn; either
-    way the generator ends where drawing all n would leave it."""
-    skipped = start // 4
-    bits = rng.bit_generator
-    if skipped and hasattr(bits, "advance"):
-        bits.advance(skipped)
-    else:
-        skipped = 0
-    words = bits.random_raw((n + 3) // 4 - skipped)
-    return words.view(np.uint16)[start - 4 * skipped:n - 4 * skipped]
+def read_noise_draws(rng, n):
+    """The uniform 16-bit read-noise draws of an image's first n flat pixels, in flat
+    pixel order (the H*W pixels, then the scratch pixel): the generator's raw 64-bit
+    words split into four, low bits first (twice as fast as rng.integers). A sample
+    draws the same words in kernels.noise_words, only those its loaded windows take."""
+    return rng.bit_generator.random_raw((n + 3) // 4).view(np.uint16)[:n]
 
 
 def window_word_runs(optics: OpticsParams, geometry):
