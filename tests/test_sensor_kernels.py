@@ -15,7 +15,7 @@ import warnings
 
 import numpy as np
 import pytest
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RollPitchYaw
 
 from tactile_drake.sensor import kernels
 from tactile_drake.sensor.bench import scaled_optics
@@ -28,10 +28,12 @@ from tactile_drake.sensor.element_loads import element_loads
 from tactile_drake.sensor.image_processing import (increment_table, process_image,
                                                    process_windows)
 from tactile_drake.sensor.kernels import _pairwise_sum, nearest_elements
+from tactile_drake.sensor.measurement import entropy_words
 from tactile_drake.sensor.optics import (NO_DRAWS, contact_brightness, lit_pixels_clip,
                                          noise_tables, read_noise_draws, render_image,
                                          render_windows, shear_displacement_mm,
-                                         spot_intensity, spot_laws, spot_radius_mm)
+                                         spot_intensity, spot_laws, spot_radius_mm,
+                                         window_word_runs)
 
 EPS = np.finfo(float).eps
 EPS32 = float(np.finfo(np.float32).eps)
@@ -109,8 +111,8 @@ def test_render_windows_is_spot_intensity_per_pixel(case):
         loaded = np.flatnonzero(loads[:, 2] > 0.0)
         draw, start = NO_DRAWS, 0
         if optics.read_noise_sigma > 0.0:
-            start = int(rng.integers(0, geometry.flat_span[loaded, 0].min() + 1))
-            draw = read_noise_draws(rng, size * size + 1, start)
+            start = int(rng.integers(0, geometry.flat_index[loaded].min() + 1))
+            draw = read_noise_draws(rng, size * size + 1)[start:]
         windows, _ = render_windows(layout, optics, loads, loaded, draw, start)
         np.testing.assert_array_equal(
             windows, reference_windows(layout, optics, loads, loaded, draw, start))
@@ -124,8 +126,11 @@ def test_pairwise_sum_is_within_its_rounding_bound():
             exact = math.fsum(x.astype(float))
             # 16 terms per accumulator, then the 8 and the halving tree.
             bound = (19 + math.log2(max(n, 1))) * eps * np.abs(x).astype(float).sum()
-            assert abs(float(_pairwise_sum(x)) - exact) <= bound
-            assert abs(float(_pairwise_sum(x)) - float(x.sum())) <= 2 * bound
+            assert abs(float(_pairwise_sum(x, n)) - exact) <= bound
+            assert abs(float(_pairwise_sum(x, n)) - float(x.sum())) <= 2 * bound
+            # A zero tail is skipped unread, to the bit.
+            padded = np.concatenate([np.abs(x), np.zeros(300, x.dtype)])
+            assert _pairwise_sum(padded, n) == _pairwise_sum(padded, padded.size)
 
 
 def reference_moments(windows, rows, layout, optics, previous):
@@ -278,14 +283,37 @@ def test_nearest_elements_is_assign_to_elements_or_defers(layout):
     rounding of the dots picks it; otherwise the kernel defers to numpy."""
     rng = np.random.default_rng(8)
     p_SQ = random_patch(rng, 2000)[0][4:]  # not So
-    owner, settled = nearest_elements(p_SQ, layout.cos_cap, layout.u_SE_T)
+    owner, settled = nearest_elements(p_SQ, layout.cos_cap, layout.u_SE_T,
+                                      layout.cos_clear)
     assert settled
     np.testing.assert_array_equal(owner, layout.assign_to_elements(p_SQ))
     # Midway between two elements (a tie up to rounding), or at So: numpy decides.
     midway = layout.u_SE[1] + layout.u_SE[2]
     for point in (midway, np.zeros(3)):
         assert not nearest_elements(np.vstack([p_SQ[:5], point]), layout.cos_cap,
-                                    layout.u_SE_T)[1]
+                                    layout.u_SE_T, layout.cos_clear)[1]
+
+
+@pytest.mark.parametrize("layout", [DomeLayout(), dense_layout(164)])
+def test_nearest_elements_keeps_the_previous_element_only_when_clear(layout):
+    """Points marching from each element to its nearest neighbour: where the kernel
+    keeps the previous point's element (DomeLayout.cos_clear) it is numpy's, and at
+    the midpoint it still defers."""
+    u = layout.u_SE
+    angle = np.arccos(np.clip(u @ u.T, -1.0, 1.0))
+    np.fill_diagonal(angle, np.inf)
+    t = np.array([0.0, 0.3, 0.45, 0.499, 0.501, 0.55, 0.7, 1.0])
+    for e in range(layout.n_elements):
+        f = int(np.argmin(angle[e]))
+        w = angle[e, f]  # along the great circle from e to f
+        points = (np.sin((1.0 - t) * w)[:, None] * u[e]
+                  + np.sin(t * w)[:, None] * u[f]) / np.sin(w)
+        owner, settled = nearest_elements(points, layout.cos_cap, layout.u_SE_T,
+                                          layout.cos_clear)
+        assert settled
+        np.testing.assert_array_equal(owner, layout.assign_to_elements(points))
+        assert not nearest_elements(np.vstack([u[e], u[e] + u[f]]), layout.cos_cap,
+                                    layout.u_SE_T, layout.cos_clear)[1]
 
 
 class FakeField:
@@ -346,16 +374,12 @@ class FakeContact:
 
     tri_mesh_W, tri_e_MN = poly_mesh_W, poly_e_MN
 
-    def num_faces(self):
-        return len(self.mesh._face_data)
-
     def centroid(self):
         return self.centre
 
     def F_Ac_W(self):
         wrench = type("Wrench", (), {})()
-        wrench.translational = lambda: self.wrench[0]
-        wrench.rotational = lambda: self.wrench[1]
+        wrench.get_coeffs = lambda: np.concatenate([self.wrench[1], self.wrench[0]])
         return wrench
 
 
@@ -384,19 +408,69 @@ def test_sample_contacts_are_the_numpy_samples():
         contacts = [(fake, fake, sign) for fake, sign in
                     [(FakeContact(rng, n_faces, triangles), 1.0),
                      (FakeContact(rng, 3, triangles), -1.0)]]
-        # X_WS = identity: the samples in S are those in W, to the bit.
-        samples = sample_contacts(contacts, RigidTransform(), level)
+        X_WS = RigidTransform(RollPitchYaw(0.3, -0.2, 0.5), [0.01, -0.02, 0.03])
+        samples = sample_contacts(contacts, X_WS, level)
+        assert samples.num_faces == sum(len(fake.mesh.triangles) for fake, _, _ in contacts)
         p, pressure, area, n_W = (np.concatenate(x) for x in zip(*[
             reference_samples(fake, sign, _barycentric_grid(level))
             for fake, _, sign in contacts]))
+        R_SW, p_WS = X_WS.rotation().inverse().matrix(), X_WS.translation()
         field = max(np.abs(fake.field.EvaluateAtVertex(v)) for fake, _, _ in contacts
                     for v in range(fake.mesh.num_vertices()))
-        # Three-term barycentric sums of corners within 10 mm: a few ulps of that.
-        np.testing.assert_allclose(samples.p_SQ, p, rtol=0, atol=4 * EPS * 0.01)
+        # Three-term sums of corners within 10 mm (the samples), then of offsets
+        # within 50 mm (to S): a few ulps of those.
+        np.testing.assert_allclose(samples.p_SQ, (p - p_WS) @ R_SW.T, rtol=0,
+                                   atol=8 * EPS * 0.05)
         np.testing.assert_allclose(samples.pressure, np.maximum(pressure, 0.0), rtol=0,
                                    atol=4 * EPS * field)
         np.testing.assert_allclose(samples.area, area, rtol=1e-12)
-        np.testing.assert_allclose(samples.n_S, n_W, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(samples.n_S, n_W @ R_SW.T, rtol=0, atol=1e-12)
+        # The plant's wrench on the dome: each contact's, signed, about So, in S.
+        f_W = sum(sign * fake.wrench[0] for fake, _, sign in contacts)
+        m_W = sum(sign * fake.wrench[1] + np.cross(fake.centre - p_WS, sign * fake.wrench[0])
+                  for fake, _, sign in contacts)
+        np.testing.assert_allclose(samples.f_S, R_SW @ f_W, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(samples.m_S_So, R_SW @ m_W, rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("noise_seed", [0, 7, 2**32 - 1, 2**32, 2**64 + 3, (0, 0),
+                                        (5, 123456), (2**33, 1, 2, 3, 4, 5)])
+def test_noise_words_are_numpys_pcg64(noise_seed):
+    """Integer arithmetic: the words are numpy's own on any machine."""
+    from numpy.random.bit_generator import _coerce_to_uint32_array
+    words = entropy_words(noise_seed)
+    np.testing.assert_array_equal(words, _coerce_to_uint32_array(noise_seed))
+    expected = np.random.default_rng(noise_seed).bit_generator.random_raw(70000)
+    fine, coarse = kernels.pcg64_jumps(16, 1), kernels.pcg64_jumps(70000 // 16 + 1, 16)
+    # Runs in any order, overlapping, at jump boundaries and between them.
+    runs = np.array([(3, 40), (0, 1), (16, 17), (255, 300), (20, 25), (69990, 70000),
+                     (40000, 40007)])
+    got, first = kernels.noise_words(words, runs, fine, coarse)
+    assert first == 0 and got.size == 70000
+    for w0, w1 in runs:
+        np.testing.assert_array_equal(got[w0:w1], expected[w0:w1])
+    with pytest.raises(ValueError, match="non-negative"):
+        entropy_words((3, -1))
+    with pytest.raises(TypeError):
+        entropy_words((3, 1.5))
+
+
+def test_window_word_runs_cover_each_windows_draws():
+    """read_noise_draws packs four draws in a word: every window pixel's word is in
+    one of its element's runs, one run per row, each no longer than its row's
+    pixels' words."""
+    layout, optics = CASES[3]
+    geometry = camera_geometry(layout, optics)
+    runs, run_start = window_word_runs(optics, geometry)
+    size = optics.image_size_px
+    for e, index in enumerate(geometry.flat_index):
+        index = index[index < size * size]
+        mine = runs[run_start[e]:run_start[e + 1]]
+        assert len(mine) == np.unique(index // size).size
+        word = index // 4
+        assert np.all(((word[:, None] >= mine[:, 0]) & (word[:, None] < mine[:, 1])
+                       ).sum(axis=1) >= 1)
+        assert (mine[:, 1] - mine[:, 0]).sum() <= index.size // 4 + 2 * len(mine)
 
 
 def test_an_unwritable_cache_compiles_without_one(monkeypatch):

@@ -163,20 +163,28 @@ def noise_tables(optics: OpticsParams):
     return offset.astype(np.float32), background.astype(np.uint8), bool(clip)
 
 
-def read_noise_draws(rng, n, start=0):
-    """The uniform 16-bit read-noise draws of an image's flat pixels start..n-1, in
-    flat pixel order (the H*W pixels, then the scratch pixel): the generator's raw
-    64-bit words split into four (twice as fast as rng.integers). The words before
-    `start` are skipped by advancing the generator (PCG64's jump), not drawn; either
-    way the generator ends where drawing all n would leave it."""
-    skipped = start // 4
-    bits = rng.bit_generator
-    if skipped and hasattr(bits, "advance"):
-        bits.advance(skipped)
-    else:
-        skipped = 0
-    words = bits.random_raw((n + 3) // 4 - skipped)
-    return words.view(np.uint16)[start - 4 * skipped:n - 4 * skipped]
+def read_noise_draws(rng, n):
+    """The uniform 16-bit read-noise draws of an image's first n flat pixels, in flat
+    pixel order (the H*W pixels, then the scratch pixel): the generator's raw 64-bit
+    words split into four, low bits first (twice as fast as rng.integers). A sample
+    draws the same words in kernels.noise_words, only those its loaded windows take."""
+    return rng.bit_generator.random_raw((n + 3) // 4).view(np.uint16)[:n]
+
+
+def window_word_runs(optics: OpticsParams, geometry):
+    """The read-noise words (four draws each, read_noise_draws) that each window's
+    pixels take: (runs (R, 2) int64, [first, end) word of each window row, and
+    run_start (N + 1,): element e's runs are runs[run_start[e]:run_start[e + 1]])."""
+    size = optics.image_size_px
+    runs, run_start = [], [0]
+    for index in geometry.flat_index:
+        index = index[index < size * size]
+        row = index // size
+        for r in np.unique(row):
+            in_row = index[row == r]
+            runs.append((in_row.min() // 4, in_row.max() // 4 + 1))
+        run_start.append(len(runs))
+    return np.array(runs, dtype=np.int64), np.array(run_start, dtype=np.int64)
 
 
 def spot_laws(optics: OpticsParams, geometry, load):
