@@ -150,13 +150,16 @@ def exploration_step(state, inputs, config):
     dt = config.period
     new_sample = inputs.sample != state.last_sample
     forces = [total_normal_force(f) for f in inputs.element_forces]  # F_k (N)
-    displacement = np.hypot(  # (2,) each finger's largest element |d_i| (m)
-        inputs.displacements[..., 0], inputs.displacements[..., 1]).max(axis=1)
+
+    def displacement(k):  # finger k's largest element |d_i| (m); read only to touch
+        d = inputs.displacements[k]
+        return np.hypot(d[:, 0], d[:, 1]).max()
+
     flags, close = [], np.zeros(2)  # close: distance toward the object this tick (m)
     for k in range(2):
         touched = (state.flags[k] != ExplorationFlag.APPROACH
                    or forces[k] > config.lower_force
-                   or (new_sample and displacement[k] > config.touch_displacement))
+                   or (new_sample and displacement(k) > config.touch_displacement))
         if touched:
             flags.append(regulation_flag(forces[k], config))
             close[k] = FLAG_CLOSING_SPEED_SIGN[flags[k]] * config.repush_speed * dt
