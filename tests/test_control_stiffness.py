@@ -5,8 +5,9 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from tactile_drake.control.stiffness import (
-    STIFFNESS_CLASSES, UNCLASSIFIED, ClassifierState, StiffnessClassifier,
-    StiffnessConfig, classify_stiffness, total_normal_force, update_classifier)
+    STIFFNESS_CLASSES, UNCLASSIFIED, ClassifierInputs, ClassifierState,
+    StiffnessClassifier, StiffnessConfig, classify_stiffness, total_normal_force,
+    update_classifier)
 
 N = 41
 
@@ -43,17 +44,19 @@ def test_total_normal_force_sums_Fz():
 
 def test_update_needs_two_samples_and_latches():
     config = StiffnessConfig()
-    s = update_classifier(ClassifierState(), (0.05, 0.04), True, config)
+    s = update_classifier(ClassifierState(), ClassifierInputs((0.05, 0.04), True), config)
     assert s.class_index == UNCLASSIFIED and s.reference_forces == (0.05, 0.04)
-    s = update_classifier(s, (0.10, 0.20), True, config)  # finger 2: +0.16 N
+    # Finger 2: +0.16 N.
+    s = update_classifier(s, ClassifierInputs((0.10, 0.20), True), config)
     assert STIFFNESS_CLASSES[s.class_index] == "hard" and s.velocity_ratio == 1.25
-    assert update_classifier(s, (0.0, 0.0), False, config) == s
+    assert update_classifier(s, ClassifierInputs((0.0, 0.0), False), config) == s
 
 
 def test_update_drops_reference_when_flag_clears():
     config = StiffnessConfig()
-    s = update_classifier(ClassifierState(), (0.05, 0.05), True, config)
-    assert update_classifier(s, (0.3, 0.3), False, config) == ClassifierState()
+    s = update_classifier(ClassifierState(), ClassifierInputs((0.05, 0.05), True), config)
+    assert (update_classifier(s, ClassifierInputs((0.3, 0.3), False), config)
+            == ClassifierState())
 
 
 def _element_forces(total_Fz):
@@ -117,3 +120,41 @@ def test_system_waits_for_the_grasping_flag():
         system.GetInputPort(port).FixValue(context, _element_forces(1.0))
     simulator.AdvanceTo(0.55)
     assert system.GetOutputPort("stiffness_class").Eval(context)[0] == UNCLASSIFIED
+
+
+class CountingClassifier(StiffnessClassifier):
+    steps = 0
+
+    def next_state(self, context, state):
+        self.steps += 1
+        return super().next_state(context, state)
+
+
+def test_idle_and_latched_ticks_are_skipped():
+    """Without the flag the first tick shows the classifier idle and the ones after are
+    skipped while the flag stays clear, however the forces change; once latched, one
+    tick shows it idle and no tick runs the step again."""
+    system = CountingClassifier()
+    simulator = Simulator(system)
+    context = simulator.get_mutable_context()
+    grasping = system.GetInputPort("grasping")
+    forces = [system.GetInputPort(f"finger{k}_element_forces") for k in (1, 2)]
+    grasping.FixValue(context, [0.0])
+    for port in forces:
+        port.FixValue(context, _element_forces(0.1))
+    simulator.AdvanceTo(0.45)  # ticks at 0, 0.1, ..., 0.4
+    assert system.steps == 1
+    forces[0].FixValue(context, _element_forces(0.3))
+    simulator.AdvanceTo(0.55)  # the forces it does not read changed: still skipped
+    assert system.steps == 1
+    grasping.FixValue(context, [1.0])
+    simulator.AdvanceTo(0.65)  # the reference at 0.6
+    forces[1].FixValue(context, _element_forces(0.5))
+    simulator.AdvanceTo(0.75)  # +0.4 N on finger 2 at 0.7: hard
+    assert system.steps == 3
+    assert STIFFNESS_CLASSES[int(system.GetOutputPort("stiffness_class").Eval(
+        context)[0])] == "hard"
+    grasping.FixValue(context, [0.0])
+    forces[1].FixValue(context, _element_forces(0.0))
+    simulator.AdvanceTo(1.45)
+    assert system.steps == 4

@@ -19,8 +19,8 @@ from tactile_drake.analysis.signals import LIFTED_MM, SENSORS, first_time, sampl
 from tactile_drake.control.finger_controller import FingerMode
 from tactile_drake.control.handshake import FingerStatus
 from tactile_drake.control.stiffness import (STIFFNESS_CLASSES, UNCLASSIFIED,
-                                             ClassifierState, total_normal_force,
-                                             update_classifier)
+                                             ClassifierInputs, ClassifierState,
+                                             total_normal_force, update_classifier)
 from tactile_drake.objects import OBJECTS
 
 TIME_TOLERANCE_S = 1e-6  # log times and classifier times are the same grid up to rounding
@@ -55,7 +55,7 @@ def replay_classifier(signals, config):
         t = k * config.progress_time + TIME_TOLERANCE_S
         forces = [float(sample_at(t_F, F, t)) for t_F, F in totals]
         grasping = int(round(sample_at(t_mode, mode, t))) == FingerMode.CLASSIFY
-        new = update_classifier(state, forces, grasping, config)
+        new = update_classifier(state, ClassifierInputs(forces, grasping), config)
         if new.class_index != UNCLASSIFIED:
             delta_F = max(f - f0 for f, f0 in zip(forces, state.reference_forces))
             return delta_F, new.class_index, k * config.progress_time

@@ -82,19 +82,29 @@ class ClassifierState:
     reference_forces: tuple | None = None
 
 
-def update_classifier(state, finger_normal_forces, grasping, config):
+@dc.dataclass(frozen=True)
+class ClassifierInputs:
+    """finger_normal_forces: each finger's total measured normal force F_k (N);
+    grasping: the finger controller waits for a class."""
+    finger_normal_forces: tuple
+    grasping: bool
+
+
+def update_classifier(state, inputs, config):
     """One classifier sample (every progress time): returns the next ClassifierState.
 
-    While `grasping` (the fingers touch the object and wait for a class), the first
-    sample stores the reference forces and the next one computes
+    While `inputs.grasping` (the fingers touch the object and wait for a class), the
+    first sample stores the reference forces and the next one computes
     Delta F = max over fingers of (force - reference) and latches the class. A sample
-    without the flag drops an unused reference. A latched class never changes.
+    without the flag drops an unused reference. A latched class never changes. Each
+    input is read only where it decides, so a latched or idle classifier's ticks are
+    skipped (periodic_step.py).
     """
     if state.class_index != UNCLASSIFIED:
         return state
-    if not grasping:
+    if not inputs.grasping:
         return ClassifierState()
-    forces = tuple(float(f) for f in finger_normal_forces)
+    forces = tuple(float(f) for f in inputs.finger_normal_forces)
     if state.reference_forces is None:
         return ClassifierState(reference_forces=forces)
     delta_F = max(f - f0 for f, f0 in zip(forces, state.reference_forces))
@@ -129,7 +139,11 @@ class StiffnessClassifier(PeriodicStep):
             for k in (1, 2)]
         self._grasping_port = self.DeclareVectorInputPort(name="grasping", size=1)
 
+        self._readers = {  # ClassifierInputs' fields: (ports, convert)
+            "finger_normal_forces": (self._force_ports,
+                                     lambda *f: [total_normal_force(x) for x in f]),
+            "grasping": ((self._grasping_port,), lambda v: v[0] > 0.5)}
+
     def next_state(self, context, state):
-        forces = [total_normal_force(port.Eval(context)) for port in self._force_ports]
-        grasping = self._grasping_port.Eval(context)[0] > 0.5
-        return update_classifier(state, forces, grasping, self._config)
+        return update_classifier(state, self.recorded_inputs(context, self._readers),
+                                 self._config)
