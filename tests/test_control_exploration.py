@@ -10,11 +10,13 @@ from pydrake.systems.analysis import Simulator
 from tactile_drake import arm_geometry as geo
 from tactile_drake.analysis.exploration_metrics import (contour_errors,
                                                        reconstruct_contour, share_in_band)
-from tactile_drake.control.periodic_step import bit_identical
 from tactile_drake.control.exploration import (
     ExplorationConfig, ExplorationController, ExplorationFlag, ExplorationInputs,
     ExplorationState, exploration_step, surface_gap)
+from tactile_drake.control.periodic_step import bit_identical
 from tactile_drake.sinusoid_profile import SinusoidProfile
+
+from step_counting import counting_steps
 
 N = 41
 CONFIG = ExplorationConfig()
@@ -101,12 +103,7 @@ def test_system_approaches_then_touches_and_holds():
                                [0.035 - 2 * STEP, -0.035 + 3 * STEP], atol=1e-15)
 
 
-class CountingController(ExplorationController):
-    steps = 0
-
-    def next_state(self, context, state):
-        self.steps += 1
-        return super().next_state(context, state)
+CountingController = counting_steps(ExplorationController)
 
 
 def test_holding_ticks_between_samples_are_skipped_and_match_the_pure_step():

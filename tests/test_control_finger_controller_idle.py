@@ -10,6 +10,8 @@ from tactile_drake.control.handshake import ArmCommand
 from tactile_drake.control.periodic_step import bit_identical
 from tactile_drake.control.stiffness import STIFFNESS_CLASSES, UNCLASSIFIED
 
+from step_counting import counting_steps
+
 N = 9
 THETA = np.concatenate([[0.0], np.full(8, 0.5)])
 PHI = np.concatenate([[0.0], np.linspace(0, 2 * np.pi, 8, endpoint=False)])
@@ -18,12 +20,7 @@ CONFIG = FingerControllerConfig()
 HARD = STIFFNESS_CLASSES.index("hard")
 
 
-class CountingController(FingerController):
-    steps = 0
-
-    def next_state(self, context, state):
-        self.steps += 1
-        return super().next_state(context, state)
+CountingController = counting_steps(FingerController)
 
 
 def _ports(tick):

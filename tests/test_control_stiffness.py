@@ -9,6 +9,8 @@ from tactile_drake.control.stiffness import (
     StiffnessClassifier, StiffnessConfig, classify_stiffness, total_normal_force,
     update_classifier)
 
+from step_counting import counting_steps
+
 N = 41
 
 
@@ -122,12 +124,7 @@ def test_system_waits_for_the_grasping_flag():
     assert system.GetOutputPort("stiffness_class").Eval(context)[0] == UNCLASSIFIED
 
 
-class CountingClassifier(StiffnessClassifier):
-    steps = 0
-
-    def next_state(self, context, state):
-        self.steps += 1
-        return super().next_state(context, state)
+CountingClassifier = counting_steps(StiffnessClassifier)
 
 
 def test_idle_and_latched_ticks_are_skipped():
