@@ -42,15 +42,14 @@ def arm_ik(p_AG_FG, R_AG_FG=R_AG_FG_GRASP, what="target"):
     R_AG_FG must have z_FG along x_AG (this arm can only hold the hand vertical and turn
     it about the vertical). Raises UnreachableError naming `what` when out of reach.
     """
-    R_AG_FG = np.asarray(R_AG_FG, dtype=float)
-    z_FG = R_AG_FG[:, 2]
-    if abs(z_FG[0] - 1.0) > 1e-9 or abs(z_FG[1]) > 1e-9 or abs(z_FG[2]) > 1e-9:
+    # Floats, not numpy: the controllers call this at 40 Hz, from a cold cache. The
+    # torso's rotation is a signed permutation, so these products are exact, as numpy's.
+    (x_0, _, z_0), (x_1, _, z_1), (x_2, _, z_2) = np.asarray(R_AG_FG, dtype=float).tolist()
+    if abs(z_0 - 1.0) > 1e-9 or abs(z_1) > 1e-9 or abs(z_2) > 1e-9:
         raise UnreachableError(f"{what}: this arm holds z_FG along x_AG (down); "
-                               f"got z_FG = {R_AG_FG[:, 2]} in AG")
-    R_T_AG = geo.R_TORSO_AG
-    p_T_FG = R_T_AG @ np.asarray(p_AG_FG, dtype=float)
-    p_T_wrist = p_T_FG + np.array([0.0, 0.0, geo.WRIST_TO_FG])
-    x, y, h = p_T_wrist.tolist()  # floats: the same arithmetic, without numpy scalars
+                               f"got z_FG = {np.array([z_0, z_1, z_2])} in AG")
+    x, y, h = _torso_from_AG(np.asarray(p_AG_FG, dtype=float).tolist())
+    h += geo.WRIST_TO_FG  # the wrist, above FG along the hand axis
     yaw = math.atan2(y, x)
     r = math.hypot(x, y)
     L1, L2 = geo.UPPER_ARM_LENGTH, geo.FOREARM_LENGTH
@@ -64,7 +63,7 @@ def arm_ik(p_AG_FG, R_AG_FG=R_AG_FG_GRASP, what="target"):
     shoulder_pitch = math.atan2(r, -h) - math.atan2(L2 * math.sin(elbow),
                                                     L1 + L2 * math.cos(elbow))
     wrist_pitch = -(shoulder_pitch + elbow)
-    x_FG_T = R_T_AG @ R_AG_FG[:, 0]
+    x_FG_T = _torso_from_AG((x_0, x_1, x_2))
     wrist_roll = _wrap(math.atan2(x_FG_T[1], x_FG_T[0]) - yaw)
     q = (yaw, shoulder_pitch, elbow, wrist_pitch, wrist_roll)
     _check_limits(q, _ARM_LIMITS, what)
@@ -94,6 +93,15 @@ def joint_targets(p_AG_FG, half_width_1, half_width_2, R_AG_FG=R_AG_FG_GRASP):
     """The 11 joint angles in arm_geometry.ALL_JOINTS order."""
     return np.concatenate([arm_ik(p_AG_FG, R_AG_FG), finger_ik(half_width_1),
                            finger_ik(half_width_2)])
+
+
+_R_TORSO_AG_ROWS = geo.R_TORSO_AG.tolist()
+
+
+def _torso_from_AG(v_AG):
+    """R_TORSO_AG @ v_AG for a vector of 3 floats, as a list."""
+    x, y, z = v_AG
+    return [r_x * x + r_y * y + r_z * z for r_x, r_y, r_z in _R_TORSO_AG_ROWS]
 
 
 def _check_limits(q, named_limits, what):

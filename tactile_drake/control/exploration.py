@@ -32,7 +32,6 @@ import numpy as np
 from tactile_drake import arm_geometry as geo
 from tactile_drake.control.finger_controller import CLOSING_DIRECTION_FG
 from tactile_drake.control.periodic_step import PeriodicStep
-from tactile_drake.control.stiffness import total_normal_force
 
 
 class ExplorationFlag(enum.IntEnum):
@@ -145,17 +144,23 @@ def regulation_flag(normal_force, config):
     return ExplorationFlag.CLOSE
 
 
+_CLOSING_DIRECTION = tuple(CLOSING_DIRECTION_FG.tolist())
+
+
 def exploration_step(state, inputs, config):
     """One tick: returns the next ExplorationState."""
     dt = config.period
     new_sample = inputs.sample != state.last_sample
-    forces = [total_normal_force(f) for f in inputs.element_forces]  # F_k (N)
+    # F_k (N): each finger's total_normal_force, both in one reduction (the same sums).
+    forces = np.asarray(inputs.element_forces)[:, :, 2].sum(axis=1).tolist()
 
     def displacement(k):  # finger k's largest element |d_i| (m); read only to touch
         d = inputs.displacements[k]
         return np.hypot(d[:, 0], d[:, 1]).max()
 
-    flags, close = [], np.zeros(2)  # close: distance toward the object this tick (m)
+    # Two fingers: plain floats, the same IEEE operations numpy did on (2,) arrays, for
+    # a tenth of the cost (the tick runs at 40 Hz, mostly from a cold cache).
+    flags, close = [], [0.0, 0.0]  # close: distance toward the object this tick (m)
     for k in range(2):
         touched = (state.flags[k] != ExplorationFlag.APPROACH
                    or forces[k] > config.lower_force
@@ -168,12 +173,14 @@ def exploration_step(state, inputs, config):
             close[k] = config.approach_speed * dt
 
     # The closing fingers share what is left above min_width, in proportion.
-    closing = np.clip(close, 0.0, None)
-    allowance = max(surface_gap(*state.fingertip_x_FG, config.dome_radius)
-                    - config.min_width, 0.0)
-    if closing.sum() > allowance:
-        close = np.where(close > 0.0, closing * allowance / closing.sum(), close)
-    x = state.fingertip_x_FG + CLOSING_DIRECTION_FG * close
+    x1, x2 = state.fingertip_x_FG.tolist()
+    closing = [max(c, 0.0) for c in close]
+    allowance = max(surface_gap(x1, x2, config.dome_radius) - config.min_width, 0.0)
+    total = closing[0] + closing[1]
+    if total > allowance:
+        close = [c * allowance / total if c > 0.0 else c for c in close]
+    d1, d2 = _CLOSING_DIRECTION
+    x = np.array([x1 + d1 * close[0], x2 + d2 * close[1]])
     return ExplorationState(tuple(flags), x, inputs.sample)
 
 

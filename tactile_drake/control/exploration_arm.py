@@ -10,18 +10,32 @@ from pydrake.systems.framework import LeafSystem
 SLIDE_DIRECTION_AG = (0.0, 0.0, -1.0)
 
 
-def exploration_arm_path(start_p_AG, direction_AG, speed, t, max_distance=np.inf):
+class ArmPath:
     """Point moving from start_p_AG (3,) along direction_AG (3,, any non-zero length) at
-    speed (m/s) for t s, held at the start for t < 0 and after max_distance (m).
-    Returns (3,) in the same frame, m."""
-    direction = np.asarray(direction_AG, dtype=float)
-    norm = np.linalg.norm(direction)
-    if not norm > 0:
-        raise ValueError("exploration_arm_path: direction_AG must be non-zero")
-    if not speed >= 0:
-        raise ValueError(f"exploration_arm_path: speed must be >= 0, got {speed}")
-    distance = min(speed * max(t, 0.0), max_distance)
-    return np.asarray(start_p_AG, dtype=float) + distance * direction / norm
+    speed (m/s), held at the start for t < 0 and after max_distance (m); checked once,
+    evaluated by calling it with t (s). Returns (3,) in the same frame, m."""
+
+    def __init__(self, start_p_AG, direction_AG, speed, max_distance=np.inf):
+        direction = np.asarray(direction_AG, dtype=float)
+        norm = np.linalg.norm(direction)
+        if not norm > 0:
+            raise ValueError("exploration_arm_path: direction_AG must be non-zero")
+        if not speed >= 0:
+            raise ValueError(f"exploration_arm_path: speed must be >= 0, got {speed}")
+        self._start = np.asarray(start_p_AG, dtype=float).tolist()
+        self._direction = direction.tolist()
+        self._norm, self._speed, self._max_distance = float(norm), speed, max_distance
+
+    def __call__(self, t):
+        # Floats: numpy's start + distance * direction / norm, element by element.
+        distance = min(self._speed * max(t, 0.0), self._max_distance)
+        return np.array([s + distance * d / self._norm
+                         for s, d in zip(self._start, self._direction)])
+
+
+def exploration_arm_path(start_p_AG, direction_AG, speed, t, max_distance=np.inf):
+    """ArmPath(start_p_AG, direction_AG, speed, max_distance) at t (s)."""
+    return ArmPath(start_p_AG, direction_AG, speed, max_distance)(t)
 
 
 class ExplorationArm(LeafSystem):
@@ -45,7 +59,9 @@ class ExplorationArm(LeafSystem):
 
     def __init__(self, config, period=0.025):
         super().__init__()
-        self._config = config
+        self._path = ArmPath(config.p_AG_FG_start, SLIDE_DIRECTION_AG, config.arm_speed,
+                             config.explored_length)
+        self._start = np.asarray(config.p_AG_FG_start, dtype=float)
         self._touched_port = self.DeclareVectorInputPort(name="touched", size=1)
         self._position_index = self.DeclareDiscreteState(
             np.asarray(config.p_AG_FG_start, dtype=float))
@@ -58,14 +74,11 @@ class ExplorationArm(LeafSystem):
 
     def _update(self, context, discrete_state):
         t = context.get_time()
-        touch_time = context.get_discrete_state(self._touch_time_index).value()[0]
-        if np.isinf(touch_time) and self._touched_port.Eval(context)[0] > 0.5:
+        touch_time = context.get_discrete_state(self._touch_time_index).GetAtIndex(0)
+        if touch_time == np.inf and self._touched_port.Eval(context)[0] > 0.5:
             touch_time = t
-        c = self._config
-        p = exploration_arm_path(c.p_AG_FG_start, SLIDE_DIRECTION_AG, c.arm_speed,
-                                 t - touch_time, c.explored_length)
+            discrete_state.get_mutable_vector(self._touch_time_index).SetAtIndex(0, t)
+        p = self._path(t - touch_time)
         discrete_state.get_mutable_vector(self._position_index).SetFromVector(p)
-        discrete_state.get_mutable_vector(self._distance_index).SetFromVector(
-            [np.linalg.norm(p - np.asarray(c.p_AG_FG_start))])
-        discrete_state.get_mutable_vector(self._touch_time_index).SetFromVector(
-            [touch_time])
+        discrete_state.get_mutable_vector(self._distance_index).SetAtIndex(
+            0, np.linalg.norm(p - self._start))
