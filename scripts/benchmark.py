@@ -21,6 +21,7 @@ one core with `taskset -c 1 python scripts/benchmark.py`):
 """
 
 import argparse
+import contextlib
 import os
 import statistics
 import time
@@ -44,7 +45,7 @@ from tactile_drake.objects import OBJECTS
 from tactile_drake.profiling import timed_callbacks
 from tactile_drake.sensor.bench import time_measure
 from tactile_drake.sensor.config import SensorConfig
-from tactile_drake.sensor.system import add_sensor
+from tactile_drake.sensor.system import OpticalTactileSensor, add_sensor
 from tactile_drake.station import AddStation, MakeStation
 from tactile_drake.station_config import press_rig_config
 
@@ -125,6 +126,29 @@ def bench_sensor(args):
               f"RTF {args.duration / wall:6.2f}")
 
 
+@contextlib.contextmanager
+def timed_sensor_samples():
+    """Yield a list filled with the wall time (s) of every sensor sample taken inside
+    the block from a dome's contacts to its measured forces (OpticalTactileSensor._sample,
+    which runs only for a dome in contact: what `sensor` times warm, here inside the
+    simulation, where the plant's steps between samples leave Python's caches cold)."""
+    durations = []
+    sample = OpticalTactileSensor._sample
+
+    def timed(self, *args):
+        start = time.perf_counter()
+        try:
+            return sample(self, *args)
+        finally:
+            durations.append(time.perf_counter() - start)
+
+    OpticalTactileSensor._sample = timed
+    try:
+        yield durations
+    finally:
+        OpticalTactileSensor._sample = sample
+
+
 def replay_plant_only(scenario, times, desired_states, initial_q):
     """Wall seconds of the station alone driven by a recorded arm desired-state
     trajectory (zero-order hold): the same scene and motion with none of our Python
@@ -150,9 +174,9 @@ def bench_transfer(args):
     for obj in args.objects:
         scenario = load_scenario(overrides=[f"scene.object={obj}", *args.set],
                                  defaults=transfer.default_scenario())
-        walls, pythons, floors, per_system = [], [], [], None
+        walls, pythons, floors, per_system, samples = [], [], [], None, []
         for _ in range(args.repeats):
-            with timed_callbacks() as totals:
+            with timed_callbacks() as totals, timed_sensor_samples() as durations:
                 builder = DiagramBuilder()
                 station, systems, loggers = add_grasp_systems(builder, scenario)
                 port = systems["arm_interface"].GetOutputPort("desired_state")
@@ -163,6 +187,7 @@ def bench_transfer(args):
                 signals, wall = simulate_grasp(diagram, station, loggers, scenario,
                                                progress=False)
             walls.append(wall)
+            samples += durations
             pythons.append(sum(totals.values()))
             per_system = totals
             floors.append(replay_plant_only(scenario, signals["desired_state.t"],
@@ -179,6 +204,9 @@ def bench_transfer(args):
               "wall time")
         for key, seconds in sorted(per_system.items(), key=lambda kv: -kv[1])[:8]:
             print(f"      {key:38s} {seconds / sim * 1e3:7.2f} ms per sim s")
+        print(f"  {'':12s} a sensor sample in contact, contacts to measured forces, in the "
+              f"simulation: median {statistics.median(samples) * 1e3:5.3f} ms of "
+              f"{len(samples)} (`sensor` times it warm)")
 
 
 def bench_experiments(args):
