@@ -44,10 +44,11 @@ def arm_ik(p_AG_FG, R_AG_FG=R_AG_FG_GRASP, what="target"):
     """
     # Floats, not numpy: the controllers call this at 40 Hz, from a cold cache. The
     # torso's rotation is a signed permutation, so these products are exact, as numpy's.
-    (x_0, _, z_0), (x_1, _, z_1), (x_2, _, z_2) = np.asarray(R_AG_FG, dtype=float).tolist()
-    if abs(z_0 - 1.0) > 1e-9 or abs(z_1) > 1e-9 or abs(z_2) > 1e-9:
+    rows = np.asarray(R_AG_FG, dtype=float).tolist()
+    x_FG, z_FG = [row[0] for row in rows], [row[2] for row in rows]  # FG's axes in AG
+    if abs(z_FG[0] - 1.0) > 1e-9 or abs(z_FG[1]) > 1e-9 or abs(z_FG[2]) > 1e-9:
         raise UnreachableError(f"{what}: this arm holds z_FG along x_AG (down); "
-                               f"got z_FG = {np.array([z_0, z_1, z_2])} in AG")
+                               f"got z_FG = {np.array(z_FG)} in AG")
     x, y, h = _torso_from_AG(np.asarray(p_AG_FG, dtype=float).tolist())
     h += geo.WRIST_TO_FG  # the wrist, above FG along the hand axis
     yaw = math.atan2(y, x)
@@ -63,7 +64,7 @@ def arm_ik(p_AG_FG, R_AG_FG=R_AG_FG_GRASP, what="target"):
     shoulder_pitch = math.atan2(r, -h) - math.atan2(L2 * math.sin(elbow),
                                                     L1 + L2 * math.cos(elbow))
     wrist_pitch = -(shoulder_pitch + elbow)
-    x_FG_T = _torso_from_AG((x_0, x_1, x_2))
+    x_FG_T = _torso_from_AG(x_FG)
     wrist_roll = _wrap(math.atan2(x_FG_T[1], x_FG_T[0]) - yaw)
     q = (yaw, shoulder_pitch, elbow, wrist_pitch, wrist_roll)
     _check_limits(q, _ARM_LIMITS, what)

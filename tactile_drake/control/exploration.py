@@ -158,8 +158,8 @@ def exploration_step(state, inputs, config):
         d = inputs.displacements[k]
         return np.hypot(d[:, 0], d[:, 1]).max()
 
-    # Two fingers: plain floats, the same IEEE operations numpy did on (2,) arrays, for
-    # a tenth of the cost (the tick runs at 40 Hz, mostly from a cold cache).
+    # Two fingers: plain floats, the same IEEE operations numpy did on (2,) arrays; at
+    # 40 Hz, from a cold cache, numpy's per-call cost was what the tick paid.
     flags, close = [], [0.0, 0.0]  # close: distance toward the object this tick (m)
     for k in range(2):
         touched = (state.flags[k] != ExplorationFlag.APPROACH
