@@ -9,15 +9,20 @@ one core with `taskset -c 1 python scripts/benchmark.py`):
             results at 41 elements;
   transfer  the 120 s transfer runs: whole-diagram real-time factor (target >= 30), our
             own Python systems' cost per simulated second (target <= 10 ms), per system,
-            and the station alone replaying the same recorded arm motion (the floor);
-  experiments  the exploration's real-time factor (target >= 20) and the whole
-            `tactile-drake reproduce` wall time (target <= 40 s; not in the default set);
+            the median cost of a sensor sample in contact inside the simulation, and the
+            station alone replaying the same recorded arm motion (the floor);
+  exploration  the exploration's real-time factor (target >= 20) and our Python systems'
+            cost per simulated second in it, per system (not in the default set);
+  reproduce the whole `tactile-drake reproduce` wall time (target <= 40 s; not in the
+            default set);
+  experiments  exploration, then reproduce;
   hold      the plant alone with the fingers open vs closed on each object: what the
             dome-object hydroelastic contact costs per step (not in the default set);
   sweep     the same sweep trials (transfers of --duration s) on 1 and 2 local Dask
             workers: throughput ratio and per-trial overhead (not in the default set).
 
-    python scripts/benchmark.py [station sensor transfer hold] [--repeats 3] ...
+    python scripts/benchmark.py [station sensor transfer experiments exploration reproduce
+                                 hold sweep] [--repeats 3] ...
 """
 
 import argparse
@@ -168,6 +173,12 @@ def replay_plant_only(scenario, times, desired_states, initial_q):
     return simulate_diagram(diagram, scenario, setup, progress=False)[1]
 
 
+def _print_per_system(totals, sim):
+    """Each of our systems' callbacks, s in all -> ms per simulated second, largest first."""
+    for key, seconds in sorted(totals.items(), key=lambda kv: -kv[1])[:8]:
+        print(f"      {key:38s} {seconds / sim * 1e3:7.2f} ms per sim s")
+
+
 def bench_transfer(args):
     print(f"\nTransfer (medians of {args.repeats} runs): whole diagram, our Python systems, "
           "and the plant alone replaying the same arm motion")
@@ -202,31 +213,46 @@ def bench_transfer(args):
               f"{_verdict(python_ms <= 10)}), "
               f"{statistics.median(p / w for p, w in zip(pythons, walls)) * 100:4.1f} % of "
               "wall time")
-        for key, seconds in sorted(per_system.items(), key=lambda kv: -kv[1])[:8]:
-            print(f"      {key:38s} {seconds / sim * 1e3:7.2f} ms per sim s")
+        _print_per_system(per_system, sim)
         print(f"  {'':12s} a sensor sample in contact, contacts to measured forces, in the "
               f"simulation: median {statistics.median(samples) * 1e3:5.3f} ms of "
               f"{len(samples)} (`sensor` times it warm)")
 
 
-def bench_experiments(args):
-    """Exploration RTF (target >= 20) and the whole `reproduce` wall time (<= 40 s)."""
+def bench_exploration(args):
+    """Exploration RTF (target >= 20) and our Python systems' cost in it."""
+    from tactile_drake.registry import get_experiment, run_experiment
+    print("\nExploration")
+    scenario = get_experiment("exploration").default_scenario()
+    rtfs, pythons = [], []
+    for _ in range(args.repeats):
+        with timed_callbacks() as totals:
+            rtfs.append(run_experiment("exploration", scenario, progress=False).metrics[
+                "real_time_factor"])
+        pythons.append(sum(totals.values()))
+    rtf, sim = statistics.median(rtfs), scenario.duration_s
+    print(f"  exploration RTF {rtf:6.2f} (target >= 20: {_verdict(rtf >= 20)}); our Python "
+          f"{statistics.median(pythons) / sim * 1e3:6.2f} ms per sim s (the last run's below)")
+    _print_per_system(totals, sim)
+
+
+def bench_reproduce(args):
+    """The whole `reproduce` wall time (target <= 40 s)."""
     import tempfile
 
-    from tactile_drake.registry import get_experiment, run_experiment
     from tactile_drake.reproduce import reproduce
-    print("\nExploration and reproduce")
-    scenario = get_experiment("exploration").default_scenario()
-    rtfs = [run_experiment("exploration", scenario, progress=False).metrics[
-        "real_time_factor"] for _ in range(args.repeats)]
-    rtf = statistics.median(rtfs)
-    print(f"  exploration RTF {rtf:6.2f} (target >= 20: {_verdict(rtf >= 20)})")
     with tempfile.TemporaryDirectory() as root:
         start = time.perf_counter()
         reproduce(Path(root) / "reproduce", progress=False, workers=os.cpu_count() or 1)
         wall = time.perf_counter() - start
-    print(f"  reproduce {wall:6.1f} s on {os.cpu_count()} workers (target <= 40 s: "
+    print(f"\nreproduce {wall:6.1f} s on {os.cpu_count()} workers (target <= 40 s: "
           f"{_verdict(wall <= 40)})")
+
+
+def bench_experiments(args):
+    """exploration, then reproduce."""
+    bench_exploration(args)
+    bench_reproduce(args)
 
 
 def bench_hold(args):
@@ -304,8 +330,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("which", nargs="*", default=["station", "sensor", "transfer"],
-                        choices=["station", "sensor", "transfer", "experiments", "hold",
-                                 "sweep"])
+                        choices=["station", "sensor", "transfer", "experiments",
+                                 "exploration", "reproduce", "hold", "sweep"])
     parser.add_argument("--sweep-trials", type=int, default=8)
     parser.add_argument("--objects", nargs="+", default=["paper_box", "wood_block"])
     parser.add_argument("--time-steps", type=float, nargs="+", default=[0.001, 0.005, 0.01])
@@ -320,7 +346,8 @@ def main():
     start = time.perf_counter()
     for which in args.which:
         {"station": bench_station, "sensor": bench_sensor, "transfer": bench_transfer,
-         "experiments": bench_experiments, "hold": bench_hold,
+         "experiments": bench_experiments, "exploration": bench_exploration,
+         "reproduce": bench_reproduce, "hold": bench_hold,
          "sweep": bench_sweep}[which](args)
     print(f"(benchmark took {time.perf_counter() - start:.0f} s)")
 
