@@ -195,6 +195,7 @@ def bench_transfer(args):
                     port.size(), scenario.finger_controller.period))
                 builder.Connect(port, loggers["desired_state"].get_input_port())
                 diagram = builder.Build()
+                durations.clear()  # the sensors' own no-contact sample at construction
                 signals, wall = simulate_grasp(diagram, station, loggers, scenario,
                                                progress=False)
             walls.append(wall)
@@ -214,9 +215,10 @@ def bench_transfer(args):
               f"{statistics.median(p / w for p, w in zip(pythons, walls)) * 100:4.1f} % of "
               "wall time")
         _print_per_system(per_system, sim)
-        print(f"  {'':12s} a sensor sample in contact, contacts to measured forces, in the "
-              f"simulation: median {statistics.median(samples) * 1e3:5.3f} ms of "
-              f"{len(samples)} (`sensor` times it warm)")
+        if samples:  # none when nothing touched a dome
+            print(f"  {'':12s} a sensor sample in contact, contacts to measured forces, in "
+                  f"the simulation: median {statistics.median(samples) * 1e3:5.3f} ms of "
+                  f"{len(samples)} (`sensor` times it warm)")
 
 
 def bench_exploration(args):
