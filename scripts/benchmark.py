@@ -174,7 +174,7 @@ def replay_plant_only(scenario, times, desired_states, initial_q):
 
 
 def _print_per_system(totals, sim):
-    """Each of our systems' callbacks, s in all -> ms per simulated second, largest first."""
+    """Our systems' callbacks (s in all) in ms per simulated second, largest first."""
     for key, seconds in sorted(totals.items(), key=lambda kv: -kv[1])[:8]:
         print(f"      {key:38s} {seconds / sim * 1e3:7.2f} ms per sim s")
 
