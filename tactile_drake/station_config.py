@@ -64,7 +64,8 @@ def scene_directives(url):
 
 def default_plant_config():
     # 25 ms, one step per 40 Hz controller tick: the plant alone replaying a transfer's
-    # arm motion runs 1.9-2.3x faster than at 10 ms (scripts/benchmark.py transfer). It needs Drake's hydroelastic margin on the free objects (models/objects/*.sdf:
+    # arm motion runs 1.9-2.3x faster than at 10 ms (scripts/benchmark.py transfer). It
+    # needs Drake's hydroelastic margin on the free objects (models/objects/*.sdf:
     # at 20-25 ms a block lying on the floor chatters and walks without it, Drake's
     # flat-on-flat instability). The weight change runs its own smaller step (creep).
     # Stiction tolerance 10 um/s: the lagged model's friction is regularised with

@@ -45,9 +45,9 @@ ports it read hold the same values, it would take the same path to the same S ag
 the tick then only compares those ports (no step, no latching). Facts of a pure
 function, they hold in any context; the step must read nothing else from the context
 (nor its config change). The finger controller skips this way in STANDBY and HOLD between
-sensor samples, the exploration controller while both fingers hold, the stiffness classifier
-but for the two samples that classify; a step that gains little (the arm trajectory: 25 % of its ticks idle)
-is cheaper reading its ports directly.
+sensor samples, the exploration controller while both fingers hold, the stiffness
+classifier but for the two samples that classify; a step that gains little (the arm
+trajectory: 25 % of its ticks idle) is cheaper reading its ports directly.
 """
 
 import dataclasses as dc
