@@ -9,8 +9,10 @@ one core with `taskset -c 1 python scripts/benchmark.py`):
             results at 41 elements;
   transfer  the 120 s transfer runs: whole-diagram real-time factor (target >= 30), our
             own Python systems' cost per simulated second (target <= 10 ms), per system,
-            the median cost of a sensor sample in contact inside the simulation, and the
-            station alone replaying the same recorded arm motion (the floor);
+            the median cost of a sensor sample in contact inside the simulation, the
+            station alone replaying the same recorded arm motion (the floor), and the
+            whole loop replaying it with our callbacks idle (Drake's part of our systems:
+            what is left for our Python at RTF 30);
   exploration  the exploration's real-time factor (target >= 20) and our Python systems'
             cost per simulated second in it, per system (not in the default set);
   reproduce the whole `tactile-drake reproduce` wall time (target <= 40 s; not in the
@@ -47,7 +49,8 @@ from tactile_drake.experiments.runner import simulate_diagram
 from tactile_drake.experiments.scenario import load_scenario
 from tactile_drake.kinematics import joint_targets
 from tactile_drake.objects import OBJECTS
-from tactile_drake.profiling import timed_callbacks
+from tactile_drake.control.arm_interface import ArmInterface
+from tactile_drake.profiling import idle_callbacks, timed_callbacks
 from tactile_drake.sensor.bench import time_measure
 from tactile_drake.sensor.config import SensorConfig
 from tactile_drake.sensor.system import OpticalTactileSensor, add_sensor
@@ -173,6 +176,27 @@ def replay_plant_only(scenario, times, desired_states, initial_q):
     return simulate_diagram(diagram, scenario, setup, progress=False)[1]
 
 
+def replay_idle_loop(scenario, times, desired_states, initial_q):
+    """Wall seconds of the whole grasp loop with our callbacks idle (profiling.
+    idle_callbacks) but the IK interface's, which writes the recorded desired state:
+    the plant moves as in the run, and our systems cost only Drake's part of them (their
+    events, ports, loggers, the calls into Python). The floor under our Python."""
+    period = scenario.finger_controller.period
+
+    def replay(self, context, discrete_state):
+        # The update at t_k writes what the plant steps on at t_(k+1), which the
+        # desired-state log holds at t_(k+1) (a discrete output is logged one tick late).
+        k = min(round(context.get_time() / period) + 1, len(desired_states) - 1)
+        discrete_state.get_mutable_vector(0).SetFromVector(desired_states[k])
+
+    with idle_callbacks({(ArmInterface, "_update"): replay}):
+        builder = DiagramBuilder()
+        station, _, loggers = add_grasp_systems(builder, scenario)
+        diagram = builder.Build()
+    return simulate_grasp(diagram, station, loggers, scenario, progress=False,
+                          q0=initial_q)[1]
+
+
 def _print_per_system(totals, sim):
     """Our systems' callbacks (s in all) in ms per simulated second, largest first."""
     for key, seconds in sorted(totals.items(), key=lambda kv: -kv[1])[:8]:
@@ -185,7 +209,7 @@ def bench_transfer(args):
     for obj in args.objects:
         scenario = load_scenario(overrides=[f"scene.object={obj}", *args.set],
                                  defaults=transfer.default_scenario())
-        walls, pythons, floors, per_system, samples = [], [], [], None, []
+        walls, pythons, floors, idles, per_system, samples = [], [], [], [], None, []
         for _ in range(args.repeats):
             with timed_callbacks() as totals, timed_sensor_samples() as durations:
                 builder = DiagramBuilder()
@@ -202,14 +226,20 @@ def bench_transfer(args):
             samples += durations
             pythons.append(sum(totals.values()))
             per_system = totals
-            floors.append(replay_plant_only(scenario, signals["desired_state.t"],
-                                            signals["desired_state"],
-                                            initial_arm_positions(scenario)))
+            replayed = (scenario, signals["desired_state.t"], signals["desired_state"],
+                        initial_arm_positions(scenario))
+            floors.append(replay_plant_only(*replayed))
+            idles.append(replay_idle_loop(*replayed))
         sim = scenario.duration_s
         rtf, floor_rtf = sim / statistics.median(walls), sim / statistics.median(floors)
         python_ms = statistics.median(pythons) / sim * 1e3
         print(f"  {obj:12s} {sim:g} s simulated: RTF {rtf:6.2f} (target >= 30: {_verdict(rtf >= 30)}); plant "
               f"alone RTF {floor_rtf:6.2f}, whole / plant-alone wall {floor_rtf / rtf:4.2f}x")
+        idle = statistics.median(idles)
+        print(f"  {'':12s} our systems idle (Drake's part of them alone): RTF "
+              f"{sim / idle:6.2f}, {(idle - statistics.median(floors)) / sim * 1e3:5.2f} ms "
+              f"per sim s above the plant alone; RTF 30 leaves our Python "
+              f"{(sim / 30 - idle) / sim * 1e3:5.2f} ms per sim s")
         print(f"  {'':12s} our Python {python_ms:6.2f} ms per sim s (target <= 10: "
               f"{_verdict(python_ms <= 10)}), "
               f"{statistics.median(p / w for p, w in zip(pythons, walls)) * 100:4.1f} % of "
