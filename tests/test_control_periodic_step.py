@@ -146,6 +146,41 @@ def test_an_idle_step_is_skipped_until_an_input_it_read_changes():
     assert system.steps == steps + 1
 
 
+def test_a_woken_idle_step_shows_its_next_fixed_point_on_the_same_tick():
+    system, simulator, context = _latch()
+    simulator.AdvanceTo(4.5 * PERIOD)  # idle from the tick at PERIOD on
+    system.GetInputPort("u").FixValue(context, [3.0])
+    simulator.AdvanceTo(5.5 * PERIOD)  # woken at 5 PERIOD: 2 -> 3, then 3 -> 3 at once
+    assert system.steps == 4 and system.get_step_state(context) == 3.0
+    simulator.AdvanceTo(9.5 * PERIOD)
+    assert system.steps == 4  # the ticks after it are skipped
+
+
+class Approach(PeriodicStep):
+    """Moves its state toward its input `u` by at most 1 per step."""
+
+    def __init__(self):
+        super().__init__(PERIOD, 0.0, outputs={"y": lambda s: [s]})
+        self._readers = {"u": ((self.DeclareVectorInputPort("u", 1),),
+                               lambda v: float(v[0]))}
+
+    def next_state(self, context, state):
+        u = self.recorded_inputs(context, self._readers).u
+        return state + max(-1.0, min(1.0, u - state))
+
+
+def test_a_woken_step_that_goes_on_moving_steps_on_every_tick():
+    system = Approach()
+    simulator = Simulator(system)
+    context = simulator.get_mutable_context()
+    system.GetInputPort("u").FixValue(context, [0.0])
+    simulator.AdvanceTo(2.5 * PERIOD)  # idle at 0
+    system.GetInputPort("u").FixValue(context, [3.0])
+    for tick, expected in ((3, 1.0), (4, 2.0), (5, 3.0), (6, 3.0)):
+        simulator.AdvanceTo((tick + 0.5) * PERIOD)
+        assert system.GetOutputPort("y").Eval(context)[0] == expected
+
+
 def test_a_step_reading_its_ports_directly_is_never_skipped():
     system, simulator, _ = _latch(record=False)
     simulator.AdvanceTo(4.5 * PERIOD)

@@ -42,7 +42,11 @@ Idle ticks cost almost nothing: a step that reads its inputs only through
 and returns a state bit-identical to the one it was given has shown a fixed point
 `step(S, inputs it read) = S`. The step being pure, while the state is still S and the
 ports it read hold the same values, it would take the same path to the same S again:
-the tick then only compares those ports (no step, no latching). Facts of a pure
+the tick then only compares those ports (no step, no latching). A step that wakes an
+idle system (a new sensor sample, say) is run a second time at once, from the state it
+gave and on the same inputs: most often that shows the fixed point which the next tick
+would otherwise find by a whole step from a cold cache (the plant's step between two
+ticks leaves Python's caches cold). Facts of a pure
 function, they hold in any context; the step must read nothing else from the context
 (nor its config change). The finger controller skips this way in STANDBY and HOLD between
 sensor samples, the exploration controller while both fingers hold, the stiffness
@@ -168,6 +172,7 @@ class PeriodicStep(LeafSystem):
                                                     update=self._update)
         self._inputs = None  # the RecordedInputs of the step running now
         self._fixed_point = None  # (S, ((port, bytes), ...)): step(S, those) = S
+        self._was_idle = False  # the last tick found a fixed point (a cost hint only)
         # (S, the bytes of each output latched from S, their values), for the S latched
         # last: facts of the pure extractors, so in any context a step from S rewrites
         # only the outputs it changes.
@@ -194,6 +199,13 @@ class PeriodicStep(LeafSystem):
         for (index, _), value in zip(self._outputs, self._latched[2]):
             context.SetDiscreteState(index, np.asarray(value, dtype=float).reshape(-1))
 
+    def _step(self, context, state):
+        """(next_state(context, state), its RecordedInputs or None)."""
+        self._inputs = None
+        new = self.next_state(context, state)
+        inputs, self._inputs = self._inputs, None
+        return new, inputs
+
     @staticmethod
     def _extracted(extract, state):
         return np.asarray(extract(state), dtype=float).reshape(-1)
@@ -207,14 +219,21 @@ class PeriodicStep(LeafSystem):
         current = self.get_step_state(context)
         fixed = self._fixed_point
         if fixed is not None and fixed[0] is current and _still_reads(context, fixed[1]):
+            self._was_idle = True
             return  # the step would give `current` again: `state` holds it already
-        self._inputs = None
-        new = self.next_state(context, current)
-        inputs, self._inputs = self._inputs, None
+        new, inputs = self._step(context, current)
         if inputs is not None and bit_identical(new, current):
-            self._fixed_point = (current, tuple((port, value.tobytes())
-                                                for port, value in inputs.reads.items()))
+            self._fixed_point = (current, _recorded(inputs))
+            self._was_idle = True
             return
+        if inputs is not None and self._was_idle:
+            # An idle step woken by an input (a new sensor sample) mostly goes idle again
+            # on the next tick, which would run the step from a cold cache only to show
+            # it. Run it now, on these inputs (the next tick is skipped while they hold).
+            again, reread = self._step(context, new)
+            if bit_identical(again, new):
+                self._fixed_point = (new, _recorded(reread))
+        self._was_idle = False
         state.get_mutable_abstract_state(self._state_index).set_value(_Shared(new))
         latched = self._latch(new)
         held = self._latched[1] if self._latched[0] is current else [None] * len(latched[1])
@@ -237,6 +256,11 @@ def _output_bytes(value):
 
 
 _PACKS = {}  # length -> struct pack of that many native float64s
+
+
+def _recorded(inputs):
+    """((port, bytes), ...) of the port values a step read through `inputs`."""
+    return tuple((port, value.tobytes()) for port, value in inputs.reads.items())
 
 
 def _still_reads(context, reads):
