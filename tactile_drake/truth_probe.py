@@ -2,13 +2,15 @@
 hand, the dome centres and the object are in AG, the true contact force on each dome,
 and whether the object touches anything other than the fingertips (the ground).
 
-Evaluated only when a logger publishes, never at the plant's step rate."""
+Evaluated only when a logger publishes, never at the plant's step rate. The bodies' poses
+come from the plant's geometry poses (a FramePoseVector, read by reference; the same X_WB
+as the body-pose list, which is converted to Python objects on every read)."""
 
 import collections
 
 import numpy as np
 from pydrake.common.value import Value
-from pydrake.math import RigidTransform
+from pydrake.geometry import FramePoseVector
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import LeafSystem
 
@@ -75,7 +77,7 @@ def contact_forces(contact_results, dome_id_values, object_id_values):
 
 
 class TruthProbe(LeafSystem):
-    """Inputs `body_poses`, `contact_results` (from the plant); output `truth`
+    """Inputs `geometry_poses`, `contact_results` (from the plant); output `truth`
     (TRUTH_SIZE, see TRUTH_FIELDS; positions m, forces N)."""
 
     def __init__(self, station):
@@ -84,13 +86,14 @@ class TruthProbe(LeafSystem):
         self._plant = plant
         self._X_W_AG_inverse = station.X_W_AG.inverse()
         frames = [plant.GetFrameByName("FG"), *station.sensor_frames.values()]
-        self._frames = [(f.body().index(), f.GetFixedPoseInBodyFrame()) for f in frames]
-        self._object_index = station.object_body.index()
+        self._frames = [(plant.GetBodyFrameIdOrThrow(f.body().index()),
+                         f.GetFixedPoseInBodyFrame()) for f in frames]
+        self._object_frame = plant.GetBodyFrameIdOrThrow(station.object_body.index())
         self._dome_ids = [g.get_value() for g in station.dome_geometry_ids.values()]
         self._object_ids = frozenset(
             g.get_value() for g in plant.GetCollisionGeometriesForBody(station.object_body))
         self._poses_port = self.DeclareAbstractInputPort(
-            "body_poses", Value([RigidTransform()]))
+            "geometry_poses", Value(FramePoseVector()))
         self._contact_port = self.DeclareAbstractInputPort(
             "contact_results", Value(ContactResults()))
         self.DeclareVectorOutputPort("truth", TRUTH_SIZE, self.CalcTruth)
@@ -98,8 +101,9 @@ class TruthProbe(LeafSystem):
     def CalcTruth(self, context, output):
         poses = self._poses_port.Eval(context)
         X_AG_W = self._X_W_AG_inverse
-        positions = [(X_AG_W @ poses[b] @ X_BF).translation() for b, X_BF in self._frames]
-        positions.append((X_AG_W @ poses[self._object_index]).translation())
+        positions = [(X_AG_W @ poses.value(b) @ X_BF).translation()
+                     for b, X_BF in self._frames]
+        positions.append((X_AG_W @ poses.value(self._object_frame)).translation())
         forces = contact_forces(self._contact_port.Eval(context), self._dome_ids,
                                 self._object_ids)
         output.SetFromVector(np.concatenate(positions + forces))

@@ -4,6 +4,7 @@ an off-pole contact, a tangential load and a torsional moment (issue 3)."""
 
 import numpy as np
 import pytest
+from pydrake.geometry import FrameId, FramePoseVector
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.analysis import Simulator
@@ -57,9 +58,10 @@ def test_contract_and_one_update_with_fixed_inputs():
     simulator.AdvanceTo(0.5)
     plant_context = station.plant.GetMyContextFromRoot(simulator.get_context())
     results = station.plant.get_contact_results_output_port().Eval(plant_context)
-    poses = station.plant.get_body_poses_output_port().Eval(plant_context)
+    poses = station.plant.get_geometry_pose_output_port().Eval(plant_context)
     frame = station.sensor_frames["rig_sensor"]
-    sensor = OpticalTactileSensor(frame.body().index(), frame.GetFixedPoseInBodyFrame(),
+    sensor = OpticalTactileSensor(station.plant.GetBodyFrameIdOrThrow(frame.body().index()),
+                                  frame.GetFixedPoseInBodyFrame(),
                                   station.dome_geometry_ids["rig_sensor"], layout, optics,
                                   calibration, period=0.1)
     assert sensor.num_input_ports() == 2 and sensor.num_output_ports() == 8
@@ -70,7 +72,7 @@ def test_contract_and_one_update_with_fixed_inputs():
     simulator = Simulator(sensor)
     context = simulator.get_mutable_context()
     sensor.GetInputPort("contact_results").FixValue(context, results)
-    sensor.GetInputPort("body_poses").FixValue(context, poses)
+    sensor.GetInputPort("geometry_poses").FixValue(context, poses)
     simulator.AdvanceTo(0.05)  # the periodic update at t = 0
     F = sensor.GetOutputPort("measured_forces").Eval(context).reshape(N, 3)
     truth = sensor.GetOutputPort("true_loads").Eval(context).reshape(N, 3)
@@ -102,12 +104,12 @@ def _sensor_without_contact(until_s):
     """A default sensor alone, its dome touching nothing, simulated to until_s."""
     config = SensorConfig()
     layout, optics = config.make_layout(), config.make_optics()
-    sensor = OpticalTactileSensor(0, RigidTransform(), None, layout, optics,
-                                  config.load_calibration(layout, optics))
+    sensor = OpticalTactileSensor(FrameId.get_new_id(), RigidTransform(), None, layout,
+                                  optics, config.load_calibration(layout, optics))
     simulator = Simulator(sensor)
     context = simulator.get_mutable_context()
     sensor.GetInputPort("contact_results").FixValue(context, ContactResults())
-    sensor.GetInputPort("body_poses").FixValue(context, [RigidTransform()])
+    sensor.GetInputPort("geometry_poses").FixValue(context, FramePoseVector())
     simulator.AdvanceTo(until_s)
     return sensor, context
 
@@ -210,7 +212,7 @@ def test_non_positive_period_is_refused_at_construction():
     config = SensorConfig()
     layout, optics = config.make_layout(), config.make_optics()
     with pytest.raises(ValueError, match="period must be > 0"):
-        OpticalTactileSensor(0, RigidTransform(), None, layout, optics,
+        OpticalTactileSensor(FrameId.get_new_id(), RigidTransform(), None, layout, optics,
                              config.load_calibration(layout, optics), period=0.0)
     from tactile_drake.experiments.scenario import ScenarioError, load_scenario
     with pytest.raises(ScenarioError,

@@ -160,7 +160,8 @@ def add_exploration_systems(builder, scenario, model_directory, meshcat=None):
     builder.Connect(controller.GetOutputPort("touched"), arm.GetInputPort("touched"))
     connect_arm_interface(builder, station, interface, arm.GetOutputPort("p_AG_FG_desired"),
                           controller.GetOutputPort("fingertip_targets"))
-    builder.Connect(plant.get_body_poses_output_port(), truth.GetInputPort("body_poses"))
+    builder.Connect(plant.get_geometry_pose_output_port(),
+                    truth.GetInputPort("geometry_poses"))
     builder.Connect(plant.get_contact_results_output_port(),
                     truth.GetInputPort("contact_results"))
 

@@ -82,7 +82,8 @@ def add_grasp_systems(builder, scenario, meshcat=None):
     for name in ("R_AG_FG", "finger_joint_angles"):
         builder.Connect(interface.GetOutputPort(name), fingers.GetInputPort(name))
     truth = builder.AddNamedSystem("truth", TruthProbe(station))
-    builder.Connect(plant.get_body_poses_output_port(), truth.GetInputPort("body_poses"))
+    builder.Connect(plant.get_geometry_pose_output_port(),
+                    truth.GetInputPort("geometry_poses"))
     builder.Connect(plant.get_contact_results_output_port(),
                     truth.GetInputPort("contact_results"))
 

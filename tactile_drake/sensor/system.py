@@ -1,6 +1,8 @@
 """OpticalTactileSensor: the LeafSystem around the sensor's pure signal chain.
 
-Every `period` (100 ms) it reads the plant's contact results and body poses, and runs
+Every `period` (100 ms) it reads the plant's contact results and its fingertip's pose (from
+the plant's geometry poses, a FramePoseVector read by reference: the body-pose list is
+converted to Python objects on every read), and runs
     hydroelastic pressure on the dome (contact_sampling)
     → true element loads (element_loads)
     → CCD image → grey-scale G, centroids, per-sample displacements → calibrated
@@ -26,6 +28,7 @@ Output ports (N elements, element frames E of seed 000 eq. 3; SI units):
 
 import numpy as np
 from pydrake.common.value import AbstractValue, Value
+from pydrake.geometry import FramePoseVector
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import LeafSystem
@@ -39,13 +42,15 @@ from tactile_drake.sensor.optics import render_image
 
 class OpticalTactileSensor(LeafSystem):
 
-    def __init__(self, body_index, X_BS, dome_geometry_id, layout, optics, calibration,
+    def __init__(self, body_frame_id, X_BS, dome_geometry_id, layout, optics, calibration,
                  period=0.1, seed=0, samples_per_edge=2):
+        """body_frame_id: the geometry FrameId of the fingertip body B (the plant's
+        GetBodyFrameIdOrThrow), X_BS: the sensor frame S in B."""
         super().__init__()
         if not period > 0:
             raise ValueError(f"OpticalTactileSensor: period must be > 0 s, got {period}")
         self._measure = Measurement(layout, optics, calibration)  # checks compatibility
-        self._body_index = int(body_index)
+        self._body_frame_id = body_frame_id
         self._X_BS = X_BS
         self._dome_id = dome_geometry_id
         self._layout, self._optics = layout, optics
@@ -56,7 +61,7 @@ class OpticalTactileSensor(LeafSystem):
         self._contact_port = self.DeclareAbstractInputPort(
             "contact_results", Value(ContactResults()))
         self._poses_port = self.DeclareAbstractInputPort(
-            "body_poses", Value([RigidTransform()]))
+            "geometry_poses", Value(FramePoseVector()))
         self._sizes = {"measured_forces": 3 * n, "centroids": 2 * n, "displacements": 2 * n,
                        "G": n, "true_loads": 3 * n, "true_wrench": 6, "sample_index": 1}
         self._index = {name: self.DeclareDiscreteState(size)
@@ -126,7 +131,7 @@ class OpticalTactileSensor(LeafSystem):
         if not contacts and self._no_contact_values is not None:
             values = self._no_contact_values + (np.array([index + 1.0]),)
         else:
-            X_WS = self._poses_port.Eval(context)[self._body_index] @ self._X_BS
+            X_WS = self._poses_port.Eval(context).value(self._body_frame_id) @ self._X_BS
             previous = None
             if index > 0:
                 previous = discrete.value(self._index["centroids"]).reshape(-1, 2) * 1e3
@@ -142,12 +147,13 @@ def add_sensor(builder, station, sensor_name, config, seed=0):
     layout, optics = config.make_layout(), config.make_optics()
     calibration = config.load_calibration(layout, optics)
     frame = station.sensor_frames[sensor_name]
+    plant = station.plant
     sensor = builder.AddNamedSystem(sensor_name, OpticalTactileSensor(
-        frame.body().index(), frame.GetFixedPoseInBodyFrame(),
+        plant.GetBodyFrameIdOrThrow(frame.body().index()), frame.GetFixedPoseInBodyFrame(),
         station.dome_geometry_ids[sensor_name], layout, optics, calibration,
         period=config.period, seed=seed, samples_per_edge=config.contact_samples_per_edge))
-    plant = station.plant
     builder.Connect(plant.get_contact_results_output_port(),
                     sensor.GetInputPort("contact_results"))
-    builder.Connect(plant.get_body_poses_output_port(), sensor.GetInputPort("body_poses"))
+    builder.Connect(plant.get_geometry_pose_output_port(),
+                    sensor.GetInputPort("geometry_poses"))
     return sensor
