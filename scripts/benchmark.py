@@ -236,10 +236,11 @@ def bench_transfer(args):
         print(f"  {obj:12s} {sim:g} s simulated: RTF {rtf:6.2f} (target >= 30: {_verdict(rtf >= 30)}); plant "
               f"alone RTF {floor_rtf:6.2f}, whole / plant-alone wall {floor_rtf / rtf:4.2f}x")
         idle = statistics.median(idles)
+        drake_part = statistics.median(i - f for i, f in zip(idles, floors))  # paired
         print(f"  {'':12s} our systems idle (Drake's part of them alone): RTF "
-              f"{sim / idle:6.2f}, {(idle - statistics.median(floors)) / sim * 1e3:5.2f} ms "
-              f"per sim s above the plant alone; RTF 30 leaves our Python "
-              f"{(sim / 30 - idle) / sim * 1e3:5.2f} ms per sim s")
+              f"{sim / idle:6.2f}, {drake_part / sim * 1e3:5.2f} ms per sim s above the plant "
+              f"alone; RTF 30 leaves our Python {(sim / 30 - idle) / sim * 1e3:5.2f} ms per "
+              "sim s")
         print(f"  {'':12s} our Python {python_ms:6.2f} ms per sim s (target <= 10: "
               f"{_verdict(python_ms <= 10)}), "
               f"{statistics.median(p / w for p, w in zip(pythons, walls)) * 100:4.1f} % of "
