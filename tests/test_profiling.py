@@ -45,7 +45,8 @@ def test_idle_callbacks_leave_state_and_outputs_but_run_what_is_kept():
         interface = ArmInterface(CONFIG.p_AG_initial, (0.03, 0.03))
     simulator = Simulator(interface)
     context = simulator.get_mutable_context()
-    for name, size in (("p_AG_FG_desired", 3), ("fingertip_targets", 2), ("arm_state", 2 * NUM_JOINTS)):
+    for name, size in (("p_AG_FG_desired", 3), ("fingertip_targets", 2),
+                       ("arm_state", 2 * NUM_JOINTS)):
         interface.GetInputPort(name).FixValue(context, np.zeros(size))
     simulator.AdvanceTo(0.01)
     np.testing.assert_array_equal(interface.GetOutputPort("desired_state").Eval(context),

@@ -41,17 +41,17 @@ Idle ticks cost almost nothing: a step that reads its inputs only through
 `recorded_inputs` (named inputs, each read from its ports when the step first uses it)
 and returns a state bit-identical to the one it was given has shown a fixed point
 `step(S, inputs it read) = S`. The step being pure, while the state is still S and the
-ports it read hold the same values, it would take the same path to the same S again:
-the tick then only compares those ports (no step, no latching). A step that wakes an
-idle system (a new sensor sample, say) is run a second time at once, from the state it
-gave and on the same inputs: most often that shows the fixed point which the next tick
-would otherwise find by a whole step from a cold cache (the plant's step between two
-ticks leaves Python's caches cold). Facts of a pure
-function, they hold in any context; the step must read nothing else from the context
-(nor its config change). The finger controller skips this way in STANDBY and HOLD between
-sensor samples, the exploration controller while both fingers hold, the stiffness
-classifier but for the two samples that classify; a step that gains little (the arm
-trajectory: 25 % of its ticks idle) is cheaper reading its ports directly.
+ports it read hold the same values, it would take the same path to the same S again: the
+tick then only compares those ports (no step, no latching). Facts of a pure function,
+they hold in any context; the step must read nothing else from the context (nor its
+config change). The finger controller skips this way in STANDBY and HOLD between sensor
+samples, the exploration controller while both fingers hold, the stiffness classifier
+but for the two samples that classify; a step that gains little (the arm trajectory:
+25 % of its ticks idle) is cheaper reading its ports directly. A step that wakes an idle
+system (a new sensor sample, say) is run a second time at once, from the state it gave
+and on the same inputs: most often that shows the fixed point which the next tick would
+otherwise find by a whole step from a cold cache (the plant's step between two ticks
+leaves Python's caches cold).
 """
 
 import dataclasses as dc
@@ -231,7 +231,7 @@ class PeriodicStep(LeafSystem):
             # on the next tick, which would run the step from a cold cache only to show
             # it. Run it now, on these inputs (the next tick is skipped while they hold).
             again, reread = self._step(context, new)
-            if bit_identical(again, new):
+            if reread is not None and bit_identical(again, new):
                 self._fixed_point = (new, _recorded(reread))
         self._was_idle = False
         state.get_mutable_abstract_state(self._state_index).set_value(_Shared(new))
