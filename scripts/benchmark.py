@@ -42,6 +42,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from tactile_drake import arm_geometry as geo
 from tactile_drake.contact_summary import dome_contact_summary
+from tactile_drake.control.arm_interface import ArmInterface
 from tactile_drake.experiments import squeeze_demo, transfer
 from tactile_drake.experiments.grasp_loop import (add_grasp_systems, initial_arm_positions,
                                                   simulate_grasp)
@@ -49,7 +50,6 @@ from tactile_drake.experiments.runner import simulate_diagram
 from tactile_drake.experiments.scenario import load_scenario
 from tactile_drake.kinematics import joint_targets
 from tactile_drake.objects import OBJECTS
-from tactile_drake.control.arm_interface import ArmInterface
 from tactile_drake.profiling import idle_callbacks, timed_callbacks
 from tactile_drake.sensor.bench import time_measure
 from tactile_drake.sensor.config import SensorConfig
@@ -177,10 +177,10 @@ def replay_plant_only(scenario, times, desired_states, initial_q):
 
 
 def replay_idle_loop(scenario, times, desired_states, initial_q):
-    """Wall seconds of the whole grasp loop with our callbacks idle (profiling.
-    idle_callbacks) but the IK interface's, which writes the recorded desired state:
-    the plant moves as in the run, and our systems cost only Drake's part of them (their
-    events, ports, loggers, the calls into Python). The floor under our Python."""
+    """Wall seconds of the whole grasp loop with our callbacks idle
+    (profiling.idle_callbacks) but the IK interface's, which writes the recorded desired
+    state: the plant moves as in the run, and our systems cost only Drake's part of them
+    (their events, ports, loggers, the calls into Python). The floor under our Python."""
     period = scenario.finger_controller.period
 
     def replay(self, context, discrete_state):

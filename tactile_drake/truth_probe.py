@@ -101,8 +101,8 @@ class TruthProbe(LeafSystem):
     def CalcTruth(self, context, output):
         poses = self._poses_port.Eval(context)
         X_AG_W = self._X_W_AG_inverse
-        positions = [(X_AG_W @ poses.value(b) @ X_BF).translation()
-                     for b, X_BF in self._frames]
+        positions = [(X_AG_W @ poses.value(frame_id) @ X_BF).translation()
+                     for frame_id, X_BF in self._frames]
         positions.append((X_AG_W @ poses.value(self._object_frame)).translation())
         forces = contact_forces(self._contact_port.Eval(context), self._dome_ids,
                                 self._object_ids)
