@@ -13,8 +13,9 @@ one core with `taskset -c 1 python scripts/benchmark.py`):
             station alone replaying the same recorded arm motion (the floor), and the
             whole loop replaying it with our callbacks idle (Drake's part of our systems:
             what is left for our Python at RTF 30);
-  exploration  the exploration's real-time factor (target >= 20) and our Python systems'
-            cost per simulated second in it, per system (not in the default set);
+  exploration  the exploration's real-time factor (target >= 20), our Python systems'
+            cost per simulated second in it, per system, and its two floors, as transfer
+            (not in the default set);
   reproduce the whole `tactile-drake reproduce` wall time (target <= 40 s; not in the
             default set);
   experiments  exploration, then reproduce;
@@ -29,8 +30,10 @@ one core with `taskset -c 1 python scripts/benchmark.py`):
 
 import argparse
 import contextlib
+import dataclasses as dc
 import os
 import statistics
+import tempfile
 import time
 from pathlib import Path
 
@@ -43,7 +46,7 @@ from pydrake.systems.framework import DiagramBuilder
 from tactile_drake import arm_geometry as geo
 from tactile_drake.contact_summary import dome_contact_summary
 from tactile_drake.control.arm_interface import ArmInterface
-from tactile_drake.experiments import squeeze_demo, transfer
+from tactile_drake.experiments import exploration, squeeze_demo, transfer
 from tactile_drake.experiments.grasp_loop import (add_grasp_systems, initial_arm_positions,
                                                   simulate_grasp)
 from tactile_drake.experiments.runner import simulate_diagram
@@ -157,32 +160,31 @@ def timed_sensor_samples():
         OpticalTactileSensor._sample = sample
 
 
-def replay_plant_only(scenario, times, desired_states, initial_q):
+def replay_plant_only(build, scenario, times, desired_states, initial_q):
     """Wall seconds of the station alone driven by a recorded arm desired-state
-    trajectory (zero-order hold): the same scene and motion with none of our Python
-    systems, i.e. the floor of what the whole diagram can cost."""
+    trajectory (zero-order hold): the experiment's diagram (`build(builder)` ->
+    (station, systems, loggers)) with all but its plant and scene graph removed, so the
+    same scene and motion with none of our Python systems: the floor of what the whole
+    diagram can cost."""
     builder = DiagramBuilder()
-    station = AddStation(builder, scenario.station_config())
+    station, _, _ = build(builder)
+    for system in builder.GetSystems():
+        if system.get_name() not in ("plant", "scene_graph"):
+            builder.RemoveSystem(system)
     source = builder.AddSystem(TrajectorySource(
         PiecewisePolynomial.ZeroOrderHold(times, desired_states.T)))
     builder.Connect(source.get_output_port(),
                     station.plant.get_desired_state_input_port(station.arm))
-    diagram = builder.Build()
-
-    def setup(context):
-        station.plant.SetPositions(station.plant.GetMyMutableContextFromRoot(context),
-                                   station.arm, initial_q)
-
-    return simulate_diagram(diagram, scenario, setup, progress=False)[1]
+    return simulate_grasp(builder.Build(), station, {}, scenario, progress=False,
+                          q0=initial_q)[1]
 
 
-def replay_idle_loop(scenario, times, desired_states, initial_q):
-    """Wall seconds of the whole grasp loop with our callbacks idle
+def replay_idle_loop(build, scenario, desired_states, initial_q, period):
+    """Wall seconds of the whole loop (`build`) with our callbacks idle
     (profiling.idle_callbacks) but the IK interface's, which writes the recorded desired
-    state: the plant moves as in the run, and our systems cost only Drake's part of them
-    (their events, ports, loggers, the calls into Python). The floor under our Python."""
-    period = scenario.finger_controller.period
-
+    state (its update every `period` s): the plant moves as in the run, and our systems
+    cost only Drake's part of them (their events, ports, loggers, the calls into Python).
+    The floor under our Python."""
     def replay(self, context, discrete_state):
         # The update at t_k writes what the plant steps on at t_(k+1), which the
         # desired-state log holds at t_(k+1) (a discrete output is logged one tick late).
@@ -191,10 +193,43 @@ def replay_idle_loop(scenario, times, desired_states, initial_q):
 
     with idle_callbacks({(ArmInterface, "_update"): replay}):
         builder = DiagramBuilder()
-        station, _, loggers = add_grasp_systems(builder, scenario)
+        station, _, loggers = build(builder)
         diagram = builder.Build()
     return simulate_grasp(diagram, station, loggers, scenario, progress=False,
                           q0=initial_q)[1]
+
+
+@dc.dataclass
+class Measured:
+    """One run and its replays: wall seconds of the whole diagram, of the plant alone and
+    of the loop with our callbacks idle; our callbacks' seconds by name; the in-contact
+    sensor samples' seconds."""
+    wall: float
+    plant_alone: float
+    idle: float
+    callbacks: dict
+    samples: list
+
+
+def measure(build, scenario, initial_q, period):
+    """Run the experiment `build` makes (its IK interface updating every `period` s),
+    timing our callbacks and sensor samples, then replay its arm motion with the plant
+    alone and through the idle loop."""
+    with timed_callbacks() as totals, timed_sensor_samples() as durations:
+        builder = DiagramBuilder()
+        station, systems, loggers = build(builder)
+        port = systems["arm_interface"].GetOutputPort("desired_state")
+        loggers["desired_state"] = builder.AddSystem(VectorLogSink(port.size(), period))
+        builder.Connect(port, loggers["desired_state"].get_input_port())
+        diagram = builder.Build()
+        durations.clear()  # the sensors' own no-contact sample at construction
+        signals, wall = simulate_grasp(diagram, station, loggers, scenario, progress=False,
+                                       q0=initial_q)
+    desired = signals["desired_state"]
+    return Measured(wall, replay_plant_only(build, scenario, signals["desired_state.t"],
+                                            desired, initial_q),
+                    replay_idle_loop(build, scenario, desired, initial_q, period),
+                    dict(totals), list(durations))
 
 
 def _print_per_system(totals, sim):
@@ -203,76 +238,63 @@ def _print_per_system(totals, sim):
         print(f"      {key:38s} {seconds / sim * 1e3:7.2f} ms per sim s")
 
 
+def print_measured(label, sim, runs, rtf_target):
+    """Medians over `runs` (Measured) of `sim` simulated seconds, against RTF rtf_target
+    and our Python <= 10 ms per simulated second."""
+    walls = [r.wall for r in runs]
+    pythons = [sum(r.callbacks.values()) for r in runs]
+    rtf = sim / statistics.median(walls)
+    floor_rtf = sim / statistics.median(r.plant_alone for r in runs)
+    idle = statistics.median(r.idle for r in runs)
+    drake_part = statistics.median(r.idle - r.plant_alone for r in runs)  # paired
+    python_ms = statistics.median(pythons) / sim * 1e3
+    print(f"  {label:12s} {sim:g} s simulated: RTF {rtf:6.2f} (target >= {rtf_target}: "
+          f"{_verdict(rtf >= rtf_target)}); plant alone RTF {floor_rtf:6.2f}, whole / "
+          f"plant-alone wall {floor_rtf / rtf:4.2f}x")
+    print(f"  {'':12s} our systems idle (Drake's part of them alone): RTF "
+          f"{sim / idle:6.2f}, {drake_part / sim * 1e3:5.2f} ms per sim s above the plant "
+          f"alone; RTF {rtf_target} leaves our Python "
+          f"{(sim / rtf_target - idle) / sim * 1e3:5.2f} ms per sim s")
+    print(f"  {'':12s} our Python {python_ms:6.2f} ms per sim s (target <= 10: "
+          f"{_verdict(python_ms <= 10)}), "
+          f"{statistics.median(p / w for p, w in zip(pythons, walls)) * 100:4.1f} % of "
+          "wall time (the last run's by system:)")
+    _print_per_system(runs[-1].callbacks, sim)
+    samples = [d for r in runs for d in r.samples]
+    if samples:  # none when nothing touched a dome
+        print(f"  {'':12s} a sensor sample in contact, contacts to measured forces, in "
+              f"the simulation: median {statistics.median(samples) * 1e3:5.3f} ms of "
+              f"{len(samples)} (`sensor` times it warm)")
+
+
 def bench_transfer(args):
     print(f"\nTransfer (medians of {args.repeats} runs): whole diagram, our Python systems, "
-          "and the plant alone replaying the same arm motion")
+          "the plant alone and the loop with our callbacks idle replaying the same arm "
+          "motion")
     for obj in args.objects:
         scenario = load_scenario(overrides=[f"scene.object={obj}", *args.set],
                                  defaults=transfer.default_scenario())
-        walls, pythons, floors, idles, per_system, samples = [], [], [], [], None, []
-        for _ in range(args.repeats):
-            with timed_callbacks() as totals, timed_sensor_samples() as durations:
-                builder = DiagramBuilder()
-                station, systems, loggers = add_grasp_systems(builder, scenario)
-                port = systems["arm_interface"].GetOutputPort("desired_state")
-                loggers["desired_state"] = builder.AddSystem(VectorLogSink(
-                    port.size(), scenario.finger_controller.period))
-                builder.Connect(port, loggers["desired_state"].get_input_port())
-                diagram = builder.Build()
-                durations.clear()  # the sensors' own no-contact sample at construction
-                signals, wall = simulate_grasp(diagram, station, loggers, scenario,
-                                               progress=False)
-            walls.append(wall)
-            samples += durations
-            pythons.append(sum(totals.values()))
-            per_system = totals
-            replayed = (scenario, signals["desired_state.t"], signals["desired_state"],
-                        initial_arm_positions(scenario))
-            floors.append(replay_plant_only(*replayed))
-            idles.append(replay_idle_loop(*replayed))
-        sim = scenario.duration_s
-        rtf, floor_rtf = sim / statistics.median(walls), sim / statistics.median(floors)
-        python_ms = statistics.median(pythons) / sim * 1e3
-        print(f"  {obj:12s} {sim:g} s simulated: RTF {rtf:6.2f} (target >= 30: {_verdict(rtf >= 30)}); plant "
-              f"alone RTF {floor_rtf:6.2f}, whole / plant-alone wall {floor_rtf / rtf:4.2f}x")
-        idle = statistics.median(idles)
-        drake_part = statistics.median(i - f for i, f in zip(idles, floors))  # paired
-        print(f"  {'':12s} our systems idle (Drake's part of them alone): RTF "
-              f"{sim / idle:6.2f}, {drake_part / sim * 1e3:5.2f} ms per sim s above the plant "
-              f"alone; RTF 30 leaves our Python {(sim / 30 - idle) / sim * 1e3:5.2f} ms per "
-              "sim s")
-        print(f"  {'':12s} our Python {python_ms:6.2f} ms per sim s (target <= 10: "
-              f"{_verdict(python_ms <= 10)}), "
-              f"{statistics.median(p / w for p, w in zip(pythons, walls)) * 100:4.1f} % of "
-              "wall time")
-        _print_per_system(per_system, sim)
-        if samples:  # none when nothing touched a dome
-            print(f"  {'':12s} a sensor sample in contact, contacts to measured forces, in "
-                  f"the simulation: median {statistics.median(samples) * 1e3:5.3f} ms of "
-                  f"{len(samples)} (`sensor` times it warm)")
+        runs = [measure(lambda builder: add_grasp_systems(builder, scenario), scenario,
+                        initial_arm_positions(scenario), scenario.finger_controller.period)
+                for _ in range(args.repeats)]
+        print_measured(obj, scenario.duration_s, runs, 30)
 
 
 def bench_exploration(args):
-    """Exploration RTF (target >= 20) and our Python systems' cost in it."""
-    from tactile_drake.registry import get_experiment, run_experiment
-    print("\nExploration")
-    scenario = get_experiment("exploration").default_scenario()
-    rtfs, pythons = [], []
-    for _ in range(args.repeats):
-        with timed_callbacks() as totals:
-            rtfs.append(run_experiment("exploration", scenario, progress=False).metrics[
-                "real_time_factor"])
-        pythons.append(sum(totals.values()))
-    rtf, sim = statistics.median(rtfs), scenario.duration_s
-    print(f"  exploration RTF {rtf:6.2f} (target >= 20: {_verdict(rtf >= 20)}); our Python "
-          f"{statistics.median(pythons) / sim * 1e3:6.2f} ms per sim s (the last run's below)")
-    _print_per_system(totals, sim)
+    """Exploration RTF (target >= 20), our Python systems' cost in it, and its floors."""
+    scenario = exploration.default_scenario()
+    print(f"\nExploration (medians of {args.repeats} runs), as transfer")
+    with tempfile.TemporaryDirectory() as directory:
+        runs = [measure(lambda builder: exploration.add_exploration_systems(
+                            builder, scenario, directory),
+                        scenario, exploration.initial_arm_positions(scenario),
+                        scenario.exploration.controller.period)
+                for _ in range(args.repeats)]
+    print_measured("exploration", scenario.duration_s, runs, 20)
 
 
 def bench_reproduce(args):
     """The whole `reproduce` wall time (target <= 40 s)."""
-    import tempfile
-
     from tactile_drake.reproduce import reproduce
     with tempfile.TemporaryDirectory() as root:
         start = time.perf_counter()
@@ -325,8 +347,6 @@ def bench_hold(args):
 def bench_sweep(args):
     """The same sweep trials with 1 and 2 local workers: throughput ratio (target >= 1.8x)
     and the median per-trial overhead beyond the simulation (target <= 1 s)."""
-    import tempfile
-
     from tactile_drake.sweep.execution import run_sweep
     from tactile_drake.sweep.spec import load_spec
     with tempfile.TemporaryDirectory() as root:

@@ -183,11 +183,17 @@ def add_exploration_systems(builder, scenario, model_directory, meshcat=None):
     return station, systems, loggers
 
 
-def simulate(scenario, meshcat=None, progress=True):
-    """Simulate the exploration. Returns (signals, wall_time_s)."""
+def initial_arm_positions(scenario):
+    """The arm's q at the start: the hand at p_AG_FG_start, the fingers at their initial
+    x_FG."""
     config = scenario.exploration
     x1, x2 = config.controller.initial_fingertip_x_FG
-    q0 = joint_targets(np.asarray(config.p_AG_FG_start), x1, -x2)
+    return joint_targets(np.asarray(config.p_AG_FG_start), x1, -x2)
+
+
+def simulate(scenario, meshcat=None, progress=True):
+    """Simulate the exploration. Returns (signals, wall_time_s)."""
+    q0 = initial_arm_positions(scenario)
     with tempfile.TemporaryDirectory(prefix="tactile_drake_exploration_") as directory:
         builder = DiagramBuilder()
         station, _, loggers = add_exploration_systems(builder, scenario, directory,
