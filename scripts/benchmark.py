@@ -16,16 +16,19 @@ one core with `taskset -c 1 python scripts/benchmark.py`):
   exploration  the exploration's real-time factor (target >= 20), our Python systems'
             cost per simulated second in it, per system, and its two floors, as transfer
             (not in the default set);
-  reproduce the whole `tactile-drake reproduce` wall time (target <= 40 s; not in the
-            default set);
+  weight-change  the weight change, as transfer: its one run bounds `reproduce` from
+            below (its RTF target fits it into 40 s; not in the default set);
+  reproduce the whole `tactile-drake reproduce` wall time (target <= 40 s), each run's
+            and the least any schedule on the workers could take (not in the default
+            set);
   experiments  exploration, then reproduce;
   hold      the plant alone with the fingers open vs closed on each object: what the
             dome-object hydroelastic contact costs per step (not in the default set);
   sweep     the same sweep trials (transfers of --duration s) on 1 and 2 local Dask
             workers: throughput ratio and per-trial overhead (not in the default set).
 
-    python scripts/benchmark.py [station sensor transfer experiments exploration reproduce
-                                 hold sweep] [--repeats 3] ...
+    python scripts/benchmark.py [station sensor transfer experiments exploration
+                                 weight-change reproduce hold sweep] [--repeats 3] ...
 """
 
 import argparse
@@ -46,7 +49,7 @@ from pydrake.systems.framework import DiagramBuilder
 from tactile_drake import arm_geometry as geo
 from tactile_drake.contact_summary import dome_contact_summary
 from tactile_drake.control.arm_interface import ArmInterface
-from tactile_drake.experiments import exploration, squeeze_demo, transfer
+from tactile_drake.experiments import exploration, squeeze_demo, transfer, weight_change
 from tactile_drake.experiments.grasp_loop import (add_grasp_systems, initial_arm_positions,
                                                   simulate_grasp)
 from tactile_drake.experiments.runner import simulate_diagram
@@ -59,6 +62,9 @@ from tactile_drake.sensor.config import SensorConfig
 from tactile_drake.sensor.system import OpticalTactileSensor, add_sensor
 from tactile_drake.station import AddStation, MakeStation
 from tactile_drake.station_config import press_rig_config
+
+
+REPRODUCE_TARGET_S = 40
 
 
 def _verdict(holds):
@@ -160,12 +166,16 @@ def timed_sensor_samples():
         OpticalTactileSensor._sample = sample
 
 
-def replay_plant_only(build, scenario, times, desired_states, initial_q):
+def no_events(station):
+    return ()
+
+
+def replay_plant_only(build, scenario, times, desired_states, initial_q, events=no_events):
     """Wall seconds of the station alone driven by a recorded arm desired-state
     trajectory (zero-order hold): the experiment's diagram (`build(builder)` ->
     (station, systems, loggers)) with all but its plant and scene graph removed, so the
     same scene and motion with none of our Python systems: the floor of what the whole
-    diagram can cost."""
+    diagram can cost. `events(station)`: the run's simulation events (the pours)."""
     builder = DiagramBuilder()
     station, _, _ = build(builder)
     for system in builder.GetSystems():
@@ -176,10 +186,10 @@ def replay_plant_only(build, scenario, times, desired_states, initial_q):
     builder.Connect(source.get_output_port(),
                     station.plant.get_desired_state_input_port(station.arm))
     return simulate_grasp(builder.Build(), station, {}, scenario, progress=False,
-                          q0=initial_q)[1]
+                          events=events(station), q0=initial_q)[1]
 
 
-def replay_idle_loop(build, scenario, desired_states, initial_q, period):
+def replay_idle_loop(build, scenario, desired_states, initial_q, period, events=no_events):
     """Wall seconds of the whole loop (`build`) with our callbacks idle
     (profiling.idle_callbacks) but the IK interface's, which writes the recorded desired
     state (its update every `period` s): the plant moves as in the run, and our systems
@@ -196,7 +206,7 @@ def replay_idle_loop(build, scenario, desired_states, initial_q, period):
         station, _, loggers = build(builder)
         diagram = builder.Build()
     return simulate_grasp(diagram, station, loggers, scenario, progress=False,
-                          q0=initial_q)[1]
+                          events=events(station), q0=initial_q)[1]
 
 
 @dc.dataclass
@@ -211,10 +221,10 @@ class Measured:
     samples: list
 
 
-def measure(build, scenario, initial_q, period):
-    """Run the experiment `build` makes (its IK interface updating every `period` s),
-    timing our callbacks and sensor samples, then replay its arm motion with the plant
-    alone and through the idle loop."""
+def measure(build, scenario, initial_q, period, events=no_events):
+    """Run the experiment `build` makes (its IK interface updating every `period` s;
+    `events(station)`, its simulation events), timing our callbacks and sensor samples,
+    then replay its arm motion with the plant alone and through the idle loop."""
     with timed_callbacks() as totals, timed_sensor_samples() as durations:
         builder = DiagramBuilder()
         station, systems, loggers = build(builder)
@@ -224,11 +234,11 @@ def measure(build, scenario, initial_q, period):
         diagram = builder.Build()
         durations.clear()  # the sensors' own no-contact sample at construction
         signals, wall = simulate_grasp(diagram, station, loggers, scenario, progress=False,
-                                       q0=initial_q)
+                                       events=events(station), q0=initial_q)
     desired = signals["desired_state"]
     return Measured(wall, replay_plant_only(build, scenario, signals["desired_state.t"],
-                                            desired, initial_q),
-                    replay_idle_loop(build, scenario, desired, initial_q, period),
+                                            desired, initial_q, events),
+                    replay_idle_loop(build, scenario, desired, initial_q, period, events),
                     dict(totals), list(durations))
 
 
@@ -293,15 +303,40 @@ def bench_exploration(args):
     print_measured("exploration", scenario.duration_s, runs, 20)
 
 
+def bench_weight_change(args):
+    """The weight change (its pours included), as transfer: `reproduce` cannot take less
+    than its one run, so its RTF target is the one that fits that run into 40 s."""
+    scenario = weight_change.default_scenario()
+    print(f"\nWeight change (medians of {args.repeats} runs), as transfer")
+    runs = [measure(lambda builder: add_grasp_systems(builder, scenario), scenario,
+                    initial_arm_positions(scenario), scenario.finger_controller.period,
+                    lambda station: weight_change.pour_events(scenario, station))
+            for _ in range(args.repeats)]
+    print_measured("weight change", scenario.duration_s, runs,
+                   round(scenario.duration_s / REPRODUCE_TARGET_S, 2))
+    print(f"  {'':12s} the plant alone takes "
+          f"{statistics.median(r.plant_alone for r in runs):5.1f} s of reproduce's "
+          f"{REPRODUCE_TARGET_S} s")
+
+
 def bench_reproduce(args):
-    """The whole `reproduce` wall time (target <= 40 s)."""
+    """The whole `reproduce` wall time (target <= 40 s), and each run's: no schedule on
+    W workers takes less than the longest run or the sum of all over W."""
     from tactile_drake.reproduce import reproduce
+    workers = os.cpu_count() or 1
     with tempfile.TemporaryDirectory() as root:
         start = time.perf_counter()
-        reproduce(Path(root) / "reproduce", progress=False, workers=os.cpu_count() or 1)
+        results = reproduce(Path(root) / "reproduce", progress=False, workers=workers)
         wall = time.perf_counter() - start
-    print(f"\nreproduce {wall:6.1f} s on {os.cpu_count()} workers (target <= 40 s: "
-          f"{_verdict(wall <= 40)})")
+    walls = {name: metrics["wall_time_s"] for name, metrics in results.items()}
+    print(f"\nreproduce {wall:6.1f} s on {workers} workers (target <= "
+          f"{REPRODUCE_TARGET_S} s: {_verdict(wall <= REPRODUCE_TARGET_S)})")
+    for name, seconds in sorted(walls.items(), key=lambda kv: -kv[1]):
+        print(f"      {name:24s} {seconds:6.1f} s")
+    total = sum(walls.values())
+    print(f"  the runs' simulations {total:.1f} s in all, the longest "
+          f"{max(walls.values()):.1f} s: no schedule on {workers} workers takes less than "
+          f"{max(max(walls.values()), total / workers):.1f} s")
 
 
 def bench_experiments(args):
@@ -384,7 +419,8 @@ def main():
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("which", nargs="*", default=["station", "sensor", "transfer"],
                         choices=["station", "sensor", "transfer", "experiments",
-                                 "exploration", "reproduce", "hold", "sweep"])
+                                 "exploration", "weight-change", "reproduce", "hold",
+                                 "sweep"])
     parser.add_argument("--sweep-trials", type=int, default=8)
     parser.add_argument("--objects", nargs="+", default=["paper_box", "wood_block"])
     parser.add_argument("--time-steps", type=float, nargs="+", default=[0.001, 0.005, 0.01])
@@ -400,7 +436,8 @@ def main():
     for which in args.which:
         {"station": bench_station, "sensor": bench_sensor, "transfer": bench_transfer,
          "experiments": bench_experiments, "exploration": bench_exploration,
-         "reproduce": bench_reproduce, "hold": bench_hold,
+         "weight-change": bench_weight_change, "reproduce": bench_reproduce,
+         "hold": bench_hold,
          "sweep": bench_sweep}[which](args)
     print(f"(benchmark took {time.perf_counter() - start:.0f} s)")
 

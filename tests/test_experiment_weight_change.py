@@ -18,6 +18,7 @@ from tactile_drake.experiments import weight_change
 from tactile_drake.experiments.scenario import load_scenario
 from tactile_drake.pours import mass_schedule
 from tactile_drake.registry import run_experiment
+from tactile_drake.station import MakeStation
 from tactile_drake.truth_probe import TRUTH_SIZE, truth_slices
 
 F2 = 1.8
@@ -27,6 +28,19 @@ def test_mass_schedule_adds_one_gram_per_millilitre():
     schedule = mass_schedule(0.004, [[40, 60], [55, 30], [70, 20]])
     assert [t for t, _ in schedule] == [40.0, 55.0, 70.0]
     assert [m for _, m in schedule] == pytest.approx([0.064, 0.094, 0.114])
+
+
+def test_pour_events_set_the_cups_mass_in_the_plant_at_each_pour():
+    scenario = weight_change.default_scenario()
+    diagram, station = MakeStation(scenario.station_config())
+    context = diagram.CreateDefaultContext()
+    plant_context = station.plant.GetMyContextFromRoot(context)
+    masses = {}
+    for time_s, action in weight_change.pour_events(scenario, station):
+        action(context)
+        masses[time_s] = station.object_body.get_mass(plant_context)
+    assert list(masses) == [40.0, 55.0, 70.0]
+    assert list(masses.values()) == pytest.approx([0.064, 0.094, 0.114])
 
 
 def test_repush_onsets_count_closing_runs_in_hold_only():

@@ -72,18 +72,21 @@ def check_scenario(scenario):
                                 f"outside the run (0, duration_s = {scenario.duration_s} s)")
 
 
+def pour_events(scenario, station):
+    """The pours as simulation events, (time_s, action(root context)) pairs: each sets
+    the cup's mass in the plant to that of the cup and the water poured so far."""
+    plant, body = station.plant, station.object_body
+
+    def set_mass(mass_kg):
+        return lambda context: body.SetMass(plant.GetMyMutableContextFromRoot(context),
+                                            mass_kg)
+
+    schedule = mass_schedule(body.default_mass(), scenario.weight_change.pours,
+                             scenario.weight_change.pour_duration_s)
+    return [(time_s, set_mass(mass_kg)) for time_s, mass_kg in schedule]
+
+
 def simulate(scenario, meshcat=None, progress=True):
     """Simulate the grasp and the pours. Returns (signals, wall_time_s)."""
-
-    def add_pours(builder, station, loggers):
-        plant, body = station.plant, station.object_body
-
-        def set_mass(mass_kg):
-            return lambda context: body.SetMass(plant.GetMyMutableContextFromRoot(context),
-                                                mass_kg)
-
-        schedule = mass_schedule(body.default_mass(), scenario.weight_change.pours,
-                                 scenario.weight_change.pour_duration_s)
-        return [(time_s, set_mass(mass_kg)) for time_s, mass_kg in schedule]
-
-    return run_grasp_diagram(NAME, scenario, meshcat, progress, add_pours)
+    return run_grasp_diagram(NAME, scenario, meshcat, progress,
+                             lambda builder, station, loggers: pour_events(scenario, station))
