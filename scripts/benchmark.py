@@ -46,22 +46,22 @@ from pydrake.systems.primitives import TrajectorySource, VectorLogSink
 from pydrake.trajectories import PiecewisePolynomial
 from pydrake.systems.framework import DiagramBuilder
 
-from tactile_drake import arm_geometry as geo
-from tactile_drake.contact_summary import dome_contact_summary
+from tactile_drake.arm import geometry as geo
+from tactile_drake.station.contact_summary import dome_contact_summary
 from tactile_drake.control.arm_interface import ArmInterface
 from tactile_drake.experiments import exploration, squeeze_demo, transfer, weight_change
 from tactile_drake.experiments.grasp_loop import (add_grasp_systems, initial_arm_positions,
                                                   simulate_grasp)
 from tactile_drake.experiments.runner import simulate_diagram
 from tactile_drake.experiments.scenario import load_scenario
-from tactile_drake.kinematics import joint_targets
-from tactile_drake.objects import OBJECTS
-from tactile_drake.profiling import idle_callbacks, timed_callbacks
-from tactile_drake.sensor.bench import time_measure
+from tactile_drake.arm.kinematics import joint_targets
+from tactile_drake.station.objects import OBJECTS
+from benchmarking.profiling import idle_callbacks, timed_callbacks
+from benchmarking.sensor_bench import time_measure
 from tactile_drake.sensor.config import SensorConfig
 from tactile_drake.sensor.system import OpticalTactileSensor, add_sensor
-from tactile_drake.station import AddStation, MakeStation
-from tactile_drake.station_config import press_rig_config
+from tactile_drake.station.builder import AddStation, MakeStation
+from tactile_drake.station.config import press_rig_config
 
 
 REPRODUCE_TARGET_S = 40
@@ -322,7 +322,7 @@ def bench_weight_change(args):
 def bench_reproduce(args):
     """The whole `reproduce` wall time (target <= 40 s), and each run's: no schedule on
     W workers takes less than the longest run or the sum of all over W."""
-    from tactile_drake.reproduce import reproduce
+    from tactile_drake.app.reproduce import reproduce
     workers = os.cpu_count() or 1
     with tempfile.TemporaryDirectory() as root:
         start = time.perf_counter()

@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 from pydrake.math import RollPitchYaw, RotationMatrix
 
-from tactile_drake import arm_geometry as geo
-from tactile_drake.sinusoid_profile import SinusoidProfile, sinusoid_obj
+from tactile_drake.arm import geometry as geo
+from tactile_drake.experiments.sinusoid_profile import SinusoidProfile, sinusoid_obj
 
 MODELS = Path(__file__).resolve().parent.parent / "models"
 

@@ -5,7 +5,7 @@ import os
 import time
 
 from tactile_drake.experiments.scenario import Scenario
-from tactile_drake.registry import EXPERIMENTS, Experiment, register
+from tactile_drake.runs.registry import EXPERIMENTS, Experiment, register
 
 
 def simulate(scenario, meshcat, progress):

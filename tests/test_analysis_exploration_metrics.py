@@ -4,14 +4,14 @@ force band, and keeping touch through the concave parts."""
 import numpy as np
 import pytest
 
-from tactile_drake import arm_geometry as geo
+from tactile_drake.arm import geometry as geo
 from tactile_drake.analysis.exploration_metrics import (
     concave_metrics, concave_peak_windows, contact_side_angle_deg, contour_errors,
     in_contact, intervals, profile_segments, reconstruct_contour, representative_element,
     share_in_band, stop_engaged)
 from tactile_drake.control.exploration import ExplorationFlag
 from tactile_drake.sensor.config import SensorConfig
-from tactile_drake.sinusoid_profile import SinusoidProfile
+from tactile_drake.experiments.sinusoid_profile import SinusoidProfile
 
 R = geo.DOME_RADIUS
 

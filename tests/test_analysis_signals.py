@@ -4,11 +4,11 @@ per-element shapes of sensor signals."""
 import numpy as np
 import pytest
 
-from tactile_drake import arm_geometry as geo
+from tactile_drake.arm import geometry as geo
 from tactile_drake.analysis.signals import (element_signal, finger_joint_angles, rising_edges,
                                             truth)
 from tactile_drake.control.arm_interface import ARM_Q, FINGER_Q, FINGERS_Q, joint_slice
-from tactile_drake.truth_probe import TRUTH_FIELDS, TRUTH_SIZE, truth_slices, truth_view
+from tactile_drake.station.truth_probe import TRUTH_FIELDS, TRUTH_SIZE, truth_slices, truth_view
 
 
 def test_truth_view_names_every_field_without_copying():

@@ -1,11 +1,11 @@
 import numpy as np
 
-from tactile_drake import arm_geometry as geo
+from tactile_drake.arm import geometry as geo
 from tactile_drake.control import arm_interface
 from tactile_drake.control.arm_interface import ArmInterface, R_AG_FG_from_arm_joints
-from tactile_drake.kinematics import R_AG_FG_GRASP, joint_targets
-from tactile_drake.station import MakeStation
-from tactile_drake.station_config import StationConfig
+from tactile_drake.arm.kinematics import R_AG_FG_GRASP, joint_targets
+from tactile_drake.station.builder import MakeStation
+from tactile_drake.station.config import StationConfig
 
 
 def test_contract():

@@ -12,12 +12,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tactile_drake import registry, run_directory
-from tactile_drake.cli import TRACEBACK_VARIABLE, main
+from tactile_drake.runs import registry
+from tactile_drake.experiments import run_directory
+from tactile_drake.app.cli import TRACEBACK_VARIABLE, main
 from tactile_drake.errors import RunDirectoryError
 from tactile_drake.experiments.field_ranges import missing_entries
 from tactile_drake.experiments.scenario import Scenario
-from tactile_drake.run_directory import PARTIAL_SUFFIX, STAGING_MARKER
+from tactile_drake.experiments.run_directory import PARTIAL_SUFFIX, STAGING_MARKER
 
 
 @pytest.fixture

@@ -3,9 +3,9 @@ import json
 import numpy as np
 import pytest
 
-from tactile_drake.cli import main
-from tactile_drake.registry import EXPERIMENTS
-from tactile_drake.run_directory import PARTIAL_SUFFIX, staged_run_directory
+from tactile_drake.app.cli import main
+from tactile_drake.runs.registry import EXPERIMENTS
+from tactile_drake.experiments.run_directory import PARTIAL_SUFFIX, staged_run_directory
 
 
 def test_help_lists_commands(capsys):

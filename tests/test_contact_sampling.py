@@ -2,11 +2,11 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from tactile_drake import arm_geometry as geo
+from tactile_drake.arm import geometry as geo
 from tactile_drake.sensor.contact_sampling import (_barycentric_grid, fan_triangles,
                                                    sample_dome_contact)
-from tactile_drake.station import MakeStation
-from tactile_drake.station_config import press_rig_config
+from tactile_drake.station.builder import MakeStation
+from tactile_drake.station.config import press_rig_config
 
 
 def _pressed(actuation, object_name="wood_block", hint=None, representation=None):

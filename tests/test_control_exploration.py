@@ -7,14 +7,14 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from tactile_drake import arm_geometry as geo
+from tactile_drake.arm import geometry as geo
 from tactile_drake.analysis.exploration_metrics import (contour_errors,
                                                        reconstruct_contour, share_in_band)
 from tactile_drake.control.exploration import (
     ExplorationConfig, ExplorationController, ExplorationFlag, ExplorationInputs,
     ExplorationState, exploration_step, surface_gap)
 from tactile_drake.control.periodic_step import bit_identical
-from tactile_drake.sinusoid_profile import SinusoidProfile
+from tactile_drake.experiments.sinusoid_profile import SinusoidProfile
 
 from step_counting import counting_steps
 

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from tactile_drake import arm_geometry as geo
-from tactile_drake import frames
+from tactile_drake.arm import geometry as geo
+from tactile_drake.arm import frames
 from tactile_drake.control.finger_controller import (
     FingerController, FingerControllerConfig, FingerControllerInputs,
     FingerControllerState, FingerMode, select_slip_AG, step)

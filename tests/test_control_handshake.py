@@ -7,8 +7,8 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource
 
-from tactile_drake import arm_geometry as geo
-from tactile_drake import frames
+from tactile_drake.arm import geometry as geo
+from tactile_drake.arm import frames
 from tactile_drake.control.arm_trajectory import ArmPhase, ArmTrajectory, ArmTrajectoryConfig
 from tactile_drake.control.finger_controller import FingerController, FingerMode
 from tactile_drake.control.handshake import ArmCommand, FingerStatus

@@ -9,16 +9,16 @@ import numpy as np
 import pytest
 
 from tactile_drake.analysis.exploration_metrics import finger_signals
-from tactile_drake.cli import main
+from tactile_drake.app.cli import main
 from tactile_drake.errors import ScenarioError
 from tactile_drake.experiments.exploration_config import ExplorationExperimentConfig
 from tactile_drake.experiments import exploration
 from tactile_drake.experiments.scenario import load_scenario
-from tactile_drake.registry import run_experiment
-from tactile_drake.sinusoid_profile import SinusoidProfile, sinusoid_obj
-from tactile_drake.model_package import MODELS_DIR
-from tactile_drake.station import hydroelastic_geometry_names
-from tactile_drake.truth_probe import truth_slices
+from tactile_drake.runs.registry import run_experiment
+from tactile_drake.experiments.sinusoid_profile import SinusoidProfile, sinusoid_obj
+from tactile_drake.station.model_package import MODELS_DIR
+from tactile_drake.station.builder import hydroelastic_geometry_names
+from tactile_drake.station.truth_probe import truth_slices
 
 CONTOUR_RMS_LIMIT_MM = 0.5
 F2 = ExplorationExperimentConfig().controller.upper_force

@@ -12,7 +12,7 @@ from pydrake.systems.analysis import Simulator
 
 from tactile_drake.analysis.push_metrics import (direction_deviations_deg,
                                                  rotational_coherence, tangential_cosines)
-from tactile_drake.cli import main
+from tactile_drake.app.cli import main
 from tactile_drake.experiments import push
 from tactile_drake.experiments.configs import PushConfig
 

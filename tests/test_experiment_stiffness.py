@@ -7,13 +7,13 @@ import numpy as np
 import pytest
 
 from tactile_drake.analysis.stiffness_metrics import object_signals, replay_classifier
-from tactile_drake.cli import main
+from tactile_drake.app.cli import main
 from tactile_drake.control.finger_controller import FingerMode
 from tactile_drake.control.stiffness import STIFFNESS_CLASSES, UNCLASSIFIED, StiffnessConfig
 from tactile_drake.errors import ScenarioError
 from tactile_drake.experiments import stiffness
 from tactile_drake.experiments.scenario import load_scenario
-from tactile_drake.registry import run_experiment
+from tactile_drake.runs.registry import run_experiment
 
 N = 41
 

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from tactile_drake.cli import main
+from tactile_drake.app.cli import main
 from tactile_drake.experiments import transfer
 from tactile_drake.experiments.scenario import load_scenario
 

@@ -12,14 +12,14 @@ from tactile_drake.analysis.weight_change_metrics import (creep_over_horizon_mm,
                                                           hold_creep, hold_intervals,
                                                           last_onset_before, repush_onsets,
                                                           slip_samples)
-from tactile_drake.cli import main
+from tactile_drake.app.cli import main
 from tactile_drake.control.finger_controller import FingerMode
 from tactile_drake.experiments import weight_change
 from tactile_drake.experiments.scenario import load_scenario
-from tactile_drake.pours import mass_schedule
-from tactile_drake.registry import run_experiment
-from tactile_drake.station import MakeStation
-from tactile_drake.truth_probe import TRUTH_SIZE, truth_slices
+from tactile_drake.experiments.pours import mass_schedule
+from tactile_drake.runs.registry import run_experiment
+from tactile_drake.station.builder import MakeStation
+from tactile_drake.station.truth_probe import TRUTH_SIZE, truth_slices
 
 F2 = 1.8
 

@@ -7,8 +7,8 @@ import pytest
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 
-from tactile_drake import arm_geometry as geo
-from tactile_drake import frames
+from tactile_drake.arm import geometry as geo
+from tactile_drake.arm import frames
 
 ARM_SDF = Path(__file__).resolve().parent.parent / "models" / "arm.sdf"
 

@@ -3,10 +3,10 @@ import pytest
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 
-from tactile_drake import arm_geometry as geo
-from tactile_drake.kinematics import (R_AG_FG_GRASP, UnreachableError, arm_ik, finger_ik,
+from tactile_drake.arm import geometry as geo
+from tactile_drake.arm.kinematics import (R_AG_FG_GRASP, UnreachableError, arm_ik, finger_ik,
                                       joint_targets)
-from tactile_drake.model_package import make_parser
+from tactile_drake.station.model_package import make_parser
 
 # Seed 000 Table 1, fingertip positions in AG (mm).
 TABLE_1_MM = {"initial": (180, 250, -100), "A": (185, 250, -165),

@@ -8,31 +8,34 @@ from pathlib import Path
 PACKAGE_DIR = Path(__file__).resolve().parent.parent / "tactile_drake"
 SCRIPTS_DIR = PACKAGE_DIR.parent / "scripts"
 
-# Bottom to top. A name is a module or a package prefix (every module under it).
+# Bottom to top: each layer a folder of the package (the package's own `errors` and
+# `typed_yaml` modules are the shared vocabulary of the base). A name is a module or a
+# package prefix (every module under it).
 LAYERS = (
-    # No project imports but each other's: exceptions, geometry, the paper's frames, the
-    # object table, closed-form IK, the profile, contact bookkeeping, timing, models,
-    # the pours' mass schedule.
-    ("base", ("errors", "typed_yaml", "arm_geometry", "frames", "objects", "sinusoid_profile",
-              "kinematics", "contact_summary", "profiling", "model_package", "pours")),
-    # Pure maths and thin LeafSystems; the truth probe is one more LeafSystem.
-    ("systems", ("sensor", "control", "truth_probe")),
-    # The station and its config (and the plain-text account of what it loads).
-    ("station", ("station_config", "station", "models_report")),
-    # The composite scenario, the experiment configs and builders, the run directory.
-    ("experiments", ("experiments", "run_directory")),
+    # No project imports but each other's: exceptions, typed YAML, the arm's geometry,
+    # closed-form IK and the paper's frame chain.
+    ("base", ("errors", "typed_yaml", "arm")),
+    # Pure maths and thin LeafSystems.
+    ("systems", ("sensor", "control")),
+    # Plant, scene graph, models, objects and the instruments on the plant side.
+    ("station", ("station",)),
+    # The composite scenario, the experiment configs and builders, pours and profiles.
+    ("experiments", ("experiments",)),
     # Metrics and figures from logged signals.
     ("analysis", ("analysis",)),
-    # The Experiment records joining builders and analysis; run_experiment, reanalyze.
-    ("registry", ("registry",)),
+    # The Experiment records joining builders and analysis.
+    ("runs", ("runs",)),
     # Sweeps call run_experiment.
     ("sweep", ("sweep",)),
     # Front ends: argument parsing only; the package itself may re-export anything.
-    ("front ends", ("cli", "reproduce", "")),
+    ("front ends", ("app", "")),
 )
+# The package root holds only these modules; everything else lives in a layer's folder.
+ROOT_MODULES = ("", "errors", "typed_yaml")
 # What analysis may read of the experiments layer: data, never a builder.
 EXPERIMENT_DATA = ("experiments.scenario", "experiments.configs",
-                   "experiments.exploration_config")
+                   "experiments.exploration_config", "experiments.pours", "experiments.run_directory",
+                   "experiments.sinusoid_profile")
 
 
 def _module_name(path):
@@ -116,6 +119,15 @@ def test_every_module_has_a_layer():
     assert [name for name in GRAPH if layer_of(name) is None] == []
 
 
+def test_the_folders_are_the_layers():
+    folders = {prefix for _, prefixes in LAYERS for prefix in prefixes}
+    misplaced = [name for name in GRAPH
+                 if name not in ROOT_MODULES and name.split(".")[0] not in folders]
+    assert misplaced == []
+    assert all((PACKAGE_DIR / name.split(".")[0] / "__init__.py").exists()
+               for name in GRAPH if "." in name)
+
+
 def test_no_module_imports_from_a_layer_above():
     assert [f"{m} ({LAYERS[layer_of(m)][0]}) -> {d} ({LAYERS[layer_of(d)][0]})"
             for m, d in upward_imports(GRAPH)] == []
@@ -134,10 +146,12 @@ def test_analysis_reads_no_experiment_builder():
 
 def test_the_checks_find_what_they_look_for():
     # The graph is really read: the station imports its config, the CLI the registry.
-    assert "station_config" in GRAPH["station"] and "registry" in GRAPH["cli"]
-    assert "analysis.push_metrics" in GRAPH["registry"]
-    assert upward_imports({"station": {"experiments.scenario"}, "cli": {"station"}}) == [
-        ("station", "experiments.scenario")]
+    assert "station.config" in GRAPH["station.builder"]
+    assert "runs.registry" in GRAPH["app.cli"]
+    assert "analysis.push_metrics" in GRAPH["runs.registry"]
+    assert upward_imports({"station.builder": {"experiments.scenario"},
+                           "app.cli": {"station.builder"}}) == [
+        ("station.builder", "experiments.scenario")]
     assert find_cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == [["a", "b", "c", "a"]]
     assert layer_of("no_such_module") is None
 

@@ -6,8 +6,8 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from tactile_drake import objects
-from tactile_drake.objects import OBJECTS
+from tactile_drake.station import objects
+from tactile_drake.station.objects import OBJECTS
 
 # The hand-typed table the catalogue replaced: (base_depth, top_height, half_width).
 FORMER_DIMENSIONS = {"paper_box": (0.020, 0.020, 0.020), "wood_block": (0.020, 0.020, 0.020),

@@ -7,7 +7,7 @@ from tactile_drake.control.arm_interface import NUM_JOINTS, ArmInterface
 from tactile_drake.control.arm_trajectory import ArmTrajectory, ArmTrajectoryConfig
 from tactile_drake.control.handshake import FingerStatus
 from tactile_drake.control.periodic_step import PeriodicStep
-from tactile_drake.profiling import idle_callbacks, timed_callbacks
+from benchmarking.profiling import idle_callbacks, timed_callbacks
 
 CONFIG = ArmTrajectoryConfig()
 

@@ -22,14 +22,14 @@ import yaml
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from tactile_drake import registry
-from tactile_drake.cli import main
+from tactile_drake.runs import registry
+from tactile_drake.app.cli import main
 from tactile_drake.errors import ScenarioError
 from tactile_drake.experiments.field_ranges import (FIELD_RANGES, Choice, ListOf, MappingOf,
                                                     Range, Row)
 from tactile_drake.experiments.scenario import load_scenario
-from tactile_drake.registry import EXPERIMENTS, run_experiment
-from tactile_drake.run_directory import PARTIAL_SUFFIX
+from tactile_drake.runs.registry import EXPERIMENTS, run_experiment
+from tactile_drake.experiments.run_directory import PARTIAL_SUFFIX
 
 COUNTS = collections.defaultdict(collections.Counter)
 SPECIAL = [math.nan, math.inf, -math.inf, 0.0, -0.0, -1.0, 1e300, -1e300, 1e-300, -1e-300,

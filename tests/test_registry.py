@@ -6,9 +6,9 @@ import pydrake.geometry
 
 from tactile_drake.errors import RunDirectoryError, ScenarioError, UnknownExperimentError
 from tactile_drake.experiments.scenario import load_scenario
-from tactile_drake.registry import (EXPERIMENTS, Experiment, get_experiment, reanalyze,
+from tactile_drake.runs.registry import (EXPERIMENTS, Experiment, get_experiment, reanalyze,
                                     register, run_experiment)
-from tactile_drake.reproduce import Claim, Run, reproduce
+from tactile_drake.app.reproduce import Claim, Run, reproduce
 
 
 def _demo(duration_s=0.5):

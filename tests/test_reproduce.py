@@ -1,6 +1,6 @@
 from tactile_drake.experiments.scenario import load_scenario
-from tactile_drake.registry import EXPERIMENTS, get_experiment
-from tactile_drake.reproduce import RUNS, Claim, Run, _verdict, plant_step_count, reproduce
+from tactile_drake.runs.registry import EXPERIMENTS, get_experiment
+from tactile_drake.app.reproduce import RUNS, Claim, Run, _verdict, plant_step_count, reproduce
 
 
 def test_reproduce_writes_a_report_with_every_run_and_claim(tmp_path):

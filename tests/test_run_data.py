@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 
 import tactile_drake
-from tactile_drake import arm_geometry as geo
+from tactile_drake.arm import geometry as geo
 from tactile_drake.analysis.run_data import RunDataError, load_run
-from tactile_drake.cli import main
-from tactile_drake.run_directory import write_metrics, write_signals
+from tactile_drake.app.cli import main
+from tactile_drake.experiments.run_directory import write_metrics, write_signals
 from tactile_drake.experiments.scenario import Scenario, dump_scenario
-from tactile_drake.truth_probe import TRUTH_SIZE
+from tactile_drake.station.truth_probe import TRUTH_SIZE
 
 T = 4
 

@@ -4,7 +4,7 @@ import yaml
 from tactile_drake.errors import ScenarioError
 from tactile_drake.experiments.scenario import (Scenario, dump_scenario, load_scenario,
                                                 parse_override, scenario_from_yaml)
-from tactile_drake.station_config import StationConfig
+from tactile_drake.station.config import StationConfig
 
 
 def test_yaml_round_trip(tmp_path):

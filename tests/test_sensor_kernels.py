@@ -18,7 +18,7 @@ import pytest
 from pydrake.math import RigidTransform, RollPitchYaw
 
 from tactile_drake.sensor import kernels
-from tactile_drake.sensor.bench import scaled_optics
+from benchmarking.sensor_bench import scaled_optics
 from tactile_drake.sensor.calibration import load_default_calibration, run_calibration
 from tactile_drake.sensor.camera import OpticsParams, camera_geometry
 from tactile_drake.sensor.contact_sampling import (_barycentric_grid, _vertex_table,

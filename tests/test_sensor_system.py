@@ -13,8 +13,8 @@ from pydrake.systems.framework import DiagramBuilder
 from tactile_drake.sensor.config import SensorConfig
 from tactile_drake.sensor.image_processing import process_image
 from tactile_drake.sensor.system import OpticalTactileSensor, add_sensor
-from tactile_drake.station import AddStation, MakeStation
-from tactile_drake.station_config import press_rig_config
+from tactile_drake.station.builder import AddStation, MakeStation
+from tactile_drake.station.config import press_rig_config
 
 N = 41
 

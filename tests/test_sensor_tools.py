@@ -1,10 +1,10 @@
 """Smoke tests of the benchmark helper and the example figure (no timing asserts)."""
 
 
-from tactile_drake.sensor.bench import scaled_optics, time_measure
+from benchmarking.sensor_bench import scaled_optics, time_measure
 from tactile_drake.sensor.camera import camera_geometry
 from tactile_drake.sensor.dome import dense_layout
-from tactile_drake.sensor.figures import save_example_image
+from sensor_image import save_example_image
 
 
 def test_time_measure_runs_for_dense_layouts():

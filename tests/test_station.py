@@ -3,13 +3,13 @@ import pytest
 from pydrake.multibody.parsing import AddDirectives, ModelDirective
 from pydrake.systems.analysis import Simulator
 
-from tactile_drake import arm_geometry as geo
-from tactile_drake.contact_summary import dome_contact_summary
+from tactile_drake.arm import geometry as geo
+from tactile_drake.station.contact_summary import dome_contact_summary
 from tactile_drake.errors import ScenarioError
-from tactile_drake.kinematics import joint_targets
-from tactile_drake.objects import OBJECTS
-from tactile_drake.station import MakeStation, hydroelastic_geometry_names
-from tactile_drake.station_config import StationConfig, press_rig_config
+from tactile_drake.arm.kinematics import joint_targets
+from tactile_drake.station.objects import OBJECTS
+from tactile_drake.station.builder import MakeStation, hydroelastic_geometry_names
+from tactile_drake.station.config import StationConfig, press_rig_config
 
 MOVING_RIG_BODIES = ("rig_carriage_z", "rig_dome")  # those that ride the z joint
 

@@ -122,7 +122,7 @@ variants:
 
 
 def test_the_command_line_runs_a_sweep_and_analyze_rebuilds_its_report(tmp_path, capsys):
-    from tactile_drake.cli import main
+    from tactile_drake.app.cli import main
     spec = spec_file(tmp_path, SPEC.replace("trials: 3", "trials: 1"))
     out = tmp_path / "cli"
     assert main(["sweep", str(spec), "--out", str(out), "--workers", "1", "--quiet",

@@ -4,13 +4,13 @@ on its (welded) object, and the transfer's object standing on the floor."""
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from tactile_drake.contact_summary import dome_contact_summary
+from tactile_drake.station.contact_summary import dome_contact_summary
 from tactile_drake.experiments import transfer
 from tactile_drake.experiments.scenario import load_scenario
-from tactile_drake.kinematics import joint_targets
-from tactile_drake.station import MakeStation
-from tactile_drake.station_config import press_rig_config
-from tactile_drake.truth_probe import contact_forces
+from tactile_drake.arm.kinematics import joint_targets
+from tactile_drake.station.builder import MakeStation
+from tactile_drake.station.config import press_rig_config
+from tactile_drake.station.truth_probe import contact_forces
 
 
 def _contact_results(diagram, station, duration, fix):

@@ -53,11 +53,11 @@ position_source; and, for keeping touch through the concave parts (issue 12):
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 
-from tactile_drake import arm_geometry as geo
+from tactile_drake.arm import geometry as geo
 from tactile_drake.analysis.signals import SENSORS, element_signal, sample_at
 from tactile_drake.control.exploration import ExplorationFlag, surface_gap
 from tactile_drake.control.exploration_arm import SLIDE_DIRECTION_AG
-from tactile_drake.model_package import make_parser
+from tactile_drake.station.model_package import make_parser
 
 SETTLE_DISTANCE = 0.001  # m slid before the window opens
 # An element's F_z above this is contact: F1 / 16, far below the regulated band, far

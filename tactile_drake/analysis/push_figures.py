@@ -8,8 +8,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from tactile_drake import arm_geometry as geo  # noqa: E402
-from tactile_drake import frames  # noqa: E402
+from tactile_drake.arm import geometry as geo  # noqa: E402
+from tactile_drake.arm import frames  # noqa: E402
 from tactile_drake.analysis.push_metrics import (LOADED_FORCE_N, compute,  # noqa: E402
                                                  element_displacements_under_push,
                                                  finger_pose)

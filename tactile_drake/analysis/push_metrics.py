@@ -29,8 +29,8 @@ tangential with the majority sense.
 
 import numpy as np
 
-from tactile_drake import arm_geometry as geo
-from tactile_drake import frames
+from tactile_drake.arm import geometry as geo
+from tactile_drake.arm import frames
 from tactile_drake.analysis.signals import (SENSORS, element_signal, finger_joint_angles,
                                             relative_slip_mm, sample_at)
 

@@ -18,12 +18,12 @@ from pathlib import Path
 
 import numpy as np
 
-from tactile_drake import arm_geometry as geo
+from tactile_drake.arm import geometry as geo
 from tactile_drake.analysis.signals import ELEMENT_COMPONENTS
 from tactile_drake.errors import RunDataError  # noqa: F401 (raised here, re-exported)
-from tactile_drake.run_directory import PARTIAL_SUFFIX, RUN_FILES
+from tactile_drake.experiments.run_directory import PARTIAL_SUFFIX, RUN_FILES
 from tactile_drake.experiments.scenario import load_scenario
-from tactile_drake.truth_probe import TRUTH_FIELDS, truth_view
+from tactile_drake.station.truth_probe import TRUTH_FIELDS, truth_view
 
 XYZ = ("x", "y", "z")
 # Signals whose per-sample vector has a fixed meaning, by their last two name parts.

@@ -5,9 +5,9 @@ thresholds the grasp analyses share. Analyses import this module, not one anothe
 
 import numpy as np
 
-from tactile_drake import arm_geometry as geo
+from tactile_drake.arm import geometry as geo
 from tactile_drake.control.arm_interface import FINGER_Q
-from tactile_drake.truth_probe import truth_view
+from tactile_drake.station.truth_probe import truth_view
 
 SENSORS = geo.SENSOR_NAMES
 LIFTED_MM = 20.0  # the object's rise that counts as lifted

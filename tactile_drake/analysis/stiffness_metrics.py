@@ -14,14 +14,14 @@ t_ref the first sample with the request set, t_latch the next one.
 
 import numpy as np
 
-from tactile_drake import arm_geometry as geo
+from tactile_drake.arm import geometry as geo
 from tactile_drake.analysis.signals import LIFTED_MM, SENSORS, first_time, sample_at, truth
 from tactile_drake.control.finger_controller import FingerMode
 from tactile_drake.control.handshake import FingerStatus
 from tactile_drake.control.stiffness import (STIFFNESS_CLASSES, UNCLASSIFIED,
                                              ClassifierInputs, ClassifierState,
                                              total_normal_force, update_classifier)
-from tactile_drake.objects import OBJECTS
+from tactile_drake.station.objects import OBJECTS
 
 TIME_TOLERANCE_S = 1e-6  # log times and classifier times are the same grid up to rounding
 

@@ -7,7 +7,7 @@ come from the plant's contact results, `measured_*` from the sensor's calibrated
 
 import numpy as np
 
-from tactile_drake import arm_geometry as geo
+from tactile_drake.arm import geometry as geo
 from tactile_drake.analysis.signals import (CLEAR_OF_FLOOR_MM, DROPPED_SLIP_MM, LIFTED_MM,
                                             SENSORS, element_signal, finger_joint_angles,
                                             first_time, relative_slip_mm, rising_edges,
@@ -16,7 +16,7 @@ from tactile_drake.control.arm_trajectory import ArmPhase
 from tactile_drake.control.finger_controller import FingerMode, select_slip_AG
 from tactile_drake.control.handshake import FingerStatus
 from tactile_drake.control.stiffness import STIFFNESS_CLASSES
-from tactile_drake.objects import OBJECTS
+from tactile_drake.station.objects import OBJECTS
 
 GRAVITY = 9.81
 

@@ -27,8 +27,8 @@ only 12 s, so its rate is scaled).
 
 import numpy as np
 
-from tactile_drake import arm_geometry as geo
-from tactile_drake import frames
+from tactile_drake.arm import geometry as geo
+from tactile_drake.arm import frames
 from tactile_drake.analysis.signals import (DROPPED_SLIP_MM, LIFTED_MM, SENSORS,
                                             element_signal, finger_joint_angles,
                                             first_time, offset_from_fingertips,
@@ -37,8 +37,8 @@ from tactile_drake.analysis.signals import (DROPPED_SLIP_MM, LIFTED_MM, SENSORS,
 from tactile_drake.control.arm_trajectory import ArmPhase
 from tactile_drake.control.finger_controller import FingerMode
 from tactile_drake.control.handshake import FingerStatus
-from tactile_drake.objects import OBJECTS
-from tactile_drake.pours import mass_schedule
+from tactile_drake.station.objects import OBJECTS
+from tactile_drake.experiments.pours import mass_schedule
 
 MAX_SLIP_WHILE_HELD_MM = 2.0  # what the issue holds the run to
 # After a pour the cup slides 0.1-0.4 mm/s while the grip re-pushes, for 1.5-2 s (the

@@ -11,9 +11,9 @@ controller reads them.
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from tactile_drake import arm_geometry as geo
-from tactile_drake.frames import R_y, R_z
-from tactile_drake.kinematics import R_AG_FG_GRASP, arm_ik, finger_ik, joint_targets
+from tactile_drake.arm import geometry as geo
+from tactile_drake.arm.frames import R_y, R_z
+from tactile_drake.arm.kinematics import R_AG_FG_GRASP, arm_ik, finger_ik, joint_targets
 
 NUM_JOINTS = len(geo.ALL_JOINTS)
 _ZERO_VELOCITIES = np.zeros(NUM_JOINTS)

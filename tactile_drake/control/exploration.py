@@ -29,7 +29,7 @@ import enum
 
 import numpy as np
 
-from tactile_drake import arm_geometry as geo
+from tactile_drake.arm import geometry as geo
 from tactile_drake.control.finger_controller import CLOSING_DIRECTION_FG
 from tactile_drake.control.periodic_step import PeriodicStep
 

@@ -59,8 +59,8 @@ import functools
 
 import numpy as np
 
-from tactile_drake import arm_geometry as geo
-from tactile_drake import frames
+from tactile_drake.arm import geometry as geo
+from tactile_drake.arm import frames
 from tactile_drake.control import finger_rules as rules
 from tactile_drake.control.handshake import ArmCommand, FingerStatus
 from tactile_drake.control.periodic_step import PeriodicStep

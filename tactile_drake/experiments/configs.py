@@ -10,7 +10,7 @@ Kept free of the station and the experiment builders so the scenario
 import dataclasses as dc
 import math
 
-from tactile_drake.objects import OBJECTS
+from tactile_drake.station.objects import OBJECTS
 
 PUSH_LOCATIONS = ("center", "edge")
 

@@ -26,7 +26,7 @@ from pydrake.multibody.parsing import AddModel, AddWeld, ModelDirective
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
-from tactile_drake import arm_geometry as geo
+from tactile_drake.arm import geometry as geo
 from tactile_drake.control.arm_interface import ArmInterface
 from tactile_drake.control.exploration import ExplorationController
 from tactile_drake.control.exploration_arm import SLIDE_DIRECTION_AG, ExplorationArm
@@ -34,13 +34,13 @@ from tactile_drake.errors import ScenarioError
 from tactile_drake.experiments.grasp_loop import (SENSORS, connect_arm_interface,
                                                   simulate_grasp)
 from tactile_drake.experiments.scenario import Scenario
-from tactile_drake.kinematics import joint_targets
+from tactile_drake.arm.kinematics import joint_targets
 from tactile_drake.sensor.system import add_sensor
-from tactile_drake.sinusoid_profile import sinusoid_obj
-from tactile_drake.model_package import MODELS_DIR
-from tactile_drake.station import AddStation
-from tactile_drake.station_config import SceneConfig
-from tactile_drake.truth_probe import TruthProbe
+from tactile_drake.experiments.sinusoid_profile import sinusoid_obj
+from tactile_drake.station.model_package import MODELS_DIR
+from tactile_drake.station.builder import AddStation
+from tactile_drake.station.config import SceneConfig
+from tactile_drake.station.truth_probe import TruthProbe
 
 OBJECT_MODEL_NAME = "sinusoid_object"
 OBJECT_SDF = MODELS_DIR / "objects" / "sinusoid_object.sdf"  # the material, the mesh aside

@@ -5,8 +5,8 @@ import dataclasses as dc
 
 from tactile_drake.control.exploration import ExplorationConfig, surface_gap
 from tactile_drake.control.exploration_arm import SLIDE_DIRECTION_AG, exploration_arm_path
-from tactile_drake.kinematics import arm_ik, finger_ik
-from tactile_drake.sinusoid_profile import SinusoidProfile
+from tactile_drake.arm.kinematics import arm_ik, finger_ik
+from tactile_drake.experiments.sinusoid_profile import SinusoidProfile
 
 
 @dc.dataclass

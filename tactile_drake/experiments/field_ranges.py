@@ -21,7 +21,7 @@ from pydrake.systems.analysis import GetIntegrationSchemes
 
 from tactile_drake.control import finger_rules
 from tactile_drake.errors import ScenarioError
-from tactile_drake.objects import OBJECTS
+from tactile_drake.station.objects import OBJECTS
 
 
 @dc.dataclass(frozen=True)

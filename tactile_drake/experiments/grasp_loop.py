@@ -12,16 +12,16 @@ import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
-from tactile_drake import arm_geometry as geo
+from tactile_drake.arm import geometry as geo
 from tactile_drake.control.arm_interface import ArmInterface
 from tactile_drake.control.arm_trajectory import ArmTrajectory
 from tactile_drake.control.finger_controller import FingerController
 from tactile_drake.control.stiffness import StiffnessClassifier
 from tactile_drake.experiments.runner import collect_signals, simulate_diagram
-from tactile_drake.kinematics import joint_targets
+from tactile_drake.arm.kinematics import joint_targets
 from tactile_drake.sensor.system import add_sensor
-from tactile_drake.station import AddStation
-from tactile_drake.truth_probe import TruthProbe
+from tactile_drake.station.builder import AddStation
+from tactile_drake.station.truth_probe import TruthProbe
 
 SENSORS = geo.SENSOR_NAMES
 CONTROL_LOG_PERIOD = 0.025

@@ -21,8 +21,8 @@ from pydrake.systems.primitives import LogVectorOutput
 from tactile_drake.errors import ScenarioError
 from tactile_drake.experiments.grasp_loop import CONTROL_LOG_PERIOD, run_grasp_diagram
 from tactile_drake.experiments.scenario import carry_scenario
-from tactile_drake.objects import OBJECTS
-from tactile_drake.station_config import SceneConfig
+from tactile_drake.station.objects import OBJECTS
+from tactile_drake.station.config import SceneConfig
 
 NAME = "push"
 PUSH_PERIOD = 0.01  # s, update of the applied force (the default plant step)

@@ -7,7 +7,7 @@ import time
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
 from tactile_drake.experiments.scenario import dump_scenario
-from tactile_drake.run_directory import staged_run_directory, write_metrics, write_signals
+from tactile_drake.experiments.run_directory import staged_run_directory, write_metrics, write_signals
 
 
 def simulate_diagram(diagram, scenario, context_setup=None, progress=True, chunk_s=1.0,

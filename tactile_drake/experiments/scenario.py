@@ -29,10 +29,10 @@ from tactile_drake.errors import ScenarioError
 from tactile_drake.experiments.field_ranges import fields_of, check_field_ranges
 from tactile_drake.experiments.configs import (PushConfig, StiffnessExperimentConfig,
                                                WeightChangeConfig)
-from tactile_drake.kinematics import UnreachableError, arm_ik
+from tactile_drake.arm.kinematics import UnreachableError, arm_ik
 from tactile_drake.sensor.config import SensorConfig
 from tactile_drake.typed_yaml import load_typed, one_line
-from tactile_drake.station_config import (ARM_SCENE, FingertipConfig, MeshcatConfig,
+from tactile_drake.station.config import (ARM_SCENE, FingertipConfig, MeshcatConfig,
                                           SceneConfig, StationConfig, default_plant_config,
                                           scene_directives)
 

@@ -10,14 +10,14 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
-from tactile_drake import arm_geometry as geo
-from tactile_drake.contact_summary import SUMMARY_SIZE, ContactSummary
+from tactile_drake.arm import geometry as geo
+from tactile_drake.station.contact_summary import SUMMARY_SIZE, ContactSummary
 from tactile_drake.experiments.runner import collect_signals, simulate_diagram
 from tactile_drake.experiments.scenario import Scenario
-from tactile_drake.kinematics import joint_targets
-from tactile_drake.objects import OBJECTS
+from tactile_drake.arm.kinematics import joint_targets
+from tactile_drake.station.objects import OBJECTS
 from tactile_drake.sensor.system import add_sensor
-from tactile_drake.station import AddStation
+from tactile_drake.station.builder import AddStation
 
 
 def default_scenario():

@@ -14,9 +14,9 @@ be running then.
 from tactile_drake.errors import ScenarioError
 from tactile_drake.experiments.grasp_loop import run_grasp_diagram
 from tactile_drake.experiments.scenario import carry_scenario
-from tactile_drake.objects import OBJECTS
-from tactile_drake.pours import mass_schedule
-from tactile_drake.station_config import SceneConfig, default_plant_config
+from tactile_drake.station.objects import OBJECTS
+from tactile_drake.experiments.pours import mass_schedule
+from tactile_drake.station.config import SceneConfig, default_plant_config
 
 NAME = "weight-change"
 

@@ -4,7 +4,7 @@ immutable DomeLayout / OpticsParams / Calibration the pipeline uses."""
 
 import dataclasses as dc
 
-from tactile_drake import arm_geometry as geo
+from tactile_drake.arm import geometry as geo
 from tactile_drake.sensor.calibration import DEFAULT_PATH, Calibration
 from tactile_drake.sensor.camera import OpticsParams
 from tactile_drake.sensor.dome import DomeLayout

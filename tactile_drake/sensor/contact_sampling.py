@@ -17,7 +17,7 @@ import functools
 
 import numpy as np
 
-from tactile_drake.contact_summary import dome_contacts
+from tactile_drake.sensor.contact_filter import dome_contacts
 from tactile_drake.sensor.kernels import contact_samples
 
 

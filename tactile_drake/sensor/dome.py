@@ -16,7 +16,7 @@ import dataclasses
 
 import numpy as np
 
-from tactile_drake.frames import directions_S
+from tactile_drake.arm.frames import directions_S
 
 
 def rotation_S_E(theta, phi):

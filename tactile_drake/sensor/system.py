@@ -33,7 +33,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import LeafSystem
 
-from tactile_drake.contact_summary import dome_contacts
+from tactile_drake.sensor.contact_filter import dome_contacts
 from tactile_drake.sensor.contact_sampling import sample_contacts
 from tactile_drake.sensor.element_loads import element_loads
 from tactile_drake.sensor.measurement import Measurement

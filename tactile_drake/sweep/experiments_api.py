@@ -3,7 +3,7 @@ loading with a trial's overrides, and `run_experiment` writing nothing (or, with
 --keep-signals, the trial's own run directory)."""
 
 from tactile_drake.experiments.scenario import load_scenario
-from tactile_drake.registry import get_experiment, run_experiment
+from tactile_drake.runs.registry import get_experiment, run_experiment
 
 
 def default_scenario(name):

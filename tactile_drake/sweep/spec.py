@@ -138,7 +138,7 @@ class SweepSpec:
         at least one (`default: []` runs the scenario as it is).
     plugins: Python files (relative to the spec's folder) imported by every process
         before it runs a trial, to register experiments of one's own
-        (`tactile_drake.registry.register`).
+        (`tactile_drake.runs.registry.register`).
     """
     experiment: str = "transfer"
     scenario_file: str = ""

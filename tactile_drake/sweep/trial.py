@@ -43,7 +43,7 @@ def non_finite_metrics(metrics):
 def outcome(experiment, metrics, scenario):
     """(success, cause) of a finished trial."""
     if experiment == "transfer":
-        from tactile_drake.objects import OBJECTS
+        from tactile_drake.station.objects import OBJECTS
         # A fixed grip classifies nothing, so it cannot misclassify.
         classifies = scenario.finger_controller.grip == "classified"
         expected = OBJECTS[scenario.scene.object].stiffness if classifies else ""

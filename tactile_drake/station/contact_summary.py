@@ -7,24 +7,11 @@ from pydrake.systems.framework import LeafSystem
 from pydrake.multibody.plant import ContactResults
 from pydrake.common.value import Value
 
+from tactile_drake.sensor.contact_filter import dome_contacts
+
 # Per dome: f_W (3, force ON the dome, N), number of hydroelastic faces, number of point
 # contacts (a fallback that the sensor cannot read).
 SUMMARY_SIZE = 5
-
-
-def dome_contacts(contact_results, dome_geometry_id):
-    """[(info, surface, sign)]: the hydroelastic contacts of the dome, sign +1 when the
-    dome is the surface's M (F_Ac_W is on the body of M; the face normal points into
-    M), -1 when it is N. Empty when nothing touches the dome."""
-    contacts = []
-    for i in range(contact_results.num_hydroelastic_contacts()):
-        info = contact_results.hydroelastic_contact_info(i)
-        surface = info.contact_surface()
-        if dome_geometry_id == surface.id_M():
-            contacts.append((info, surface, 1.0))
-        elif dome_geometry_id == surface.id_N():
-            contacts.append((info, surface, -1.0))
-    return contacts
 
 
 def dome_contact_summary(contact_results, dome_geometry_id):

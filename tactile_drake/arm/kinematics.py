@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from tactile_drake import arm_geometry as geo
+from tactile_drake.arm import geometry as geo
 
 # Desired hand orientation for grasping from the side: fingers point down (z_FG = x_AG),
 # they close along the arm's forward axis (x_FG = y_AG), so y_FG = z_AG.

@@ -10,10 +10,10 @@ import time
 from pydrake.systems.framework import LeafSystem
 
 
-SYSTEM_MODULES = ("contact_summary", "control.arm_interface", "control.arm_trajectory",
+SYSTEM_MODULES = ("station.contact_summary", "control.arm_interface", "control.arm_trajectory",
                   "control.exploration", "control.exploration_arm",
                   "control.finger_controller", "control.periodic_step", "control.stiffness",
-                  "sensor.system", "truth_probe")
+                  "sensor.system", "station.truth_probe")
 
 
 def _our_leaf_systems():

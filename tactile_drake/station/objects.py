@@ -15,7 +15,7 @@ import numpy as np
 from pydrake.geometry import Box, Cylinder, Mesh, SceneGraph
 from pydrake.multibody.plant import MultibodyPlant
 
-from tactile_drake.model_package import MODELS_DIR, make_parser
+from tactile_drake.station.model_package import MODELS_DIR, make_parser
 
 # name -> (welded to the world instead of resting free, the class the papers give it).
 _ROLES = {

@@ -10,7 +10,7 @@ from pydrake.multibody.parsing import AddDirectives, ModelDirective
 from pydrake.multibody.plant import MultibodyPlantConfig
 
 from tactile_drake.errors import require, require_positive
-from tactile_drake.objects import OBJECTS
+from tactile_drake.station.objects import OBJECTS
 
 ARM_SCENE = "package://tactile_drake/scenes/arm_on_floor.dmd.yaml"
 PRESS_RIG_SCENE = "package://tactile_drake/scenes/press_rig.dmd.yaml"

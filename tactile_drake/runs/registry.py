@@ -25,7 +25,7 @@ from tactile_drake.experiments import (exploration, push, squeeze_demo, stiffnes
                                        weight_change)
 from tactile_drake.experiments.runner import timing_metrics, write_run
 from tactile_drake.experiments.scenario import Scenario, validate
-from tactile_drake.run_directory import (check_file_target, check_target, write_file,
+from tactile_drake.experiments.run_directory import (check_file_target, check_target, write_file,
                                          write_metrics)
 
 TIMING_KEYS = ("sim_time_s", "wall_time_s", "real_time_factor")

@@ -11,8 +11,8 @@ from pathlib import Path
 
 from tactile_drake.analysis.run_data import load_run
 from tactile_drake.experiments.scenario import load_scenario
-from tactile_drake.registry import check_run, get_experiment, run_experiment
-from tactile_drake.run_directory import check_file_target, write_file
+from tactile_drake.runs.registry import check_run, get_experiment, run_experiment
+from tactile_drake.experiments.run_directory import check_file_target, write_file
 
 
 @dc.dataclass(frozen=True)

@@ -5,7 +5,7 @@ import math
 
 from pydrake.multibody.tree import ModelInstanceIndex
 
-from tactile_drake.station import MakeStation, hydroelastic_geometry_names
+from tactile_drake.station.builder import MakeStation, hydroelastic_geometry_names
 
 
 def _joint_line(joint):

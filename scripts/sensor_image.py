@@ -6,7 +6,7 @@ import pathlib
 
 import numpy as np
 
-from tactile_drake import frames
+from tactile_drake.arm import frames
 from tactile_drake.sensor.camera import OpticsParams
 from tactile_drake.sensor.dome import DomeLayout
 from tactile_drake.sensor.element_loads import element_loads

@@ -21,9 +21,9 @@ from pathlib import Path
 
 from tactile_drake.errors import RunDirectoryError, ScenarioError
 from tactile_drake.experiments.scenario import load_scenario
-from tactile_drake.kinematics import UnreachableError
-from tactile_drake.registry import EXPERIMENTS, get_experiment, reanalyze, run_experiment
-from tactile_drake.run_directory import check_file_target
+from tactile_drake.arm.kinematics import UnreachableError
+from tactile_drake.runs.registry import EXPERIMENTS, get_experiment, reanalyze, run_experiment
+from tactile_drake.experiments.run_directory import check_file_target
 
 TRACEBACK_VARIABLE = "TACTILE_DRAKE_TRACEBACK"
 
@@ -141,13 +141,13 @@ def _positive_int(text):
 
 
 def cmd_reproduce(args):
-    from tactile_drake.reproduce import reproduce
+    from tactile_drake.app.reproduce import reproduce
     reproduce(args.out, args.overwrite, progress=not args.quiet, workers=args.workers)
     return 0
 
 
 def cmd_models(args):
-    from tactile_drake.models_report import describe_models
+    from tactile_drake.station.models_report import describe_models
     print(describe_models(load_scenario(args.scenario, args.overrides).station_config()))
     return 0
 

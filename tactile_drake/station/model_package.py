@@ -6,7 +6,7 @@ from pathlib import Path
 
 from pydrake.multibody.parsing import Parser
 
-MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
+MODELS_DIR = Path(__file__).resolve().parent.parent.parent / "models"
 PACKAGE_XML = MODELS_DIR / "package.xml"
 
 

@@ -21,11 +21,11 @@ from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction
 from pydrake.multibody.tree import WeldJoint
 from pydrake.systems.framework import DiagramBuilder
 
-from tactile_drake import arm_geometry as geo
-from tactile_drake.model_package import make_parser
-from tactile_drake.objects import OBJECTS
+from tactile_drake.arm import geometry as geo
+from tactile_drake.station.model_package import make_parser
+from tactile_drake.station.objects import OBJECTS
 from tactile_drake.errors import ScenarioError
-from tactile_drake.station_config import StationConfig
+from tactile_drake.station.config import StationConfig
 
 DOME_GEOMETRY_NAME = "dome"
 
