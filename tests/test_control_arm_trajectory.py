@@ -87,7 +87,7 @@ def test_stops_descending_on_stand_by_arm_and_returns_after_release_ended():
     assert phase == ArmPhase.MOVE5 and PHASE_COMMAND[phase] == ArmCommand.START_RELEASE
     stopped_at = p.copy()
     for _ in range(50):
-        phase, p = arm_step(phase, p, FingerStatus.STAND_BY_ARM, CONFIG)
+        phase, p = arm_step(phase, p, FingerStatus.LOOSENING, CONFIG)
         assert phase == ArmPhase.WAIT_RELEASE
         np.testing.assert_array_equal(p, stopped_at)
     phase, p = arm_step(phase, p, FingerStatus.RELEASE_ENDED, CONFIG)

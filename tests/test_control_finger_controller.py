@@ -11,7 +11,7 @@ from tactile_drake.arm import geometry as geo
 from tactile_drake.arm import frames
 from tactile_drake.control.finger_controller import (
     FingerController, FingerControllerConfig, FingerControllerInputs,
-    FingerControllerState, FingerMode, select_slip_AG, step)
+    FingerControllerState, FingerMode, HANDLERS, MODE_STATUS, select_slip_AG, step)
 from tactile_drake.control.handshake import ArmCommand, FingerStatus
 from tactile_drake.control.stiffness import STIFFNESS_CLASSES, UNCLASSIFIED
 
@@ -302,7 +302,7 @@ def test_minus_x_AG_slip_during_release_loosens(finger):
     state = _state(FingerMode.RELEASE_WATCH)
     state = _step(state, displacements=_slip(-SLIP, finger), sample=1.0,
                   arm_command=ArmCommand.START_RELEASE)
-    assert state.mode == FingerMode.LOOSEN and state.status == FingerStatus.STAND_BY_ARM
+    assert state.mode == FingerMode.LOOSEN and state.status == FingerStatus.LOOSENING
     np.testing.assert_allclose(state.slip_AG[finger - 1], [-SLIP, 0, 0], atol=1e-15)
     np.testing.assert_allclose(state.fingertip_x_FG, [0.02 + 0.002 * DT, -0.02 - 0.002 * DT],
                                atol=1e-15)
@@ -411,7 +411,7 @@ def test_system_one_update_releases_on_minus_x_AG_slip():
     system.GetInputPort("sensor_sample").FixValue(context, [1.0])
     simulator.AdvanceTo(1.5 * DT)  # applies the update at t = DT
     assert mode_port.Eval(context)[0] == FingerMode.LOOSEN
-    assert system.GetOutputPort("status").Eval(context)[0] == FingerStatus.STAND_BY_ARM
+    assert system.GetOutputPort("status").Eval(context)[0] == FingerStatus.LOOSENING
     np.testing.assert_allclose(system.GetOutputPort("slip_AG").Eval(context)[3:],
                                [-SLIP, 0, 0], atol=1e-15)
     np.testing.assert_allclose(system.GetOutputPort("fingertip_targets").Eval(context),
@@ -633,13 +633,13 @@ def test_carry_contact_blocks_holding_and_tells_the_arm():
     state = _state(FingerMode.HOLD, last_sample=0.0, x_AG_at_grasp=0.25)
     out = step(state, _inputs(displacements=_both_slip(-SLIP), sample=1.0), STOP,
                THETA, PHI)
-    assert out.mode == FingerMode.BLOCKED
+    assert out.mode == FingerMode.CARRY_CONTACT
     assert out.status == FingerStatus.CARRY_CONTACT
     np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
     # Final: the descent's command and slip do not release it.
     out = step(out, _inputs(displacements=_both_slip(-SLIP), sample=2.0,
                             arm_command=ArmCommand.START_RELEASE), STOP, THETA, PHI)
-    assert out.mode == FingerMode.BLOCKED
+    assert out.mode == FingerMode.CARRY_CONTACT
     np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
 
 
@@ -649,7 +649,7 @@ def test_carry_contact_blocks_holding_and_tells_the_arm():
     (STOP, ArmCommand.NONE, True, 0.25),         # the fingers' own push: not contact
     (STOP, ArmCommand.NONE, "before", 0.25),     # the patch relaxing from that push
     (STOP, ArmCommand.NONE, False, 0.235)])      # risen 15 mm: leaving its floor
-def test_carry_contact_needs_the_rule_a_carry_and_a_settled_sample(config, command, moved,
+def test_carry_contact_needs_the_rule_a_carry_and_a_relaxed_sample(config, command, moved,
                                                                    x_AG_at_grasp):
     state = _state(FingerMode.HOLD, last_sample=0.0, moved=moved is True,
                    moved_before=moved == "before", x_AG_at_grasp=x_AG_at_grasp)
@@ -659,7 +659,7 @@ def test_carry_contact_needs_the_rule_a_carry_and_a_settled_sample(config, comma
 
 
 @pytest.mark.parametrize("config, x_AG, x_AG_at_grasp, repushes", [
-    (STOP, -SLIP, 0.25, False),   # carried clear: not falling, the next sample stays calm
+    (STOP, -SLIP, 0.25, False),   # carried clear: not falling, the next sample stays relaxed
     (STOP, +SLIP, 0.25, True),    # sliding out of the grip: re-push
     (STOP, -SLIP, 0.235, True),   # risen 15 mm: still leaving its floor
     (CONFIG, -SLIP, 0.25, True)])  # the papers' hold: any slip re-pushes
@@ -779,7 +779,7 @@ def test_a_set_down_opens_as_soon_as_the_floor_takes_the_object():
     dict(state=dict(regrasps=CONFIG.max_regrasps)),   # no re-grasps left
     dict(state=dict(moved=True)),                     # a sample the fingers moved in
     dict(command=ArmCommand.START_GRASP)])            # not lifting
-def test_the_pivot_needs_its_rule_a_lift_an_offset_and_calm_samples(change):
+def test_the_pivot_needs_its_rule_a_lift_an_offset_and_still_samples(change):
     config = change.get("config", CONFIG)
     state = _state(FingerMode.HOLD, last_sample=0.0,
                    **{**LIFTING, **change.get("state", {})})
@@ -802,3 +802,7 @@ def test_the_default_watch_lets_the_carrys_stop_ring_out_before_it_releases():
     state = step(state, _inputs(displacements=_slip(-SLIP), sample=5.0,
                                 arm_command=ArmCommand.START_RELEASE), config, THETA, PHI)
     assert state.mode == FingerMode.LOOSEN
+
+
+def test_every_mode_has_one_handler_and_one_status():
+    assert set(HANDLERS) == set(FingerMode) == set(MODE_STATUS)

@@ -79,7 +79,7 @@ def test_a_finger_predicted_past_F2_opens():
     np.testing.assert_array_equal(rules.passes_limit([1.81, 1.8], 1.8), [True, False])
 
 
-@pytest.mark.parametrize("x_AG, settled, carrying, rise, fires", [
+@pytest.mark.parametrize("x_AG, relaxed, carrying, rise, fires", [
     ((-5, -6), True, True, 0.02, True),    # met something while carried
     ((-5, -6), False, True, 0.02, False),  # the fingers' own push, not slip
     ((-5, -6), True, False, 0.02, False),  # descending: the release rule's business
@@ -87,11 +87,11 @@ def test_a_finger_predicted_past_F2_opens():
     ((-5, +5), True, True, 0.02, False),   # a twist in the pinch, not a push from below
     ((+5, +5), True, True, 0.02, False),   # sliding out of the grip: the hold re-pushes
     ((-3, -3), True, True, 0.02, False)])  # below dr_L
-def test_carry_contact_is_settled_minus_x_AG_slip_on_both_fingers_while_carrying(
-        x_AG, settled, carrying, rise, fires):
+def test_carry_contact_is_relaxed_minus_x_AG_slip_on_both_fingers_while_carrying(
+        x_AG, relaxed, carrying, rise, fires):
     slip_AG = np.zeros((2, 3))
     slip_AG[:, 0] = np.array(x_AG) * 1e-6
-    assert rules.carry_contact(slip_AG, DR, settled, carrying, rise, 0.01) is fires
+    assert rules.carry_contact(slip_AG, DR, relaxed, carrying, rise, 0.01) is fires
 
 
 @pytest.mark.parametrize("x_AG, carrying, rise, watching", [
@@ -129,21 +129,21 @@ def test_centre_of_mass_offset_is_the_moment_about_y_AG_over_the_weight():
     (0.008, 0.002, False),         # both beyond the threshold
     (0.008, float("nan"), False),  # the sample before was not read
     (float("nan"), 0.008, False)])
-def test_pivoting_needs_two_calm_readings_beyond_the_offset_with_one_sign(offset, before,
+def test_pivoting_needs_two_still_readings_beyond_the_offset_with_one_sign(offset, before,
                                                                          turns):
     assert rules.pivoting(offset, before, 0.003) is turns
 
 
-@pytest.mark.parametrize("slip_x, settled, rise, felt", [
+@pytest.mark.parametrize("slip_x, still, rise, felt", [
     (-0.005e-3, True, 0.0, True),    # the floor pushes it up through the grip
     (-0.005e-3, False, 0.0, False),  # the fingers' own motion, not the floor
     (+0.005e-3, True, 0.0, False),   # sliding out is not the floor
     (0.0, False, 0.08, True),        # pressed into the fingers, fingers still
     (0.0, True, 0.03, False)])
-def test_floor_felt_by_slip_toward_minus_x_AG_or_a_force_rise(slip_x, settled, rise, felt):
+def test_floor_felt_by_slip_toward_minus_x_AG_or_a_force_rise(slip_x, still, rise, felt):
     slip = np.array([[slip_x, 0.0, 0.0], [0.0, 0.0, 0.0]])
     forces = np.array([1.2 + rise, 1.2])
-    assert rules.floor_felt(slip, DR, settled, forces, np.array([1.2, 1.2]), 0.05) is felt
+    assert rules.floor_felt(slip, DR, still, forces, np.array([1.2, 1.2]), 0.05) is felt
 
 
 @pytest.mark.parametrize("rule, ratio, expected", [

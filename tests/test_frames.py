@@ -22,14 +22,14 @@ def test_eq3_expanded_matrix_equals_rotation_product():
     theta = rng.uniform(0, np.pi / 2, 41)
     phi = rng.uniform(-np.pi, np.pi, 41)
     dxy_E = rng.normal(size=(41, 2))
-    d_S = frames.element_displacements_to_S(dxy_E, theta, phi)
+    d_S = frames.element_vectors_to_S(dxy_E, theta, phi)
     for i in range(41):
         expected = frames.R_z(phi[i]) @ frames.R_y(theta[i]) @ [*dxy_E[i], 0.0]
         np.testing.assert_allclose(d_S[i], expected, atol=1e-12)
 
 
 def test_eq3_pole_element_is_the_sensor_frame():
-    d_S = frames.element_displacements_to_S([[1.0, 2.0]], [0.0], [0.0])
+    d_S = frames.element_vectors_to_S([[1.0, 2.0]], [0.0], [0.0])
     np.testing.assert_allclose(d_S, [[1.0, 2.0, 0.0]], atol=1e-15)
 
 
@@ -37,7 +37,7 @@ def test_eq3_displacement_is_tangent_to_the_dome():
     rng = np.random.default_rng(1)
     theta = rng.uniform(0, np.pi / 2, 20)
     phi = rng.uniform(-np.pi, np.pi, 20)
-    d_S = frames.element_displacements_to_S(rng.normal(size=(20, 2)), theta, phi)
+    d_S = frames.element_vectors_to_S(rng.normal(size=(20, 2)), theta, phi)
     normal_S = np.stack([np.sin(theta) * np.cos(phi), np.sin(theta) * np.sin(phi),
                          np.cos(theta)], axis=1)
     np.testing.assert_allclose(np.sum(d_S * normal_S, axis=1), 0.0, atol=1e-12)
@@ -69,7 +69,7 @@ def test_to_AG_applies_eq10():
     q, mount = rng.uniform(-1, 1, 3), geo.FINGER_MOUNT_ANGLES[2]
     R_AG_FG = frames.R_z(0.3) @ frames.R_y(1.2)
     d_AG = frames.element_displacements_to_AG(dxy_E, theta, phi, q, mount, R_AG_FG)
-    d_FG = frames.element_displacements_to_S(dxy_E, theta, phi) @ frames.R_FG_S(
+    d_FG = frames.element_vectors_to_S(dxy_E, theta, phi) @ frames.R_FG_S(
         *mount, *q).T
     np.testing.assert_allclose(d_AG, d_FG @ R_AG_FG.T, atol=1e-12)
     np.testing.assert_allclose(np.linalg.norm(d_AG, axis=1), np.linalg.norm(dxy_E, axis=1),

@@ -20,7 +20,7 @@ LONGEST_ARROW_MM = 5.0  # on the plot
 def _dome(ax, signals, scenario, finger):
     layout = scenario.sensor.make_layout()
     delta_E, F_z = element_displacements_under_push(signals, scenario, finger)
-    delta_S = frames.element_displacements_to_S(delta_E, layout.theta, layout.phi)
+    delta_S = frames.element_vectors_to_S(delta_E, layout.theta, layout.phi)
     loaded = F_z >= LOADED_FORCE_N
     p = layout.p_SE * 1e3
     ax.scatter(p[:, 0], p[:, 1], s=8, color="lightgrey")

@@ -69,7 +69,7 @@ def compute(signals, scenario):
     grasp_ended = first_time(tc, (status == FingerStatus.GRASPING_ENDED)
                              & (tc > last_grasp_start))
     release = first_time(tc, mode == FingerMode.LOOSEN)
-    carry_contact = first_time(tc, mode == FingerMode.BLOCKED)
+    carry_contact = first_time(tc, mode == FingerMode.CARRY_CONTACT)
     descend = first_time(tc, phase == ArmPhase.MOVE5)
     emergency = first_time(tc, mode == FingerMode.EMERGENCY_STOP)
 

@@ -44,8 +44,9 @@ def R_z(angle):
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def element_displacements_to_S(dxy_E, theta, phi):
-    """Eq. (3): element displacements (N x 2, along x_E, y_E) -> d_S (N x 3).
+def element_vectors_to_S(dxy_E, theta, phi):
+    """Eq. (3): vectors in the elements' tangent planes (N x 2, along x_E, y_E: centroid
+    displacements, or measured shear forces) -> in S (N x 3).
 
     Uses the expanded matrix of eq. (3), element i at polar angle theta[i] and azimuth
     phi[i] (rad); equal to R_z(phi_i) R_y(theta_i) [dx_i, dy_i, 0].
@@ -126,5 +127,5 @@ def element_displacements_to_AG(dxy_E, theta, phi, finger_joint_angles, mount, R
     Returns:
         (N, 3) displacements expressed in AG, same length unit as dxy_E.
     """
-    d_S = element_displacements_to_S(dxy_E, theta, phi)
+    d_S = element_vectors_to_S(dxy_E, theta, phi)
     return d_S @ R_AG_S(R_AG_FG, mount, finger_joint_angles).T

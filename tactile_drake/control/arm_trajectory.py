@@ -9,7 +9,7 @@ Phases (ArmPhase) and their motion, speed and command to the fingers:
     MOVE3         grasping point -> A   slow   NONE (lift)
     MOVE4         A -> B                fast   NONE
     MOVE5         B -> C                slow   START_RELEASE (descend to the ground)
-    WAIT_RELEASE  hold (at C, or where STAND_BY_ARM came)   START_RELEASE
+    WAIT_RELEASE  hold (at C, or where LOOSENING came)   START_RELEASE
     MOVE6         -> B                  slow   RETURN, after RELEASE_ENDED
     DONE          hold at B                    RETURN
     HALTED        hold where the finger EMERGENCY_STOP or CARRY_CONTACT came   NONE
@@ -153,7 +153,7 @@ def arm_step(phase, p_AG_FG, finger_status, config, grasp_offset_AG=(0.0, 0.0, 0
     grasp_offset_AG (3,) m: the finger controller's move of the grasping point.
 
     The status is acted on before moving, so the arm stops on the tick it reads
-    STAND_BY_ARM and starts MOVE3 / MOVE6 / SET_DOWN / SHIFT on the tick it reads
+    LOOSENING and starts MOVE3 / MOVE6 / SET_DOWN / SHIFT on the tick it reads
     GRASPING_ENDED / RELEASE_ENDED / PIVOTING / REGRASP_OPENED.
     """
     if finger_status in (FingerStatus.EMERGENCY_STOP, FingerStatus.CARRY_CONTACT):
@@ -167,7 +167,7 @@ def arm_step(phase, p_AG_FG, finger_status, config, grasp_offset_AG=(0.0, 0.0, 0
     elif phase in (ArmPhase.MOVE5, ArmPhase.WAIT_RELEASE):
         if finger_status == FingerStatus.RELEASE_ENDED:
             phase = ArmPhase.MOVE6
-        elif finger_status == FingerStatus.STAND_BY_ARM:
+        elif finger_status == FingerStatus.LOOSENING:
             phase = ArmPhase.WAIT_RELEASE
     if phase not in NEXT_PHASE:
         return phase, p_AG_FG

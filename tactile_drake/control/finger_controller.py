@@ -16,15 +16,15 @@ Modes (FingerMode) and the transitions `step` makes:
     HOLD          --arm START_RELEASE-->                                RELEASE_WATCH
     RELEASE_WATCH --the release rule fires (from the release_settle_samples-th new
                   sample of the watch on)-->                            LOOSEN
-                  (slip_direction: selected slip toward -x_AG, on a new settled sample;
+                  (slip_direction: selected slip toward -x_AG, on a new still sample;
                   force_drop: the grip's load fell, on a new sample; known_height: the
                   commanded hand position reached the believed table top, any tick)
     RELEASE_WATCH --+x_AG slip (new sample)--> re-push one step, stays  RELEASE_WATCH
     LOOSEN        --opened by loosen_distance (on that tick)-->          RELEASE_ENDED
     RELEASE_ENDED --arm RETURN-->                                       STANDBY
-    HOLD          --carry contact: arm NONE (lifting, to B), -x_AG slip on a settled
-                  sample (carry_contact stop)-->                        BLOCKED
-    HOLD          --pivot: the offset of the centre of mass read on two settled samples
+    HOLD          --carry contact: arm NONE (lifting, to B), -x_AG slip on a relaxed
+                  sample (carry_contact stop)-->                        CARRY_CONTACT
+    HOLD          --pivot: the offset of the centre of mass read on two still samples
                   while lifting (pivot regrasp; finger_rules.py)-->       PIVOT_HOLD
     PIVOT_HOLD    --arm REGRASP (set down at the grasp point), or the floor felt
                   first (new sample; finger_rules.floor_felt)-->        REGRASP_OPEN
@@ -32,11 +32,19 @@ Modes (FingerMode) and the transitions `step` makes:
                   (the grasp offset output moves by the offset read, toward it)
     REGRASP_OPENED --arm START_GRASP (moved by the offset)-->           GRASP
     GRASP, CLASSIFY, REPUSH --closing with any F_k >= F2-->             EMERGENCY_STOP
-EMERGENCY_STOP is final: the targets freeze and the arm is told to hold; so is BLOCKED,
-holding the object where the carry met something (the arm is told CARRY_CONTACT). In HOLD and
-RELEASE_WATCH, F2 caps the re-push instead: a step is dropped once any F_k >= F2.
-With force_limit predicted, F2 bounds the predicted force instead (finger_rules.py): the
-closing slows below it and a finger predicted past it opens, so it is never reached.
+EMERGENCY_STOP is final: the targets freeze and the arm is told to hold; so is
+CARRY_CONTACT, holding the object where the carry met something (the arm is told so and
+holds too). In HOLD and RELEASE_WATCH, F2 caps the re-push instead: a step is dropped once
+any F_k >= F2. With force_limit predicted, F2 bounds the predicted force instead
+(finger_rules.py): the closing slows below it and a finger predicted past it opens, so it
+is never reached.
+
+The step reads top to bottom: `Readings` derives what the rules read (each at its first
+use), the current mode's handler (HANDLERS) returns the next mode, each finger's closing
+distance this tick and the state fields it changes, and F2 filters that closing last,
+in every mode (_force_limit). A sample is *still* when the fingers did not move during
+it (its displacements are then the object's, not the fingers' push) and *relaxed* when
+they did not move during the one before either (the contact patch has relaxed).
 
 Motion: each finger's fingertip (dome centre) target moves along x_FG; finger 1 closes
 toward -x_FG, finger 2 toward +x_FG (seed 000 Table 2). GRASP and CLASSIFY close at v0
@@ -47,10 +55,9 @@ Signals (per finger k, sampled by the sensor every 100 ms, read every 25 ms):
     F_k      total measured normal force, sum of the elements' F_z (N)
     |d_i|    element i's centroid displacement per sample, hypot(dx_i, dy_i) (m)
 Events driven by displacements (contact by displacement, slip) fire once per new sensor
-sample; force thresholds are checked on every tick. F2 acts on the measured force, so
-the true force can pass F2 by what the closing since the last sample adds (object
-stiffness x distance closed per 100 ms sample; e.g. 0.25 N at 1 N/mm for a hard object
-re-pushed at 2.5 mm/s, or for one 0.2 mm hold re-push step) before the fingers stop.
+sample; force thresholds are checked on every tick. Measured, F2 acts on a reading up
+to a sample old, so the true force can pass F2 by what the closing since the last sample
+adds (the object's stiffness x the distance closed per sample) before the fingers stop.
 """
 
 import dataclasses as dc
@@ -79,7 +86,7 @@ class FingerMode(enum.IntEnum):
     LOOSEN = 6
     RELEASE_ENDED = 7
     EMERGENCY_STOP = 8
-    BLOCKED = 9  # holding where the object met something during the carry, arm stopped
+    CARRY_CONTACT = 9  # holding where the object met something during the carry, arm stopped
     PIVOT_HOLD = 10  # holding an object that turns in the pinch while the arm sets it down
     REGRASP_OPEN = 11  # opening to grasp the set-down object again nearer its centre
     REGRASP_OPENED = 12  # open beside it, waiting for the arm to move and start the grasp
@@ -92,17 +99,17 @@ MODE_STATUS = {
     FingerMode.REPUSH: FingerStatus.GRASPING,
     FingerMode.HOLD: FingerStatus.GRASPING_ENDED,
     FingerMode.RELEASE_WATCH: FingerStatus.RELEASING,
-    FingerMode.LOOSEN: FingerStatus.STAND_BY_ARM,
+    FingerMode.LOOSEN: FingerStatus.LOOSENING,
     FingerMode.RELEASE_ENDED: FingerStatus.RELEASE_ENDED,
     FingerMode.EMERGENCY_STOP: FingerStatus.EMERGENCY_STOP,
-    FingerMode.BLOCKED: FingerStatus.CARRY_CONTACT,
+    FingerMode.CARRY_CONTACT: FingerStatus.CARRY_CONTACT,
     FingerMode.PIVOT_HOLD: FingerStatus.PIVOTING,
     FingerMode.REGRASP_OPEN: FingerStatus.PIVOTING,
     FingerMode.REGRASP_OPENED: FingerStatus.REGRASP_OPENED,
 }
 # Modes in which the fingers hold or close on the object: a predicted force limit acts.
 GRIPPING_MODES = (FingerMode.GRASP, FingerMode.CLASSIFY, FingerMode.REPUSH,
-                  FingerMode.HOLD, FingerMode.RELEASE_WATCH, FingerMode.BLOCKED,
+                  FingerMode.HOLD, FingerMode.RELEASE_WATCH, FingerMode.CARRY_CONTACT,
                   FingerMode.PIVOT_HOLD)
 
 
@@ -116,9 +123,8 @@ class FingerControllerConfig:
         firm_target_force   medium/hard objects' re-push target (<= F2)
                             (REPUSH compares the target with F_k extrapolated one
                             sample ahead, F_k + (F_k - F_k of the sample before): the
-                            reading is up to a sample old, and on a hard object the
-                            force climbs ~0.4 N per sample at v_p x 1.25; a grip that
-                            settles below the target is topped up in HOLD)
+                            reading is up to a sample old; a grip that settles below
+                            the target is topped up in HOLD)
         max_force           F2: closing with any F_k >= F2 is an emergency stop while
                             grasping, and ends a hold re-push step
         grip_margin         k: while holding, a finger also re-pushes when F_k < k x T_k,
@@ -126,11 +132,10 @@ class FingerControllerConfig:
                             grip carries): steady sliding moves no centroid, so slip
                             alone misses a load that outgrows the grip (0 off). The grip
                             then holds a sudden load k mu times the carried one before
-                            it re-pushes (mu = 0.75 on paper: 1.9x, the 60 -> 90 ml
-                            pour of seed 001 is 1.5x)
+                            it re-pushes (mu the friction coefficient)
         hold_max_force      a hold re-push step starts only while every F_k is below it:
-                            F2 minus what one step can add on a hard object (a step of
-                            0.2 mm at ~1.5 N/mm), since F is read only every 100 ms
+                            F2 minus what one step can add on a hard object, since F is
+                            read only once per sample
     Displacement thresholds compare against each element's |d_i| per sample:
         contact_displacement  dr: contact if any |d_i| > dr
         slip_threshold_grasp  dr_G: slip while holding if any |d_i| > dr_G
@@ -151,19 +156,18 @@ class FingerControllerConfig:
                             squeezing the soft ones harder
         force_limit         measured (the papers') or predicted: how F2 is enforced
         force_lookahead_samples  force_limit predicted: samples ahead the force is
-                            predicted (the reading lags the true force by ~1.5 samples
-                            on a hard object while closing)
+                            predicted (the reading lags the true force while closing)
         force_slowdown_band force_limit predicted: the closing slows linearly over this
                             much below F2 (N)
         carry_contact       ignore (the papers') or stop: -x_AG slip while carrying
                             stops the arm, the fingers keep holding (blocked transfer)
         carry_clearance     carry_contact stop: the commanded hand's rise since the
-                            grasp (m) before -x_AG slip counts as contact (the grip settles
-                            in the first mm of the lift)
+                            grasp (m) before -x_AG slip counts as contact: the grip still
+                            settles as the object leaves its floor, and a surface the carry
+                            meets is met after the whole lift
         pivot               ignore (the papers') or regrasp: a grasp read to be off the
                             centre of mass is set down and grasped again nearer it
         pivot_offset        pivot regrasp: the offset (m) beyond which the object turns
-                            (at 4 mm the wood block transfers, at 8 mm it turns out)
         pivot_min_rise, pivot_max_rise  pivot regrasp: the commanded hand's rise since
                             the grasp (m) over which the offset is read (the object has
                             left its floor; set down before it is carried far)
@@ -173,10 +177,11 @@ class FingerControllerConfig:
         max_regrasp_shift   pivot regrasp: the grasp point moves at most this far per
                             re-grasp (m)
         regrasp_shift_gain  pivot regrasp: the grasp point moves by this times the offset
-                            read
+                            read (below 1: the shear's moment reads the offset larger
+                            than it is)
         regrasp_open_distance  pivot regrasp: each finger opens this far (m) before the
-                            grasp point moves: clear of a face yawed 15 deg over a 15 mm
-                            move, and back in contact within 2 s
+                            grasp point moves: clear of a yawed face over the move, and
+                            back in contact soon
         set_down_force_rise pivot regrasp: a rise of F_k per sample (N) with the fingers
                             still that means the floor takes the object being set down
         hold_repush         classified (the papers') or fast: the speed of a hold
@@ -217,9 +222,6 @@ class FingerControllerConfig:
     force_lookahead_samples: float = 2.0
     force_slowdown_band: float = 0.6
     carry_contact: str = "stop"
-    # 20 mm: at 10 mm the aluminium block's grip, still settling as it left the floor,
-    # read as a carry contact 11 mm up (stiffness run); a table the carry meets is met
-    # after the whole 40 mm lift, so 20 mm still sees it (45 mm table: blocked, 0.65 N).
     carry_clearance: float = 0.020
     pivot: str = "regrasp"
     pivot_offset: float = 0.003
@@ -229,13 +231,9 @@ class FingerControllerConfig:
     max_regrasps: int = 2
     max_regrasp_shift: float = 0.015
     regrasp_open_distance: float = 0.004
-    # The offset read is ~1.2x the true one (wood block 8 mm off: 9.3-9.7 mm read; the
-    # elements' shear moment about the dome centre measured 1.28x the plant's).
     regrasp_shift_gain: float = 0.85
     set_down_force_rise: float = 0.05
-    # The carry's stop at B rings the grip for ~0.4 s: on the wood block, x_AG slip of
-    # -6.5, +10.9, -4.0, +6.1 um on the samples after it released it 3.7 mm above a
-    # 35 mm table. 0 is the papers' (the rule acts from the first sample).
+    # The carry's stop at B rings the grip for a few samples; 0 is the papers'.
     hold_repush: str = "fast"
     release_settle_samples: int = 5
 
@@ -319,7 +317,7 @@ class FingerControllerState:
     ground started, release_reference (2,): the grip's load then (N; force_drop);
     moved_before: the fingers moved in the sample interval before the last one (the
     contact patch still relaxes then; carry_contact); offset_before: the centre of
-    mass's offset along z_AG read on the last settled sample while lifting (m, NaN if none;
+    mass's offset along z_AG read on the last still sample while lifting (m, NaN if none;
     pivot); regrasps: re-grasps so far; grasp_offset_z_AG: how far the arm is to move the
     grasp point along z_AG (m; the output the arm reads), pending_shift the offset read
     when the turning was seen, added to it once the fingers are open; watch_samples: new
@@ -397,7 +395,7 @@ def element_positions_S(theta, phi):
 
 def summed_shear_S(element_forces, theta, phi):
     """(2, 3): each finger's summed measured element shear, in S (N)."""
-    return np.array([frames.element_displacements_to_S(f[:, :2], theta, phi).sum(axis=0)
+    return np.array([frames.element_vectors_to_S(f[:, :2], theta, phi).sum(axis=0)
                      for f in element_forces])
 
 
@@ -413,7 +411,7 @@ def grip_shear_wrench_AG(element_forces, theta, phi, p_S, finger_joint_angles, R
     carries the moment."""
     moment, force = np.zeros(3), np.zeros(3)
     for k, finger in enumerate(geo.FINGER_NAMES):
-        f_S = frames.element_displacements_to_S(element_forces[k, :, :2], theta, phi)
+        f_S = frames.element_vectors_to_S(element_forces[k, :, :2], theta, phi)
         R_AG_S = frames.R_AG_S(R_AG_FG, geo.FINGER_MOUNT_ANGLES[finger],
                                finger_joint_angles[k])
         force = force + R_AG_S @ f_S.sum(axis=0)
@@ -426,219 +424,375 @@ def _remaining(distance):
     return distance if distance > 1e-9 else 0.0
 
 
-def _release(state, inputs, config, forces, shear_S, slip_AG, new_sample, settled):
+class Readings:
+    """What one tick knows: the state it starts from, its inputs and config, and every
+    quantity the rules read, each derived here and computed at its first use. An input
+    is read from its port only when a rule reads it (`inputs` is RecordedInputs in the
+    system), so a tick between sensor samples reads the sample index and the arm's
+    command and little else, and an idle one is skipped (periodic_step.py)."""
+
+    def __init__(self, state, inputs, config, element_theta, element_phi, element_p_S):
+        self.state, self.inputs, self.config = state, inputs, config
+        self.theta, self.phi, self.p_S = element_theta, element_phi, element_p_S
+        self.dt = config.period
+        self.new_sample = inputs.sample != state.last_sample
+        # still: the fingers did not move during the sample interval, so the sample's
+        # displacements are the object's, not the fingers' own push spreading the patch
+        # (re-pushing on those would feed back on itself). relaxed: nor during the one
+        # before, over which the patch still relaxes from that push.
+        self.still = self.new_sample and not state.moved
+        self.relaxed = self.still and not state.moved_before
+        self.predicting = config.force_limit == "predicted"
+        if self.new_sample:
+            self.sample_forces = self.forces
+            self.previous_sample_forces = state.sample_forces
+        else:
+            self.sample_forces = state.sample_forces
+            self.previous_sample_forces = state.previous_sample_forces
+
+    @functools.cached_property
+    def forces(self):
+        """F_k (2,): each finger's total measured normal force now (N)."""
+        return self.inputs.element_forces[:, :, 2].sum(axis=1)
+
+    @functools.cached_property
+    def magnitudes(self):
+        """|d_i| (2, N): each element's centroid displacement over the last sample (m)."""
+        d = self.inputs.displacements
+        return np.hypot(d[..., 0], d[..., 1])
+
+    @functools.cached_property
+    def slip_AG(self):
+        """(2, 3): each finger's selected slip in AG on a new sample, zero if none (m)."""
+        slip_AG = np.zeros((2, 3))
+        if not self.new_sample:
+            return slip_AG
+        config, inputs = self.config, self.inputs
+        slipping = self.magnitudes > config.slip_threshold_release
+        for k, finger in enumerate(geo.FINGER_NAMES):
+            if slipping[k].any():  # the arm's frame chain only for a finger that slips
+                slip_AG[k] = select_slip_AG(
+                    inputs.displacements[k], inputs.element_forces[k], self.theta,
+                    self.phi, inputs.finger_joint_angles[k],
+                    geo.FINGER_MOUNT_ANGLES[finger], inputs.R_AG_FG,
+                    config.slip_threshold_release)
+        return slip_AG
+
+    @functools.cached_property
+    def shear_S(self):
+        """(2, 3): each finger's summed measured shear in S now (N)."""
+        return summed_shear_S(self.inputs.element_forces, self.theta, self.phi)
+
+    @functools.cached_property
+    def setpoint(self):
+        """(grasp force F_k to reach and hold (N), re-push velocity ratio) of the grip."""
+        config, inputs = self.config, self.inputs
+        return rules.grip_setpoint(config.grip, config.target_force(inputs.stiffness_class),
+                                   config.fixed_grip_force, inputs.velocity_ratio)
+
+    @property
+    def grasp_force(self):
+        """The grasp force the fingers close to and hold (N)."""
+        return self.setpoint[0]
+
+    @property
+    def grasp_force_known(self):
+        """Whether the grasp force is known: a classified grip's once the class is."""
+        return (self.config.grip != "classified"
+                or self.inputs.stiffness_class != UNCLASSIFIED)
+
+    @functools.cached_property
+    def forces_ahead(self):
+        """F_k (2,) a sample ahead: F2 bounds it when predicting (N)."""
+        if self.predicting:
+            return rules.predicted_force(self.sample_forces, self.previous_sample_forces,
+                                         self.config.force_lookahead_samples)
+        return 2.0 * self.sample_forces - self.previous_sample_forces
+
+    @property
+    def carrying(self):
+        """The arm carries the held object (lifting it, or moving it to B)."""
+        return self.inputs.arm_command == ArmCommand.NONE
+
+    @functools.cached_property
+    def rise(self):
+        """The commanded hand's rise since the grasp started (m)."""
+        return self.state.x_AG_at_grasp - self.inputs.p_AG_FG[0]
+
+    def closing(self, speed):
+        """Both fingers closing at `speed` (m/s) this tick: the distance each closes (m)."""
+        return np.full(2, speed * self.dt)
+
+
+_HELD = np.zeros(2)  # the fingers stay where they are (never modified: a step's arrays
+                     # are new or shared read-only, periodic_step.py)
+
+
+def _standby(r):
+    """STANDBY, REGRASP_OPENED: wait for the arm to start the grasp."""
+    if r.inputs.arm_command == ArmCommand.START_GRASP:
+        return _grasp_closing(r, {"x_AG_at_grasp": float(r.inputs.p_AG_FG[0]),
+                                  "offset_before": np.nan, "watch_samples": 0})
+    return r.state.mode, _HELD, {}
+
+
+def _grasp(r):
+    """GRASP: close at v0 until contact, read by force or displacement on a new sample."""
+    config = r.config
+    if r.new_sample and (r.forces.max() > config.contact_force
+                         or r.magnitudes.max() > config.contact_displacement):
+        if config.grip == "classified":
+            return FingerMode.CLASSIFY, r.closing(config.grasp_speed), {}
+        return _repush_closing(r)
+    return _grasp_closing(r, {})
+
+
+def _grasp_closing(r, changes):
+    return FingerMode.GRASP, r.closing(r.config.grasp_speed), changes
+
+
+def _classify(r):
+    """CLASSIFY: close at v0, so that the classifier sees a pushing finger's force rise,
+    until the stiffness class is latched."""
+    if r.inputs.stiffness_class != UNCLASSIFIED:
+        return _repush_closing(r)
+    return FingerMode.CLASSIFY, r.closing(r.config.grasp_speed), {}
+
+
+def _repush(r):
+    """REPUSH: close at v_p x the velocity ratio, each finger until its force a sample
+    ahead reaches the grasp force; then hold (the hold's re-push acts on that tick)."""
+    if np.all(r.forces_ahead >= r.grasp_force):
+        return _hold_repush(r, FingerMode.HOLD, _hold_repushing(r), {})
+    return _repush_closing(r)
+
+
+def _repush_closing(r):
+    speed = r.config.repush_speed * r.setpoint[1]
+    return FingerMode.REPUSH, np.where(r.forces_ahead < r.grasp_force, speed * r.dt,
+                                       0.0), {}
+
+
+def _hold(r):
+    """HOLD: re-push on slip, a short shear margin or a relaxed grip; end the hold on the
+    arm's release, a carry contact or a pivot."""
+    state, config, inputs = r.state, r.config, r.inputs
+    # On still samples, not only relaxed ones: a turning object slips, and the hold
+    # re-pushes on every other sample, so no sample is relaxed while it turns.
+    offset = _offset_read(r)
+    changes = {"offset_before": offset} if r.still else {}
+    if inputs.arm_command == ArmCommand.START_RELEASE:
+        if config.release == "force_drop":
+            changes["watch_shear_S"] = r.shear_S
+            changes["release_reference"] = rules.grip_load(r.forces, r.shear_S, r.shear_S)
+        return _hold_repush(r, FingerMode.RELEASE_WATCH, _watch_repushing(r), changes)
+    # `r.relaxed and` first: the hand's position is read only on a relaxed sample, so an
+    # idle tick between samples reads nothing that moves and is skipped.
+    if (config.carry_contact == "stop" and r.relaxed
+            and rules.carry_contact(r.slip_AG, config.slip_threshold_release, r.relaxed,
+                                    r.carrying, r.rise, config.carry_clearance)):
+        return FingerMode.CARRY_CONTACT, _HELD, {**changes, "repush_remaining": 0.0}
+    if rules.pivoting(offset, state.offset_before, config.pivot_offset):
+        shift = float(np.clip(config.regrasp_shift_gain * offset,
+                              -config.max_regrasp_shift, config.max_regrasp_shift))
+        return FingerMode.PIVOT_HOLD, _HELD, {**changes, "repush_remaining": 0.0,
+                                              "pending_shift": shift}
+    return _hold_repush(r, FingerMode.HOLD, _hold_repushing(r), changes)
+
+
+def _hold_repushing(r):
+    """Whether a hold re-push step starts (read on a new sample): the grip has relaxed
+    below the grasp force (seed 001), or, for a grip that re-pushes on slip, an element
+    slipped (seed 000 §IV step 3) or the grip is short of its shear margin. The margin is
+    force-based, so the fingers' own motion does not blind it: read still or not."""
+    config = r.config
+    if not r.new_sample:
+        return False
+    if r.grasp_force_known and np.any(r.forces < r.grasp_force):
+        return True
+    if not rules.repushes_on_slip(config.grip):
+        return False
+    slipped = (r.still and r.magnitudes.max() > config.slip_threshold_grasp
+               and not (config.carry_contact == "stop" and rules.watching_carry(
+                   r.carrying, r.rise, config.carry_clearance, r.slip_AG,
+                   config.slip_threshold_release)))
+    return slipped or np.any(r.forces < config.grip_margin * carried_shear(
+        r.inputs.element_forces, r.theta, r.phi))
+
+
+def _watch_repushing(r):
+    """Whether a re-push step starts while watching for the ground: only on slip toward
+    +x_AG (the object sliding out of the grip); other slip would move the fingers and so
+    blind the next samples, where the ground contact shows."""
+    return bool(rules.repushes_on_slip(r.config.grip) and r.still
+                and np.any(r.slip_AG[:, 0] > r.config.slip_threshold_release))
+
+
+def _hold_repush(r, mode, repushing, changes):
+    """A hold re-push step in `mode` (HOLD or RELEASE_WATCH): started where `repushing`
+    while every F_k is below the hold limit, then closed by its distance."""
+    config = r.config
+    repush = changes.get("repush_remaining", r.state.repush_remaining)
+    if repushing and (r.forces_ahead if r.predicting else r.forces).max() < \
+            config.hold_max_force:
+        repush = config.hold_repush_distance
+    if repush > 0.0:
+        speed = config.repush_speed * rules.hold_repush_ratio(config.hold_repush,
+                                                              r.setpoint[1])
+        close = np.full(2, min(speed * r.dt, repush))
+        repush = _remaining(repush - close[0])
+    else:
+        close = _HELD
+    return mode, close, {**changes, "repush_remaining": repush}
+
+
+def _release_watch(r):
+    """RELEASE_WATCH: the release rule, from the release_settle_samples-th new sample of
+    the watch on, starts the loosening; until then only slip out of the grip re-pushes."""
+    config = r.config
+    watch_samples = r.state.watch_samples + int(r.new_sample)
+    changes = {"watch_samples": watch_samples}
+    if watch_samples >= config.release_settle_samples and _release(r):
+        return _opening(r, FingerMode.LOOSEN, config.loosen_distance,
+                        {**changes, "repush_remaining": 0.0})
+    return _hold_repush(r, FingerMode.RELEASE_WATCH, _watch_repushing(r), changes)
+
+
+def _release(r):
     """Whether the configured release rule fires on this RELEASE_WATCH tick."""
+    state, config = r.state, r.config
     if config.release == "force_drop":
-        return new_sample and rules.force_drop_release(
-            rules.grip_load(forces, shear_S(), state.watch_shear_S),
+        return r.new_sample and rules.force_drop_release(
+            rules.grip_load(r.forces, r.shear_S, state.watch_shear_S),
             state.release_reference, config.force_drop_fraction)
     if config.release == "known_height":
-        return rules.known_height_release(inputs.p_AG_FG[0], state.x_AG_at_grasp,
+        return rules.known_height_release(r.inputs.p_AG_FG[0], state.x_AG_at_grasp,
                                           config.believed_place_surface_height_mm * 1e-3)
-    return settled and rules.slip_direction_release(slip_AG,
+    return r.still and rules.slip_direction_release(r.slip_AG,
                                                     config.slip_threshold_release)
 
 
-def _offset_read(state, inputs, config, settled, element_theta, element_phi, element_p_S):
-    """The centre of mass's offset along z_AG read on this tick (m; NaN where the pivot
-    rule does not read it: not HOLD, not settled, not lifting within its rise window, or
-    no re-grasps left)."""
-    if not (config.pivot == "regrasp" and state.mode == FingerMode.HOLD and settled
-            and state.regrasps < config.max_regrasps
-            and inputs.arm_command == ArmCommand.NONE):
+def _loosen(r):
+    """LOOSEN, REGRASP_OPEN: open at loosen_speed by the distance left."""
+    return _opening(r, r.state.mode, r.state.loosen_remaining, {})
+
+
+def _opening(r, mode, loosen, changes):
+    """Open by what is left of `loosen` (m) this tick; once open, LOOSEN ends the release
+    and REGRASP_OPEN moves the grasp offset by the shift read (the arm may move now)."""
+    close = np.full(2, -min(r.config.loosen_speed * r.dt, loosen))
+    loosen = _remaining(loosen + close[0])
+    changes = {**changes, "loosen_remaining": loosen}
+    if loosen == 0.0 and mode == FingerMode.LOOSEN:
+        mode = FingerMode.RELEASE_ENDED
+    elif loosen == 0.0:
+        state = r.state
+        mode = FingerMode.REGRASP_OPENED
+        changes.update(regrasps=state.regrasps + 1, pending_shift=0.0,
+                       grasp_offset_z_AG=state.grasp_offset_z_AG + state.pending_shift)
+    return mode, close, changes
+
+
+def _pivot_hold(r):
+    """PIVOT_HOLD: hold while the arm sets the object down; open on the arm's REGRASP or
+    once the floor is felt first."""
+    config = r.config
+    if r.inputs.arm_command == ArmCommand.REGRASP or (r.new_sample and rules.floor_felt(
+            r.slip_AG, config.slip_threshold_release, r.still, r.sample_forces,
+            r.previous_sample_forces, config.set_down_force_rise)):
+        return _opening(r, FingerMode.REGRASP_OPEN, config.regrasp_open_distance, {})
+    return FingerMode.PIVOT_HOLD, _HELD, {}
+
+
+def _release_ended(r):
+    """RELEASE_ENDED: stand by once the arm returns."""
+    if r.inputs.arm_command == ArmCommand.RETURN:
+        return FingerMode.STANDBY, _HELD, {}
+    return FingerMode.RELEASE_ENDED, _HELD, {}
+
+
+def _final(r):
+    """EMERGENCY_STOP, CARRY_CONTACT: hold where the fingers are."""
+    return r.state.mode, _HELD, {}
+
+
+def _offset_read(r):
+    """The centre of mass's offset along z_AG read on this HOLD tick (m; NaN where the
+    pivot rule does not read it: not still, not lifting within its rise window, or no
+    re-grasps left)."""
+    config, inputs = r.config, r.inputs
+    if not (config.pivot == "regrasp" and r.still
+            and r.state.regrasps < config.max_regrasps and r.carrying):
         return np.nan
-    rise = state.x_AG_at_grasp - inputs.p_AG_FG[0]
-    if not config.pivot_min_rise <= rise <= config.pivot_max_rise:
+    if not config.pivot_min_rise <= r.rise <= config.pivot_max_rise:
         return np.nan
-    moment, force = grip_shear_wrench_AG(inputs.element_forces, element_theta,
-                                         element_phi, element_p_S,
+    moment, force = grip_shear_wrench_AG(inputs.element_forces, r.theta, r.phi, r.p_S,
                                          inputs.finger_joint_angles, inputs.R_AG_FG)
     return rules.centre_of_mass_offset(moment, force, config.pivot_min_load)
+
+
+# One handler per mode: handler(readings) -> (mode, closing distance of each finger this
+# tick (2,) m, negative opens, {state field: new value} for the fields it changes).
+HANDLERS = {
+    FingerMode.STANDBY: _standby,
+    FingerMode.GRASP: _grasp,
+    FingerMode.CLASSIFY: _classify,
+    FingerMode.REPUSH: _repush,
+    FingerMode.HOLD: _hold,
+    FingerMode.RELEASE_WATCH: _release_watch,
+    FingerMode.LOOSEN: _loosen,
+    FingerMode.RELEASE_ENDED: _release_ended,
+    FingerMode.EMERGENCY_STOP: _final,
+    FingerMode.CARRY_CONTACT: _final,
+    FingerMode.PIVOT_HOLD: _pivot_hold,
+    FingerMode.REGRASP_OPEN: _loosen,
+    FingerMode.REGRASP_OPENED: _standby,
+}
+
+
+def _force_limit(r, mode, close, changes):
+    """F2 on the closing the mode's handler asked for, in every mode (mode, close,
+    changes). Predicted: while grasping the closing slows over a band below F2, and a
+    finger predicted past it a sample ahead opens. Measured: closing with any F_k >= F2
+    ends a hold re-push step, and is an emergency stop while grasping."""
+    config = r.config
+    if r.predicting and mode in GRIPPING_MODES:
+        if mode in (FingerMode.GRASP, FingerMode.CLASSIFY, FingerMode.REPUSH):
+            close = close * rules.closing_scale(r.forces_ahead, config.max_force,
+                                                config.force_slowdown_band)
+        # Opening acts on the one-sample prediction: the rise a finished re-push step
+        # showed does not go on for two samples, and opening on it cycles the grip.
+        close = np.where(rules.passes_limit(rules.predicted_force(
+            r.sample_forces, r.previous_sample_forces, 1.0), config.max_force),
+                         -config.loosen_speed * r.dt, close)
+    elif not r.predicting and np.any(close > 0.0) and r.forces.max() >= config.max_force:
+        if mode in (FingerMode.HOLD, FingerMode.RELEASE_WATCH):
+            close, changes = _HELD, {**changes, "repush_remaining": 0.0}
+        else:
+            mode, close = FingerMode.EMERGENCY_STOP, _HELD
+    return mode, close, changes
 
 
 def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
     """One 25 ms tick: returns the next FingerControllerState. element_p_S (N, 3): the
     elements' positions on the dome (m; default from the angles and the dome radius).
 
-    Each derived quantity is computed only where a transition or rule reads it, and so
-    each input is read only there: a tick between samples reads the sample index and
-    the arm's command and little else, and is skipped once idle (periodic_step.py)."""
+    The mode's handler decides the transition and the closing; F2 filters the closing
+    last, whatever the mode; the fingertip targets then move by it."""
     if element_p_S is None:
         element_p_S = element_positions_S(element_theta, element_phi)
-    dt = config.period
-    mode = state.mode
-    new_sample = inputs.sample != state.last_sample
-    # A sample taken while the fingers moved shows their own push (the contact patch
-    # spreading), not slip: re-pushing on it would feed back on itself.
-    settled = new_sample and not state.moved
-    # ... and for a sample after it the patch still relaxes from that push.
-    calm = settled and not state.moved_before
-    moved_before = state.moved if new_sample else state.moved_before
-    predicting = config.force_limit == "predicted"
-    # F_k is kept from each new sample; between samples only the measured F2 and the
-    # force_drop release read it.
-    forces = None
-    if new_sample or not predicting or config.release == "force_drop":
-        forces = inputs.element_forces[:, :, 2].sum(axis=1)
-    sample_forces, previous_sample_forces = state.sample_forces, state.previous_sample_forces
-    slip_AG = np.zeros((2, 3))
-    if new_sample:
-        sample_forces, previous_sample_forces = forces, state.sample_forces
-        magnitudes = np.hypot(inputs.displacements[..., 0], inputs.displacements[..., 1])
-        slipping = magnitudes > config.slip_threshold_release
-        for k, finger in enumerate(geo.FINGER_NAMES):
-            if slipping[k].any():  # the arm's frame chain only for a finger that slips
-                slip_AG[k] = select_slip_AG(
-                    inputs.displacements[k], inputs.element_forces[k], element_theta,
-                    element_phi, inputs.finger_joint_angles[k],
-                    geo.FINGER_MOUNT_ANGLES[finger], inputs.R_AG_FG,
-                    config.slip_threshold_release)
-
-    def shear_S():  # only force_drop needs it, on two transitions
-        return summed_shear_S(inputs.element_forces, element_theta, element_phi)
-
-    def setpoint():  # (grasp force, re-push velocity ratio), where closing reads them
-        return rules.grip_setpoint(config.grip, config.target_force(inputs.stiffness_class),
-                                   config.fixed_grip_force, inputs.velocity_ratio)
-
-    @functools.cache
-    def forces_ahead():  # F_k a sample ahead: F2 bounds it when predicting
-        if predicting:
-            return rules.predicted_force(sample_forces, previous_sample_forces,
-                                         config.force_lookahead_samples)
-        return 2.0 * sample_forces - previous_sample_forces
-
-    repush, loosen = state.repush_remaining, state.loosen_remaining
-    x_AG_at_grasp = state.x_AG_at_grasp
-    # On settled samples, not only calm ones: a turning object slips, and the hold
-    # re-pushes on every other sample, so no sample is calm while it turns (measured: a
-    # wood block 9 mm off turned out unread, slip 14.8 mm).
-    offset = _offset_read(state, inputs, config, settled, element_theta, element_phi,
-                          element_p_S)
-    offset_before = offset if settled and mode == FingerMode.HOLD else state.offset_before
-    regrasps, grasp_offset = state.regrasps, state.grasp_offset_z_AG
-    pending_shift = state.pending_shift
-    watch_shear_S, release_reference = state.watch_shear_S, state.release_reference
-    watch_samples = state.watch_samples + int(mode == FingerMode.RELEASE_WATCH and new_sample)
-    classified = config.grip == "classified"
-
-    if (mode in (FingerMode.STANDBY, FingerMode.REGRASP_OPENED)
-            and inputs.arm_command == ArmCommand.START_GRASP):
-        mode, x_AG_at_grasp = FingerMode.GRASP, float(inputs.p_AG_FG[0])
-        offset_before, watch_samples = np.nan, 0
-    elif mode == FingerMode.GRASP and new_sample and (
-            forces.max() > config.contact_force
-            or magnitudes.max() > config.contact_displacement):
-        mode = FingerMode.CLASSIFY if classified else FingerMode.REPUSH
-    elif mode == FingerMode.CLASSIFY and inputs.stiffness_class != UNCLASSIFIED:
-        mode = FingerMode.REPUSH
-    elif mode == FingerMode.REPUSH and np.all(forces_ahead() >= setpoint()[0]):
-        mode = FingerMode.HOLD
-    elif mode == FingerMode.HOLD and inputs.arm_command == ArmCommand.START_RELEASE:
-        mode = FingerMode.RELEASE_WATCH
-        if config.release == "force_drop":
-            watch_shear_S = shear_S()
-            release_reference = rules.grip_load(forces, watch_shear_S, watch_shear_S)
-    elif (mode == FingerMode.RELEASE_WATCH
-          and watch_samples >= config.release_settle_samples and _release(
-            state, inputs, config, forces, shear_S, slip_AG, new_sample, settled)):
-        mode, repush, loosen = FingerMode.LOOSEN, 0.0, config.loosen_distance
-    # `calm and` first: the hand's position is read only on a calm sample, so an idle
-    # tick between samples reads nothing that moves and is skipped (periodic_step.py).
-    elif (mode == FingerMode.HOLD and config.carry_contact == "stop" and calm
-          and rules.carry_contact(
-            slip_AG, config.slip_threshold_release, calm,
-            inputs.arm_command == ArmCommand.NONE, x_AG_at_grasp - inputs.p_AG_FG[0],
-            config.carry_clearance)):
-        mode, repush = FingerMode.BLOCKED, 0.0
-    elif mode == FingerMode.HOLD and rules.pivoting(offset, state.offset_before,
-                                                    config.pivot_offset):
-        mode, repush = FingerMode.PIVOT_HOLD, 0.0
-        pending_shift = float(np.clip(config.regrasp_shift_gain * offset,
-                                      -config.max_regrasp_shift, config.max_regrasp_shift))
-    elif mode == FingerMode.PIVOT_HOLD and (
-            inputs.arm_command == ArmCommand.REGRASP
-            or (new_sample and rules.floor_felt(
-                slip_AG, config.slip_threshold_release, settled, sample_forces,
-                previous_sample_forces, config.set_down_force_rise))):
-        mode, loosen = FingerMode.REGRASP_OPEN, config.regrasp_open_distance
-    elif mode == FingerMode.RELEASE_ENDED and inputs.arm_command == ArmCommand.RETURN:
-        mode = FingerMode.STANDBY
-    # Hold: any slip re-pushes (seed 000 §IV step 3), and so does a grip short of its
-    # shear margin or relaxed below the grasp force (all read on a new sample). Watching
-    # for the ground: only slip toward +x_AG (the object sliding out of the grip) does;
-    # other slip would move the fingers and so blind the next samples, where the ground
-    # contact shows. A fixed grip only tops up to its force.
-    slip_repush = rules.repushes_on_slip(config.grip)
-    if mode == FingerMode.HOLD:
-        # A classified grasp force exists once the class is known (it sets F1 or the
-        # firm target). The shear margin is force-based, so the fingers' own motion does
-        # not blind it: checked on every new sample, settled or not.
-        repushing = new_sample and (
-            ((not classified or inputs.stiffness_class != UNCLASSIFIED)
-             and np.any(forces < setpoint()[0]))
-            or (slip_repush and (
-                (settled and magnitudes.max() > config.slip_threshold_grasp
-                 and not (config.carry_contact == "stop" and rules.watching_carry(
-                     inputs.arm_command == ArmCommand.NONE,
-                     x_AG_at_grasp - inputs.p_AG_FG[0], config.carry_clearance, slip_AG,
-                     config.slip_threshold_release)))
-                or np.any(forces < config.grip_margin * carried_shear(
-                    inputs.element_forces, element_theta, element_phi)))))
-    elif mode == FingerMode.RELEASE_WATCH:
-        repushing = (slip_repush and settled
-                     and np.any(slip_AG[:, 0] > config.slip_threshold_release))
-    else:
-        repushing = False
-    if repushing and (forces_ahead() if predicting else forces).max() < config.hold_max_force:
-        repush = config.hold_repush_distance
-
-    # Closing distance of each finger this tick (m; negative opens).
-    if mode in (FingerMode.GRASP, FingerMode.CLASSIFY):
-        close = np.full(2, config.grasp_speed * dt)
-    elif mode == FingerMode.REPUSH:
-        target_force, velocity_ratio = setpoint()
-        close = np.where(forces_ahead() < target_force,
-                         config.repush_speed * velocity_ratio * dt, 0.0)
-    elif mode in (FingerMode.HOLD, FingerMode.RELEASE_WATCH) and repush > 0.0:
-        hold_step = config.repush_speed * rules.hold_repush_ratio(
-            config.hold_repush, setpoint()[1]) * dt
-        close = np.full(2, min(hold_step, repush))
-        repush = _remaining(repush - close[0])
-    elif mode in (FingerMode.LOOSEN, FingerMode.REGRASP_OPEN):
-        close = np.full(2, -min(config.loosen_speed * dt, loosen))
-        loosen = _remaining(loosen + close[0])
-        if loosen == 0.0 and mode == FingerMode.LOOSEN:
-            mode = FingerMode.RELEASE_ENDED
-        elif loosen == 0.0:  # open: the arm may move the grasp point now
-            mode, regrasps = FingerMode.REGRASP_OPENED, regrasps + 1
-            grasp_offset, pending_shift = grasp_offset + pending_shift, 0.0
-    else:
-        close = np.zeros(2)
-    if predicting and mode in GRIPPING_MODES:
-        if mode in (FingerMode.GRASP, FingerMode.CLASSIFY, FingerMode.REPUSH):
-            close = close * rules.closing_scale(forces_ahead(), config.max_force,
-                                                config.force_slowdown_band)
-        # Opening acts on the one-sample prediction: the rise a finished re-push step
-        # showed does not go on for two samples, and opening on it cycles the grip.
-        close = np.where(rules.passes_limit(rules.predicted_force(
-            sample_forces, previous_sample_forces, 1.0), config.max_force),
-                         -config.loosen_speed * dt, close)
-    elif not predicting and np.any(close > 0.0) and forces.max() >= config.max_force:
-        if mode in (FingerMode.HOLD, FingerMode.RELEASE_WATCH):
-            close, repush = np.zeros(2), 0.0  # F2 caps the hold re-push
-        else:
-            mode, close = FingerMode.EMERGENCY_STOP, np.zeros(2)
-
+    r = Readings(state, inputs, config, element_theta, element_phi, element_p_S)
+    mode, close, changes = _force_limit(r, *HANDLERS[state.mode](r))
     half_gap = config.min_fingertip_separation / 2
     x = state.fingertip_x_FG + CLOSING_DIRECTION_FG * close
     x = np.array([max(x[0], half_gap), min(x[1], -half_gap)])
-    moved = bool(close[0] != 0.0 or close[1] != 0.0) or (state.moved and not new_sample)
-    return FingerControllerState(mode, x, inputs.sample, repush, loosen, moved,
-                                 sample_forces, previous_sample_forces, slip_AG,
-                                 x_AG_at_grasp, watch_shear_S, release_reference,
-                                 moved_before, offset_before, regrasps, grasp_offset,
-                                 pending_shift, watch_samples)
+    new_sample = r.new_sample
+    return dc.replace(
+        state, mode=mode, fingertip_x_FG=x, last_sample=inputs.sample,
+        moved=bool(close[0] != 0.0 or close[1] != 0.0) or (state.moved and not new_sample),
+        moved_before=state.moved if new_sample else state.moved_before,
+        sample_forces=r.sample_forces, previous_sample_forces=r.previous_sample_forces,
+        slip_AG=r.slip_AG, **changes)
 
 
 class FingerController(PeriodicStep):

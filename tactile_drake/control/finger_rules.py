@@ -14,10 +14,9 @@ Release rules, asked while watching for the ground (RELEASE_WATCH):
                     the fingers carry along the direction they carried it when the watch
                     started, drops by a fraction below its value then (the ground takes
                     the load); sensor frames only, no frame chain. Along that direction,
-                    not its magnitude: the ground takes the weight within one 100 ms
-                    sample and then pushes the object up through the grip, so the shear
-                    reverses and its magnitude never falls (measured on the paper box:
-                    summed shear along y_S -0.045 N, then +0.117 N one sample later)
+                    not its magnitude: the ground takes the weight within one sample and
+                    then pushes the object up through the grip, so the shear reverses
+                    and its magnitude need not fall
     known_height    no touch: the hand has descended to where the ground is believed to be,
                     the hand's x_AG at grasp (the object stood on the floor there) minus
                     the believed table height
@@ -30,38 +29,36 @@ Grip rules:
 Force limits (F2), on every tick the fingers hold or close on the object:
     measured        the papers': closing stops (an emergency stop while grasping, the end
                     of a hold re-push step) once a measured F_k >= F2. The reading is a
-                    100 ms sample and lags the true force (the sensor's own averaging),
-                    so a hard object closed on passes F2 in between (1.88 N measured
-                    on the wood block at yaw 10 deg)
+                    sample and lags the true force (the sensor's own averaging), so a
+                    hard object closed on can pass F2 in between
     predicted       F2 bounds the force predicted `lookahead` samples ahead from the last
                     two samples' rise (the object's stiffness x the closing speed, as the
                     sensor sees it): the closing slows linearly over a band below F2 and
                     stops at it, a hold re-push step starts only while the prediction is
                     below the hold limit, and a finger whose force predicted one sample
                     ahead passes F2 opens (an outside load, e.g. the object pressed on a
-                    table, can raise the force with the fingers still; two samples ahead
-                    opened after every hold re-push step of the wood block, a cycle)
+                    table, can raise the force with the fingers still; on the two-sample
+                    prediction a hard object's grip would open after every hold re-push
+                    step, a cycle)
 Contact while carrying (HOLD, the arm lifting or moving to B, before the descent):
     ignore          the papers': only the descent watches for the ground
-    stop            slip toward -x_AG on both fingers on a settled sample, once the hand
+    stop            slip toward -x_AG on both fingers on a relaxed sample, once the hand
                     has risen clear of the floor it lifted from, means the object met
                     something: the fingers tell the arm (FingerStatus.CARRY_CONTACT),
                     which stops, and keep holding: a blocked transfer, not a dragged
-                    object. Not a set-down: the carry meets a higher surface at its edge
-                    (measured: released there, the paper box and the wood block fell
-                    beside the 45-47 mm table). Carried clear of that floor, only slip
-                    out of the grip (+x_AG) re-pushes (watching_carry): at 25 ms plant
-                    steps the first sample after the paper box met a 45 mm table showed
-                    mostly slip against the carry (z_AG), the re-push it started moved
-                    the fingers through every later sample, and the box was dragged
+                    object. Not a set-down: the carry meets a higher surface at its
+                    edge, and an object released there falls beside it. Carried clear
+                    of that floor, only slip out of the grip (+x_AG) re-pushes
+                    (watching_carry): the first sample after the object meets a surface
+                    can show mostly slip against the carry (z_AG), and a re-push started
+                    on it would move the fingers through every later sample, blind to
+                    the contact, while the object is dragged
 Hold re-push speed (a step started by slip, a short shear margin or a relaxed grip):
     classified      the papers': v_p x the class's velocity ratio, as the grasp's re-push
     fast            v_p x max(the class's ratio, 1): a soft object's slip is caught at v_p,
                     not at a quarter of it (medium and hard unchanged). A sudden load can
                     pull an object out of a grip that static friction alone does not
-                    hold: the paper cup standing 5 mm off at the 60 ml pour, on a plant
-                    whose friction does not creep, slid out 0.25 s after the pour while
-                    re-pushed at 0.5 mm/s, and was caught (4.8 mm) at 2 mm/s
+                    hold faster than the soft class's slow re-push closes
 A grasp off the centre of mass (HOLD, while the hand lifts the object off its floor):
     ignore          the papers': the object pinched off its centre of mass turns about
                     the pinch axis (seed 001 Fig. 8: the elements' shear turns with one
@@ -70,10 +67,9 @@ A grasp off the centre of mass (HOLD, while the hand lifts the object off its fl
                     carries is the centre of mass's offset from the pinch, along the
                     horizontal normal to the pinch axis (z_AG in the transfer): the
                     weight's torque m g d is all the torsion a hanging object puts in
-                    the grip. Read on two settled samples in a row once the hand has risen
-                    `pivot_min_rise` (the object has left its floor; measured on the
-                    38 g wood block 8 mm off: 9.3 mm read 0.7 s into the lift, the
-                    torque building within two samples), beyond `pivot_offset` on both
+                    the grip. Read on two still samples in a row once the hand has risen
+                    `pivot_min_rise` (the object has left its floor, and the torque
+                    builds within two samples), beyond `pivot_offset` on both
                     with one sign, it turns: the fingers ask the arm to set the object
                     back down, open, and the arm moves the grasp point by the offset
                     read toward the centre of mass and grasps again (at most
@@ -83,9 +79,8 @@ A grasp off the centre of mass (HOLD, while the hand lifts the object off its fl
                     not to crush it. Lowered back, the object meets its floor before
                     the hand is where it grasped (it slid in the turn): the fingers open
                     as soon as they feel the floor take it (slip toward -x_AG on a
-                    settled sample, or the grip force rising with the fingers still),
-                    not when the arm arrives (measured: waiting pressed the wood block
-                    into the floor, 1.93 N)
+                    still sample, or the grip force rising with the fingers still),
+                    not when the arm arrives (waiting would press it into the floor)
 """
 
 import numpy as np
@@ -164,14 +159,15 @@ def passes_limit(predicted, limit):
     return np.asarray(predicted, dtype=float) > limit
 
 
-def carry_contact(slip_AG, threshold, settled, carrying, rise, clearance):
-    """The object met something while carried: a settled sample (the fingers did not
-    move during it nor during the one before: the patch relaxes after a push) shows slip toward -x_AG beyond threshold (m) on both fingers,
-    slip_AG (2, 3) m (something pushes the object up through the grip; a twist in the
-    pinch moves the fingers' patches opposite ways), while the arm carries (lifts or
+def carry_contact(slip_AG, threshold, relaxed, carrying, rise, clearance):
+    """The object met something while carried: a relaxed sample (the fingers did not
+    move during it nor during the one before: the patch relaxes after a push) shows slip
+    toward -x_AG beyond threshold (m) on both fingers, slip_AG (2, 3) m (something
+    pushes the object up through the grip; a twist in the pinch moves the fingers'
+    patches opposite ways), while the arm carries (lifts or
     moves to B) the held object and the hand has risen by `rise` >= `clearance` (m)
     since the grasp (below that, the grip still settles as the object leaves its floor)."""
-    return bool(carrying and settled and rise >= clearance
+    return bool(carrying and relaxed and rise >= clearance
                 and np.all(slip_AG[:, 0] < -threshold))
 
 
@@ -180,7 +176,7 @@ def watching_carry(carrying, rise, clearance, slip_AG, threshold):
     a slip that pulls it out of the grip (toward +x_AG beyond threshold on either finger,
     slip_AG (2, 3) m) still re-pushes; any other slip does not: the object is not
     falling, and a re-push step would move the fingers through the next sample, which
-    then cannot show whether something pushes the object (carry_contact reads calm
+    then cannot show whether something pushes the object (carry_contact reads relaxed
     samples only)."""
     return bool(carrying and rise >= clearance and not np.any(slip_AG[:, 0] > threshold))
 
@@ -200,16 +196,16 @@ def centre_of_mass_offset(moment_AG, force_AG, min_load):
 
 
 def pivoting(offset, offset_before, threshold):
-    """The object turns about the pinch axis: the offset read on this settled sample and on
+    """The object turns about the pinch axis: the offset read on this still sample and on
     the one before (m) lie beyond `threshold` (m) with one sign (NaN: not read)."""
     return bool(abs(offset) > threshold and abs(offset_before) > threshold
                 and np.sign(offset) == np.sign(offset_before))
 
 
-def floor_felt(slip_AG, threshold, settled, forces, previous_forces, max_rise):
-    """A held object being set down meets its floor: on a settled sample, slip toward
+def floor_felt(slip_AG, threshold, still, forces, previous_forces, max_rise):
+    """A held object being set down meets its floor: on a still sample, slip toward
     -x_AG beyond threshold (m) on either finger (slip_AG (2, 3) m; the floor pushes it
     up through the grip), or either finger's F_k (2,) risen by more than max_rise (N)
     since the sample before (the fingers hold still: the floor presses it into them)."""
-    return bool(slip_direction_release(slip_AG, threshold) and settled) or bool(
+    return bool(slip_direction_release(slip_AG, threshold) and still) or bool(
         np.any(np.asarray(forces) - np.asarray(previous_forces) > max_rise))

@@ -10,7 +10,8 @@ Sequence of one transfer:
                                          finger GRASPING_ENDED   (grip force reached)
     arm  NONE (MOVE3 lift, MOVE4 ->B)
     arm  START_RELEASE (MOVE5 B->C)      finger RELEASING        (watching slip in AG)
-                                         finger STAND_BY_ARM     (-x_AG slip: loosening)
+                                         finger LOOSENING        (-x_AG slip: opening;
+                                          seed 000's stand-by instruction to the arm)
     arm  holds position
                                          finger RELEASE_ENDED
     arm  RETURN (MOVE6 ->B)              finger STANDBY
@@ -45,7 +46,7 @@ class FingerStatus(_PortEnum):
     GRASPING = 1
     GRASPING_ENDED = 2
     RELEASING = 3
-    STAND_BY_ARM = 4
+    LOOSENING = 4
     RELEASE_ENDED = 5
     EMERGENCY_STOP = 6
     CARRY_CONTACT = 7
