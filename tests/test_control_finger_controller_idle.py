@@ -46,17 +46,7 @@ def test_idle_ticks_are_skipped_and_every_tick_matches_the_pure_step():
     modes = []
     for tick in range(40):
         values = _ports(tick)
-        for k in (1, 2):
-            system.GetInputPort(f"finger{k}_element_forces").FixValue(
-                context, values["element_forces"][k - 1].ravel())
-            system.GetInputPort(f"finger{k}_displacements").FixValue(
-                context, values["displacements"][k - 1].ravel())
-        for name, port in (("sample", "sensor_sample"), ("stiffness_class", None),
-                           ("velocity_ratio", None), ("arm_command", None),
-                           ("R_AG_FG", None), ("finger_joint_angles", None),
-                           ("p_AG_FG", None)):
-            system.GetInputPort(port or name).FixValue(
-                context, np.ravel(np.asarray(values[name], dtype=float)))
+        _fix_ports(system, context, values)
         simulator.AdvanceTo((tick + 0.5) * CONFIG.period)  # the update at tick * period
         reference = step(reference, FingerControllerInputs(**values), CONFIG, THETA, PHI)
         assert bit_identical(system.get_step_state(context), reference), tick
@@ -68,3 +58,47 @@ def test_idle_ticks_are_skipped_and_every_tick_matches_the_pure_step():
     # Skipped: standby ticks 2-3, and in HOLD the last two ticks of each sample though
     # the hand moves (only a rule that reads it would wake the step).
     assert system.steps <= 40 - 2 - 2 * 5
+
+
+def _fix_ports(system, context, values):
+    for k in (1, 2):
+        system.GetInputPort(f"finger{k}_element_forces").FixValue(
+            context, values["element_forces"][k - 1].ravel())
+        system.GetInputPort(f"finger{k}_displacements").FixValue(
+            context, values["displacements"][k - 1].ravel())
+    for name, port in (("sample", "sensor_sample"), ("stiffness_class", None),
+                       ("velocity_ratio", None), ("arm_command", None),
+                       ("R_AG_FG", None), ("finger_joint_angles", None), ("p_AG_FG", None)):
+        system.GetInputPort(port or name).FixValue(
+            context, np.ravel(np.asarray(values[name], dtype=float)))
+
+
+def _trace(system, simulators, schedules, ticks=40):
+    """Each simulator's state and fingertip targets after each tick, the simulators
+    advanced in turn one tick at a time, simulator i fed schedules[i](tick)."""
+    traces = [[] for _ in simulators]
+    for tick in range(ticks):
+        for simulator, schedule, trace in zip(simulators, schedules, traces):
+            context = simulator.get_mutable_context()
+            _fix_ports(system, context, schedule(tick))
+            simulator.AdvanceTo((tick + 0.5) * CONFIG.period)
+            trace.append((system.get_step_state(context),
+                          system.GetOutputPort("fingertip_targets").Eval(context).copy()))
+    return traces
+
+
+def test_simulators_of_one_system_stepped_in_turn_each_give_what_they_give_alone():
+    # The fixed point and the latched outputs cached on the System are facts of the pure
+    # step: another context stepped in between changes nothing.
+    schedules = (_ports, lambda tick: _ports(tick + 3))  # the other's samples fall later
+    alone = []
+    for schedule in schedules:
+        system = FingerController(THETA, PHI, CONFIG)
+        alone += _trace(system, [Simulator(system)], [schedule])
+    system = FingerController(THETA, PHI, CONFIG)
+    in_turn = _trace(system, [Simulator(system) for _ in schedules], schedules)
+    for reference, trace in zip(alone, in_turn):
+        for (state, targets), (expected, expected_targets) in zip(trace, reference):
+            assert bit_identical(state, expected)
+            assert targets.tobytes() == expected_targets.tobytes()
+    assert not bit_identical(in_turn[0][-6][0], in_turn[1][-6][0])  # they differ

@@ -146,13 +146,13 @@ def test_an_idle_step_is_skipped_until_an_input_it_read_changes():
     assert system.steps == steps + 1
 
 
-def test_a_woken_idle_step_shows_its_next_fixed_point_on_the_same_tick():
+def test_a_woken_idle_step_shows_its_next_fixed_point_on_the_tick_after():
     system, simulator, context = _latch()
     simulator.AdvanceTo(4.5 * PERIOD)  # idle from the tick at PERIOD on
     system.GetInputPort("u").FixValue(context, [3.0])
-    simulator.AdvanceTo(5.5 * PERIOD)  # woken at 5 PERIOD: 2 -> 3, then 3 -> 3 at once
-    assert system.steps == 4 and system.get_step_state(context) == 3.0
-    simulator.AdvanceTo(9.5 * PERIOD)
+    simulator.AdvanceTo(5.5 * PERIOD)  # woken at 5 PERIOD: 2 -> 3
+    assert system.steps == 3 and system.get_step_state(context) == 3.0
+    simulator.AdvanceTo(9.5 * PERIOD)  # 3 -> 3 at 6 PERIOD
     assert system.steps == 4  # the ticks after it are skipped
 
 

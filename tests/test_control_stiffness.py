@@ -148,12 +148,10 @@ def test_idle_and_latched_ticks_are_skipped():
     simulator.AdvanceTo(0.65)  # the reference at 0.6
     forces[1].FixValue(context, _element_forces(0.5))
     simulator.AdvanceTo(0.75)  # +0.4 N on finger 2 at 0.7: hard
-    # The reference woke it from idle, so that tick tried the step once more (no fixed
-    # point: on the same forces that step latches a class).
-    assert system.steps == 4
+    assert system.steps == 3  # the reference at 0.6, the class at 0.7
     assert STIFFNESS_CLASSES[int(system.GetOutputPort("stiffness_class").Eval(
         context)[0])] == "hard"
     grasping.FixValue(context, [0.0])
     forces[1].FixValue(context, _element_forces(0.0))
     simulator.AdvanceTo(1.45)
-    assert system.steps == 5
+    assert system.steps == 4

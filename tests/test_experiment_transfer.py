@@ -6,9 +6,13 @@ import json
 
 import numpy as np
 import pytest
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.framework import DiagramBuilder
 
 from tactile_drake.app.cli import main
 from tactile_drake.experiments import transfer
+from tactile_drake.experiments.grasp_loop import add_grasp_systems, initial_arm_positions
+from tactile_drake.experiments.runner import collect_signals
 from tactile_drake.experiments.scenario import load_scenario
 
 F2 = 1.8
@@ -162,3 +166,49 @@ def test_an_emergency_stop_says_which_force_stopped_it(tmp_path_factory):
             ("hold_max_force", 0.2), ("fixed_grip_force", 0.2))))
     assert metrics["emergency_stop_time_s"] is not None
     assert max(metrics["emergency_stop_measured_force_N"]) >= 0.2
+
+
+def _transfer_simulators(scenario, shifts_z_AG):
+    """One wood-block transfer diagram and a Simulator of it per shift: each starts as the
+    transfer does, the block moved by that much along z_AG (m) in its own context."""
+    builder = DiagramBuilder()
+    station, _, loggers = add_grasp_systems(builder, scenario)
+    diagram = builder.Build()
+    plant, simulators = station.plant, []
+    for shift in shifts_z_AG:
+        simulator = Simulator(diagram)
+        ApplySimulatorConfig(scenario.simulator_config, simulator)
+        plant_context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+        plant.SetPositions(plant_context, station.arm, initial_arm_positions(scenario))
+        X_WO = plant.GetFreeBodyPose(plant_context, station.object_body)
+        X_WO.set_translation(X_WO.translation()
+                             + station.X_W_AG.rotation() @ [0.0, 0.0, shift])
+        plant.SetFreeBodyPose(plant_context, station.object_body, X_WO)
+        simulator.Initialize()
+        simulators.append(simulator)
+    return simulators, loggers
+
+
+@pytest.mark.slow
+def test_simulators_of_one_diagram_advanced_in_turn_each_give_what_they_give_alone():
+    # The caches the controllers keep on their Systems are facts of their pure steps:
+    # another context advanced in between changes no signal.
+    scenario = load_scenario(overrides=["scene.object=wood_block"],
+                             defaults=transfer.default_scenario())
+    shifts, chunk = (0.0, 0.006), 0.07  # chunks end between the controllers' ticks
+    alone = []
+    for shift in shifts:
+        (simulator,), loggers = _transfer_simulators(scenario, [shift])
+        simulator.AdvanceTo(scenario.duration_s)
+        alone.append(collect_signals(loggers, simulator.get_context()))
+    simulators, loggers = _transfer_simulators(scenario, shifts)
+    for t in np.arange(chunk, scenario.duration_s + chunk, chunk):
+        for simulator in simulators:
+            simulator.AdvanceTo(min(t, scenario.duration_s))
+    for reference, simulator in zip(alone, simulators):
+        signals = collect_signals(loggers, simulator.get_context())
+        assert sorted(signals) == sorted(reference)
+        assert [name for name in signals
+                if signals[name].tobytes() != reference[name].tobytes()] == []
+    assert not np.array_equal(alone[0]["finger_controller.mode"],
+                              alone[1]["finger_controller.mode"])

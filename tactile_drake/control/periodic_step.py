@@ -33,9 +33,8 @@ port feeding the plant is evaluated at each plant step). Set a state only throug
 
 The state is shared, never copied: pydrake deep-copies an abstract value each time Drake
 copies a state (twice per unrestricted update: into the update's scratch state and
-back); that measured 10 us per tick for the arm trajectory's state, 25 us for the finger
-controller's, as much as the arm's whole step. A step must therefore return new arrays
-and never modify those of the state it was given.
+back), which can cost as much as a small controller's whole step. A step must therefore
+return new arrays and never modify those of the state it was given.
 
 Idle ticks cost almost nothing: a step that reads its inputs only through
 `recorded_inputs` (named inputs, each read from its ports when the step first uses it)
@@ -47,11 +46,12 @@ they hold in any context; the step must read nothing else from the context (nor 
 config change). The finger controller skips this way in STANDBY and HOLD between sensor
 samples, the exploration controller while both fingers hold, the stiffness classifier
 but for the two samples that classify; a step that gains little (the arm trajectory:
-25 % of its ticks idle) is cheaper reading its ports directly. A step that wakes an idle
-system (a new sensor sample, say) is run a second time at once, from the state it gave
-and on the same inputs: most often that shows the fixed point which the next tick would
-otherwise find by a whole step from a cold cache (the plant's step between two ticks
-leaves Python's caches cold).
+25 % of its ticks idle) is cheaper reading its ports directly. A step woken by an input
+(a new sensor sample, say) shows its next fixed point, if any, on the tick after.
+
+The caches kept on the System (that fixed point, the outputs latched last) are facts of
+the pure step and extractors, so one System serves any number of contexts: Simulators
+of one diagram advanced in turn each give exactly what they give alone.
 """
 
 import dataclasses as dc
@@ -172,7 +172,6 @@ class PeriodicStep(LeafSystem):
                                                     update=self._update)
         self._inputs = None  # the RecordedInputs of the step running now
         self._fixed_point = None  # (S, ((port, bytes), ...)): step(S, those) = S
-        self._was_idle = False  # the last tick found a fixed point (a cost hint only)
         # (S, the bytes of each output latched from S, their values), for the S latched
         # last: facts of the pure extractors, so in any context a step from S rewrites
         # only the outputs it changes.
@@ -219,21 +218,11 @@ class PeriodicStep(LeafSystem):
         current = self.get_step_state(context)
         fixed = self._fixed_point
         if fixed is not None and fixed[0] is current and _still_reads(context, fixed[1]):
-            self._was_idle = True
             return  # the step would give `current` again: `state` holds it already
         new, inputs = self._step(context, current)
         if inputs is not None and bit_identical(new, current):
             self._fixed_point = (current, _recorded(inputs))
-            self._was_idle = True
             return
-        if inputs is not None and self._was_idle:
-            # An idle step woken by an input (a new sensor sample) mostly goes idle again
-            # on the next tick, which would run the step from a cold cache only to show
-            # it. Run it now, on these inputs (the next tick is skipped while they hold).
-            again, reread = self._step(context, new)
-            if reread is not None and bit_identical(again, new):
-                self._fixed_point = (new, _recorded(reread))
-        self._was_idle = False
         state.get_mutable_abstract_state(self._state_index).set_value(_Shared(new))
         latched = self._latch(new)
         held = self._latched[1] if self._latched[0] is current else [None] * len(latched[1])
