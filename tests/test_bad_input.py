@@ -204,10 +204,10 @@ def test_numbers_out_of_range_name_the_field_and_range(capsys, stand_in, overrid
 
 
 def test_every_scenario_field_has_a_range():
-    """A new numeric, list or string field of the scenario needs a FIELD_RANGES entry."""
+    """A new numeric, list or string field of the scenario needs a range: declared
+    beside its default (tactile_drake/ranges.py), or for a Drake struct in a table."""
     missing = missing_entries(Scenario)
-    assert not missing, ("fields without an entry in tactile_drake/experiments/"
-                         f"field_ranges.py FIELD_RANGES: {', '.join(missing)}")
+    assert not missing, f"fields without a range: {', '.join(missing)}"
 
 
 # --- files that are not what they claim ------------------------------------------------------

@@ -41,7 +41,7 @@ def test_default_waypoints_are_table_1():
     dict(fast_speed=0.0), dict(slow_speed=-0.002), dict(period=0.0),
     dict(p_AG_A=(0.1, 0.2)), dict(p_AG_C=(0.1, np.nan, 0.0))])
 def test_config_validation(kwargs):
-    with pytest.raises(ValueError, match="arm trajectory"):
+    with pytest.raises(ValueError, match=r"'arm_trajectory\.\w+(\[\d\])?' must be"):
         ArmTrajectoryConfig(**kwargs)
 
 

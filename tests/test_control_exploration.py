@@ -148,7 +148,7 @@ def test_holding_ticks_between_samples_are_skipped_and_match_the_pure_step():
     (dict(initial_fingertip_x_FG=(0.009, -0.009)), "initial_fingertip_x_FG"),
     (dict(initial_fingertip_x_FG=(-0.035, 0.035)), "initial_fingertip_x_FG")])
 def test_config_validation(kwargs, field):
-    with pytest.raises(ValueError, match=f"exploration: .*{field}"):
+    with pytest.raises(ValueError, match=f"exploration(: |.controller.).*{field}"):
         ExplorationConfig(**kwargs)
 
 

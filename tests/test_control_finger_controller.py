@@ -77,7 +77,7 @@ def _slip(x_AG, finger=1):
     dict(believed_place_surface_height_mm=float("nan")), dict(fixed_grip_force=1.9),
     dict(fixed_grip_force=0.01)])
 def test_config_validation(kwargs):
-    with pytest.raises(ValueError, match="finger controller"):
+    with pytest.raises(ValueError, match="finger controller|'finger_controller[.]"):
         FingerControllerConfig(**kwargs)
 
 
@@ -427,10 +427,11 @@ def _config(**kwargs):
 
 
 def test_the_rule_settings_are_validated_by_name():
-    with pytest.raises(ValueError, match="release must be one of slip_direction, "
-                                         "force_drop, known_height, got 'height'"):
+    with pytest.raises(ValueError, match="'finger_controller.release' must be one of "
+                                         "'slip_direction', 'force_drop', 'known_height', "
+                                         "got 'height'"):
         FingerControllerConfig(release="height")
-    with pytest.raises(ValueError, match="grip must be one of classified, fixed"):
+    with pytest.raises(ValueError, match="grip' must be one of 'classified', 'fixed'"):
         FingerControllerConfig(grip="firm")
 
 
@@ -562,11 +563,12 @@ def test_the_robust_rules_are_the_default():
 
 
 def test_the_robust_rule_settings_are_validated_by_name():
-    with pytest.raises(ValueError, match="force_limit must be one of measured, predicted"):
+    with pytest.raises(ValueError, match="force_limit' must be one of 'measured', 'predicted'"):
         FingerControllerConfig(force_limit="true")
-    with pytest.raises(ValueError, match="carry_contact must be one of ignore, stop"):
+    with pytest.raises(ValueError, match="carry_contact' must be one of 'ignore', 'stop'"):
         FingerControllerConfig(carry_contact="set_down")
-    with pytest.raises(ValueError, match="force_slowdown_band must be > 0"):
+    with pytest.raises(ValueError, match=r"force_slowdown_band' must be a number within "
+                                         r"\(0, 10\] N, got 0.0"):
         FingerControllerConfig(force_slowdown_band=0.0)
 
 

@@ -14,7 +14,7 @@ SCRIPTS_DIR = PACKAGE_DIR.parent / "scripts"
 LAYERS = (
     # No project imports but each other's: exceptions, typed YAML, the arm's geometry,
     # closed-form IK and the paper's frame chain.
-    ("base", ("errors", "typed_yaml", "arm")),
+    ("base", ("errors", "typed_yaml", "ranges", "arm")),
     # Pure maths and thin LeafSystems.
     ("systems", ("sensor", "control")),
     # Plant, scene graph, models, objects and the instruments on the plant side.
@@ -31,7 +31,7 @@ LAYERS = (
     ("front ends", ("app", "")),
 )
 # The package root holds only these modules; everything else lives in a layer's folder.
-ROOT_MODULES = ("", "errors", "typed_yaml")
+ROOT_MODULES = ("", "errors", "typed_yaml", "ranges")
 # What analysis may read of the experiments layer: data, never a builder.
 EXPERIMENT_DATA = ("experiments.scenario", "experiments.configs",
                    "experiments.exploration_config", "experiments.pours", "experiments.run_directory",

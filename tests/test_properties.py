@@ -1,9 +1,11 @@
 """Property tests (Hypothesis) over the whole class of bad input, not its instances.
 
-1. Every value field of the scenario (FIELD_RANGES walks them all) set to NaN, ±inf, 0,
-   negatives, huge, tiny, its range's ends, wrong kinds or wrong list lengths: either
-   validation refuses it with a ScenarioError naming that field, or it is accepted and
-   (slow variant) a short run of it completes with finite signals.
+1. Every value field of the scenario (field_ranges(Scenario) walks them all) set to NaN,
+   ±inf, 0, negatives, huge, tiny, its range's ends, wrong kinds or wrong list lengths:
+   either validation refuses it with a ScenarioError naming that field, or it is accepted
+   and (slow variant) a short run of it completes with finite signals. A value its
+   declared range refuses is refused with the range's own words; one it accepts is refused
+   only by a rule joining fields, never by a second statement of a range.
 2. --out / --html paths of every awkward kind, and damaged run directories given to
    `analyze`: exit 0 or 2 with one line, never a traceback, and nothing the tool did not
    write is deleted.
@@ -14,6 +16,7 @@ import collections
 import dataclasses as dc
 import json
 import math
+import re
 import shutil
 
 import numpy as np
@@ -25,9 +28,9 @@ from hypothesis import strategies as st
 from tactile_drake.runs import registry
 from tactile_drake.app.cli import main
 from tactile_drake.errors import ScenarioError
-from tactile_drake.experiments.field_ranges import (FIELD_RANGES, Choice, ListOf, MappingOf,
-                                                    Range, Row)
-from tactile_drake.experiments.scenario import load_scenario
+from tactile_drake.experiments.field_ranges import field_ranges
+from tactile_drake.experiments.scenario import Scenario, load_scenario
+from tactile_drake.ranges import FINITE, Choice, ListOf, MappingOf, Range, Row
 from tactile_drake.runs.registry import EXPERIMENTS, run_experiment
 from tactile_drake.experiments.run_directory import PARTIAL_SUFFIX
 
@@ -62,9 +65,26 @@ def _value(spec):
     return st.one_of(st.text(max_size=8), _numbers(spec))
 
 
-FIELDS = sorted(FIELD_RANGES)
+RANGES = field_ranges(Scenario)
+FIELDS = sorted(RANGES)
 field_values = st.sampled_from(FIELDS).flatmap(
-    lambda path: st.tuples(st.just(path), _value(FIELD_RANGES[path])))
+    lambda path: st.tuples(st.just(path), _value(RANGES[path])))
+# How a message states a range: only the declared range may say so of a value.
+RANGE_WORDS = re.compile(r"must be (>|<|within|a number|an integer|one of|a list|\d+ finite)")
+
+
+def _loads_unchanged(value):
+    """Whether YAML gives `value` back as it is (so the range sees what was drawn)."""
+    back = yaml.safe_load(yaml.safe_dump(value))
+    return type(back) is type(value) and (back == value or back != back)
+
+
+def _accepts(spec, value):
+    """Whether the declared spec takes `value` (a mapping: each of its keys)."""
+    if isinstance(spec, MappingOf):
+        return isinstance(value, dict) and all(
+            (spec.items.get(k) or FINITE).problem(v) is None for k, v in value.items())
+    return spec.problem(value) is None
 
 
 def _check_field(path, value, experiment, counts):
@@ -78,6 +98,8 @@ def _check_field(path, value, experiment, counts):
                                  defaults=EXPERIMENTS[experiment].default_scenario())
     except ScenarioError as e:
         message = str(e)
+        if _accepts(RANGES[path], value) and _loads_unchanged(value):
+            assert not RANGE_WORDS.search(message), f"{override}: in range, yet {e}"
         if path in message or path.split(".")[-1] in message:
             counts["refused naming the field"] += 1
         else:

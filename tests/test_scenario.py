@@ -1,9 +1,13 @@
+import re
+
 import pytest
 import yaml
 
 from tactile_drake.errors import ScenarioError
+from tactile_drake.experiments.field_ranges import TABLE, field_ranges, leaf_fields
 from tactile_drake.experiments.scenario import (Scenario, dump_scenario, load_scenario,
                                                 parse_override, scenario_from_yaml)
+from tactile_drake.ranges import Range
 from tactile_drake.station.config import StationConfig
 
 
@@ -82,3 +86,46 @@ def test_set_changes_one_element_of_a_list_field():
                          ("scene.object_yaw_deg[0]=1", "is not an element of a list")):
         with pytest.raises(ScenarioError, match=message):
             load_scenario(None, [bad])
+
+
+# Each field's range is declared once: the walk's check and message come from it, and no
+# other place states a range (at most a rule joining fields refuses a value within it).
+RANGES = field_ranges(Scenario)
+NUMERIC = sorted(path for path, spec in RANGES.items() if isinstance(spec, Range))
+RANGE_WORDS = re.compile(r"must be (>|<|within|a number|an integer|one of|a list|\d+ finite)")
+
+
+def _inside(spec):
+    """Values within the range: its ends, or just inside an open one."""
+    step = 1 if spec.integer else 1e-9 * max(1.0, abs(spec.high - spec.low))
+    return [spec.low + step if spec.low_open else spec.low,
+            spec.high - step if spec.high_open else spec.high]
+
+
+@pytest.mark.parametrize("path", NUMERIC)
+def test_a_numeric_field_is_refused_by_its_range_alone(path):
+    spec = RANGES[path]
+    for value in _inside(spec):
+        try:
+            load_scenario(overrides=[f"{path}={value!r}"])
+        except ScenarioError as e:
+            assert not RANGE_WORDS.search(str(e)), f"{path}={value!r} is in its range: {e}"
+    outside = spec.low if spec.low_open else spec.low - (1 if spec.integer else 1e-3)
+    with pytest.raises(ScenarioError, match=re.escape(
+            f"'{path}' must be {spec.describe()}, got ")):
+        load_scenario(overrides=[f"{path}={outside!r}"])
+
+
+def test_each_field_has_one_range_and_the_table_only_what_cannot_declare_its_own():
+    declared = [path for path, _, spec in leaf_fields(Scenario) if spec is not None]
+    assert not set(declared) & set(TABLE)
+    assert set(TABLE) <= set(RANGES)  # no entry for a field the scenario lacks
+    assert all(path.split(".")[0] in ("simulator_config", "plant_config", "scene",
+                                      "fingertip", "meshcat", "sensor") for path in TABLE)
+
+
+def test_hold_repush_distance_0_is_refused_by_its_range():
+    with pytest.raises(ScenarioError, match=re.escape(
+            "'finger_controller.hold_repush_distance' must be a number within (0, 0.01] m, "
+            "got 0")):
+        load_scenario(overrides=["finger_controller.hold_repush_distance=0"])

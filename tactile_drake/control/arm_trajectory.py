@@ -35,6 +35,7 @@ import numpy as np
 
 from tactile_drake.control.handshake import ArmCommand, FingerStatus
 from tactile_drake.control.periodic_step import PeriodicStep
+from tactile_drake.ranges import Range, check_fields, chosen, listed, positive, ranged
 
 
 class ArmPhase(enum.IntEnum):
@@ -72,35 +73,32 @@ PHASE_COMMAND = {
 }
 
 
+_POSITION = Range(-1.0, 1.0, "m")  # a waypoint coordinate in AG
+_XYZ = "[x, y, z]"
+
+
 @dc.dataclass
 class ArmTrajectoryConfig:
     """Waypoints of the FG origin in AG (m; seed 000 Table 1, x_AG down along gravity),
     speeds (m/s; Table 2: MOVE1, 4 fast, MOVE2, 3, 5, 6 slow) and the period (s)."""
-    p_AG_initial: list[float] = dc.field(default_factory=lambda: [0.180, 0.250, -0.100])
-    p_AG_A: list[float] = dc.field(default_factory=lambda: [0.185, 0.250, -0.165])
-    p_AG_grasp: list[float] = dc.field(default_factory=lambda: [0.220, 0.250, -0.200])
-    p_AG_B: list[float] = dc.field(default_factory=lambda: [0.180, 0.250, -0.100])
-    p_AG_C: list[float] = dc.field(default_factory=lambda: [0.230, 0.250, -0.100])
-    fast_speed: float = 0.0065
-    slow_speed: float = 0.002
-    period: float = 0.025
-    release: bool = True  # False: carry the object at B (grasp-and-hold experiments)
+    p_AG_initial: list[float] = listed([0.180, 0.250, -0.100], _POSITION, 3, names=_XYZ)
+    p_AG_A: list[float] = listed([0.185, 0.250, -0.165], _POSITION, 3, names=_XYZ)
+    p_AG_grasp: list[float] = listed([0.220, 0.250, -0.200], _POSITION, 3, names=_XYZ)
+    p_AG_B: list[float] = listed([0.180, 0.250, -0.100], _POSITION, 3, names=_XYZ)
+    p_AG_C: list[float] = listed([0.230, 0.250, -0.100], _POSITION, 3, names=_XYZ)
+    fast_speed: float = positive(0.0065, 0.1, "m/s")
+    slow_speed: float = positive(0.002, 0.1, "m/s")
+    period: float = ranged(0.025, 0.001, 1.0, "s")
+    # False: carry the object at B (grasp-and-hold experiments).
+    release: bool = chosen(True, (True, False))
 
     def __post_init__(self):
         self.validate()
 
     def validate(self):
-        """Raise ValueError naming the first bad field (also after YAML loading, which
-        sets fields one by one)."""
-        for name in ("p_AG_initial", "p_AG_A", "p_AG_grasp", "p_AG_B", "p_AG_C"):
-            p = np.asarray(getattr(self, name), dtype=float)
-            if p.shape != (3,) or not np.all(np.isfinite(p)):
-                raise ValueError(f"arm trajectory: {name} must be 3 finite numbers (m), "
-                                 f"got {getattr(self, name)}")
-        for name in ("fast_speed", "slow_speed", "period"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"arm trajectory: {name} must be > 0, got "
-                                 f"{getattr(self, name)}")
+        """Raise ScenarioError naming the first field outside its range (also after YAML
+        loading, which sets fields one by one)."""
+        check_fields(self, "arm_trajectory")
 
     def motion(self, phase, grasp_offset_AG=(0.0, 0.0, 0.0)):
         """(waypoint (3,) m, speed m/s) of a moving phase; the grasping point is moved by

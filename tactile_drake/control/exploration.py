@@ -32,6 +32,7 @@ import numpy as np
 from tactile_drake.arm import geometry as geo
 from tactile_drake.control.finger_controller import CLOSING_DIRECTION_FG
 from tactile_drake.control.periodic_step import PeriodicStep
+from tactile_drake.ranges import Range, check_fields, listed, positive, ranged
 
 
 class ExplorationFlag(enum.IntEnum):
@@ -70,36 +71,28 @@ class ExplorationConfig:
         wider than they went (23.7 mm apart).
     initial_fingertip_x_FG: dome-centre x_FG of fingers 1, 2 at the start.
     """
-    period: float = 0.025
-    lower_force: float = 0.08
-    upper_force: float = 0.2
-    touch_displacement: float = 0.004e-3
-    repush_speed: float = 0.001
-    approach_speed: float = 0.001
-    min_width: float = 0.0
-    dome_radius: float = geo.DOME_RADIUS
-    initial_fingertip_x_FG: list[float] = dc.field(default_factory=lambda: [0.035, -0.035])
+    period: float = ranged(0.025, 0.001, 1.0, "s")
+    lower_force: float = positive(0.08, 10.0, "N")
+    upper_force: float = positive(0.2, 10.0, "N")
+    touch_displacement: float = positive(0.004e-3, 1e-3, "m")
+    repush_speed: float = positive(0.001, 0.05, "m/s")
+    approach_speed: float = positive(0.001, 0.05, "m/s")
+    min_width: float = ranged(0.0, 0, 0.2, "m")
+    dome_radius: float = positive(geo.DOME_RADIUS, 0.05, "m")
+    initial_fingertip_x_FG: list[float] = listed([0.035, -0.035], Range(-0.1, 0.1, "m"), 2,
+                                                 names="[finger 1, finger 2] x_FG")
 
     def __post_init__(self):
         self.validate()
 
     def validate(self):
-        """Raise ValueError naming the first bad field (also after YAML loading, which
-        sets fields one by one)."""
-        positive = ("period", "lower_force", "upper_force", "touch_displacement",
-                    "repush_speed", "approach_speed", "dome_radius")
-        for name in positive:
-            if not getattr(self, name) > 0:
-                raise ValueError(f"exploration: {name} must be > 0, got "
-                                 f"{getattr(self, name)}")
+        """Raise ScenarioError naming the first field outside its range, ValueError for
+        the first rule joining fields that fails (also after YAML loading, which sets
+        fields one by one)."""
+        check_fields(self, "exploration.controller")
         if not self.lower_force < self.upper_force:
             raise ValueError("exploration: need lower_force F1 < upper_force F2, got "
                              f"{self.lower_force} >= {self.upper_force}")
-        if not self.min_width >= 0:
-            raise ValueError(f"exploration: min_width must be >= 0, got {self.min_width}")
-        if len(self.initial_fingertip_x_FG) != 2:
-            raise ValueError("exploration: initial_fingertip_x_FG must be the x_FG of "
-                             f"fingers 1, 2 (m), got {self.initial_fingertip_x_FG}")
         x1, x2 = self.initial_fingertip_x_FG
         if not surface_gap(x1, x2, self.dome_radius) >= self.min_width:
             raise ValueError("exploration: initial_fingertip_x_FG must put finger 1 on "

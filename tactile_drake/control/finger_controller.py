@@ -72,6 +72,7 @@ from tactile_drake.control import finger_rules as rules
 from tactile_drake.control.handshake import ArmCommand, FingerStatus
 from tactile_drake.control.periodic_step import PeriodicStep
 from tactile_drake.control.stiffness import STIFFNESS_CLASSES, UNCLASSIFIED
+from tactile_drake.ranges import Range, check_fields, chosen, listed, positive, ranged
 
 CLOSING_DIRECTION_FG = np.array([-1.0, 1.0])  # sign of x_FG motion closing finger 1, 2
 
@@ -194,93 +195,62 @@ class FingerControllerConfig:
     (`paper`) are force_limit=measured, carry_contact=ignore, pivot=ignore,
     hold_repush=classified, release_settle_samples=0.
     """
-    period: float = 0.025
-    grasp_speed: float = 0.002
-    repush_speed: float = 0.002
-    loosen_speed: float = 0.002
-    loosen_distance: float = 0.010
-    hold_repush_distance: float = 0.0002
-    contact_force: float = 0.05
-    contact_displacement: float = 0.004e-3
-    soft_target_force: float = 0.5
-    firm_target_force: float = 1.2
-    max_force: float = 1.8
-    hold_max_force: float = 1.4
-    grip_margin: float = 2.5
-    slip_threshold_grasp: float = 0.004e-3
-    slip_threshold_release: float = 0.004e-3
+    period: float = ranged(0.025, 0.001, 1.0, "s")
+    grasp_speed: float = positive(0.002, 0.05, "m/s")
+    repush_speed: float = positive(0.002, 0.05, "m/s")
+    loosen_speed: float = positive(0.002, 0.05, "m/s")
+    loosen_distance: float = positive(0.010, 0.05, "m")
+    hold_repush_distance: float = positive(0.0002, 0.01, "m")
+    contact_force: float = positive(0.05, 10.0, "N")
+    contact_displacement: float = positive(0.004e-3, 1e-3, "m")
+    soft_target_force: float = positive(0.5, 10.0, "N")
+    firm_target_force: float = positive(1.2, 10.0, "N")
+    max_force: float = positive(1.8, 10.0, "N")
+    hold_max_force: float = positive(1.4, 10.0, "N")
+    grip_margin: float = ranged(2.5, 0, 10)  # 0 turns the margin re-push off
+    slip_threshold_grasp: float = positive(0.004e-3, 1e-3, "m")
+    slip_threshold_release: float = positive(0.004e-3, 1e-3, "m")
     # Open 15 mm wider than a 40 mm object on each side: room for it to stand off the
     # nominal grasping point by 10 mm along the closing direction.
-    initial_fingertip_x_FG: list[float] = dc.field(default_factory=lambda: [0.045, -0.045])
-    min_fingertip_separation: float = 2 * geo.DOME_RADIUS
-    release: str = "slip_direction"
-    force_drop_fraction: float = 0.5
-    believed_place_surface_height_mm: float = 20.0  # SceneConfig's nominal default
-    grip: str = "classified"
-    fixed_grip_force: float = 1.2
-    force_limit: str = "predicted"
-    force_lookahead_samples: float = 2.0
-    force_slowdown_band: float = 0.6
-    carry_contact: str = "stop"
-    carry_clearance: float = 0.020
-    pivot: str = "regrasp"
-    pivot_offset: float = 0.003
-    pivot_min_rise: float = 0.003
-    pivot_max_rise: float = 0.012
-    pivot_min_load: float = 0.02
-    max_regrasps: int = 2
-    max_regrasp_shift: float = 0.015
-    regrasp_open_distance: float = 0.004
-    regrasp_shift_gain: float = 0.85
-    set_down_force_rise: float = 0.05
+    initial_fingertip_x_FG: list[float] = listed([0.045, -0.045], Range(-0.1, 0.1, "m"), 2,
+                                                 names="[finger 1, finger 2] x_FG")
+    min_fingertip_separation: float = ranged(2 * geo.DOME_RADIUS, 0, 0.1, "m")
+    release: str = chosen("slip_direction", rules.RELEASE_RULES)
+    force_drop_fraction: float = ranged(0.5, 0, 1, low_open=True, high_open=True)
+    # SceneConfig's nominal default.
+    believed_place_surface_height_mm: float = ranged(20.0, 0, 100, "mm")
+    grip: str = chosen("classified", rules.GRIP_RULES)
+    fixed_grip_force: float = positive(1.2, 10.0, "N")
+    force_limit: str = chosen("predicted", rules.FORCE_LIMITS)
+    force_lookahead_samples: float = positive(2.0, 10, "samples")
+    force_slowdown_band: float = positive(0.6, 10.0, "N")
+    carry_contact: str = chosen("stop", rules.CARRY_CONTACT_RULES)
+    carry_clearance: float = positive(0.020, 0.1, "m")
+    pivot: str = chosen("regrasp", rules.PIVOT_RULES)
+    pivot_offset: float = positive(0.003, 0.05, "m")
+    pivot_min_rise: float = positive(0.003, 0.05, "m")
+    pivot_max_rise: float = positive(0.012, 0.1, "m")
+    pivot_min_load: float = positive(0.02, 10.0, "N")
+    max_regrasps: int = ranged(2, 0, 10, integer=True)
+    max_regrasp_shift: float = positive(0.015, 0.05, "m")
+    regrasp_open_distance: float = positive(0.004, 0.02, "m")
+    regrasp_shift_gain: float = positive(0.85, 2)
+    set_down_force_rise: float = positive(0.05, 10.0, "N")
+    hold_repush: str = chosen("fast", rules.HOLD_REPUSH_RULES)
     # The carry's stop at B rings the grip for a few samples; 0 is the papers'.
-    hold_repush: str = "fast"
-    release_settle_samples: int = 5
+    release_settle_samples: int = ranged(5, 0, 50, "samples", integer=True)
 
     def __post_init__(self):
         self.validate()
 
     def validate(self):
-        """Raise ValueError naming the first bad field (also after YAML loading, which
-        sets fields one by one)."""
-        positive = ("period", "grasp_speed", "repush_speed", "loosen_speed",
-                    "loosen_distance", "hold_repush_distance", "contact_force",
-                    "contact_displacement", "soft_target_force", "firm_target_force",
-                    "max_force", "hold_max_force", "slip_threshold_grasp",
-                    "slip_threshold_release", "force_lookahead_samples",
-                    "force_slowdown_band", "carry_clearance", "pivot_offset",
-                    "pivot_min_rise", "pivot_max_rise", "pivot_min_load",
-                    "max_regrasp_shift", "regrasp_open_distance", "regrasp_shift_gain",
-                    "set_down_force_rise")
-        for name in positive:
-            if not getattr(self, name) > 0:
-                raise ValueError(f"finger controller: {name} must be > 0, got "
-                                 f"{getattr(self, name)}")
-        for name, valid in (("release", rules.RELEASE_RULES), ("grip", rules.GRIP_RULES),
-                            ("force_limit", rules.FORCE_LIMITS),
-                            ("carry_contact", rules.CARRY_CONTACT_RULES),
-                            ("pivot", rules.PIVOT_RULES),
-                            ("hold_repush", rules.HOLD_REPUSH_RULES)):
-            if getattr(self, name) not in valid:
-                raise ValueError(f"finger controller: {name} must be one of "
-                                 f"{', '.join(valid)}, got '{getattr(self, name)}'")
+        """Raise ScenarioError naming the first field outside its range, ValueError for
+        the first rule joining fields that fails (also after YAML loading, which sets
+        fields one by one)."""
+        check_fields(self, "finger_controller")
         if not self.pivot_min_rise < self.pivot_max_rise:
             raise ValueError("finger controller: need pivot_min_rise < pivot_max_rise, "
                              f"got {self.pivot_min_rise} and {self.pivot_max_rise}")
-        for name in ("max_regrasps", "release_settle_samples"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise ValueError(f"finger controller: {name} must be an integer >= 0, "
-                                 f"got {value}")
-        if not 0 < self.force_drop_fraction < 1:
-            raise ValueError(f"finger controller: force_drop_fraction must be in (0, 1), "
-                             f"got {self.force_drop_fraction}")
-        if not np.isfinite(self.believed_place_surface_height_mm):
-            raise ValueError("finger controller: believed_place_surface_height_mm must be "
-                             f"finite (mm), got {self.believed_place_surface_height_mm}")
-        if not self.grip_margin >= 0:
-            raise ValueError(f"finger controller: grip_margin must be >= 0 (0 turns it "
-                             f"off), got {self.grip_margin}")
         for name in ("soft_target_force", "fixed_grip_force"):
             if not self.contact_force < getattr(self, name):
                 raise ValueError(f"finger controller: need contact_force < {name}")

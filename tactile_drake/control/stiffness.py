@@ -12,6 +12,7 @@ import dataclasses as dc
 import numpy as np
 
 from tactile_drake.control.periodic_step import PeriodicStep
+from tactile_drake.ranges import Range, check_fields, listed, ranged
 
 STIFFNESS_CLASSES = ("soft", "medium", "hard")
 UNCLASSIFIED = -1  # class index before the classifier has latched
@@ -26,29 +27,22 @@ class StiffnessConfig:
     velocity_ratios: re-push velocity ratio for (soft, medium, hard), multiplies v_p.
     progress_time: s, Delta t; also the classifier's update period.
     """
-    soft_below: float = 0.08
-    hard_above: float = 0.08
-    velocity_ratios: list[float] = dc.field(default_factory=lambda: [0.25, 1.00, 1.25])
-    progress_time: float = 0.1
+    soft_below: float = ranged(0.08, 0, 10.0, "N")
+    hard_above: float = ranged(0.08, 0, 10.0, "N")
+    velocity_ratios: list[float] = listed([0.25, 1.00, 1.25], Range(0, 10, low_open=True), 3,
+                                          names="(soft, medium, hard)")
+    progress_time: float = ranged(0.1, 0.01, 10, "s")
 
     def __post_init__(self):
         self.validate()
 
     def validate(self):
-        """Raise ValueError naming the first bad field (also after YAML loading, which
-        sets fields one by one)."""
-        if self.soft_below < 0 or self.hard_above < 0:
-            raise ValueError("stiffness: thresholds must be >= 0 N, got soft_below="
-                             f"{self.soft_below}, hard_above={self.hard_above}")
+        """Raise ScenarioError naming the first field outside its range, ValueError if
+        the thresholds cross (also after YAML loading, which sets fields one by one)."""
+        check_fields(self, "stiffness")
         if self.soft_below > self.hard_above:
             raise ValueError("stiffness: need soft_below <= hard_above, got "
                              f"{self.soft_below} > {self.hard_above}")
-        if len(self.velocity_ratios) != 3 or min(self.velocity_ratios) <= 0:
-            raise ValueError("stiffness: velocity_ratios must be three positive ratios "
-                             f"(soft, medium, hard), got {self.velocity_ratios}")
-        if not self.progress_time > 0:
-            raise ValueError(f"stiffness: progress_time must be > 0 s, got "
-                             f"{self.progress_time}")
 
 
 def classify_stiffness(delta_F, soft_below=0.08, hard_above=0.08):

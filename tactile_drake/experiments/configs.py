@@ -10,29 +10,25 @@ Kept free of the station and the experiment builders so the scenario
 import dataclasses as dc
 import math
 
+from tactile_drake.ranges import (Choice, ListOf, Range, Row, check_fields, chosen, listed,
+                                  positive, ranged, specified)
 from tactile_drake.station.objects import OBJECTS
 
 PUSH_LOCATIONS = ("center", "edge")
-
-
-def _finite(value):
-    return isinstance(value, (int, float)) and math.isfinite(value)
+GRASPABLE = tuple(sorted(name for name, spec in OBJECTS.items() if not spec.welded))
 
 
 @dc.dataclass
 class StiffnessExperimentConfig:
     """Seed 001 Fig. 4: the objects grasped one after the other, each in its own
     simulation of `duration_s`; `scene.object` is not used by this experiment."""
-    objects: list[str] = dc.field(default_factory=lambda: ["aluminium_block", "paper_box"])
+    objects: list[str] = listed(["aluminium_block", "paper_box"], Choice(GRASPABLE), 1,
+                                len(GRASPABLE))
 
     def validate(self):
-        """Raise ValueError naming the first bad field."""
-        if not self.objects:
-            raise ValueError("objects must name at least one object")
-        graspable = sorted(name for name, spec in OBJECTS.items() if not spec.welded)
-        for name in self.objects:
-            if name not in graspable:
-                raise ValueError(f"objects: '{name}' is not one of {', '.join(graspable)}")
+        """Raise ScenarioError naming the first field outside its range, ValueError if
+        an object repeats."""
+        check_fields(self, "stiffness_experiment")
         if len(set(self.objects)) != len(self.objects):
             raise ValueError(f"objects must not repeat, got {self.objects}")
 
@@ -46,29 +42,22 @@ class WeightChangeConfig:
     of its elements' centroids in one sample, > dr_G = 0.004 mm only for a quick pour
     (measured on the weight change's creep-free plant: 20 ml as a step 0.0050 mm; 60 ml
     over 1 s 0.0028 mm per sample until the shear margin re-pushes)."""
-    pours: list[list[float]] = dc.field(
+    pours: list[list[float]] = specified(
+        ListOf(Row((Range(0, 3600, "s"), Range(0, 1000, "ml", low_open=True)),
+                   "[time_s, volume_ml]"), 1, 20),
         default_factory=lambda: [[40.0, 60.0], [55.0, 30.0], [70.0, 20.0]])
-    pour_duration_s: float = 0.0
+    pour_duration_s: float = ranged(0.0, 0, 60, "s")
 
     def validate(self):
-        """Raise ValueError naming the first bad pour."""
-        if not self.pours:
-            raise ValueError("pours must list at least one [time_s, volume_ml] pair")
+        """Raise ScenarioError naming the first field outside its range, ValueError if
+        the pours' times do not increase."""
+        check_fields(self, "weight_change")
         previous = -math.inf
-        for i, pour in enumerate(self.pours):
-            if len(pour) != 2 or not all(_finite(v) for v in pour):
-                raise ValueError(f"pours[{i}] must be [time_s, volume_ml], got {pour}")
-            time_s, volume_ml = pour
-            if time_s < 0:
-                raise ValueError(f"pours[{i}]: time must be >= 0 s, got {time_s}")
-            if not volume_ml > 0:
-                raise ValueError(f"pours[{i}]: volume must be > 0 ml, got {volume_ml}")
+        for i, (time_s, _) in enumerate(self.pours):
             if not time_s > previous:
                 raise ValueError(f"pours[{i}]: times must increase, got {time_s} s after "
                                  f"{previous} s")
             previous = time_s
-        if not (_finite(self.pour_duration_s) and self.pour_duration_s >= 0):
-            raise ValueError(f"pour_duration_s must be >= 0 s, got {self.pour_duration_s}")
 
 
 @dc.dataclass
@@ -88,33 +77,23 @@ class PushConfig:
     start_s, ramp_s, hold_s: the force is 0 before start_s, rises linearly over ramp_s
         (0 = a step), stays at magnitude_N for hold_s, then is 0 again (s).
     """
-    where: str = "center"
-    edge_point_O_mm: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 20.0])
-    direction_AG: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 1.0])
-    magnitude_N: float = 0.4
-    edge_magnitude_N: float = 0.1
-    start_s: float = 10.0
-    ramp_s: float = 1.0
-    hold_s: float = 3.0
+    where: str = chosen("center", PUSH_LOCATIONS)
+    edge_point_O_mm: list[float] = listed([0.0, 0.0, 20.0], Range(-200, 200, "mm"), 3,
+                                          names="[x, y, z]")
+    direction_AG: list[float] = listed([0.0, 0.0, 1.0], Range(-1e3, 1e3), 3,
+                                       names="[x, y, z]")
+    magnitude_N: float = positive(0.4, 10.0, "N")
+    edge_magnitude_N: float = positive(0.1, 10.0, "N")
+    start_s: float = ranged(10.0, 0, 3600, "s")
+    ramp_s: float = ranged(1.0, 0, 600, "s")
+    hold_s: float = positive(3.0, 3600, "s")
 
     def validate(self):
-        """Raise ValueError naming the first bad field."""
-        if self.where not in PUSH_LOCATIONS:
-            raise ValueError(f"where must be one of {PUSH_LOCATIONS}, got '{self.where}'")
-        for name in ("edge_point_O_mm", "direction_AG"):
-            value = getattr(self, name)
-            if len(value) != 3 or not all(_finite(v) for v in value):
-                raise ValueError(f"{name} must be 3 finite numbers, got {value}")
+        """Raise ScenarioError naming the first field outside its range, ValueError if
+        the direction is zero."""
+        check_fields(self, "push")
         if not math.hypot(*self.direction_AG) > 0:
             raise ValueError(f"direction_AG must not be zero, got {self.direction_AG}")
-        for name in ("magnitude_N", "edge_magnitude_N"):
-            if not (_finite(getattr(self, name)) and getattr(self, name) > 0):
-                raise ValueError(f"{name} must be > 0 N, got {getattr(self, name)}")
-        for name in ("start_s", "ramp_s"):
-            if not (_finite(getattr(self, name)) and getattr(self, name) >= 0):
-                raise ValueError(f"{name} must be >= 0 s, got {getattr(self, name)}")
-        if not (_finite(self.hold_s) and self.hold_s > 0):
-            raise ValueError(f"hold_s must be > 0 s, got {self.hold_s}")
 
     @property
     def end_s(self):

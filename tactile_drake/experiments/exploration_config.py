@@ -7,6 +7,7 @@ from tactile_drake.control.exploration import ExplorationConfig, surface_gap
 from tactile_drake.control.exploration_arm import SLIDE_DIRECTION_AG, exploration_arm_path
 from tactile_drake.arm.kinematics import arm_ik, finger_ik
 from tactile_drake.experiments.sinusoid_profile import SinusoidProfile
+from tactile_drake.ranges import Range, check_fields, listed, positive, ranged
 
 
 @dc.dataclass
@@ -26,11 +27,11 @@ class SinusoidObjectConfig:
     kept the contact on the pole element). A profile down to a wider stop (e.g.
     min_width = controller.min_width = 10 mm) stays possible; its metrics say where
     the stop engaged (analysis.exploration_metrics.stop_engagements)."""
-    length: float = SinusoidProfile.length
-    min_width: float = SinusoidProfile.min_width
-    max_width: float = SinusoidProfile.max_width
-    periods: float = SinusoidProfile.periods
-    thickness: float = 0.030
+    length: float = positive(SinusoidProfile.length, 1, "m")
+    min_width: float = positive(SinusoidProfile.min_width, 0.2, "m")
+    max_width: float = positive(SinusoidProfile.max_width, 0.2, "m")
+    periods: float = positive(SinusoidProfile.periods, 20)
+    thickness: float = positive(0.030, 0.2, "m")
 
     def profile(self):
         return SinusoidProfile(length=self.length, min_width=self.min_width,
@@ -51,10 +52,11 @@ class ExplorationExperimentConfig:
     controller: the fingers' ExplorationConfig.
     """
     object: SinusoidObjectConfig = dc.field(default_factory=SinusoidObjectConfig)
-    p_AG_FG_start: list[float] = dc.field(default_factory=lambda: [0.200, 0.250, 0.150])
-    start_s: float = 0.015
-    explored_length: float = 0.255
-    arm_speed: float = 0.0005
+    p_AG_FG_start: list[float] = listed([0.200, 0.250, 0.150], Range(-1.0, 1.0, "m"), 3,
+                                        names="[x, y, z]")
+    start_s: float = ranged(0.015, 0, 1, "m")
+    explored_length: float = positive(0.255, 1, "m")
+    arm_speed: float = positive(0.0005, 0.05, "m/s")
     controller: ExplorationConfig = dc.field(default_factory=lambda: ExplorationConfig(
         initial_fingertip_x_FG=[0.028, -0.028]))
 
@@ -64,7 +66,10 @@ class ExplorationExperimentConfig:
                                     self.explored_length)
 
     def validate(self):
-        """Raise ValueError naming the first bad field, before anything is built."""
+        """Raise ScenarioError naming the first field outside its range, ValueError for
+        the first rule joining fields that fails, before anything is built."""
+        check_fields(self, "exploration")
+        check_fields(self.object, "exploration.object")
         self.controller.validate()
         profile = self.object.profile()
         c = self.controller
@@ -81,18 +86,12 @@ class ExplorationExperimentConfig:
                              "surfaces wider than object.max_width = "
                              f"{profile.max_width * 1e3:g} mm, got "
                              f"{c.initial_fingertip_x_FG}")
-        for name in ("explored_length", "arm_speed"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
         end_s = self.start_s + self.explored_length
         if not c.dome_radius <= self.start_s < end_s <= profile.length - c.dome_radius:
             raise ValueError(
                 f"start_s = {self.start_s} m and explored_length = "
                 f"{self.explored_length} m must keep the domes on the object: within "
                 f"[{c.dome_radius}, {profile.length - c.dome_radius}] m along it")
-        if len(self.p_AG_FG_start) != 3:
-            raise ValueError(f"p_AG_FG_start must be 3 numbers (m), got "
-                             f"{self.p_AG_FG_start}")
         arm_ik(self.p_AG_FG_start, what="p_AG_FG_start")
         arm_ik(self.p_AG_FG_end(), what="the end of the slide (p_AG_FG_start + "
                                         "explored_length along -z_AG)")

@@ -30,6 +30,7 @@ from tactile_drake.experiments.field_ranges import fields_of, check_field_ranges
 from tactile_drake.experiments.configs import (PushConfig, StiffnessExperimentConfig,
                                                WeightChangeConfig)
 from tactile_drake.arm.kinematics import UnreachableError, arm_ik
+from tactile_drake.ranges import positive, ranged
 from tactile_drake.sensor.config import SensorConfig
 from tactile_drake.typed_yaml import load_typed, one_line
 from tactile_drake.station.config import (ARM_SCENE, FingertipConfig, MeshcatConfig,
@@ -44,8 +45,8 @@ _STATION_FIELDS = tuple(f.name for f in dc.fields(StationConfig))
 class Scenario:
     """One run's whole input: the station, the sensor, the controllers and the
     experiments' own settings."""
-    random_seed: int = 0
-    duration_s: float = 10.0
+    random_seed: int = ranged(0, 0, 2**32 - 1, integer=True)
+    duration_s: float = positive(10.0, 3600, "s")
     simulator_config: SimulatorConfig = dc.field(default_factory=SimulatorConfig)
     # The station's fields (StationConfig), at the top level as in every scenario file.
     plant_config: MultibodyPlantConfig = dc.field(default_factory=default_plant_config)
@@ -102,8 +103,8 @@ def _check_structure(data, schema, path):
     where = path or "the scenario"
     if not isinstance(data, dict):
         raise ScenarioError(f"{where}: expected a mapping with keys "
-                            f"{sorted(n for n, _ in fields)}, got {data!r}")
-    known = dict(fields)
+                            f"{sorted(n for n, _, _ in fields)}, got {data!r}")
+    known = {name: child for name, child, _ in fields}
     for key, value in data.items():
         dotted = f"{path}.{key}" if path else str(key)
         if key not in known:

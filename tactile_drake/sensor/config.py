@@ -5,9 +5,40 @@ immutable DomeLayout / OpticsParams / Calibration the pipeline uses."""
 import dataclasses as dc
 
 from tactile_drake.arm import geometry as geo
+from tactile_drake.ranges import ListOf, MappingOf, Range, Text, check_paths
 from tactile_drake.sensor.calibration import DEFAULT_PATH, Calibration
 from tactile_drake.sensor.camera import OpticsParams
 from tactile_drake.sensor.dome import DomeLayout
+
+
+# The valid range of each field, by name: what a layout, optics or rate inside them
+# builds is checked by building it (validate).
+SENSOR_RANGES = {
+    # 100 ms in the papers; the controllers act on each sample.
+    "period": Range(0.005, 1.0, "s"),
+    "ring_polar_deg": ListOf(Range(0, 90, "deg"), 1, 10),
+    "ring_counts": ListOf(Range(1, 64, integer=True), 1, 10),
+    "ring_phase_deg": ListOf(Range(-360, 360, "deg"), 0, 10),
+    "footprint_diameter_m": Range(1e-4, 0.01, "m"),
+    "optics": MappingOf({
+        "image_size_px": Range(16, 2000, "px", integer=True),
+        "fov_mm": Range(0, 100, "mm", low_open=True),
+        "background_level": Range(0, 255, integer=True),
+        "read_noise_sigma": Range(0, 50),
+        "spot_brightness": Range(0, 255, low_open=True),
+        "spot_radius_max_mm": Range(0, 5, "mm", low_open=True),
+        "collapse_force_N": Range(0, 10, "N", low_open=True),
+        "spot_edge_mm": Range(0, 5, "mm", low_open=True),
+        "spot_tip_radius_mm": Range(0, 5, "mm", low_open=True),
+        "contact_force_N": Range(0, 10, "N", low_open=True),
+        "shear_u_max_mm": Range(0, 5, "mm", low_open=True),
+        "shear_force_scale_N": Range(0, 10, "N", low_open=True),
+        "pixel_threshold": Range(0, 255, low_open=True),
+        "detection_threshold": Range(0, 1e4, low_open=True),
+    }),
+    "calibration_file": Text(),
+    "contact_samples_per_edge": Range(1, 10, integer=True),
+}
 
 
 @dc.dataclass
@@ -54,11 +85,7 @@ class SensorConfig:
     def validate(self, check_calibration=True):
         """Build everything once, so bad layouts, optics or calibration files fail here
         (`check_calibration=False` for making a new calibration)."""
-        if not self.period > 0:
-            raise ValueError(f"period must be > 0 s, got {self.period}")
-        if not self.contact_samples_per_edge >= 1:
-            raise ValueError("contact_samples_per_edge must be >= 1, got "
-                             f"{self.contact_samples_per_edge}")
+        check_paths(self, SENSOR_RANGES, "sensor.")
         layout, optics = self.make_layout(), self.make_optics()
         if check_calibration:
             self.load_calibration(layout, optics)

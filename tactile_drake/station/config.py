@@ -9,7 +9,8 @@ import dataclasses as dc
 from pydrake.multibody.parsing import AddDirectives, ModelDirective
 from pydrake.multibody.plant import MultibodyPlantConfig
 
-from tactile_drake.errors import require, require_positive
+from tactile_drake.errors import require
+from tactile_drake.ranges import Choice, ListOf, Range, check_paths
 from tactile_drake.station.objects import OBJECTS
 
 ARM_SCENE = "package://tactile_drake/scenes/arm_on_floor.dmd.yaml"
@@ -78,6 +79,42 @@ def default_plant_config():
                                 stiction_tolerance=1.0e-5)
 
 
+# The valid range of each field of the station's configs, by its path in StationConfig
+# (and the scenario): declared here, as Drake's MultibodyPlantConfig cannot carry them.
+STATION_RANGES = {
+    # Drake's MultibodyPlantConfig: a discrete plant (the sensor reads the hydroelastic
+    # pressure fields of a discrete SAP solve); 50 ms is twice the controllers' period.
+    "plant_config.time_step": Range(0, 0.05, "s", low_open=True),
+    "plant_config.use_sampled_output_ports": Choice((True, False)),
+    "plant_config.penetration_allowance": Range(1e-6, 0.1, "m"),
+    # Below ~1e-8 m/s the regularised friction is too stiff for the solver.
+    "plant_config.stiction_tolerance": Range(1e-8, 0.1, "m/s"),
+    "plant_config.contact_model": Choice(("hydroelastic", "hydroelastic_with_fallback"),
+                                         "the sensor reads hydroelastic pressure fields"),
+    # SAP-based approximations that run this arm's implicit joint PD stably; 'tamsi'
+    # fails to converge and 'sap' goes NaN here.
+    "plant_config.discrete_contact_approximation": Choice(("lagged", "similar")),
+    "plant_config.sap_near_rigid_threshold": Range(0, 10),
+    "plant_config.contact_surface_representation": Choice(("polygon", "triangle")),
+    "plant_config.adjacent_bodies_collision_filters": Choice((True, False)),
+    # The scene: positions in the arm frame AG (mm), within the floor around the arm.
+    "scene.object": Choice(tuple(sorted(OBJECTS)) + ("",), "'' for none"),
+    "scene.object_position_mm": ListOf(Range(-1000, 1000, "mm"), 2, 2, "[y_AG, z_AG]"),
+    "scene.object_yaw_deg": Range(-180, 180, "deg"),
+    "scene.object_mass_scale": Range(0.1, 10),
+    "scene.object_hydroelastic_margin_mm": Range(0, 10, "mm"),
+    "scene.place_surface_height_mm": Range(0, 100, "mm"),
+    "scene.place_table_position_mm": ListOf(Range(-1000, 1000, "mm"), 2, 2,
+                                            "[y_AG, z_AG]"),
+    "scene.press_tilt_deg": Range(-60, 60, "deg"),
+    "fingertip.hydroelastic_modulus": Range(1e3, 1e9, "Pa"),
+    "fingertip.hunt_crossley_dissipation": Range(0, 100, "s/m"),
+    "fingertip.friction": Range(0, 3, low_open=True),
+    "fingertip.resolution_hint": Range(0.001, 0.05, "m"),
+    "meshcat.show_contact_forces": Choice((True, False)),
+}
+
+
 @dc.dataclass
 class StationConfig:
     """The station's whole input: `AddStation(builder, station_config)`."""
@@ -91,46 +128,11 @@ class StationConfig:
     def validate(self):
         """Raise ScenarioError naming the first invalid field (the directives are
         checked by Drake when the station is built)."""
-        plant = self.plant_config
-        require_positive(plant.time_step, "plant_config.time_step")
-        valid_models = ("hydroelastic", "hydroelastic_with_fallback")
-        require(plant.contact_model in valid_models, "plant_config.contact_model",
-                f"must be one of {valid_models} (the sensor reads hydroelastic pressure "
-                f"fields), got '{plant.contact_model}'")
-        # SAP-based approximations that run this arm's implicit joint PD stably at 10 ms;
-        # 'tamsi' fails to converge and 'sap' goes NaN here.
-        valid_approximations = ("lagged", "similar")
-        require(plant.discrete_contact_approximation in valid_approximations,
-                "plant_config.discrete_contact_approximation",
-                f"must be one of {valid_approximations}, got "
-                f"'{plant.discrete_contact_approximation}'")
-        ft = self.fingertip
-        require_positive(ft.hydroelastic_modulus, "fingertip.hydroelastic_modulus")
-        require_positive(ft.resolution_hint, "fingertip.resolution_hint")
-        require(ft.hunt_crossley_dissipation >= 0, "fingertip.hunt_crossley_dissipation",
-                f"must be >= 0, got {ft.hunt_crossley_dissipation}")
-        require(ft.friction > 0, "fingertip.friction", f"must be > 0, got {ft.friction}")
+        check_paths(self, STATION_RANGES)
         scene = self.scene
-        require(scene.object in OBJECTS or scene.object == "", "scene.object",
-                f"must be one of {', '.join(sorted(OBJECTS))} (or '' for none), "
-                f"got '{scene.object}'")
-        for name in ("object_position_mm", "place_table_position_mm"):
-            value = getattr(scene, name)
-            require(len(value) == 2, f"scene.{name}",
-                    f"must be [y_AG, z_AG] in mm, got {value}")
-        require(isinstance(scene.object_mass_scale, (int, float))
-                and 0.1 <= scene.object_mass_scale <= 10, "scene.object_mass_scale",
-                f"must be within [0.1, 10], got {scene.object_mass_scale}")
-        require(scene.object_hydroelastic_margin_mm >= 0,
-                "scene.object_hydroelastic_margin_mm",
-                f"must be >= 0 mm, got {scene.object_hydroelastic_margin_mm}")
         require(scene.object_mass_scale == 1.0 or not scene.object
                 or not OBJECTS[scene.object].welded, "scene.object_mass_scale",
                 f"must be 1 for '{scene.object}', which is welded to the world")
-        require(0 <= scene.place_surface_height_mm <= 100, "scene.place_surface_height_mm",
-                f"must be within [0, 100] mm, got {scene.place_surface_height_mm}")
-        require(-60 <= scene.press_tilt_deg <= 60, "scene.press_tilt_deg",
-                f"must be within [-60, 60] degrees, got {scene.press_tilt_deg}")
 
 
 def press_rig_config(object_name="wood_block", tilt_deg=0.0, time_step=0.005):
