@@ -6,7 +6,7 @@ A config dataclass declares each value field with its range:
     @dc.dataclass
     class ArmTrajectoryConfig:
         period: float = ranged(0.025, 0.001, 1.0, "s")
-        fast_speed: float = positive(0.005, 0.1, "m/s")
+        fast_speed: float = positive(0.0065, 0.1, "m/s")
         release: bool = chosen(True, (True, False))
 
 `check_fields(config, "arm_trajectory")` then raises ScenarioError "'arm_trajectory.period'
@@ -14,9 +14,6 @@ must be a number within [0.001, 1] s, got inf" for the first field outside its r
 config's `validate()` calls it and adds only the rules that join fields. The scenario's
 walk (experiments/field_ranges.py) reads the same declarations, and the property tests
 draw their values from them.
-
-Units: SI without a suffix (m, s, N, m/s, rad); a field in another unit says so in its
-name (`_mm`, `_deg`, `_ml`, `_N` where it helps, `_s` on a scenario's times).
 """
 
 import dataclasses as dc

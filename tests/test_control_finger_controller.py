@@ -563,7 +563,8 @@ def test_the_robust_rules_are_the_default():
 
 
 def test_the_robust_rule_settings_are_validated_by_name():
-    with pytest.raises(ValueError, match="force_limit' must be one of 'measured', 'predicted'"):
+    with pytest.raises(ValueError,
+                       match="force_limit' must be one of 'measured', 'predicted'"):
         FingerControllerConfig(force_limit="true")
     with pytest.raises(ValueError, match="carry_contact' must be one of 'ignore', 'stop'"):
         FingerControllerConfig(carry_contact="set_down")

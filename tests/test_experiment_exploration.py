@@ -59,7 +59,7 @@ def test_generated_model_follows_the_scenario_profile(tmp_path):
 def test_object_lies_along_z_AG_with_its_width_along_y_AG():
     config = ExplorationExperimentConfig()
     X = exploration.X_AG_O(config)
-    half, s, t = 0.004, config.start_s, config.object.thickness
+    half, s, t = 0.004, config.start_position, config.object.thickness
     p_AG = X @ np.array([[s, s, s + 0.01], [half, -half, 0.0], [t / 2, t / 2, t / 2]])
     start = np.asarray(config.p_AG_FG_start)
     np.testing.assert_allclose(p_AG[:, 0], start + [0.0, -half, 0.0], atol=1e-12)

@@ -16,7 +16,6 @@ import collections
 import dataclasses as dc
 import json
 import math
-import re
 import shutil
 
 import numpy as np
@@ -33,6 +32,8 @@ from tactile_drake.experiments.scenario import Scenario, load_scenario
 from tactile_drake.ranges import FINITE, Choice, ListOf, MappingOf, Range, Row
 from tactile_drake.runs.registry import EXPERIMENTS, run_experiment
 from tactile_drake.experiments.run_directory import PARTIAL_SUFFIX
+
+from range_messages import RANGE_WORDS
 
 COUNTS = collections.defaultdict(collections.Counter)
 SPECIAL = [math.nan, math.inf, -math.inf, 0.0, -0.0, -1.0, 1e300, -1e300, 1e-300, -1e-300,
@@ -69,8 +70,6 @@ RANGES = field_ranges(Scenario)
 FIELDS = sorted(RANGES)
 field_values = st.sampled_from(FIELDS).flatmap(
     lambda path: st.tuples(st.just(path), _value(RANGES[path])))
-# How a message states a range: only the declared range may say so of a value.
-RANGE_WORDS = re.compile(r"must be (>|<|within|a number|an integer|one of|a list|\d+ finite)")
 
 
 def _loads_unchanged(value):

@@ -7,8 +7,10 @@ from tactile_drake.errors import ScenarioError
 from tactile_drake.experiments.field_ranges import TABLE, field_ranges, leaf_fields
 from tactile_drake.experiments.scenario import (Scenario, dump_scenario, load_scenario,
                                                 parse_override, scenario_from_yaml)
-from tactile_drake.ranges import Range
+from tactile_drake.ranges import ListOf, MappingOf, Range
 from tactile_drake.station.config import StationConfig
+
+from range_messages import RANGE_WORDS
 
 
 def test_yaml_round_trip(tmp_path):
@@ -92,7 +94,6 @@ def test_set_changes_one_element_of_a_list_field():
 # other place states a range (at most a rule joining fields refuses a value within it).
 RANGES = field_ranges(Scenario)
 NUMERIC = sorted(path for path, spec in RANGES.items() if isinstance(spec, Range))
-RANGE_WORDS = re.compile(r"must be (>|<|within|a number|an integer|one of|a list|\d+ finite)")
 
 
 def _inside(spec):
@@ -129,3 +130,27 @@ def test_hold_repush_distance_0_is_refused_by_its_range():
             "'finger_controller.hold_repush_distance' must be a number within (0, 0.01] m, "
             "got 0")):
         load_scenario(overrides=["finger_controller.hold_repush_distance=0"])
+
+
+SUFFIX_UNITS = {"_mm": "mm", "_deg": "deg", "_ml": "ml", "_px": "px", "_s": "s", "_m": "m",
+                "_N": "N"}
+
+
+def _named_ranges():
+    """(dotted name, Range) of each numeric field, list item and optics key."""
+    for path, spec in RANGES.items():
+        if isinstance(spec, MappingOf):
+            yield from ((f"{path}.{key}", item) for key, item in spec.items.items())
+        elif isinstance(spec, ListOf) and isinstance(spec.item, Range):
+            yield path, spec.item
+        elif isinstance(spec, Range):
+            yield path, spec
+
+
+def test_a_unit_suffix_names_the_fields_unit_and_a_non_si_unit_has_one():
+    for name, spec in _named_ranges():
+        suffix = "_" + name.rsplit(".", 1)[-1].rsplit("_", 1)[-1]
+        if suffix in SUFFIX_UNITS:
+            assert spec.unit == SUFFIX_UNITS[suffix], name
+        elif spec.unit in ("mm", "deg", "ml", "px"):
+            raise AssertionError(f"{name} is in {spec.unit} without saying so")

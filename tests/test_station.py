@@ -77,7 +77,8 @@ def test_the_station_takes_a_station_config_and_checks_it_first():
         MakeStation(Scenario())
     config = StationConfig()
     config.fingertip.friction = 0.0
-    with pytest.raises(ScenarioError, match=r"'fingertip.friction' must be a number within \(0, 3\]"):
+    with pytest.raises(ScenarioError,
+                       match=r"'fingertip.friction' must be a number within \(0, 3\]"):
         MakeStation(config)
     config = StationConfig()
     config.plant_config.contact_model = "point"

@@ -3,7 +3,7 @@ recompute them from signals.npz).
 
 Finger positions are measured: the forward kinematics (the arm's own model) of the
 logged joint angles `plant.arm_state` (ideal encoders), every 100 ms. From them:
-    s       position along the object of the FG origin: start_s + the distance FG
+    s       position along the object of the FG origin: start_position + the distance FG
             moved along SLIDE_DIRECTION_AG from p_AG_FG_start (m)
     x_k     dome-centre x_FG of finger k (m)
     width   the reconstructed width x1 - x2 - 2R (reconstruct_contour: the dome poles
@@ -133,7 +133,8 @@ def finger_signals(signals, scenario):
     config = scenario.exploration
     t = signals["plant.arm_state.t"]
     p_AG_FG, x_FG = forward_kinematics(signals["plant.arm_state"][:, :len(geo.ALL_JOINTS)])
-    s = config.start_s + (p_AG_FG - config.p_AG_FG_start) @ np.asarray(SLIDE_DIRECTION_AG)
+    s = config.start_position + (p_AG_FG - config.p_AG_FG_start) @ np.asarray(
+        SLIDE_DIRECTION_AG)
     surfaces = reconstruct_contour(x_FG[:, 0], x_FG[:, 1], config.controller.dome_radius)
     F_z = {}
     for port in ("measured_forces", "true_loads"):

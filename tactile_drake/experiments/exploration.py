@@ -64,7 +64,7 @@ def default_scenario():
 def required_duration_s(config):
     """Simulated time (s) the run needs: approach to touch, then the slide."""
     c = config.controller
-    gap = 0.5 * (surface_gap_m(c) - config.object.profile().width(config.start_s))
+    gap = 0.5 * (surface_gap_m(c) - config.object.profile().width(config.start_position))
     return round(float(gap / c.approach_speed + TOUCH_MARGIN_S
                        + config.explored_length / config.arm_speed), 1)
 
@@ -79,11 +79,11 @@ def X_AG_O(config):
     """Pose of the object's mesh frame O in AG: its length axis x_O along
     SLIDE_DIRECTION_AG, its width axis y_O along -y_AG (the closing direction x_FG of the
     grasp posture), its thickness axis z_O up (-x_AG); the centre line passes through
-    p_AG_FG_start at start_s, half the thickness below the top."""
+    p_AG_FG_start at start_position, half the thickness below the top."""
     x_O = np.asarray(SLIDE_DIRECTION_AG, dtype=float)
     z_O = np.array([-1.0, 0.0, 0.0])
     R_AG_O = RotationMatrix(np.column_stack([x_O, np.cross(z_O, x_O), z_O]))
-    p_AG_O = (np.asarray(config.p_AG_FG_start, dtype=float) - config.start_s * x_O
+    p_AG_O = (np.asarray(config.p_AG_FG_start, dtype=float) - config.start_position * x_O
               - 0.5 * config.object.thickness * z_O)
     return RigidTransform(R_AG_O, p_AG_O)
 

@@ -44,8 +44,8 @@ class ExplorationExperimentConfig:
 
     object: the SinusoidObjectConfig.
     p_AG_FG_start: the FG origin at the start (AG); the object's centre line passes
-        through it, level with the dome centres, at start_s along the object.
-    start_s: position along the object where the fingers start.
+        through it, level with the dome centres, at start_position along the object.
+    start_position: position s along the object where the fingers start.
     explored_length: how far the arm slides FG along SLIDE_DIRECTION_AG once both
         fingers have touched.
     arm_speed: the sliding speed (0.5 mm/s in seed 002).
@@ -54,7 +54,7 @@ class ExplorationExperimentConfig:
     object: SinusoidObjectConfig = dc.field(default_factory=SinusoidObjectConfig)
     p_AG_FG_start: list[float] = listed([0.200, 0.250, 0.150], Range(-1.0, 1.0, "m"), 3,
                                         names="[x, y, z]")
-    start_s: float = ranged(0.015, 0, 1, "m")
+    start_position: float = ranged(0.015, 0, 1, "m")
     explored_length: float = positive(0.255, 1, "m")
     arm_speed: float = positive(0.0005, 0.05, "m/s")
     controller: ExplorationConfig = dc.field(default_factory=lambda: ExplorationConfig(
@@ -86,10 +86,10 @@ class ExplorationExperimentConfig:
                              "surfaces wider than object.max_width = "
                              f"{profile.max_width * 1e3:g} mm, got "
                              f"{c.initial_fingertip_x_FG}")
-        end_s = self.start_s + self.explored_length
-        if not c.dome_radius <= self.start_s < end_s <= profile.length - c.dome_radius:
+        end = self.start_position + self.explored_length
+        if not c.dome_radius <= self.start_position < end <= profile.length - c.dome_radius:
             raise ValueError(
-                f"start_s = {self.start_s} m and explored_length = "
+                f"start_position = {self.start_position} m and explored_length = "
                 f"{self.explored_length} m must keep the domes on the object: within "
                 f"[{c.dome_radius}, {profile.length - c.dome_radius}] m along it")
         arm_ik(self.p_AG_FG_start, what="p_AG_FG_start")

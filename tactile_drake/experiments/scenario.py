@@ -5,7 +5,13 @@ gives the StationConfig), the sensor, the controllers and the experiment configs
 top level of the YAML.
 
 Every field is checked before anything is built, so bad input stops with one message
-naming the field (as a dotted path) and what would be valid.
+naming the field (as a dotted path) and what would be valid; each field's range is
+declared once, beside its default (tactile_drake/ranges.py).
+
+Units: a field is in SI (m, s, N, kg, rad, Pa) without a suffix; a field in another unit
+names it as a suffix (`_mm`, `_deg`, `_ml`, `_px`), e.g. the scene's positions in mm,
+`object_yaw_deg`. An SI suffix may stay where it reads better (`duration_s`,
+`magnitude_N`, `footprint_diameter_m`); it then names that SI unit, never another.
 """
 
 import copy
