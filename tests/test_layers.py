@@ -8,13 +8,13 @@ from pathlib import Path
 PACKAGE_DIR = Path(__file__).resolve().parent.parent / "tactile_drake"
 SCRIPTS_DIR = PACKAGE_DIR.parent / "scripts"
 
-# Bottom to top: each layer a folder of the package (the package's own `errors` and
-# `typed_yaml` modules are the shared vocabulary of the base). A name is a module or a
+# Bottom to top: each layer a folder of the package (its own `errors`, `typed_yaml` and
+# `package_data` modules are the shared vocabulary of the base). A name is a module or a
 # package prefix (every module under it).
 LAYERS = (
-    # No project imports but each other's: exceptions, typed YAML, the arm's geometry,
-    # closed-form IK and the paper's frame chain.
-    ("base", ("errors", "typed_yaml", "arm")),
+    # No project imports but each other's: exceptions, typed YAML, the shipped folders,
+    # the arm's geometry, closed-form IK and the paper's frame chain.
+    ("base", ("errors", "typed_yaml", "package_data", "arm")),
     # Pure maths and thin LeafSystems.
     ("systems", ("sensor", "control")),
     # Plant, scene graph, models, objects and the instruments on the plant side.
@@ -31,7 +31,7 @@ LAYERS = (
     ("front ends", ("app", "")),
 )
 # The package root holds only these modules; everything else lives in a layer's folder.
-ROOT_MODULES = ("", "errors", "typed_yaml")
+ROOT_MODULES = ("", "errors", "typed_yaml", "package_data")
 # What analysis may read of the experiments layer: data, never a builder.
 EXPERIMENT_DATA = ("experiments.scenario", "experiments.configs",
                    "experiments.exploration_config", "experiments.pours", "experiments.run_directory",

@@ -2,11 +2,11 @@
 that resolves its `package://tactile_drake/...` URLs (for the station, the object
 catalogue and any analysis that rebuilds a model)."""
 
-from pathlib import Path
-
 from pydrake.multibody.parsing import Parser
 
-MODELS_DIR = Path(__file__).resolve().parent.parent.parent / "models"
+from tactile_drake.package_data import shipped_dir
+
+MODELS_DIR = shipped_dir("models")
 PACKAGE_XML = MODELS_DIR / "package.xml"
 
 

@@ -26,9 +26,10 @@ from pydrake.common.yaml import yaml_dump_typed
 
 from tactile_drake.errors import ScenarioError
 from tactile_drake.experiments.scenario import parse_override  # one parser for both --set's
+from tactile_drake.package_data import shipped_dir
 from tactile_drake.typed_yaml import load_typed
 
-SPECS_DIR = Path(__file__).resolve().parent.parent.parent / "sweeps"
+SPECS_DIR = shipped_dir("sweeps")
 
 
 class SweepSpecError(ScenarioError):
