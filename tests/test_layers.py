@@ -9,8 +9,8 @@ PACKAGE_DIR = Path(__file__).resolve().parent.parent / "tactile_drake"
 SCRIPTS_DIR = PACKAGE_DIR.parent / "scripts"
 
 # Bottom to top: each layer a folder of the package (its own `errors`, `typed_yaml`,
-# `ranges` and `package_data` modules are the shared vocabulary of the base). A name is a module or a
-# package prefix (every module under it).
+# `ranges` and `package_data` modules are the shared vocabulary of the base). A name is a
+# module or a package prefix (every module under it).
 LAYERS = (
     # No project imports but each other's: exceptions, typed YAML, field ranges, the
     # shipped folders, the arm's geometry, closed-form IK and the paper's frame chain.
