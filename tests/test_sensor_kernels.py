@@ -27,7 +27,9 @@ from tactile_drake.sensor.dome import DomeLayout, dense_layout
 from tactile_drake.sensor.element_loads import element_loads
 from tactile_drake.sensor.image_processing import (increment_table, process_image,
                                                    process_windows)
-from tactile_drake.sensor.kernels import _pairwise_sum, nearest_elements
+from tactile_drake.sensor.kernels.contact import nearest_elements
+from tactile_drake.sensor.kernels.noise import noise_words, pcg64_jumps
+from tactile_drake.sensor.kernels.rounding import pairwise_sum
 from tactile_drake.sensor.measurement import entropy_words
 from tactile_drake.sensor.optics import (NO_DRAWS, contact_brightness, lit_pixels_clip,
                                          noise_tables, read_noise_draws, render_image,
@@ -126,11 +128,11 @@ def test_pairwise_sum_is_within_its_rounding_bound():
             exact = math.fsum(x.astype(float))
             # 16 terms per accumulator, then the 8 and the halving tree.
             bound = (19 + math.log2(max(n, 1))) * eps * np.abs(x).astype(float).sum()
-            assert abs(float(_pairwise_sum(x, n)) - exact) <= bound
-            assert abs(float(_pairwise_sum(x, n)) - float(x.sum())) <= 2 * bound
+            assert abs(float(pairwise_sum(x, n)) - exact) <= bound
+            assert abs(float(pairwise_sum(x, n)) - float(x.sum())) <= 2 * bound
             # A zero tail is skipped unread, to the bit.
             padded = np.concatenate([np.abs(x), np.zeros(300, x.dtype)])
-            assert _pairwise_sum(padded, n) == _pairwise_sum(padded, padded.size)
+            assert pairwise_sum(padded, n) == pairwise_sum(padded, padded.size)
 
 
 def reference_moments(windows, rows, layout, optics, previous):
@@ -279,7 +281,7 @@ def test_element_loads_are_the_numpy_model(layout):
 
 @pytest.mark.parametrize("layout", [DomeLayout(), dense_layout(164)])
 def test_nearest_elements_is_assign_to_elements_or_defers(layout):
-    """Owners exact: where the nearest element leads by over kernels._DOT_LEAD any
+    """Owners exact: where the nearest element leads by over kernels.contact._DOT_LEAD any
     rounding of the dots picks it; otherwise the kernel defers to numpy."""
     rng = np.random.default_rng(8)
     p_SQ = random_patch(rng, 2000)[0][4:]  # not So
@@ -441,11 +443,11 @@ def test_noise_words_are_numpys_pcg64(noise_seed):
     words = entropy_words(noise_seed)
     np.testing.assert_array_equal(words, _coerce_to_uint32_array(noise_seed))
     expected = np.random.default_rng(noise_seed).bit_generator.random_raw(70000)
-    fine, coarse = kernels.pcg64_jumps(16, 1), kernels.pcg64_jumps(70000 // 16 + 1, 16)
+    fine, coarse = pcg64_jumps(16, 1), pcg64_jumps(70000 // 16 + 1, 16)
     # Runs in any order, overlapping, at jump boundaries and between them.
     runs = np.array([(3, 40), (0, 1), (16, 17), (255, 300), (20, 25), (69990, 70000),
                      (40000, 40007)])
-    got, first = kernels.noise_words(words, runs, fine, coarse)
+    got, first = noise_words(words, runs, fine, coarse)
     assert first == 0 and got.size == 70000
     for w0, w1 in runs:
         np.testing.assert_array_equal(got[w0:w1], expected[w0:w1])
@@ -477,7 +479,7 @@ def test_an_unwritable_cache_compiles_without_one(monkeypatch):
     """No writable cache location: a warning, and the kernels still compile."""
     def no_locator(**options):
         raise RuntimeError("cannot cache function '_probe': no locator available for "
-                           "file 'kernels.py'")
+                           "file '__init__.py'")
 
     monkeypatch.setattr(kernels, "njit", no_locator)
     with pytest.warns(RuntimeWarning, match="NUMBA_CACHE_DIR"):

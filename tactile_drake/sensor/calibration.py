@@ -33,7 +33,7 @@ import numpy as np
 from tactile_drake.sensor.camera import OpticsParams
 from tactile_drake.sensor.dome import DomeLayout
 from tactile_drake.sensor.image_processing import process_image
-from tactile_drake.sensor.kernels import calibrated_forces
+from tactile_drake.sensor.kernels.windows import calibrated_forces
 from tactile_drake.sensor.optics import render_image
 
 FORMAT = "tactile_drake sensor calibration"
@@ -52,7 +52,7 @@ class RowCurves:
 
     The rows' knots are shifted apart by a per-row offset into one sorted array,
     so a single searchsorted finds every row's segment (a vectorised interp). A
-    sample evaluates these arrays in kernels.calibrated_forces; calling the curves
+    sample evaluates these arrays in kernels.windows.calibrated_forces; calling the curves
     (normal_force, shear_force) is the numpy form the tests check that kernel against.
     """
 
@@ -143,14 +143,14 @@ class Calibration:
 
     def curves(self):
         """(g, f): the RowCurves of F_z = g(G) (N rows) and of (F_x, F_y) = f(x_G, y_G)
-        (2N rows: the x_G curves, then the y_G ones), as kernels.calibrated_forces
+        (2N rows: the x_G curves, then the y_G ones), as kernels.windows.calibrated_forces
         takes them."""
         return self._g, self._f
 
     def forces(self, G, centroid_mm):
         """(N, 3) (F_x, F_y, F_z) per element [N] from G (N,) and centroid_mm (N, 2):
         shear_force and normal_force for the elements with a spot (G > 0), in
-        kernels.calibrated_forces; the others read 0."""
+        kernels.windows.calibrated_forces; the others read 0."""
         g, f = self.curves()
         return calibrated_forces(
             np.asarray(G, dtype=float), np.asarray(centroid_mm, dtype=float), g.shifted,

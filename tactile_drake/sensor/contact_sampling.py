@@ -18,7 +18,7 @@ import functools
 import numpy as np
 
 from tactile_drake.sensor.contact_filter import dome_contacts
-from tactile_drake.sensor.kernels import contact_samples
+from tactile_drake.sensor.kernels.contact import contact_samples
 
 
 @dc.dataclass
@@ -73,7 +73,7 @@ def fan_triangles(face_data, vertex_table):
     (convex) polygon is fanned about the mean of its vertices; the field is linear over
     the face, so its value there is the mean of the vertex values. Corner A runs over
     each ring, B is its successor, C the centre. The sampler fans in
-    kernels.contact_samples; this numpy form is the reference tests check it against."""
+    kernels.contact.contact_samples; this numpy form is the reference tests check it against."""
     data = np.asarray(face_data)
     starts = []
     i = 0
@@ -117,7 +117,7 @@ def _faces(surface):
 
 def sample_contacts(contacts, X_WS, level=2):
     """sample_dome_contact of the dome's contacts, as dome_contacts lists them: the
-    surfaces read here, sampled in kernels.contact_samples (the face normals point
+    surfaces read here, sampled in kernels.contact.contact_samples (the face normals point
     into M: out of the dome when the dome is N)."""
     if not contacts:
         return DomeContactSamples.empty()

@@ -126,7 +126,7 @@ class DomeLayout:
         object.__setattr__(self, "cos_cap", np.cos(self.cap_polar_rad))
         # A point within half the angle from an element to its nearest neighbour is
         # nearer it than any other (triangle inequality); the margin keeps that true
-        # of the rounded dots, by more than kernels._DOT_LEAD.
+        # of the rounded dots, by more than kernels.contact._DOT_LEAD.
         angle = np.arccos(np.clip(u_SE_unit @ u_SE_unit.T, -1.0, 1.0))
         np.fill_diagonal(angle, np.inf)
         cos_clear = np.cos(0.5 * angle.min(axis=1)) + 1e-13

@@ -34,7 +34,7 @@ from __future__ import annotations
 import numpy as np
 
 from tactile_drake.sensor.dome import DomeLayout
-from tactile_drake.sensor import kernels
+from tactile_drake.sensor.kernels import contact as contact_kernels
 
 _FIND_OWNERS = np.zeros(0, dtype=np.int64)  # element_loads' kernel finds them
 
@@ -67,10 +67,10 @@ def element_loads(layout: DomeLayout, p_SQ, pressure_Pa, area_m2, n_S, f_S,
     # The whole model in one kernel; where it defers on the owners (a sample midway
     # between two elements, or at So), numpy finds them.
     loads_E, f_S_elements, f_S_unsensed, owner, torsion_Nm, settled = \
-        kernels.element_loads(*arrays, _FIND_OWNERS)
+        contact_kernels.element_loads(*arrays, _FIND_OWNERS)
     if not settled:
         loads_E, f_S_elements, f_S_unsensed, owner, torsion_Nm, _ = \
-            kernels.element_loads(*arrays, layout.assign_to_elements(p_SQ))
+            contact_kernels.element_loads(*arrays, layout.assign_to_elements(p_SQ))
     return {"loads_E": loads_E, "f_S_elements": f_S_elements,
             "f_S_unsensed": f_S_unsensed, "element_of_sample": owner,
             "torsion_Nm": torsion_Nm}

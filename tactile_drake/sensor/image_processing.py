@@ -33,7 +33,7 @@ import numpy as np
 
 from tactile_drake.sensor.camera import OpticsParams, camera_geometry
 from tactile_drake.sensor.dome import DomeLayout
-from tactile_drake.sensor.kernels import window_moments
+from tactile_drake.sensor.kernels.windows import window_moments
 from tactile_drake.sensor.optics import noise_tables
 
 
@@ -87,7 +87,7 @@ def process_image(image, layout: DomeLayout, optics: OpticsParams,
 def process_windows(windows, rows, layout: DomeLayout, optics: OpticsParams,
                     previous_centroids_mm=None) -> dict:
     """process_image from the window pixels (camera.py) of the elements `rows`, the
-    others' windows being dark (G = 0, no spot), in kernels.window_moments.
+    others' windows being dark (G = 0, no spot), in kernels.windows.window_moments.
 
     Args:
         windows: (L, K) uint8 grey values of the windows' pixels, in

@@ -7,7 +7,8 @@ import operator
 
 import numpy as np
 
-from tactile_drake.sensor import kernels
+from tactile_drake.sensor.kernels import noise as noise_kernels
+from tactile_drake.sensor.kernels import windows as window_kernels
 from tactile_drake.sensor.calibration import Calibration
 from tactile_drake.sensor.camera import SPOT_REACH_EDGES, OpticsParams, camera_geometry
 from tactile_drake.sensor.dome import DomeLayout
@@ -66,8 +67,8 @@ class Measurement:
             geometry.element_pixel_area_mm2, n_pixels,
             noise_tables(optics)[0] if optics.read_noise_sigma > 0.0
             else np.zeros(0, np.float32),
-            *window_word_runs(optics, geometry), kernels.pcg64_jumps(_JUMP, 1),
-            kernels.pcg64_jumps(n_pixels // (4 * _JUMP) + 1, _JUMP),
+            *window_word_runs(optics, geometry), noise_kernels.pcg64_jumps(_JUMP, 1),
+            noise_kernels.pcg64_jumps(n_pixels // (4 * _JUMP) + 1, _JUMP),
             table, lit_pixels_clip(optics), np.uint8(optics.background_level),
             increment_table(optics), float(optics.detection_threshold))
         self._curves = tuple(
@@ -86,7 +87,7 @@ class Measurement:
             result["forces_E"] = self.calibration.forces(result["G"], result["centroid_mm"])
             return result
         loads = np.asarray(true_loads_E, dtype=float)
-        # Transcendental functions in numpy, for every element (kernels docstring).
+        # Transcendental functions in numpy, for every element (the kernels' docstring).
         brightening = np.expm1(loads[:, 2] * self._brightening_scale)
         shearing = np.tanh(loads[:, :2] * self._shearing_scale)
         previous = (_NO_PREVIOUS if previous_centroids_mm is None
@@ -98,7 +99,7 @@ class Measurement:
             entropy = _NO_ENTROPY
         else:
             entropy = entropy_words(noise_seed)
-        forces, G, detected, centroid, displacement = kernels.measure_windows(
+        forces, G, detected, centroid, displacement = window_kernels.measure_windows(
             loads, brightening, shearing, entropy, *self._constants,
             previous, *self._curves)
         return {"G": G, "detected": detected, "centroid_mm": centroid,
@@ -135,7 +136,7 @@ def measure(layout: DomeLayout, optics: OpticsParams, calibration: Calibration,
         "G": (N,) [grey level * mm^2]; "detected": (N,) bool.
     When the read noise never passes the pixel threshold (the default optics) only
     the loaded elements' windows are rendered and processed, in
-    kernels.measure_windows, the noise drawn there (kernels.noise_words); otherwise
+    kernels.windows.measure_windows, the noise drawn there (kernels.noise.noise_words); otherwise
     the whole image.
     """
     return _measurement(layout, optics, calibration)(true_loads_E, previous_centroids_mm,

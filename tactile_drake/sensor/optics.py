@@ -51,7 +51,7 @@ import functools
 import numpy as np
 from scipy import special
 
-from tactile_drake.sensor import kernels
+from tactile_drake.sensor.kernels import windows as window_kernels
 from tactile_drake.sensor.camera import SPOT_REACH_EDGES, OpticsParams, camera_geometry
 from tactile_drake.sensor.dome import DomeLayout
 
@@ -113,7 +113,7 @@ def spot_intensity(d_mm, radius_mm, optics: OpticsParams, brightness=None):
     """Spot grey levels above background at element-plane distance d [mm] from
     the spot centre, for lit radius rho [mm] and brightness b (default the
     full spot_brightness) (broadcasts; float32 in, out). The renderer evaluates it
-    per pixel in kernels.render_windows; this numpy form is the reference that
+    per pixel in kernels.windows.render_windows; this numpy form is the reference that
     tests/test_sensor_kernels.py checks the kernel against.
 
     b [Phi((rho - d) / s) - Phi((-rho - d) / s)], Phi the standard normal CDF,
@@ -167,7 +167,7 @@ def read_noise_draws(rng, n):
     """The uniform 16-bit read-noise draws of an image's first n flat pixels, in flat
     pixel order (the H*W pixels, then the scratch pixel): the generator's raw 64-bit
     words split into four, low bits first (twice as fast as rng.integers). A sample
-    draws the same words in kernels.noise_words, only those its loaded windows take."""
+    draws the same words in kernels.noise.noise_words, only those its loaded windows take."""
     return rng.bit_generator.random_raw((n + 3) // 4).view(np.uint16)[:n]
 
 
@@ -193,12 +193,12 @@ def spot_laws(optics: OpticsParams, geometry, load):
     (contact_brightness), (L, 2) shift u [mm] (shear_displacement_mm), and k, how
     many of each window's first pixels the widest spot can reach (pixels are sorted
     by radius: beyond the largest reach every window stays background). The
-    arithmetic around tanh and expm1 is kernels.spot_arithmetic's."""
+    arithmetic around tanh and expm1 is kernels.windows.spot_arithmetic's."""
     normal = load[:, 2]
     brightening = np.expm1(normal * (-1.0 / optics.contact_force_N))
     shearing = np.tanh(load[:, :2] * (1.0 / optics.shear_force_scale_N))
     tip2 = optics.spot_tip_radius_mm ** 2
-    radius, peak, u_mm, step = kernels.spot_arithmetic(
+    radius, peak, u_mm, step = window_kernels.spot_arithmetic(
         normal, brightening, shearing, tip2, optics.spot_radius_max_mm ** 2 - tip2,
         optics.collapse_force_N, optics.spot_brightness, optics.shear_u_max_mm,
         np.float32(SPOT_REACH_EDGES * optics.spot_edge_mm),
@@ -211,7 +211,7 @@ NO_DRAWS = np.zeros(0, np.uint16)  # no read noise
 
 def render_windows(layout: DomeLayout, optics: OpticsParams, loads_E, loaded,
                    draw=NO_DRAWS, draw_start=0):
-    """The windows (camera.py) of the loaded elements, in kernels.render_windows.
+    """The windows (camera.py) of the loaded elements, in kernels.windows.render_windows.
 
     Args:
         layout, optics, loads_E: as render_image.
@@ -230,7 +230,7 @@ def render_windows(layout: DomeLayout, optics: OpticsParams, loads_E, loaded,
                                       np.asarray(loads_E, dtype=float)[loaded])
     table, c, c0 = edge_lookup(optics)
     offset = noise_tables(optics)[0] if draw.size else np.zeros(1, np.float32)
-    windows = kernels.render_windows(
+    windows = window_kernels.render_windows(
         loaded, k, geometry.flat_index.shape[1], radius, peak, u_mm, geometry.e_mm,
         geometry.flat_index, optics.image_size_px ** 2, draw, draw_start, offset,
         np.float32(optics.background_level + 0.5), table, c, c0,
