@@ -153,15 +153,15 @@ def cmd_models(args):
 
 
 def cmd_calibrate(args):
-    from tactile_drake.sensor.calibration import DEFAULT_PATH, run_calibration
+    from tactile_drake.sensor.calibration import DEFAULT_PATH
     scenario = load_scenario(args.scenario, args.overrides, check_calibration=False)
     config = scenario.sensor
-    layout, optics = config.make_layout(), config.make_optics()
     out = args.out or Path(config.calibration_file or DEFAULT_PATH)
     check_file_target(out, "calibration file", make_folder=True)
-    print(f"calibrating {layout.n_elements} elements (known loads pressed on every "
-          "element, images rendered and processed) ...", file=sys.stderr)
-    calibration = run_calibration(optics=optics, seed=args.seed, layout=layout)
+    print(f"calibrating {config.make_layout().n_elements} elements of a "
+          f"{config.dome_radius_m * 1e3:g} mm dome (known loads pressed on every element, "
+          "images rendered and processed) ...", file=sys.stderr)
+    calibration = config.calibrate(seed=args.seed)
     try:
         print(f"wrote {calibration.save(out)}")
     except OSError as e:
@@ -202,7 +202,9 @@ def build_parser():
     calibrate = subparsers.add_parser(
         "calibrate", help="regenerate the sensor calibration (g, f of eq. 2)",
         description="Press every element with known loads, fit F_z = g(G) and "
-                    "F_t = f(u), and write the calibration file the sensor loads.")
+                    "F_t = f(u), and write the calibration file the sensor loads; for "
+                    "any dome radius in 5-20 mm (--set sensor.dome_radius_m=0.015), "
+                    "then named in sensor.calibration_file.")
     _add_scenario_arguments(calibrate, "scenario YAML (its sensor part)")
     calibrate.add_argument("--out", type=Path,
                            help="file to write (default: sensor.calibration_file, or the "

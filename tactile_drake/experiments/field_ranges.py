@@ -21,6 +21,7 @@ from pydrake.systems.analysis import GetIntegrationSchemes
 
 from tactile_drake.control import finger_rules
 from tactile_drake.errors import ScenarioError
+from tactile_drake.sensor.config import DOME_RADIUS_RANGE_M
 from tactile_drake.station.objects import OBJECTS
 
 
@@ -197,6 +198,8 @@ FIELD_RANGES = {
     "meshcat.show_contact_forces": Choice((True, False)),
     # The sensor: 100 ms in the papers; the controllers act on each sample.
     "sensor.period": Range(0.005, 1.0, "s"),
+    "sensor.dome_radius_m": Range(*DOME_RADIUS_RANGE_M, "m"),
+    "sensor.pole_direction_G": ListOf(Range(-1, 1), 3, 3, "(x_G, y_G, z_G)"),
     "sensor.ring_polar_deg": ListOf(Range(0, 90, "deg"), 1, 10),
     "sensor.ring_counts": ListOf(Range(1, 64, integer=True), 1, 10),
     "sensor.ring_phase_deg": ListOf(Range(-360, 360, "deg"), 0, 10),

@@ -158,17 +158,21 @@ class Calibration:
             f.intercept, f.offset, f.first, f.last)
 
     def check_compatible(self, layout: DomeLayout, optics: OpticsParams, source="") -> None:
-        """ValueError naming the first differing parameter, if any."""
+        """ValueError naming the first differing parameter (the layout's first: a
+        dome radius changes the optics too), if any."""
         where = f"calibration file {source}" if source else "calibration"
-        for kind, mine, theirs in (("optics", self.optics, optics),
-                                   ("layout", self.layout, layout)):
+        for kind, mine, theirs in (("layout", self.layout, layout),
+                                   ("optics", self.optics, optics)):
             if mine != theirs:
                 a, b = _as_dict(mine), _as_dict(theirs)
                 field = next(k for k in a if a[k] != b[k])
                 raise ValueError(
                     f"{where} was made for different {kind} parameters: {field} is "
-                    f"{a[field]!r} there but {b[field]!r} here; re-run the "
-                    "calibration (tactile-drake calibrate) for these parameters")
+                    f"{a[field]!r} there but {b[field]!r} here (a "
+                    f"{self.layout.radius_m * 1e3:g} mm dome there, "
+                    f"{layout.radius_m * 1e3:g} mm here); make a calibration for these "
+                    "parameters (tactile-drake calibrate, or SensorConfig.calibrate) and "
+                    "name it in sensor.calibration_file")
 
     def to_dict(self) -> dict:
         return {"format": FORMAT, "version": VERSION, "seed": self.seed,

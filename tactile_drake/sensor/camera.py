@@ -128,6 +128,19 @@ class OpticsParams:
         the pixel threshold, so the cut changes no G and no centroid."""
         return radius_mm + SPOT_REACH_EDGES * self.spot_edge_mm
 
+    def scaled(self, scale: float) -> "OpticsParams":
+        """The optics of the same sensor built `scale` times larger: the field of view,
+        spot, feeler-tip and shear-travel lengths times `scale`, the detection threshold
+        (grey level * mm^2) times scale^2; pixels, grey levels and forces unchanged, so
+        a load renders the same image in pixels."""
+        if scale == 1.0:
+            return self
+        lengths = ("fov_mm", "spot_radius_max_mm", "spot_edge_mm", "spot_tip_radius_mm",
+                   "shear_u_max_mm")
+        return dataclasses.replace(
+            self, detection_threshold=self.detection_threshold * scale ** 2,
+            **{name: getattr(self, name) * scale for name in lengths})
+
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
 

@@ -1,13 +1,19 @@
-"""The sensor's part of the typed scenario: layout, optics overrides, calibration file,
-rates. Plain mutable fields so `yaml_load_typed` can fill them; `make_*` build the
-immutable DomeLayout / OpticsParams / Calibration the pipeline uses."""
+"""The sensor's part of the typed scenario: dome radius and pole, layout, optics overrides,
+calibration file, rates. Plain mutable fields so `yaml_load_typed` can fill them; `make_*`
+build the immutable DomeLayout / OpticsParams / Calibration the pipeline uses."""
 
 import dataclasses as dc
 
-from tactile_drake.arm import geometry as geo
-from tactile_drake.sensor.calibration import DEFAULT_PATH, Calibration
+import numpy as np
+
+from tactile_drake.sensor.calibration import DEFAULT_PATH, Calibration, run_calibration
 from tactile_drake.sensor.camera import OpticsParams
 from tactile_drake.sensor.dome import DomeLayout
+
+# The papers' dome, for which the layout's footprint and the optics are given.
+REFERENCE_RADIUS_M = 0.010
+# The radii a sensor can be built and calibrated for (m).
+DOME_RADIUS_RANGE_M = (0.005, 0.020)
 
 
 @dc.dataclass
@@ -15,14 +21,27 @@ class SensorConfig:
     """Optical three-axis tactile sensor (seed 000 §II, seed 001 §II).
 
     period: sampling interval (s; 100 ms in the papers).
+    dome_radius_m: the dome's radius (m), within DOME_RADIUS_RANGE_M (5-20 mm). A
+        sensor of any radius is the papers' 10 mm one scaled by dome_radius_m / 10 mm:
+        the layout keeps its angles, footprint_diameter_m and the optics' lengths
+        (field of view, spots, feeler tips and travel; given for the 10 mm dome)
+        scale with it, the image keeps its pixels and forces are not scaled. Each
+        radius has its own calibration (`calibrate`, `tactile-drake calibrate`).
+    pole_direction_G: the dome's pole z_S as a direction in the dome geometry's
+        frame G (normalised here): a sphere's frame fixes the pole by this
+        convention, a hemisphere must bulge toward it. OpticalTactileSensor.AddToBuilder
+        puts S there and refuses a sensor frame whose z_S points elsewhere.
     ring_*: the element layout (default 1 + 8 + 16 + 16 = 41 elements).
-    optics: overrides of OpticsParams fields (camera, spot and feeler laws, noise);
-        a calibration made for other optics is refused at construction.
-    calibration_file: '' for the packaged calibration (tactile-drake calibrate).
+    footprint_diameter_m: one element's footprint on the 10 mm dome (m; scaled).
+    optics: overrides of OpticsParams fields for the 10 mm dome (scaled like the
+        defaults); a calibration made for other optics is refused at construction.
+    calibration_file: '' for the packaged calibration (the 10 mm dome's).
     contact_samples_per_edge: each contact-surface triangle is sampled on an n×n
         barycentric grid (n² samples) to resolve pressure over the elements.
     """
     period: float = 0.1
+    dome_radius_m: float = REFERENCE_RADIUS_M
+    pole_direction_G: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 1.0])
     ring_polar_deg: list[float] = dc.field(default_factory=lambda: [0.0, 20.0, 40.0, 60.0])
     ring_counts: list[int] = dc.field(default_factory=lambda: [1, 8, 16, 16])
     ring_phase_deg: list[float] = dc.field(default_factory=list)
@@ -31,12 +50,17 @@ class SensorConfig:
     calibration_file: str = ""
     contact_samples_per_edge: int = 2
 
+    @property
+    def scale(self):
+        """dome_radius_m over the 10 mm reference dome."""
+        return self.dome_radius_m / REFERENCE_RADIUS_M
+
     def make_layout(self):
-        return DomeLayout(radius_m=geo.DOME_RADIUS,
+        return DomeLayout(radius_m=self.dome_radius_m,
                           ring_polar_deg=tuple(self.ring_polar_deg),
                           ring_counts=tuple(self.ring_counts),
                           ring_phase_deg=tuple(self.ring_phase_deg) or None,
-                          footprint_diameter_m=self.footprint_diameter_m)
+                          footprint_diameter_m=self.footprint_diameter_m * self.scale)
 
     def make_optics(self):
         valid = {f.name for f in dc.fields(OpticsParams)}
@@ -46,19 +70,41 @@ class SensorConfig:
                              f"{', '.join(sorted(valid))}")
         integer = {f.name for f in dc.fields(OpticsParams) if f.type in (int, "int")}
         return OpticsParams(**{k: int(v) if k in integer else v
-                               for k, v in self.optics.items()})
+                               for k, v in self.optics.items()}).scaled(self.scale)
+
+    def pole_G(self):
+        """pole_direction_G as a unit vector (ValueError unless 3 finite, not all 0)."""
+        pole = np.asarray(self.pole_direction_G, dtype=float)
+        norm = np.linalg.norm(pole) if pole.shape == (3,) else 0.0
+        if not (np.isfinite(norm) and norm > 0):
+            raise ValueError("pole_direction_G must be 3 numbers, not all zero, got "
+                             f"{self.pole_direction_G}")
+        return pole / norm
 
     def load_calibration(self, layout, optics):
         return Calibration.load(self.calibration_file or DEFAULT_PATH, layout, optics)
+
+    def calibrate(self, seed=0):
+        """A new Calibration for this layout and optics, at any dome radius in range
+        (known loads pressed on every element; save it and name it in
+        calibration_file)."""
+        self.validate(check_calibration=False)
+        return run_calibration(optics=self.make_optics(), seed=seed,
+                               layout=self.make_layout())
 
     def validate(self, check_calibration=True):
         """Build everything once, so bad layouts, optics or calibration files fail here
         (`check_calibration=False` for making a new calibration)."""
         if not self.period > 0:
             raise ValueError(f"period must be > 0 s, got {self.period}")
+        low, high = DOME_RADIUS_RANGE_M
+        if not low <= self.dome_radius_m <= high:
+            raise ValueError(f"dome_radius_m must be within [{low}, {high}] m, got "
+                             f"{self.dome_radius_m}")
         if not self.contact_samples_per_edge >= 1:
             raise ValueError("contact_samples_per_edge must be >= 1, got "
                              f"{self.contact_samples_per_edge}")
+        self.pole_G()
         layout, optics = self.make_layout(), self.make_optics()
         if check_calibration:
             self.load_calibration(layout, optics)
