@@ -12,6 +12,12 @@ class UnknownExperimentError(ScenarioError):
     """No experiment of that name is registered; the message lists the valid names."""
 
 
+class SensorSetupError(ValueError):
+    """A tactile sensor cannot be built as asked (its dome geometry, sensor frame,
+    calibration or the plant's contact model); the message names what and what is
+    expected."""
+
+
 class RunDirectoryError(ValueError):
     """A run directory (or a file written beside it) cannot be written or read; the
     message names the path."""

@@ -42,7 +42,7 @@ def _outputs(sensor, simulator):
     out["measured_forces"] = out["measured_forces"].reshape(N, 3)
     out["true_loads"] = out["true_loads"].reshape(N, 3)
     out["displacements"] = out["displacements"].reshape(N, 2)
-    out["image"] = sensor.GetOutputPort("image").Eval(context)
+    out["image"] = sensor.GetOutputPort("image").Eval(context).data[:, :, 0]
     return out
 
 
@@ -64,9 +64,10 @@ def test_contract_and_one_update_with_fixed_inputs():
                                   frame.GetFixedPoseInBodyFrame(),
                                   station.dome_geometry_ids["rig_sensor"], layout, optics,
                                   calibration, period=0.1)
-    assert sensor.num_input_ports() == 2 and sensor.num_output_ports() == 8
-    sizes = {"measured_forces": 3 * N, "centroids": 2 * N, "displacements": 2 * N, "G": N,
-             "true_loads": 3 * N, "true_wrench": 6, "sample_index": 1}
+    assert sensor.num_input_ports() == 2 and sensor.num_output_ports() == 10
+    sizes = {"measured_forces": 3 * N, "force_S": 3, "moment_S": 3, "centroids": 2 * N,
+             "displacements": 2 * N, "G": N, "true_loads": 3 * N, "true_wrench": 6,
+             "sample_index": 1}
     for name, size in sizes.items():
         assert sensor.GetOutputPort(name).size() == size
     simulator = Simulator(sensor)
@@ -86,7 +87,7 @@ def test_contract_and_one_update_with_fixed_inputs():
 def test_image_port_is_the_image_the_sample_was_measured_from():
     diagram, station, sensor, simulator = _rig()
     context = sensor.GetMyContextFromRoot(simulator.get_context())
-    background = sensor.GetOutputPort("image").Eval(context)
+    background = sensor.GetOutputPort("image").Eval(context).data[:, :, 0]
     assert background.dtype == np.uint8 and background.shape == (200, 200)
     assert np.all(background == SensorConfig().make_optics().background_level)
     _press(simulator, diagram, [0, 0, -1.0, 0], 0.45)

@@ -139,7 +139,7 @@ def add_exploration_systems(builder, scenario, model_directory, meshcat=None):
     station.object_instance = plant.GetModelInstanceByName(OBJECT_MODEL_NAME)
     station.object_body = plant.GetBodyByName("body", station.object_instance)
     sensors = [add_sensor(builder, station, name, scenario.sensor,
-                          seed=scenario.random_seed * 2 + k)
+                          seed=scenario.random_seed * 2 + k, meshcat=meshcat)
                for k, name in enumerate(SENSORS)]
     c = config.controller
     controller = builder.AddNamedSystem("exploration_controller", ExplorationController(

@@ -48,7 +48,7 @@ def add_grasp_systems(builder, scenario, meshcat=None):
     station = AddStation(builder, scenario.station_config(), meshcat)
     plant = station.plant
     sensors = [add_sensor(builder, station, name, scenario.sensor,
-                          seed=scenario.random_seed * 2 + k)
+                          seed=scenario.random_seed * 2 + k, meshcat=meshcat)
                for k, name in enumerate(SENSORS)]
     layout = scenario.sensor.make_layout()
     classifier = builder.AddNamedSystem("stiffness_classifier", StiffnessClassifier(

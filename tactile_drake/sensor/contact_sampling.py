@@ -73,7 +73,8 @@ def fan_triangles(face_data, vertex_table):
     (convex) polygon is fanned about the mean of its vertices; the field is linear over
     the face, so its value there is the mean of the vertex values. Corner A runs over
     each ring, B is its successor, C the centre. The sampler fans in
-    kernels.contact.contact_samples; this numpy form is the reference tests check it against."""
+    kernels.contact.contact_samples; this numpy form is the reference tests check it
+    against."""
     data = np.asarray(face_data)
     starts = []
     i = 0

@@ -52,6 +52,21 @@ def displacement_E_to_S(dx, dy, theta, phi):
     return np.einsum("...ij,...jk,...k->...i", R_z, R_y, d_E)
 
 
+def element_forces_S(layout, forces_E):
+    """(N, 3): element forces (F_x, F_y, F_z) in their frames E (F_z > 0 pressing, as
+    the sensor reports them, (N, 3) or flat) as forces on the dome, resolved in S."""
+    forces_E = np.asarray(forces_E, dtype=float).reshape(-1, 3)
+    return np.einsum("nij,nj->ni", layout.R_S_E, forces_E * np.array([1.0, 1.0, -1.0]))
+
+
+def wrench_S(layout, forces_E):
+    """(force_S (3,), moment_S (3,)): the element forces on the dome in S
+    (element_forces_S) summed, and their moment about So, each at its element's
+    centre."""
+    f_S = element_forces_S(layout, forces_E)
+    return f_S.sum(axis=0), np.cross(layout.p_SE, f_S).sum(axis=0)
+
+
 @dataclasses.dataclass(frozen=True)
 class DomeLayout:
     """Rings of sensing elements on a hemispherical dome.

@@ -136,8 +136,8 @@ def measure(layout: DomeLayout, optics: OpticsParams, calibration: Calibration,
         "G": (N,) [grey level * mm^2]; "detected": (N,) bool.
     When the read noise never passes the pixel threshold (the default optics) only
     the loaded elements' windows are rendered and processed, in
-    kernels.windows.measure_windows, the noise drawn there (kernels.noise.noise_words); otherwise
-    the whole image.
+    kernels.windows.measure_windows, the noise drawn there (kernels.noise.noise_words);
+    otherwise the whole image.
     """
     return _measurement(layout, optics, calibration)(true_loads_E, previous_centroids_mm,
                                                      noise_seed)

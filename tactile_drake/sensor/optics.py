@@ -167,7 +167,8 @@ def read_noise_draws(rng, n):
     """The uniform 16-bit read-noise draws of an image's first n flat pixels, in flat
     pixel order (the H*W pixels, then the scratch pixel): the generator's raw 64-bit
     words split into four, low bits first (twice as fast as rng.integers). A sample
-    draws the same words in kernels.noise.noise_words, only those its loaded windows take."""
+    draws the same words in kernels.noise.noise_words, only those its loaded windows
+    take."""
     return rng.bit_generator.random_raw((n + 3) // 4).view(np.uint16)[:n]
 
 
