@@ -307,3 +307,43 @@ def test_drakes_image_writer_saves_the_image(tmp_path):
     image = sensor.GetOutputPort("image").Eval(context)
     assert (image.width(), image.height()) == (200, 200)
     assert (image.data > SensorConfig().make_optics().background_level + 50).any()
+
+
+def _body_with(shapes):
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.001), builder)
+    tip = plant.AddRigidBody("fingertip", SpatialInertia.SolidSphereWithMass(0.01, R))
+    ids = [plant.RegisterCollisionGeometry(tip, POLE_DOWN, shape, name, _compliant())
+           for name, shape in shapes]
+    plant.Finalize()
+    return (builder, plant, scene_graph, tip), ids
+
+
+def test_the_dome_is_found_by_name_or_as_the_only_sphere():
+    setup, ids = _body_with([("dome", Box(0.01, 0.01, 0.01)), ("tip", Sphere(R))])
+    with pytest.raises(SensorSetupError, match="'dome' on body 'fingertip' is a Box"):
+        _add(setup)  # the name first
+    setup, ids = _body_with([("nail", Box(0.01, 0.01, 0.01)), ("tip", Sphere(R))])
+    assert _add(setup).dome_geometry_id == ids[1]
+    setup, ids = _body_with([("a", Sphere(R)), ("b", Sphere(R))])
+    with pytest.raises(SensorSetupError,
+                       match=r"body 'fingertip' has 2 collision geometries \('a', 'b'\) and "
+                             r"none is its only sphere or named 'dome': pass "
+                             r"dome_geometry_id"):
+        _add(setup)
+    assert _add(setup, dome_geometry_id=ids[1]).dome_geometry_id == ids[1]
+    setup, ids = _body_with([])
+    with pytest.raises(SensorSetupError, match="body 'fingertip' has no collision geometry"):
+        _add(setup)
+
+
+def test_the_command_line_refuses_a_sensor_the_arms_domes_do_not_fit(tmp_path, capsys):
+    from tactile_drake.app.cli import main
+    calibration = SensorConfig(dome_radius_m=0.015).calibrate().save(tmp_path / "c.json")
+    assert main(["run", "transfer", "--out", str(tmp_path / "run"), "--quiet",
+                 "--set", "sensor.dome_radius_m=0.015",
+                 "--set", f"sensor.calibration_file={calibration}"]) == 2
+    assert capsys.readouterr().err.strip() == (
+        "tactile-drake: error: the dome geometry 'arm::dome' on body 'finger1_link3' is a "
+        "sphere of radius 10 mm, but the sensor is configured for 15 mm "
+        "(SensorConfig.dome_radius_m)")

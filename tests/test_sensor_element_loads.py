@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from tactile_drake.sensor.dome import DomeLayout
+from tactile_drake.sensor.dome import DomeLayout, element_forces_S, wrench_S
 from tactile_drake.sensor.element_loads import element_loads
 
 LAYOUT = DomeLayout()
@@ -108,3 +108,23 @@ def test_blob_on_40deg_ring_loads_the_element_at_that_azimuth(phi_deg):
     assert LAYOUT.ring_index[best] == 2
     gap = np.angle(np.exp(1j * (LAYOUT.phi[best] - np.radians(phi_deg))))
     assert abs(gap) <= np.pi / 16 + 1e-9
+
+
+def test_element_loads_resolved_in_S_are_the_element_forces_on_the_dome():
+    """wrench_S of the true loads in E gives back element_loads' forces in S, summed:
+    the plant's force but the unsensed remainder; their moment about So is each
+    element's force at its centre."""
+    p, pressure, area, n_S = blob(30.0, 45.0, total_N=1.2)
+    f_S, m_S, _, _ = wrench(p, pressure, area, n_S, tangential=np.array([0.2, -0.1, 0.0]))
+    out = element_loads(LAYOUT, p, pressure, area, n_S, f_S, m_S)
+    np.testing.assert_allclose(element_forces_S(LAYOUT, out["loads_E"]),
+                               out["f_S_elements"], atol=1e-12)
+    force_S, moment_S = wrench_S(LAYOUT, out["loads_E"].ravel())
+    np.testing.assert_allclose(force_S + out["f_S_unsensed"], f_S, atol=1e-12)
+    np.testing.assert_allclose(
+        moment_S, np.cross(LAYOUT.p_SE, out["f_S_elements"]).sum(axis=0), atol=1e-15)
+    # A pure press at the pole: along -z_S, and no moment about So.
+    loads = np.zeros((LAYOUT.n_elements, 3))
+    loads[0, 2] = 1.0
+    np.testing.assert_allclose(wrench_S(LAYOUT, loads)[0], [0.0, 0.0, -1.0])
+    np.testing.assert_allclose(wrench_S(LAYOUT, loads)[1], 0.0, atol=1e-15)

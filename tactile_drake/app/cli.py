@@ -19,7 +19,7 @@ import sys
 import traceback
 from pathlib import Path
 
-from tactile_drake.errors import RunDirectoryError, ScenarioError
+from tactile_drake.errors import RunDirectoryError, ScenarioError, SensorSetupError
 from tactile_drake.experiments.scenario import load_scenario
 from tactile_drake.arm.kinematics import UnreachableError
 from tactile_drake.runs.registry import EXPERIMENTS, get_experiment, reanalyze, run_experiment
@@ -218,7 +218,8 @@ def main(argv=None):
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ScenarioError, RunDirectoryError, UnreachableError, FileNotFoundError) as e:
+    except (ScenarioError, SensorSetupError, RunDirectoryError, UnreachableError,
+            FileNotFoundError) as e:
         print(f"tactile-drake: error: {' '.join(str(e).split())}", file=sys.stderr)
         return 2
     except OSError as e:  # a file the command reads or writes, named by the OS

@@ -248,6 +248,10 @@ class OpticalTactileSensor(LeafSystem):
         return self._X_BS
 
     @property
+    def dome_geometry_id(self):
+        return self._dome_id
+
+    @property
     def period(self):
         return self._period
 
