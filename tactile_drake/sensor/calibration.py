@@ -33,7 +33,7 @@ import numpy as np
 from tactile_drake.sensor.camera import OpticsParams
 from tactile_drake.sensor.dome import DomeLayout
 from tactile_drake.sensor.image_processing import process_image
-from tactile_drake.sensor.kernels import calibrated_forces
+from tactile_drake.sensor.kernels.windows import calibrated_forces
 from tactile_drake.sensor.optics import render_image
 
 FORMAT = "tactile_drake sensor calibration"
@@ -52,7 +52,7 @@ class RowCurves:
 
     The rows' knots are shifted apart by a per-row offset into one sorted array,
     so a single searchsorted finds every row's segment (a vectorised interp). A
-    sample evaluates these arrays in kernels.calibrated_forces; calling the curves
+    sample evaluates these arrays in kernels.windows.calibrated_forces; calling the curves
     (normal_force, shear_force) is the numpy form the tests check that kernel against.
     """
 
@@ -143,14 +143,14 @@ class Calibration:
 
     def curves(self):
         """(g, f): the RowCurves of F_z = g(G) (N rows) and of (F_x, F_y) = f(x_G, y_G)
-        (2N rows: the x_G curves, then the y_G ones), as kernels.calibrated_forces
+        (2N rows: the x_G curves, then the y_G ones), as kernels.windows.calibrated_forces
         takes them."""
         return self._g, self._f
 
     def forces(self, G, centroid_mm):
         """(N, 3) (F_x, F_y, F_z) per element [N] from G (N,) and centroid_mm (N, 2):
         shear_force and normal_force for the elements with a spot (G > 0), in
-        kernels.calibrated_forces; the others read 0."""
+        kernels.windows.calibrated_forces; the others read 0."""
         g, f = self.curves()
         return calibrated_forces(
             np.asarray(G, dtype=float), np.asarray(centroid_mm, dtype=float), g.shifted,
@@ -158,17 +158,21 @@ class Calibration:
             f.intercept, f.offset, f.first, f.last)
 
     def check_compatible(self, layout: DomeLayout, optics: OpticsParams, source="") -> None:
-        """ValueError naming the first differing parameter, if any."""
+        """ValueError naming the first differing parameter (the layout's first: a
+        dome radius changes the optics too), if any."""
         where = f"calibration file {source}" if source else "calibration"
-        for kind, mine, theirs in (("optics", self.optics, optics),
-                                   ("layout", self.layout, layout)):
+        for kind, mine, theirs in (("layout", self.layout, layout),
+                                   ("optics", self.optics, optics)):
             if mine != theirs:
                 a, b = _as_dict(mine), _as_dict(theirs)
                 field = next(k for k in a if a[k] != b[k])
                 raise ValueError(
                     f"{where} was made for different {kind} parameters: {field} is "
-                    f"{a[field]!r} there but {b[field]!r} here; re-run the "
-                    "calibration (tactile-drake calibrate) for these parameters")
+                    f"{a[field]!r} there but {b[field]!r} here (a "
+                    f"{self.layout.radius_m * 1e3:g} mm dome there, "
+                    f"{layout.radius_m * 1e3:g} mm here); make a calibration for these "
+                    "parameters (tactile-drake calibrate, or SensorConfig.calibrate) and "
+                    "name it in sensor.calibration_file")
 
     def to_dict(self) -> dict:
         return {"format": FORMAT, "version": VERSION, "seed": self.seed,
