@@ -42,7 +42,7 @@ from pathlib import Path
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.primitives import TrajectorySource, VectorLogSink
+from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 from pydrake.systems.framework import DiagramBuilder
 
@@ -52,7 +52,7 @@ from tactile_drake.control.arm_interface import ArmInterface
 from tactile_drake.experiments import exploration, squeeze_demo, transfer, weight_change
 from tactile_drake.experiments.grasp_loop import (add_grasp_systems, initial_arm_positions,
                                                   simulate_grasp)
-from tactile_drake.experiments.runner import simulate_diagram
+from tactile_drake.experiments.runner import log_as_read, simulate_diagram
 from tactile_drake.experiments.scenario import load_scenario
 from tactile_drake.arm.kinematics import joint_targets
 from tactile_drake.station.objects import OBJECTS
@@ -229,8 +229,8 @@ def measure(build, scenario, initial_q, period, events=no_events):
         builder = DiagramBuilder()
         station, systems, loggers = build(builder)
         port = systems["arm_interface"].GetOutputPort("desired_state")
-        loggers["desired_state"] = builder.AddSystem(VectorLogSink(port.size(), period))
-        builder.Connect(port, loggers["desired_state"].get_input_port())
+        # As read: each sample what the plant steps on at its time stamp.
+        loggers["desired_state"] = log_as_read(builder, port, period)
         diagram = builder.Build()
         durations.clear()  # the sensors' own no-contact sample at construction
         signals, wall = simulate_grasp(diagram, station, loggers, scenario, progress=False,

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from tactile_drake.arm import geometry as geo
-from tactile_drake.analysis.signals import (element_signal, finger_joint_angles, rising_edges,
-                                            truth)
+from tactile_drake.analysis.signals import (element_signal, finger_joint_angles,
+                                            read_at_update, rising_edges, sample_at, truth)
 from tactile_drake.control.arm_interface import ARM_Q, FINGER_Q, FINGERS_Q, joint_slice
 from tactile_drake.station.truth_probe import TRUTH_FIELDS, TRUTH_SIZE, truth_slices, truth_view
 
@@ -60,3 +60,11 @@ def test_rising_edges_mark_where_a_mask_turns_true():
     mask = np.array([1, 1, 0, 1, 0, 0, 1, 1], bool)
     np.testing.assert_array_equal(rising_edges(mask), [1, 0, 0, 1, 0, 0, 1, 0])
     assert not rising_edges(np.zeros(3, bool)).any()
+
+
+def test_an_update_reads_the_sample_before_its_instant_a_plot_the_one_at_it():
+    t = np.array([0.0, 0.1, 0.2])
+    values = np.array([10.0, 11.0, 12.0])
+    np.testing.assert_array_equal(sample_at(t, values, [0.1, 0.15, 0.3]), [11, 11, 12])
+    np.testing.assert_array_equal(read_at_update(t, values, [0.1, 0.15, 0.3]), [10, 11, 12])
+    assert read_at_update(t, values, 0.0) == 10.0  # nothing earlier: the first sample

@@ -41,8 +41,10 @@ def test_replay_takes_the_increment_between_the_first_two_requested_samples():
     totals[:, 0] = np.arange(20) * 0.03  # finger 1: +0.03 N per sample
     totals[:, 1] = np.arange(20) * 0.10  # finger 2: +0.10 N per sample
     delta_F, index, t_latch = replay_classifier(_logs(totals, 0.5, 1.0), StiffnessConfig())
-    assert delta_F == pytest.approx(0.10)  # the larger finger's increment, 0.5 -> 0.6 s
-    assert STIFFNESS_CLASSES[index] == "hard" and t_latch == pytest.approx(0.6)
+    # The update at 0.6 s reads the request stamped 0.575 s and the samples of 0.5 s (the
+    # reference), the one at 0.7 s those of 0.6 s: the larger finger's increment.
+    assert delta_F == pytest.approx(0.10)
+    assert STIFFNESS_CLASSES[index] == "hard" and t_latch == pytest.approx(0.7)
 
 
 def test_replay_soft_below_threshold_and_unclassified_without_request():

@@ -5,8 +5,6 @@ Each element's displacement under the push, Delta_i, is the change of its centro
 before the push to the force's plateau: the sensor's per-sample displacements summed
 into a centroid track (eqs. 8-9 undone), averaged over the BASELINE_S before start_s
 and over the second half of the hold, and differenced (the averages cut the read noise).
-A sample's time is its log time minus the sensor period (the loggers record the state
-computed one period earlier).
 
 Everything is compared in the arm frame AG: Delta_i is carried from the element frame
 E_i to AG (seed 000 eqs. 3-10) with the finger's pose at start_s, and so are the
@@ -52,7 +50,6 @@ def element_displacements_under_push(signals, scenario, finger):
     """(Delta_E (N, 2) m along x_E, y_E; mean F_z before the push (N,) N)."""
     push, name = scenario.push, SENSORS[finger - 1]
     t, d = element_signal(signals, name, "displacements")
-    t = t - scenario.sensor.period
     F_z = element_signal(signals, name, "measured_forces")[1][:, :, 2]
     track = np.cumsum(d, axis=0)
     before = (t >= push.start_s - BASELINE_S) & (t < push.start_s)

@@ -39,6 +39,14 @@ def sample_at(t_source, values, t):
     return values[i]
 
 
+def read_at_update(t_source, values, t):
+    """What a system updating at the times t read of a logged output: the last sample
+    stamped before t (the updates at one instant all read the state before them; the
+    first sample where none is earlier)."""
+    i = np.clip(np.searchsorted(t_source, t, side="left") - 1, 0, len(t_source) - 1)
+    return values[i]
+
+
 def element_signal(signals, sensor, port):
     """(t (T,) s, values (T, N, k)): a sensor's per-element port (ELEMENT_COMPONENTS)
     with each sample's flat row split into its N elements."""

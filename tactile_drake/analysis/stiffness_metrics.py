@@ -5,17 +5,18 @@ simulation; its signals are stored under '<object>.<signal>' (see `object_signal
 
 Delta F is recomputed from the logs by replaying `update_classifier` on exactly what
 the StiffnessClassifier read: at each classifier time t_k = k * progress_time, every
-system reads the others' state before their updates at t_k, which is what the loggers
-record at t_k. So the classifier at t_k saw each finger's total measured normal force
-F_k (sum of the elements' F_z) logged at t_k and `classify_request` = (finger mode
-logged at t_k is CLASSIFY). Delta F = max over fingers of F_k(t_latch) - F_k(t_ref),
-t_ref the first sample with the request set, t_latch the next one.
+system reads the others' state before their updates at t_k, i.e. the samples stamped
+before t_k (`read_at_update`). So the classifier at t_k saw each finger's total measured
+normal force F_k (sum of the elements' F_z) of the last sensor sample before t_k and
+`classify_request` = (the finger mode before t_k is CLASSIFY). Delta F = max over
+fingers of F_k(t_latch) - F_k(t_ref), t_ref the first update with the request set,
+t_latch the next one.
 """
 
 import numpy as np
 
 from tactile_drake.arm import geometry as geo
-from tactile_drake.analysis.signals import LIFTED_MM, SENSORS, first_time, sample_at, truth
+from tactile_drake.analysis.signals import LIFTED_MM, SENSORS, first_time, read_at_update, truth
 from tactile_drake.control.finger_controller import FingerMode
 from tactile_drake.control.handshake import FingerStatus
 from tactile_drake.control.stiffness import (STIFFNESS_CLASSES, UNCLASSIFIED,
@@ -52,9 +53,9 @@ def replay_classifier(signals, config):
     end = min(t_mode[-1], *(t[-1] for t, _ in totals))
     state = ClassifierState()
     for k in range(int(np.floor(end / config.progress_time + TIME_TOLERANCE_S)) + 1):
-        t = k * config.progress_time + TIME_TOLERANCE_S
-        forces = [float(sample_at(t_F, F, t)) for t_F, F in totals]
-        grasping = int(round(sample_at(t_mode, mode, t))) == FingerMode.CLASSIFY
+        t = k * config.progress_time - TIME_TOLERANCE_S
+        forces = [float(read_at_update(t_F, F, t)) for t_F, F in totals]
+        grasping = int(round(read_at_update(t_mode, mode, t))) == FingerMode.CLASSIFY
         new = update_classifier(state, ClassifierInputs(forces, grasping), config)
         if new.class_index != UNCLASSIFIED:
             delta_F = max(f - f0 for f, f0 in zip(forces, state.reference_forces))

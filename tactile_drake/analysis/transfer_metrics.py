@@ -10,8 +10,8 @@ import numpy as np
 from tactile_drake.arm import geometry as geo
 from tactile_drake.analysis.signals import (CLEAR_OF_FLOOR_MM, DROPPED_SLIP_MM, LIFTED_MM,
                                             SENSORS, element_signal, finger_joint_angles,
-                                            first_time, relative_slip_mm, rising_edges,
-                                            sample_at, truth)
+                                            first_time, read_at_update, relative_slip_mm,
+                                            rising_edges, sample_at, truth)
 from tactile_drake.control.arm_trajectory import ArmPhase
 from tactile_drake.control.finger_controller import FingerMode, select_slip_AG
 from tactile_drake.control.handshake import FingerStatus
@@ -114,11 +114,8 @@ def compute(signals, scenario):
         measured_totals.append(float(F[:, :, 2].sum(axis=1).max()))
         peak_element.append(float(F[:, :, 2].max()))
         if emergency is not None:
-            # Why it stopped: the reading it acted on. A log entry holds the value
-            # before that instant's updates, so that sample is logged at or after the
-            # stop.
-            i = min(np.searchsorted(t_F, emergency), len(t_F) - 1)
-            at_stop = (at_stop or []) + [float(F[i, :, 2].sum())]
+            # Why it stopped: the reading it acted on.
+            at_stop = (at_stop or []) + [float(read_at_update(t_F, F, emergency)[:, 2].sum())]
     cls = int(signals["stiffness_classifier.stiffness_class"][-1, 0])
 
     t1, x1 = slip_x_AG(signals, scenario, 1)

@@ -24,7 +24,6 @@ from pydrake.common.schema import Transform
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import AddModel, AddWeld, ModelDirective
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput
 
 from tactile_drake.arm import geometry as geo
 from tactile_drake.control.arm_interface import ArmInterface
@@ -33,6 +32,7 @@ from tactile_drake.control.exploration_arm import SLIDE_DIRECTION_AG, Exploratio
 from tactile_drake.errors import ScenarioError
 from tactile_drake.experiments.grasp_loop import (SENSORS, connect_arm_interface,
                                                   simulate_grasp)
+from tactile_drake.experiments.runner import log_as_read, log_computed
 from tactile_drake.experiments.scenario import Scenario
 from tactile_drake.arm.kinematics import joint_targets
 from tactile_drake.sensor.system import add_sensor
@@ -44,7 +44,6 @@ from tactile_drake.station.truth_probe import TruthProbe
 
 OBJECT_MODEL_NAME = "sinusoid_object"
 OBJECT_SDF = MODELS_DIR / "objects" / "sinusoid_object.sdf"  # the material, the mesh aside
-CONTROL_LOG_PERIOD = 0.025
 # Upper bound on the time from the start to both fingers' touch (s), for the duration check.
 TOUCH_MARGIN_S = 5.0
 
@@ -165,19 +164,21 @@ def add_exploration_systems(builder, scenario, model_directory, meshcat=None):
     builder.Connect(plant.get_contact_results_output_port(),
                     truth.GetInputPort("contact_results"))
 
+    # As the grasp loop's: each system's outputs stamped when computed, the plant's
+    # state and the truth as current when logged.
     period = scenario.sensor.period
-    logged = {"plant.arm_state": (plant.get_state_output_port(station.arm), period),
-              "truth": (truth.GetOutputPort("truth"), period)}
+    loggers = {"plant.arm_state": log_as_read(builder, plant.get_state_output_port(station.arm),
+                                              period),
+               "truth": log_as_read(builder, truth.GetOutputPort("truth"), period)}
     for name, sensor in zip(SENSORS, sensors):
         for port in ("measured_forces", "displacements", "true_loads", "true_wrench"):
-            logged[f"{name}.{port}"] = (sensor.GetOutputPort(port), period)
+            loggers[f"{name}.{port}"] = log_computed(builder, sensor.GetOutputPort(port),
+                                                     period)
     for system, ports in ((controller, ("fingertip_targets", "flags", "touched")),
                           (arm, ("p_AG_FG_desired", "slide_distance"))):
         for port in ports:
-            logged[f"{system.get_name()}.{port}"] = (system.GetOutputPort(port),
-                                                      CONTROL_LOG_PERIOD)
-    loggers = {name: LogVectorOutput(port, builder, publish_period)
-               for name, (port, publish_period) in logged.items()}
+            loggers[f"{system.get_name()}.{port}"] = log_computed(
+                builder, system.GetOutputPort(port), c.period)
     systems = {"sensors": sensors, "exploration_controller": controller,
                "exploration_arm": arm, "arm_interface": interface, "truth": truth}
     return station, systems, loggers

@@ -10,26 +10,21 @@ controller, arm trajectory, IK interface, ground-truth probe, and their loggers.
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput
 
 from tactile_drake.arm import geometry as geo
 from tactile_drake.control.arm_interface import ArmInterface
 from tactile_drake.control.arm_trajectory import ArmTrajectory
 from tactile_drake.control.finger_controller import FingerController
 from tactile_drake.control.stiffness import StiffnessClassifier
-from tactile_drake.experiments.runner import collect_signals, simulate_diagram
+from tactile_drake.experiments.runner import (collect_signals, log_as_read, log_computed,
+                                              simulate_diagram)
 from tactile_drake.arm.kinematics import joint_targets
 from tactile_drake.sensor.system import add_sensor
 from tactile_drake.station.builder import AddStation
 from tactile_drake.station.truth_probe import TruthProbe
 
 SENSORS = geo.SENSOR_NAMES
-CONTROL_LOG_PERIOD = 0.025
 TRUTH_LOG_PERIOD = 0.05  # the probe is Python: 20 Hz resolves contact events
-
-
-def _log(builder, loggers, name, port, period):
-    loggers[name] = LogVectorOutput(port, builder, period)
 
 
 def connect_arm_interface(builder, station, interface, p_AG_FG_desired, fingertip_targets):
@@ -87,24 +82,27 @@ def add_grasp_systems(builder, scenario, meshcat=None):
     builder.Connect(plant.get_contact_results_output_port(),
                     truth.GetInputPort("contact_results"))
 
+    # Each system's outputs at its own period, stamped when computed; the plant's state
+    # and what is read from it (R_AG_FG, the truth) as current when logged.
     loggers = {}
     period = scenario.sensor.period
     for name, sensor in zip(SENSORS, sensors):
         for port in ("measured_forces", "displacements", "true_loads", "true_wrench", "G"):
-            _log(builder, loggers, f"{name}.{port}", sensor.GetOutputPort(port), period)
-    for port in ("fingertip_targets", "status", "mode", "slip_AG", "regrasps"):
-        _log(builder, loggers, f"finger_controller.{port}", fingers.GetOutputPort(port),
-             CONTROL_LOG_PERIOD)
-    for port in ("p_AG_FG_desired", "phase", "arm_command"):
-        _log(builder, loggers, f"arm_trajectory.{port}", arm.GetOutputPort(port),
-             CONTROL_LOG_PERIOD)
-    _log(builder, loggers, "stiffness_classifier.stiffness_class",
-         classifier.GetOutputPort("stiffness_class"), period)
-    _log(builder, loggers, "arm_interface.R_AG_FG", interface.GetOutputPort("R_AG_FG"),
-         period)
-    _log(builder, loggers, "plant.arm_state", plant.get_state_output_port(station.arm),
-         period)
-    _log(builder, loggers, "truth", truth.GetOutputPort("truth"), TRUTH_LOG_PERIOD)
+            loggers[f"{name}.{port}"] = log_computed(builder, sensor.GetOutputPort(port),
+                                                     period)
+    for system, ports, system_period in (
+            (fingers, ("fingertip_targets", "status", "mode", "slip_AG", "regrasps"),
+             scenario.finger_controller.period),
+            (arm, ("p_AG_FG_desired", "phase", "arm_command"), scenario.arm_trajectory.period),
+            (classifier, ("stiffness_class",), scenario.stiffness.progress_time)):
+        for port in ports:
+            loggers[f"{system.get_name()}.{port}"] = log_computed(
+                builder, system.GetOutputPort(port), system_period)
+    loggers["arm_interface.R_AG_FG"] = log_as_read(builder, interface.GetOutputPort("R_AG_FG"),
+                                                   period)
+    loggers["plant.arm_state"] = log_as_read(builder, plant.get_state_output_port(station.arm),
+                                             period)
+    loggers["truth"] = log_as_read(builder, truth.GetOutputPort("truth"), TRUTH_LOG_PERIOD)
     systems = {"sensors": sensors, "stiffness_classifier": classifier,
                "finger_controller": fingers, "arm_trajectory": arm,
                "arm_interface": interface, "truth": truth}

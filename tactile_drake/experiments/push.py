@@ -16,16 +16,17 @@ from pydrake.common.value import Value
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import LeafSystem
-from pydrake.systems.primitives import LogVectorOutput
 
 from tactile_drake.errors import ScenarioError
-from tactile_drake.experiments.grasp_loop import CONTROL_LOG_PERIOD, run_grasp_diagram
+from tactile_drake.experiments.grasp_loop import run_grasp_diagram
+from tactile_drake.experiments.runner import log_as_read, log_computed
 from tactile_drake.experiments.scenario import carry_scenario
 from tactile_drake.station.objects import OBJECTS
 from tactile_drake.station.config import SceneConfig
 
 NAME = "push"
 PUSH_PERIOD = 0.01  # s, update of the applied force (the default plant step)
+OBJECT_LOG_PERIOD = 0.025  # s, the object's logged state
 ON_SURFACE_TOLERANCE_M = 1e-4
 
 
@@ -124,21 +125,23 @@ class PushForce(LeafSystem):
             magnitude * self._u_AG)
 
 
+def add_pusher(builder, station, loggers, scenario):
+    """Add the push force on the object and its loggers to the grasp loop's `builder`;
+    returns the simulation events (none)."""
+    plant = station.plant
+    pusher = builder.AddNamedSystem("push", PushForce(
+        station.object_body.index(), np.asarray(scenario.push.point_O_mm) * 1e-3,
+        station.X_W_AG.rotation(), scenario.push))
+    builder.Connect(pusher.GetOutputPort("spatial_forces"),
+                    plant.get_applied_spatial_force_input_port())
+    loggers["push.f_AG"] = log_computed(builder, pusher.GetOutputPort("f_AG"), PUSH_PERIOD)
+    loggers["plant.object_state"] = log_as_read(
+        builder, plant.get_state_output_port(station.object_instance), OBJECT_LOG_PERIOD)
+    return ()
+
+
 def simulate(scenario, meshcat=None, progress=True):
     """Simulate the hold and the push. Returns (signals, wall_time_s)."""
-
-    def add_pusher(builder, station, loggers):
-        plant = station.plant
-        pusher = builder.AddNamedSystem("push", PushForce(
-            station.object_body.index(), np.asarray(scenario.push.point_O_mm) * 1e-3,
-            station.X_W_AG.rotation(), scenario.push))
-        builder.Connect(pusher.GetOutputPort("spatial_forces"),
-                        plant.get_applied_spatial_force_input_port())
-        loggers["push.f_AG"] = LogVectorOutput(pusher.GetOutputPort("f_AG"), builder,
-                                               CONTROL_LOG_PERIOD)
-        loggers["plant.object_state"] = LogVectorOutput(
-            plant.get_state_output_port(station.object_instance), builder,
-            CONTROL_LOG_PERIOD)
-        return ()
-
-    return run_grasp_diagram(NAME, scenario, meshcat, progress, add_pusher)
+    return run_grasp_diagram(NAME, scenario, meshcat, progress,
+                             lambda builder, station, loggers: add_pusher(
+                                 builder, station, loggers, scenario))

@@ -1,10 +1,25 @@
-"""Simulate a built experiment with progress, measure its wall time, and write its run
-directory (scenario.yaml, signals.npz, metrics.json, figures/)."""
+"""Simulate a built experiment with progress, measure its wall time, log its signals with
+the time each value was computed, and write its run directory (scenario.yaml,
+signals.npz, metrics.json, figures/).
 
+Time stamps: the Simulator publishes a periodic logger at t before the updates at t, so
+a logger of a periodic system's output at t holds what that system computed at its
+update one period earlier, t - period. Drake has no logger offset, and logging on the
+system's own event would take a Python publish per sample, so each logged signal says
+how its samples are stamped and `collect_signals` re-stamps them: `log_computed` for a
+system's latched output (the sensors, the controllers), stamped at the update that
+computed it; `log_as_read` for what is current at the instant (the plant's state, the
+truth probe's reading of it), stamped when published. A sample stamped t is then what
+the system computed from its inputs at t, and sensor, controller and truth line up.
+"""
+
+import dataclasses as dc
 import sys
 import time
 
+import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 
 from tactile_drake.experiments.scenario import dump_scenario
 from tactile_drake.experiments.run_directory import staged_run_directory, write_metrics, write_signals
@@ -42,13 +57,42 @@ def simulate_diagram(diagram, scenario, context_setup=None, progress=True, chunk
     return simulator, time.perf_counter() - start
 
 
-def collect_signals(loggers, context):
-    """name -> logged data (samples × size) and name + '.t' -> its sample times (s)."""
+@dc.dataclass(frozen=True)
+class Log:
+    """A logged signal: its sink, published every period_s from t = 0, and whether each
+    sample is stamped one period earlier, at the update that computed it."""
+    sink: VectorLogSink
+    period_s: float
+    computed_before: bool
+
+
+def log_computed(builder, port, period):
+    """Log `port`, the latched output of a system updated every `period` s from t = 0, at
+    that period; each sample is stamped with the update that computed it (the initial
+    value, which no update computed, is left out)."""
+    return Log(LogVectorOutput(port, builder, period), period, True)
+
+
+def log_as_read(builder, port, period):
+    """Log `port` every `period` s, each sample stamped when published: for an output that
+    is current at that instant (the plant's state, a reading of it), or for the value any
+    system reads then (what the plant steps on)."""
+    return Log(LogVectorOutput(port, builder, period), period, False)
+
+
+def collect_signals(logs, context):
+    """name -> logged data (samples × size) and name + '.t' -> each sample's time stamp
+    (s): when its value was computed (module docstring)."""
     signals = {}
-    for name, logger in loggers.items():
-        log = logger.FindLog(context)
-        signals[name] = log.data().T
-        signals[name + ".t"] = log.sample_times()
+    for name, log in logs.items():
+        data = log.sink.FindLog(context)
+        t, values = data.sample_times(), data.data().T
+        if log.computed_before:
+            ticks = np.round(t / log.period_s) - 1  # on the update grid, as Drake's times
+            keep = ticks >= 0
+            t, values = ticks[keep] * log.period_s, values[keep]
+        signals[name] = values
+        signals[name + ".t"] = t
     return signals
 
 

@@ -7,12 +7,13 @@ import dataclasses as dc
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput, TrajectorySource
+from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from tactile_drake.arm import geometry as geo
 from tactile_drake.station.contact_summary import SUMMARY_SIZE, ContactSummary
-from tactile_drake.experiments.runner import collect_signals, simulate_diagram
+from tactile_drake.experiments.runner import (collect_signals, log_as_read, log_computed,
+                                              simulate_diagram)
 from tactile_drake.experiments.scenario import Scenario
 from tactile_drake.arm.kinematics import joint_targets
 from tactile_drake.station.objects import OBJECTS
@@ -57,12 +58,12 @@ def squeeze_trajectory(scenario, plan=SqueezePlan()):
 
 def build_squeeze_demo(scenario, meshcat=None, log_period=0.01, with_sensors=False):
     """Diagram, station handles, and the loggers {'object_state', 'contact'};
-    `with_sensors` adds both fingertips' optical tactile sensors (for the benchmark)."""
+    `with_sensors` adds both fingertips' optical tactile sensors (for the benchmark) and
+    logs their true wrench ('<sensor>.true_wrench')."""
     builder = DiagramBuilder()
     station = AddStation(builder, scenario.station_config(), meshcat)
-    if with_sensors:
-        for name in geo.SENSOR_NAMES:
-            add_sensor(builder, station, name, scenario.sensor)
+    sensors = ([add_sensor(builder, station, name, scenario.sensor)
+                for name in geo.SENSOR_NAMES] if with_sensors else [])
     plant = station.plant
     traj = squeeze_trajectory(scenario)
     source = builder.AddNamedSystem("joint_targets",
@@ -73,9 +74,13 @@ def build_squeeze_demo(scenario, meshcat=None, log_period=0.01, with_sensors=Fal
                                      ContactSummary(station.dome_geometry_ids.values()))
     builder.Connect(plant.get_contact_results_output_port(), summary.get_input_port())
     loggers = {
-        "object_state": LogVectorOutput(plant.get_state_output_port(station.object_instance),
-                                        builder, log_period),
-        "contact": LogVectorOutput(summary.get_output_port(), builder, log_period),
+        "object_state": log_as_read(builder,
+                                    plant.get_state_output_port(station.object_instance),
+                                    log_period),
+        "contact": log_as_read(builder, summary.get_output_port(), log_period),
+        **{f"{sensor.get_name()}.true_wrench": log_computed(
+            builder, sensor.GetOutputPort("true_wrench"), scenario.sensor.period)
+           for sensor in sensors},
     }
     diagram = builder.Build()
     diagram.set_name("squeeze_demo")
