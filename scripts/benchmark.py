@@ -79,8 +79,9 @@ def time_squeeze(scenario, with_sensors=False):
     def setup(context):
         squeeze_demo.set_initial_arm_state(diagram, station, context, traj.value(0.0)[:, 0])
 
-    simulator, wall = simulate_diagram(diagram, scenario, setup, progress=False)
-    return wall, squeeze_demo.summarize(scenario, loggers, simulator.get_context())
+    simulator, timing = simulate_diagram(diagram, scenario, setup, progress=False)
+    return timing.wall_time_s, squeeze_demo.summarize(scenario, loggers,
+                                                      simulator.get_context())
 
 
 def bench_station(args):
@@ -186,7 +187,7 @@ def replay_plant_only(build, scenario, times, desired_states, initial_q, events=
     builder.Connect(source.get_output_port(),
                     station.plant.get_desired_state_input_port(station.arm))
     return simulate_grasp(builder.Build(), station, {}, scenario, progress=False,
-                          events=events(station), q0=initial_q)[1]
+                          events=events(station), q0=initial_q)[1].wall_time_s
 
 
 def replay_idle_loop(build, scenario, desired_states, initial_q, period, events=no_events):
@@ -206,7 +207,7 @@ def replay_idle_loop(build, scenario, desired_states, initial_q, period, events=
         station, _, loggers = build(builder)
         diagram = builder.Build()
     return simulate_grasp(diagram, station, loggers, scenario, progress=False,
-                          events=events(station), q0=initial_q)[1]
+                          events=events(station), q0=initial_q)[1].wall_time_s
 
 
 @dc.dataclass
@@ -233,11 +234,13 @@ def measure(build, scenario, initial_q, period, events=no_events):
         loggers["desired_state"] = log_as_read(builder, port, period)
         diagram = builder.Build()
         durations.clear()  # the sensors' own no-contact sample at construction
-        signals, wall = simulate_grasp(diagram, station, loggers, scenario, progress=False,
-                                       events=events(station), q0=initial_q)
+        signals, timing = simulate_grasp(diagram, station, loggers, scenario,
+                                         progress=False, events=events(station),
+                                         q0=initial_q)
     desired = signals["desired_state"]
-    return Measured(wall, replay_plant_only(build, scenario, signals["desired_state.t"],
-                                            desired, initial_q, events),
+    return Measured(timing.wall_time_s,
+                    replay_plant_only(build, scenario, signals["desired_state.t"], desired,
+                                      initial_q, events),
                     replay_idle_loop(build, scenario, desired, initial_q, period, events),
                     dict(totals), list(durations))
 
@@ -282,7 +285,9 @@ def bench_transfer(args):
           "the plant alone and the loop with our callbacks idle replaying the same arm "
           "motion")
     for obj in args.objects:
-        scenario = load_scenario(overrides=[f"scene.object={obj}", *args.set],
+        # The papers' 120 s, run to the end (no monitor): the workload the targets name.
+        scenario = load_scenario(overrides=[f"scene.object={obj}", "duration_s=120",
+                                            *args.set],
                                  defaults=transfer.default_scenario())
         runs = [measure(lambda builder: add_grasp_systems(builder, scenario), scenario,
                         initial_arm_positions(scenario), scenario.finger_controller.period)

@@ -7,8 +7,6 @@ experiment: transfer
 # Two grids enumerate their product: trial i is object (i // 17) % 2 at offset i % 17.
 trials: 34
 seed: 1
-# 150 s as in robust-transfer: two re-grasps and a release onto the floor fit.
-overrides: ["duration_s=150"]
 trial_timeout_s: 900
 parameters:
   scene.object: !Grid {values: [paper_box, wood_block], every: 17}

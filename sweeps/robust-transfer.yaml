@@ -1,13 +1,12 @@
-# Issue 14's measure: does the default controller transfer unknown objects from arbitrary
-# positions onto surfaces the carry clears, and never past F2? The default (robust) rules
-# against the papers' rules exactly, on the same draws.
+# Does the default controller transfer unknown objects from arbitrary positions onto
+# surfaces the carry clears, and never past F2? The default (robust) rules against the
+# papers' rules exactly, on the same draws.
 # Run: tactile-drake sweep robust-transfer --out runs/sweep-robust
 experiment: transfer
 trials: 100
 seed: 1
-# 150 s, not the papers' 120: a re-grasp costs ~10 s, and after two a transfer onto the
-# floor releases at ~115 s, its fingers still opening when 120 s end.
-overrides: ["duration_s=150"]
+# A run ends once the object is released and still; the transfer's duration_s (180 s) only
+# caps it: after two re-grasps (~10 s each) a transfer onto the floor releases at ~120 s.
 trial_timeout_s: 900
 parameters:
   scene.object: !Choice {values: [paper_box, wood_block]}

@@ -1,14 +1,20 @@
-"""The transfer experiment end to end (seed 000 Figs. 9-10): 120 s runs of both objects
-through the CLI's own code path, and the controller's blindness to the ground height and
-the object's position (slow: `python -m pytest -m slow`)."""
+"""The transfer experiment end to end (seed 000 Figs. 9-10): runs of both objects through
+the CLI's own code path, each ending by itself once the object is released and still; the
+monitor that ends it; and the controller's blindness to the ground height and the
+object's position (slow: `python -m pytest -m slow`)."""
 
 import json
 
 import numpy as np
 import pytest
 
+from pydrake.multibody.math import SpatialVelocity
+from pydrake.systems.framework import DiagramBuilder, EventStatus
+
 from tactile_drake.app.cli import main
+from tactile_drake.control.arm_trajectory import ArmPhase, ArmTrajectoryState
 from tactile_drake.experiments import transfer
+from tactile_drake.experiments.grasp_loop import add_grasp_systems
 from tactile_drake.experiments.scenario import load_scenario
 
 F2 = 1.8
@@ -54,7 +60,9 @@ def test_run_directory_is_complete(transfer_run):
     signals = np.load(out / "signals.npz")
     for name in ("finger1_sensor.measured_forces", "finger1_sensor.true_loads", "truth"):
         assert signals[name].shape[0] == signals[name + ".t"].shape[0] > 0
-    assert metrics["sim_time_s"] == 120.0 and metrics["real_time_factor"] > 0
+    # Done before the papers' 120 s, by itself: the cap is only a cap.
+    assert metrics["ended_by"] == "done" and metrics["sim_time_s"] < 120.0
+    assert metrics["real_time_factor"] > 0
 
 
 @pytest.mark.slow
@@ -103,9 +111,46 @@ def test_bad_settings_fail_before_simulating(tmp_path, capsys, overrides, messag
 
 def test_default_scenario_is_the_papers():
     scenario = load_scenario(defaults=transfer.default_scenario())
-    assert scenario.duration_s == 120.0
     assert scenario.sensor.period == 0.1
     assert scenario.finger_controller.period == scenario.arm_trajectory.period == 0.025
+
+
+def _monitor_at_done(speed_m_per_s, phase=ArmPhase.DONE):
+    """The transfer's done monitor on a built diagram whose arm is in `phase`, the object
+    moving at speed_m_per_s along x_W; (monitor, context)."""
+    builder = DiagramBuilder()
+    station, systems, _ = add_grasp_systems(builder, transfer.default_scenario())
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    arm = systems["arm_trajectory"]
+    arm.set_step_state(arm.GetMyMutableContextFromRoot(context),
+                       ArmTrajectoryState(phase, np.zeros(3)))
+    plant = station.plant
+    plant.SetFreeBodySpatialVelocity(
+        plant.GetMyMutableContextFromRoot(context), station.object_body,
+        SpatialVelocity(np.zeros(3), [speed_m_per_s, 0, 0]))
+    return transfer.done_monitor(station, systems), context
+
+
+def _statuses(monitor, context, times):
+    statuses = []
+    for t in times:
+        context.SetTime(t)
+        statuses.append(monitor(context).severity())
+    return statuses
+
+
+def test_the_run_ends_once_the_arm_is_done_and_the_object_has_been_still_for_a_second():
+    monitor, context = _monitor_at_done(0.0)
+    nothing, ended = EventStatus.Severity.kDidNothing, EventStatus.Severity.kReachedTermination
+    assert _statuses(monitor, context, [10.0, 10.5, 10.975, 11.0]) == [nothing] * 3 + [ended]
+
+
+@pytest.mark.parametrize("speed, phase", [(1e-3, ArmPhase.DONE), (0.0, ArmPhase.MOVE6)])
+def test_the_run_goes_on_while_the_object_moves_or_the_arm_is_not_done(speed, phase):
+    monitor, context = _monitor_at_done(speed, phase)
+    assert set(_statuses(monitor, context, [10.0, 11.0, 12.0])) == {
+        EventStatus.Severity.kDidNothing}
 
 
 PAPER = ("finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",

@@ -46,6 +46,7 @@ def test_run_without_out_dir_writes_nothing(tmp_path, monkeypatch):
     assert result.metrics["experiment"] == "demo"
     assert result.metrics["object"] == "wood_block"
     assert result.metrics["sim_time_s"] == 0.5 and result.metrics["real_time_factor"] > 0
+    assert result.metrics["ended_by"] == "duration_s"
     assert result.signals["object_state"].shape[0] == result.signals["object_state.t"].size
 
 

@@ -25,6 +25,8 @@ def test_a_good_transfer_succeeds():
     ({"lifted": False}, "not_lifted"),
     ({"carry_contact_time_s": 70.2, "release_time_s": None}, "blocked"),
     ({"dropped": True}, "dropped"),
+    ({"release_time_s": None, "release_delay_s": None, "ended_by": "duration_s"},
+     "timeout"),
     ({"release_time_s": None, "release_delay_s": None}, "never_released"),
     ({"release_delay_s": -0.6}, "released_in_air"),
     ({"release_delay_s": None}, "released_in_air"),  # released, never touched

@@ -85,7 +85,7 @@ RUNS = [
         Claim("grip force never exceeds F2 = 1.8 N", ("peak_total_normal_force_N",),
               lambda m: max(m["peak_total_normal_force_N"]) <= 1.8),
         Claim("a held object does not creep: <= 0.1 mm over 45 s at the heaviest load "
-              "(issue 12; its creep rate while the fingers are still, x 45 s)",
+              "(our bound; its creep rate while the fingers are still, x 45 s)",
               ("creep_over_45_s_at_heaviest_load_mm",),
               _le("creep_over_45_s_at_heaviest_load_mm", 0.1)),
     )),
@@ -192,8 +192,8 @@ def _run_one(experiment, overrides, out_dir, overwrite, progress):
 
 
 def plant_step_count(experiment, scenario):
-    """The plant steps a run takes: its cost, a step costing about the same in every
-    experiment."""
+    """The plant steps a run takes at most (to its duration_s): its cost, a step costing
+    about the same in every experiment."""
     return experiment.simulated_time_s(scenario) / scenario.plant_config.time_step
 
 

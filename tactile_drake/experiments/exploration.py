@@ -193,7 +193,7 @@ def initial_arm_positions(scenario):
 
 
 def simulate(scenario, meshcat=None, progress=True):
-    """Simulate the exploration. Returns (signals, wall_time_s)."""
+    """Simulate the exploration. Returns (signals, RunTiming)."""
     q0 = initial_arm_positions(scenario)
     with tempfile.TemporaryDirectory(prefix="tactile_drake_exploration_") as directory:
         builder = DiagramBuilder()

@@ -115,9 +115,10 @@ def initial_arm_positions(scenario):
 
 
 def simulate_grasp(diagram, station, loggers, scenario, progress=True, events=(),
-                   q0=None):
+                   q0=None, monitor=None):
     """Start the arm at q0 (default: its initial waypoint, fingers open), simulate
-    (recording Meshcat when there is one), and return (signals, wall_time_s)."""
+    (recording Meshcat when there is one) until duration_s or until `monitor` ends the
+    run (runner.simulate_diagram), and return (signals, RunTiming)."""
     q0 = initial_arm_positions(scenario) if q0 is None else q0
 
     def setup(context):
@@ -127,20 +128,24 @@ def simulate_grasp(diagram, station, loggers, scenario, progress=True, events=()
     visualizer = station.meshcat_visualizer
     if visualizer is not None:
         visualizer.StartRecording()
-    simulator, wall = simulate_diagram(diagram, scenario, setup, progress, events=events)
+    simulator, timing = simulate_diagram(diagram, scenario, setup, progress, events=events,
+                                         monitor=monitor)
     if visualizer is not None:
         visualizer.PublishRecording()
-    return collect_signals(loggers, simulator.get_context()), wall
+    return collect_signals(loggers, simulator.get_context()), timing
 
 
-def run_grasp_diagram(name, scenario, meshcat=None, progress=True, extend=None):
+def run_grasp_diagram(name, scenario, meshcat=None, progress=True, extend=None, done=None):
     """Build the grasp loop as diagram `name` and simulate it; `extend(builder, station,
     loggers)`, when given, adds an experiment's own systems and loggers before the
-    build and returns its simulation events ((time_s, action) pairs). Returns
-    (signals, wall_time_s)."""
+    build and returns its simulation events ((time_s, action) pairs); `done(station,
+    systems)`, when given, returns the Simulator monitor that ends the run once its work
+    is done. Returns (signals, RunTiming)."""
     builder = DiagramBuilder()
-    station, _, loggers = add_grasp_systems(builder, scenario, meshcat)
+    station, systems, loggers = add_grasp_systems(builder, scenario, meshcat)
     events = extend(builder, station, loggers) if extend is not None else ()
     diagram = builder.Build()
     diagram.set_name(name)
-    return simulate_grasp(diagram, station, loggers, scenario, progress, events)
+    monitor = done(station, systems) if done is not None else None
+    return simulate_grasp(diagram, station, loggers, scenario, progress, events,
+                          monitor=monitor)

@@ -141,7 +141,7 @@ def add_pusher(builder, station, loggers, scenario):
 
 
 def simulate(scenario, meshcat=None, progress=True):
-    """Simulate the hold and the push. Returns (signals, wall_time_s)."""
+    """Simulate the hold and the push. Returns (signals, RunTiming)."""
     return run_grasp_diagram(NAME, scenario, meshcat, progress,
                              lambda builder, station, loggers: add_pusher(
                                  builder, station, loggers, scenario))

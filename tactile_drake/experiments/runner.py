@@ -18,43 +18,71 @@ import sys
 import time
 
 import numpy as np
-from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorStatus
 from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 
 from tactile_drake.experiments.scenario import dump_scenario
 from tactile_drake.experiments.run_directory import staged_run_directory, write_metrics, write_signals
 
 
+ENDED_BY_DONE = "done"  # the experiment's monitor found its work done
+ENDED_BY_CAP = "duration_s"  # the run reached its duration_s
+
+
+@dc.dataclass(frozen=True)
+class RunTiming:
+    """How a simulation ran: simulated seconds to its end, wall seconds, and what ended
+    it (ENDED_BY_DONE or ENDED_BY_CAP)."""
+    sim_time_s: float
+    wall_time_s: float
+    ended_by: str
+
+
 def simulate_diagram(diagram, scenario, context_setup=None, progress=True, chunk_s=1.0,
-                     events=()):
-    """Run to scenario.duration_s in chunks, printing progress to stderr. `events` are
-    (time_s, action(context)) pairs applied between steps at those times (e.g. a mass
-    change). Returns (simulator, wall_time_s)."""
+                     events=(), monitor=None):
+    """Run to scenario.duration_s in chunks, printing progress to stderr, or until
+    `monitor(root context)` (a Simulator monitor, called after every step) returns
+    EventStatus.ReachedTermination. `events` are (time_s, action(context)) pairs applied
+    between steps at those times (e.g. a mass change). Returns (simulator, RunTiming)."""
     simulator = Simulator(diagram)
     ApplySimulatorConfig(scenario.simulator_config, simulator)
+    if monitor is not None:
+        simulator.set_monitor(monitor)
     if context_setup is not None:
         context_setup(simulator.get_mutable_context())
     simulator.Initialize()
     start = time.perf_counter()
-    t, end = simulator.get_context().get_time(), scenario.duration_s
+
+    def advance_to(time_s):
+        """Whether the monitor ended the run on the way."""
+        return simulator.AdvanceTo(time_s).reason() == _TERMINATED
+
+    t, end, done = simulator.get_context().get_time(), scenario.duration_s, False
     pending = sorted(events, key=lambda e: e[0])
-    while t < end - 1e-12:
+    while t < end - 1e-12 and not done:
         t = min(t + chunk_s, end)
-        while pending and pending[0][0] <= t:
+        while pending and pending[0][0] <= t and not done:
             event_time, action = pending.pop(0)
-            simulator.AdvanceTo(event_time)
-            action(simulator.get_mutable_context())
-        simulator.AdvanceTo(t)
+            done = advance_to(event_time)
+            if not done:
+                action(simulator.get_mutable_context())
+        done = done or advance_to(t)
         if progress:
             # One refreshed line on a terminal; a line every 10 chunks in a log.
-            line = f"  sim {t:7.2f} / {end:.2f} s   wall {time.perf_counter() - start:6.1f} s"
+            now = simulator.get_context().get_time()
+            line = f"  sim {now:7.2f} / {end:.2f} s   wall {time.perf_counter() - start:6.1f} s"
             if sys.stderr.isatty():
                 print("\r" + line, end="", file=sys.stderr, flush=True)
-            elif round(t / chunk_s) % 10 == 0 or t >= end - 1e-12:
-                print(line, file=sys.stderr, flush=True)
+            elif round(t / chunk_s) % 10 == 0 or t >= end - 1e-12 or done:
+                print(line + ("   done" if done else ""), file=sys.stderr, flush=True)
     if progress and sys.stderr.isatty():
         print(file=sys.stderr)
-    return simulator, time.perf_counter() - start
+    return simulator, RunTiming(simulator.get_context().get_time(),
+                                time.perf_counter() - start,
+                                ENDED_BY_DONE if done else ENDED_BY_CAP)
+
+
+_TERMINATED = SimulatorStatus.ReturnReason.kReachedTerminationCondition
 
 
 @dc.dataclass(frozen=True)
@@ -96,9 +124,12 @@ def collect_signals(logs, context):
     return signals
 
 
-def timing_metrics(sim_time_s, wall_time_s):
-    return {"sim_time_s": sim_time_s, "wall_time_s": round(wall_time_s, 3),
-            "real_time_factor": round(sim_time_s / wall_time_s, 3)}
+def timing_metrics(timing):
+    """metrics.json's timing keys from a RunTiming."""
+    return {"sim_time_s": round(timing.sim_time_s, 9),
+            "wall_time_s": round(timing.wall_time_s, 3),
+            "real_time_factor": round(timing.sim_time_s / timing.wall_time_s, 3),
+            "ended_by": timing.ended_by}
 
 
 def write_run(out_dir, scenario, signals, metrics, make_figures, overwrite=False):

@@ -99,7 +99,7 @@ def summarize(scenario, loggers, context):
 
 
 def simulate(scenario, meshcat=None, progress=True):
-    """Simulate the demo. Returns (signals, wall_time_s)."""
+    """Simulate the demo. Returns (signals, RunTiming)."""
     diagram, station, loggers, traj = build_squeeze_demo(scenario, meshcat)
 
     def setup(context):
@@ -107,10 +107,10 @@ def simulate(scenario, meshcat=None, progress=True):
 
     if station.meshcat_visualizer is not None:
         station.meshcat_visualizer.StartRecording()
-    simulator, wall = simulate_diagram(diagram, scenario, setup, progress)
+    simulator, timing = simulate_diagram(diagram, scenario, setup, progress)
     if station.meshcat_visualizer is not None:
         station.meshcat_visualizer.PublishRecording()
-    return collect_signals(loggers, simulator.get_context()), wall
+    return collect_signals(loggers, simulator.get_context()), timing
 
 
 def analyze(signals, scenario):

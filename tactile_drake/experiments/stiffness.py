@@ -11,6 +11,7 @@ object as '<object>.<signal>'.
 import dataclasses as dc
 
 from tactile_drake.experiments.grasp_loop import run_grasp_diagram
+from tactile_drake.experiments.runner import ENDED_BY_CAP, RunTiming
 from tactile_drake.experiments.scenario import carry_scenario
 
 NAME = "stiffness"
@@ -27,16 +28,17 @@ def simulated_time_s(scenario):
 
 
 def simulate_object(scenario, name, meshcat=None, progress=True):
-    """One object's grasp: (signals, wall_time_s)."""
+    """One object's grasp: (signals, RunTiming)."""
     scenario = dc.replace(scenario, scene=dc.replace(scenario.scene, object=name))
     return run_grasp_diagram(f"{NAME}_{name}", scenario, meshcat, progress)
 
 
 def simulate(scenario, meshcat=None, progress=True):
-    """Simulate every object's grasp. Returns (signals, wall_time_s)."""
-    signals, wall = {}, 0.0
+    """Simulate every object's grasp. Returns (signals, RunTiming of them all)."""
+    signals, timings = {}, []
     for name in scenario.stiffness_experiment.objects:
-        object_signals, object_wall = simulate_object(scenario, name, meshcat, progress)
+        object_signals, timing = simulate_object(scenario, name, meshcat, progress)
         signals.update({f"{name}.{k}": v for k, v in object_signals.items()})
-        wall += object_wall
-    return signals, wall
+        timings.append(timing)
+    return signals, RunTiming(sum(t.sim_time_s for t in timings),
+                              sum(t.wall_time_s for t in timings), ENDED_BY_CAP)

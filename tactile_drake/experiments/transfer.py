@@ -3,18 +3,60 @@ the fingers to an object at an arbitrary position, the fingers grasp it by touch
 classify its stiffness, hold it against slip while the arm moves it, and release it when
 the slippage direction in AG says it touched the ground. No controller reads the
 ground's height or the object's position (the wiring is experiments/grasp_loop.py).
+
+A run ends when its work is done: the arm is back at B after the release and the object
+lies still (`done_monitor`); `duration_s` is only a cap, long enough for the slowest
+transfer the shipped sweeps have seen succeed (two re-grasps, released at ~121 s, the
+arm back ~15 s later).
 """
 
+import numpy as np
+from pydrake.systems.framework import EventStatus
+
+from tactile_drake.control.arm_trajectory import ArmPhase
 from tactile_drake.experiments.grasp_loop import run_grasp_diagram
 from tactile_drake.experiments.scenario import Scenario
 
 NAME = "transfer"
+DURATION_CAP_S = 180.0
+STILL_SPEED = 0.5e-3  # m/s: the object counts as still below this speed
+# How long it must stay still: the last second of the run, which the metrics read to
+# judge it released on the ground (still, free of the fingers, carried by the surface).
+STILL_FOR_S = 1.0
 
 
 def default_scenario():
-    return Scenario(duration_s=120.0)
+    return Scenario(duration_s=DURATION_CAP_S)
+
+
+def done_monitor(station, systems):
+    """A Simulator monitor that ends the run (EventStatus.ReachedTermination) once the arm
+    trajectory is DONE (released, the fingers opened, back at B) and the object has moved
+    slower than STILL_SPEED for STILL_FOR_S. Before DONE it reads only the phase."""
+    plant, body = station.plant, station.object_body
+    arm = systems["arm_trajectory"]
+    phase = arm.GetOutputPort("phase")
+    still_since = None
+
+    def monitor(root_context):
+        nonlocal still_since
+        if phase.Eval(arm.GetMyContextFromRoot(root_context))[0] != ArmPhase.DONE:
+            return EventStatus.DidNothing()
+        t = root_context.get_time()
+        v_WO = plant.EvalBodySpatialVelocityInWorld(plant.GetMyContextFromRoot(root_context),
+                                                    body).translational()
+        if np.linalg.norm(v_WO) >= STILL_SPEED:
+            still_since = None
+        elif still_since is None:
+            still_since = t
+        elif t - still_since >= STILL_FOR_S - 1e-9:
+            return EventStatus.ReachedTermination(arm, "released, and the object is still")
+        return EventStatus.DidNothing()
+
+    return monitor
 
 
 def simulate(scenario, meshcat=None, progress=True):
-    """Simulate the transfer. Returns (signals, wall_time_s)."""
-    return run_grasp_diagram(NAME, scenario, meshcat, progress)
+    """Simulate the transfer until its work is done or duration_s. Returns (signals,
+    RunTiming)."""
+    return run_grasp_diagram(NAME, scenario, meshcat, progress, done=done_monitor)

@@ -28,7 +28,8 @@ from tactile_drake.experiments.scenario import Scenario, validate
 from tactile_drake.experiments.run_directory import (check_file_target, check_target, write_file,
                                          write_metrics)
 
-TIMING_KEYS = ("sim_time_s", "wall_time_s", "real_time_factor")
+# Facts of the run, not of its signals: `reanalyze` keeps them as recorded.
+TIMING_KEYS = ("sim_time_s", "wall_time_s", "real_time_factor", "ended_by")
 
 
 def _no_check(scenario):
@@ -53,7 +54,7 @@ class Experiment:
 
     name: the CLI name, also metrics.json's "experiment".
     default_scenario: () -> Scenario that --scenario files and --set overrides start from.
-    simulate: (scenario, meshcat, progress) -> (signals, wall_time_s): build the
+    simulate: (scenario, meshcat, progress) -> (signals, RunTiming): build the
         diagram(s) and run them; signals map each logged name X to its samples and
         X + '.t' to their times.
     analyze: (signals, scenario) -> metrics dict, from the logged signals alone (so
@@ -62,7 +63,8 @@ class Experiment:
     check: (scenario) -> None, raises ScenarioError for settings only the whole scenario
         shows wrong; runs before anything is built or started.
     labels: (scenario) -> scenario facts recorded beside the metrics (e.g. the object).
-    simulated_time_s: (scenario) -> the simulated seconds of one run (real-time factor).
+    simulated_time_s: (scenario) -> the most a run simulates (its duration_s caps;
+        reproduce schedules the longest runs first).
     """
     name: str
     default_scenario: typing.Callable[[], Scenario]
@@ -178,9 +180,8 @@ def run_experiment(name, scenario, out_dir=None, *, overwrite=False, meshcat=Non
     out_dir = None if out_dir is None else Path(out_dir)
     html = None if html is None else Path(html)
     meshcat = _start_meshcat(meshcat, html)
-    signals, wall_time_s = experiment.simulate(scenario, meshcat, progress)
-    metrics = {**experiment.metrics(signals, scenario),
-               **timing_metrics(experiment.simulated_time_s(scenario), wall_time_s)}
+    signals, timing = experiment.simulate(scenario, meshcat, progress)
+    metrics = {**experiment.metrics(signals, scenario), **timing_metrics(timing)}
     if out_dir is not None:
         write_run(out_dir, scenario, signals, metrics,
                   lambda figures_dir: experiment.figures(signals, scenario, figures_dir),

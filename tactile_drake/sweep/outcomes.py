@@ -1,6 +1,8 @@
 """One outcome per trial: success, or the first failure cause that applies (the sweep's
 failure taxonomy). Pure functions of a trial's metrics, so `analyze` can redo them."""
 
+from tactile_drake.experiments.runner import ENDED_BY_CAP
+
 FAILURE_CAUSES = (
     "error",  # the trial raised, aborted, hung past its timeout or produced NaN
     "emergency_stop",  # the finger controller stopped at F2 (measured)
@@ -8,6 +10,7 @@ FAILURE_CAUSES = (
     "not_lifted",  # the object never rose 20 mm
     "blocked",  # the carry met something: the arm stopped, holding it (carry_contact)
     "dropped",  # it slid > 10 mm in the hand or met something before the descent
+    "timeout",  # the run reached its duration_s cap before the fingers loosened
     "never_released",  # the fingers never loosened
     "released_in_air",  # loosened before the object touched the place surface
     "released_late",  # loosened more than 1 s after it touched
@@ -27,6 +30,8 @@ def transfer_outcome(metrics, max_force_N, expected_class=""):
         ("not_lifted", lambda: not metrics["lifted"]),
         ("blocked", lambda: metrics.get("carry_contact_time_s") is not None),
         ("dropped", lambda: metrics["dropped"]),
+        ("timeout", lambda: metrics.get("release_time_s") is None
+         and metrics.get("ended_by") == ENDED_BY_CAP),
         ("never_released", lambda: metrics.get("release_time_s") is None),
         ("released_in_air", lambda: delay is None or delay < 0.0),
         ("released_late", lambda: delay > RELEASE_DEADLINE_S),
