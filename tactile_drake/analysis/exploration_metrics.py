@@ -19,7 +19,7 @@ surface_rms_error_mm [finger 1, 2] (each finger's surface against the true side 
 object, so an offset of the object from FG shows), share_in_band_measured,
 share_in_band_true [finger 1, 2] (fraction of 100 ms samples with F1 < F <= F2),
 mean_true_normal_force_N, peak_true_normal_force_N [finger 1, 2], touch_time_s,
-position_source; and, for keeping touch through the concave parts (issue 12):
+position_source; and, for keeping touch through the concave parts:
     share_in_contact_measured, share_in_contact_true [finger 1, 2]: fraction of the
         window's 100 ms samples in contact: some element's measured F_z above
         CONTACT_FORCE_N (the sensor reports exactly 0 off contact), resp. the sum of

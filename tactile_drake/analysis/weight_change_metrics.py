@@ -18,9 +18,8 @@ the next pour or the end of the run, over the stretches where the fingertip targ
 not moved for CREEP_STILL_S, the speed of one least-squares slope through every stretch
 (each its own offset; mm/s). A hold re-push step (the shear margin tops the grip up as
 the load's share of it grows) moves the cup with the fingers; that is the grip acting,
-not creep, and a line through it read it as such (0.42 mm over 45 s where the cup crept
-0.083 mm between the steps). A cup held well inside its friction cone does not move;
-Drake's regularised friction lets it drift (issue 12). The claim is stated over
+not creep, so the stretches leave it out. A cup held well inside its friction cone does
+not move; Drake's regularised friction lets it drift. The claim is stated over
 CREEP_HORIZON_S, the run's 45 s of pours, at the heaviest load (the run holds that load
 only 12 s, so its rate is scaled).
 """

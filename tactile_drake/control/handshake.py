@@ -33,7 +33,7 @@ class _PortEnum(enum.IntEnum):
     @classmethod
     def from_port_value(cls, value):
         """The member whose integer value is `value` (a float read from a port)."""
-        try:  # a port holds a member's value exactly: one dict look-up (an enum call is 1 us)
+        try:  # a port holds a member's value exactly: a dict look-up, cheaper than cls(...)
             return _BY_PORT_VALUE[cls][value]
         except KeyError:
             return cls(int(round(float(value))))

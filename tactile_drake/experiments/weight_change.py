@@ -5,10 +5,9 @@ to tighten the grip, so the cup does not fall.
 
 The pours really change the cup's mass in the plant (RigidBody.SetMass between steps;
 its unit inertia and centre of mass stay those of the empty cup). The hand starts open
-around the cup at the grasping point, grasps (ended about 6 s in), lifts it 30 mm in
-4.6 s and holds it there (no release), so it is held well before the first pour at
-40 s: the Table 1 approach (MOVE1 + MOVE2, about 35 s) and slow lift (25 s) would still
-be running then.
+around the cup at the grasping point, grasps, lifts it 30 mm and holds it there (no
+release), so it is held well before the first pour (the Table 1 approach and slow lift
+would still be running then).
 """
 
 from tactile_drake.errors import ScenarioError
@@ -28,17 +27,10 @@ CUP_GRASP_POINT_AG = (0.198, 0.250, -0.200)
 
 
 def creep_free_plant_config():
-    """The station's plant with friction that holds a static grip still: a held cup
-    creeps at about eps r / sqrt(1 - r^2) (r = load / friction limit), Drake's friction
-    regularisation eps = max(stiction_tolerance, mu sigma w_t dt f_n), sigma = 1e-3 fixed
-    (SapDriver), f_n per contact point: triangles split each polygon into more points,
-    the step scales the solver term, and below it the tolerance does nothing. Creep at
-    114 g over 45 s (the fingers still; CPU s of the 85 s run): polygon 1e-5 at 10 ms
-    (the station's plant until it went to 25 ms) 0.57 mm (27 s); at 20 ms 1.17 mm (a
-    line fit), 2.12 mm slip; polygon 1e-6 4 ms 0.24; triangle 1e-6 10 ms 0.17 (1e-7 the
-    same: the solver term sets the floor), 4 ms 0.083 (95 s); a 5 mm cup mesh (not 20)
-    with triangles 1e-6: 10 ms 0.11, 6 ms 0.079, 4 ms 0.058, each ~1.4x the cost of the
-    20 mm mesh."""
+    """The station's plant with friction that holds a static grip still (4 ms steps,
+    triangle contact surfaces, 1 um/s stiction tolerance): Drake's regularised friction
+    lets a held cup creep at a speed that shrinks with the step and the contact points'
+    count (the settings measured: docs/experiments.md, weight-change)."""
     config = default_plant_config()
     config.time_step = 0.004
     config.contact_surface_representation = "triangle"
@@ -47,13 +39,9 @@ def creep_free_plant_config():
 
 
 def default_scenario():
-    """On creep_free_plant_config: a cup held well inside its friction cone stays put
-    (issue 12), where a 10 ms polygon plant let it drift 0.6 mm in 45 s. With that
-    friction a sudden load is a real test of the grip: the cup 5 mm off the grasping
-    point at the 60 ml pour slides out unless the hold re-push catches it at v_p
-    (finger_controller.hold_repush=fast; at the papers' 0.25 x v_p it fell, 32 mm).
-    No hydroelastic margin on the cup: at 4 ms nothing chatters on the floor, and with
-    the margin that cup fell at the 60 ml pour (32 mm)."""
+    """The cup on creep_free_plant_config, so that a held cup stays put and a pour is a
+    real test of the grip; no hydroelastic margin on the cup (at 4 ms nothing chatters on
+    the floor, and with the margin the cup fell at the 60 ml pour)."""
     return carry_scenario(CUP_GRASP_POINT_AG, duration_s=85.0,
                           plant_config=creep_free_plant_config(),
                           scene=SceneConfig(object="paper_cup",
@@ -87,6 +75,6 @@ def pour_events(scenario, station):
 
 
 def simulate(scenario, meshcat=None, progress=True):
-    """Simulate the grasp and the pours. Returns (signals, wall_time_s)."""
+    """Simulate the grasp and the pours. Returns (signals, RunTiming)."""
     return run_grasp_diagram(NAME, scenario, meshcat, progress,
                              lambda builder, station, loggers: pour_events(scenario, station))
