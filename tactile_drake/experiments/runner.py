@@ -27,6 +27,7 @@ from tactile_drake.experiments.run_directory import staged_run_directory, write_
 
 ENDED_BY_DONE = "done"  # the experiment's monitor found its work done
 ENDED_BY_CAP = "duration_s"  # the run reached its duration_s
+_TERMINATED = SimulatorStatus.ReturnReason.kReachedTerminationCondition
 
 
 @dc.dataclass(frozen=True)
@@ -80,9 +81,6 @@ def simulate_diagram(diagram, scenario, context_setup=None, progress=True, chunk
     return simulator, RunTiming(simulator.get_context().get_time(),
                                 time.perf_counter() - start,
                                 ENDED_BY_DONE if done else ENDED_BY_CAP)
-
-
-_TERMINATED = SimulatorStatus.ReturnReason.kReachedTerminationCondition
 
 
 @dc.dataclass(frozen=True)
