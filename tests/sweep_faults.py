@@ -4,6 +4,7 @@ random_seed says (0 fine, 1 raises, 2 aborts the process, 3 hangs, 4 gives NaN).
 import os
 import time
 
+from tactile_drake.experiments.runner import ENDED_BY_CAP, RunTiming
 from tactile_drake.experiments.scenario import Scenario
 from tactile_drake.runs.registry import EXPERIMENTS, Experiment, register
 
@@ -16,7 +17,7 @@ def simulate(scenario, meshcat, progress):
         os.abort()  # as a C++ abort would
     if seed == 3:
         time.sleep(3600)
-    return {"x": [float("nan") if seed == 4 else 1.0]}, 0.01
+    return {"x": [float("nan") if seed == 4 else 1.0]}, RunTiming(0.01, 0.01, ENDED_BY_CAP)
 
 
 def analyze(signals, scenario):

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tactile_drake.experiments.runner import ENDED_BY_CAP, RunTiming
 from tactile_drake.runs import registry
 from tactile_drake.experiments import run_directory
 from tactile_drake.app.cli import TRACEBACK_VARIABLE, main
@@ -28,7 +29,7 @@ def stand_in(monkeypatch):
 
     def simulate(scenario, meshcat, progress):
         calls.append(scenario)
-        return {"x": np.zeros(3), "x.t": np.arange(3.0)}, 0.01
+        return {"x": np.zeros(3), "x.t": np.arange(3.0)}, RunTiming(2.0, 0.01, ENDED_BY_CAP)
 
     fake = dc.replace(registry.EXPERIMENTS["demo"], simulate=simulate,
                       analyze=lambda signals, scenario: {"n": len(signals["x"])},

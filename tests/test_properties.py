@@ -24,6 +24,7 @@ import yaml
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
+from tactile_drake.experiments.runner import ENDED_BY_CAP, RunTiming
 from tactile_drake.runs import registry
 from tactile_drake.app.cli import main
 from tactile_drake.errors import ScenarioError
@@ -205,7 +206,7 @@ def stand_in(monkeypatch):
     fake = dc.replace(
         EXPERIMENTS["demo"],
         simulate=lambda scenario, meshcat, progress: (
-            {"x": np.zeros(2), "x.t": np.arange(2.0)}, 0.01),
+            {"x": np.zeros(2), "x.t": np.arange(2.0)}, RunTiming(1.0, 0.01, ENDED_BY_CAP)),
         analyze=lambda signals, scenario: {}, figures=lambda s, sc, d: None)
     monkeypatch.setitem(registry._EXPERIMENTS, "demo", fake)
     # A replay without starting Meshcat.
