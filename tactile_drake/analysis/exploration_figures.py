@@ -10,6 +10,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from tactile_drake.analysis.exploration_metrics import (  # noqa: E402
     exploring_mask, finger_signals, true_centre_x_FG)
 from tactile_drake.analysis.signals import SENSORS, element_signal  # noqa: E402
+from tactile_drake.experiments.run_directory import save_figure  # noqa: E402
 
 ELEMENTS_SHOWN = 17  # seed 002 Fig. 7 shows the central element and the first two rings
 
@@ -44,7 +45,7 @@ def plot(signals, scenario, figures_dir):
     fig.suptitle("Exploration: finger x position and element normal forces "
                  "(seed 002 Fig. 7)")
     fig.tight_layout()
-    fig.savefig(figures_dir / "finger_x_and_normal_forces.png", dpi=110)
+    save_figure(fig, figures_dir / "finger_x_and_normal_forces.png")
     plt.close(fig)
 
     profile = scenario.exploration.object.profile()
@@ -74,5 +75,5 @@ def plot(signals, scenario, figures_dir):
     ax.legend(fontsize=7, ncol=2)
     fig.suptitle("Contour reconstructed from the finger positions vs the true profile")
     fig.tight_layout()
-    fig.savefig(figures_dir / "contour_vs_profile.png", dpi=110)
+    save_figure(fig, figures_dir / "contour_vs_profile.png")
     plt.close(fig)

@@ -13,6 +13,7 @@ from tactile_drake.arm import frames  # noqa: E402
 from tactile_drake.analysis.push_metrics import (LOADED_FORCE_N, compute,  # noqa: E402
                                                  element_displacements_under_push,
                                                  finger_pose)
+from tactile_drake.experiments.run_directory import save_figure  # noqa: E402
 
 LONGEST_ARROW_MM = 5.0  # on the plot
 
@@ -60,5 +61,5 @@ def plot(signals, scenario, figures_dir):
                  f"({scenario.push.applied_magnitude_N:g} N): element displacements; {summary}; "
                  f"object turned {metrics['object_rotation_deg']:.2f}°", fontsize=10)
     fig.tight_layout()
-    fig.savefig(figures_dir / "element_displacements.png", dpi=110)
+    save_figure(fig, figures_dir / "element_displacements.png")
     plt.close(fig)

@@ -10,6 +10,7 @@ import numpy as np  # noqa: E402
 
 from tactile_drake.analysis.signals import SENSORS, element_signal, truth  # noqa: E402
 from tactile_drake.analysis.stiffness_metrics import compute, object_signals  # noqa: E402
+from tactile_drake.experiments.run_directory import save_figure  # noqa: E402
 
 SHOWN_FORCE_N = 0.01  # elements whose normal force never reaches this are not drawn
 LEAD_S = 1.0  # time shown before the first contact
@@ -58,5 +59,5 @@ def plot(signals, scenario, figures_dir):
     axes[-1, 0].set_xlabel("time [s]")
     fig.suptitle("Normal force distribution at the left finger and fingertip position")
     fig.tight_layout()
-    fig.savefig(figures_dir / "normal_force_distribution.png", dpi=110)
+    save_figure(fig, figures_dir / "normal_force_distribution.png")
     plt.close(fig)

@@ -11,6 +11,7 @@ import numpy as np  # noqa: E402
 
 from tactile_drake.analysis.signals import SENSORS, element_signal, truth  # noqa: E402
 from tactile_drake.analysis.transfer_metrics import compute, slip_x_AG  # noqa: E402
+from tactile_drake.experiments.run_directory import save_figure  # noqa: E402
 
 
 def _bars(ax, x, height, width, **kwargs):
@@ -63,7 +64,7 @@ def plot(signals, scenario, figures_dir):
     fig.suptitle(f"Transfer of {scenario.scene.object}: slip direction in AG and "
                  "fingertip position (finger 1)")
     fig.tight_layout()
-    fig.savefig(figures_dir / "slip_and_fingertip_x_AG.png", dpi=110)
+    save_figure(fig, figures_dir / "slip_and_fingertip_x_AG.png")
     plt.close(fig)
 
     fig, axes = plt.subplots(2, 1, sharex=True, figsize=(9, 5.5))
@@ -80,5 +81,5 @@ def plot(signals, scenario, figures_dir):
         ax.legend(fontsize=7, loc="upper right")
     axes[-1].set_xlabel("time [s]")
     fig.tight_layout()
-    fig.savefig(figures_dir / "normal_forces.png", dpi=110)
+    save_figure(fig, figures_dir / "normal_forces.png")
     plt.close(fig)

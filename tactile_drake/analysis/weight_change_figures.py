@@ -13,6 +13,7 @@ from tactile_drake.analysis.signals import (SENSORS, element_signal,  # noqa: E4
                                             relative_slip_mm)
 from tactile_drake.analysis.weight_change_metrics import (compute,  # noqa: E402
                                                           element_displacements_AG)
+from tactile_drake.experiments.run_directory import save_figure  # noqa: E402
 
 RIGHT_FINGER = 2
 SHOWN_FORCE_N = 0.02  # elements whose normal force never reaches this are not drawn
@@ -69,5 +70,5 @@ def plot(signals, scenario, figures_dir):
     fig.suptitle(f"Sudden weight change of the {scenario.scene.object}: shear data and the "
                  "right fingertip's position")
     fig.tight_layout()
-    fig.savefig(figures_dir / "shear_and_fingertip_x.png", dpi=110)
+    save_figure(fig, figures_dir / "shear_and_fingertip_x.png")
     plt.close(fig)

@@ -18,6 +18,7 @@ from tactile_drake.arm.kinematics import joint_targets
 from tactile_drake.station.objects import OBJECTS
 from tactile_drake.sensor.system import add_sensor
 from tactile_drake.station.builder import AddStation
+from tactile_drake.experiments.run_directory import save_figure
 
 
 def default_scenario():
@@ -141,5 +142,5 @@ def plot_demo(signals, scenario, figures_dir):
     ax1.legend()
     fig.suptitle("Scripted squeeze-lift-release (station only)")
     fig.tight_layout()
-    fig.savefig(figures_dir / "squeeze_demo.png", dpi=110)
+    save_figure(fig, figures_dir / "squeeze_demo.png")
     plt.close(fig)

@@ -9,6 +9,7 @@ the only one that joins them: builders never import analysis, analysis never imp
 builder.
 """
 
+import contextlib
 import dataclasses as dc
 import types
 import typing
@@ -26,7 +27,7 @@ from tactile_drake.experiments import (exploration, push, squeeze_demo, stiffnes
 from tactile_drake.experiments.runner import timing_metrics, write_run
 from tactile_drake.experiments.scenario import Scenario, validate
 from tactile_drake.experiments.run_directory import (check_file_target, check_target, write_file,
-                                         write_metrics)
+                                         write_metrics, writer_lock)
 
 TIMING_KEYS = ("sim_time_s", "wall_time_s", "real_time_factor")
 
@@ -177,14 +178,16 @@ def run_experiment(name, scenario, out_dir=None, *, overwrite=False, meshcat=Non
     experiment = check_run(name, scenario, out_dir, overwrite=overwrite, html=html)
     out_dir = None if out_dir is None else Path(out_dir)
     html = None if html is None else Path(html)
-    meshcat = _start_meshcat(meshcat, html)
-    signals, wall_time_s = experiment.simulate(scenario, meshcat, progress)
-    metrics = {**experiment.metrics(signals, scenario),
-               **timing_metrics(experiment.simulated_time_s(scenario), wall_time_s)}
-    if out_dir is not None:
-        write_run(out_dir, scenario, signals, metrics,
-                  lambda figures_dir: experiment.figures(signals, scenario, figures_dir),
-                  overwrite)
+    # One writer per run directory, from its check to its publication.
+    with writer_lock(out_dir) if out_dir is not None else contextlib.nullcontext():
+        meshcat = _start_meshcat(meshcat, html)
+        signals, wall_time_s = experiment.simulate(scenario, meshcat, progress)
+        metrics = {**experiment.metrics(signals, scenario),
+                   **timing_metrics(experiment.simulated_time_s(scenario), wall_time_s)}
+        if out_dir is not None:
+            write_run(out_dir, scenario, signals, metrics,
+                      lambda figures_dir: experiment.figures(signals, scenario, figures_dir),
+                      overwrite)
     if html is not None:
         write_file(html, meshcat.StaticHtml(), "replay file")
     return RunResult(name, scenario, metrics, signals, out_dir, html)
@@ -210,9 +213,10 @@ def reanalyze(run_dir):
         raise RunDataError(f"{run_dir / 'signals.npz'}: the signals do not fit a '{name}' "
                            f"run ({type(e).__name__}: {e})") from None
     try:
-        (run_dir / "figures").mkdir(exist_ok=True)
-        experiment.figures(signals, scenario, run_dir / "figures")
-        write_metrics(run_dir / "metrics.json", metrics)
+        with writer_lock(run_dir):
+            (run_dir / "figures").mkdir(exist_ok=True)
+            experiment.figures(signals, scenario, run_dir / "figures")
+            write_metrics(run_dir / "metrics.json", metrics)
     except OSError as e:
         raise RunDirectoryError(f"cannot write into run directory '{run_dir}': "
                                 f"{e.strerror or e}") from None
