@@ -1,5 +1,9 @@
 """A sweep plugin for the tests: the experiment 'faults' misbehaves as its scenario's
-random_seed says (0 fine, 1 raises, 2 aborts the process, 3 hangs, 4 gives NaN)."""
+random_seed says (0 fine, 1 raises, 2 aborts the process, 3 hangs, 4 gives NaN, 5 takes
+0.3 s, 6 reports its metric 'value' as text, not a number). A hang first writes the trial
+process's pid to the file the environment variable FAULTS_HANG_MARKER names, if set.
+A trial's 'label' metric is its scene.object, so a variant's override of a drawn key
+shows in the metrics."""
 
 import os
 import time
@@ -15,12 +19,19 @@ def simulate(scenario, meshcat, progress):
     if seed == 2:
         os.abort()  # as a C++ abort would
     if seed == 3:
+        marker = os.environ.get("FAULTS_HANG_MARKER")
+        if marker:
+            with open(marker, "w") as handle:
+                handle.write(str(os.getpid()))
         time.sleep(3600)
-    return {"x": [float("nan") if seed == 4 else 1.0]}, 0.01
+    if seed == 5:
+        time.sleep(0.3)
+    return {"x": [float("nan") if seed == 4 else 1.0], "x.t": [0.0]}, 0.01
 
 
 def analyze(signals, scenario):
-    return {"value": signals["x"][0], "success": True}
+    value = "text" if scenario.random_seed == 6 else float(signals["x"][0])
+    return {"value": value, "label": scenario.scene.object, "success": True}
 
 
 if "faults" not in EXPERIMENTS:

@@ -8,7 +8,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from tactile_drake.sweep.execution import ROWS_FILE, TABLE_FILE, read_rows, run_sweep
+from tactile_drake.sweep.execution import (ROWS_FILE, TABLE_FILE, SweepDirectoryError,
+                                         read_rows, run_sweep)
 from tactile_drake.sweep.spec import SweepSpecError, load_spec
 from tactile_drake.sweep.trial import TIMING_COLUMNS
 
@@ -92,7 +93,7 @@ def test_resume_refuses_a_changed_spec(two_worker_sweep):
 
 def test_a_new_sweep_refuses_a_used_directory(two_worker_sweep):
     spec, root, _ = two_worker_sweep
-    with pytest.raises(SweepSpecError, match="not empty; pass --resume"):
+    with pytest.raises(SweepDirectoryError, match="not empty; pass --resume"):
         run_sweep(spec, root / "out", progress=False)
 
 

@@ -6,7 +6,7 @@ import pytest
 
 from tactile_drake.sweep import experiments_api as api
 from tactile_drake.sweep.spec import (SweepSpecError, check_spec, draw_trial, load_spec,
-                                      spec_fingerprint, trial_overrides)
+                                      spec_inputs, trial_overrides)
 
 
 def write(tmp_path, text, name="spec.yaml"):
@@ -65,11 +65,11 @@ def test_variants_share_the_draws_and_add_their_overrides(tmp_path):
     assert slippery[:-1] == paper and slippery[-1] == "fingertip.friction=0.5"
 
 
-def test_set_overrides_the_spec_and_changes_its_fingerprint(tmp_path):
+def test_set_overrides_the_spec_and_changes_its_inputs(tmp_path):
     path = write(tmp_path, SPEC)
     spec = load_spec(path, ["trials=9", "parameters.scene.object_yaw_deg.max=5"])
     assert spec.trials == 9 and spec.parameters["scene.object_yaw_deg"].max == 5
-    assert spec_fingerprint(spec) != spec_fingerprint(load_spec(path))
+    assert spec_inputs(spec)["spec"] != spec_inputs(load_spec(path))["spec"]
 
 
 @pytest.mark.parametrize("text,message", [
@@ -156,7 +156,8 @@ def test_a_grid_leaves_the_other_draws_as_they_were(tmp_path):
     ("!Grid {every: 2}", "'parameters.scene.object': !Grid needs at least one value"),
     ("!Grid {values: [paper_box], every: 0}",
      "'parameters.scene.object.every': !Grid needs an integer >= 1, got 0"),
-    ("!Grid {values: [paper_box], every: 1.5}", "value for 'every'"),
+    ("!Grid {values: [paper_box], every: 1.5}",
+     "'parameters.scene.object.every' must be an integer, got 1.5"),
     ("!Grid {values: [paper_box, -200]}",
      "'parameters.scene.object.values[1]' is -200; write each value as quoted YAML text"),
 ])
@@ -170,7 +171,8 @@ def test_set_on_a_grid_refuses_a_fractional_every(tmp_path):
     path = write(tmp_path, "variants: {default: []}\nparameters:" + GRIDS)
     assert load_spec(path, ["parameters.scene.object.every=2"]).parameters[
         "scene.object"].every == 2
-    with pytest.raises(SweepSpecError, match="'every' must be a int, got '1.5'"):
+    with pytest.raises(SweepSpecError, match="'parameters.scene.object.every' must be an "
+                                             "integer, got 1.5"):
         load_spec(path, ["parameters.scene.object.every=1.5"])
 
 

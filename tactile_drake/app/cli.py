@@ -23,7 +23,7 @@ from tactile_drake.errors import RunDirectoryError, ScenarioError
 from tactile_drake.experiments.scenario import load_scenario
 from tactile_drake.arm.kinematics import UnreachableError
 from tactile_drake.runs.registry import EXPERIMENTS, get_experiment, reanalyze, run_experiment
-from tactile_drake.experiments.run_directory import check_file_target
+from tactile_drake.experiments.run_directory import check_file_target, write_atomically
 
 TRACEBACK_VARIABLE = "TACTILE_DRAKE_TRACEBACK"
 
@@ -80,7 +80,7 @@ def cmd_sweep(args):
     table = sweep_from_spec(args.spec, args.out, args.overrides, workers=args.workers,
                             scheduler=args.scheduler, resume=args.resume,
                             keep_signals=args.keep_signals, progress=not args.quiet,
-                            command=command)
+                            command=command, dashboard=args.dashboard)
     print(f"wrote {args.out}/ ({len(table)} rows: trials.parquet, summary.json, report.md)")
     return 0
 
@@ -99,15 +99,23 @@ def _add_sweep_parser(subparsers):
     sweep.add_argument("--set", dest="overrides", action="append", default=[],
                        metavar="KEY=VALUE", help="override one spec field, e.g. trials=20 "
                        "or parameters.scene.object_yaw_deg.max=5")
-    sweep.add_argument("--workers", type=int, help="local worker processes (default: cores)")
+    sweep.add_argument("--workers", type=int,
+                       help="local worker processes, 1..256 (default: one per core)")
     sweep.add_argument("--scheduler", metavar="ADDRESS",
-                       help="an existing Dask scheduler, e.g. tcp://HOST:8786")
+                       help="an existing Dask scheduler, tls://HOST:8786 (with Dask's TLS "
+                            "configuration) or tcp://HOST:8786 (unauthenticated)")
+    sweep.add_argument("--dashboard", action="store_true",
+                       help="serve the local cluster's Dask dashboard on 127.0.0.1 and "
+                            "print its address (default: no dashboard)")
     sweep.add_argument("--resume", action="store_true",
-                       help="finish a sweep directory without redoing its done trials")
+                       help="finish a sweep directory without redoing its done trials "
+                            "(refused if its spec, scenario file, plugins or versions "
+                            "changed)")
     sweep.add_argument("--keep-signals", action="store_true",
                        help="keep every trial's run directory under DIR/signals/")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar")
-    sweep.set_defaults(func=cmd_sweep)
+    sweep.set_defaults(func=cmd_sweep, interrupted="the finished rows are kept in the "
+                       "sweep directory; --resume finishes it")
     return sweep
 
 
@@ -162,19 +170,17 @@ def cmd_calibrate(args):
     print(f"calibrating {layout.n_elements} elements (known loads pressed on every "
           "element, images rendered and processed) ...", file=sys.stderr)
     calibration = run_calibration(optics=optics, seed=args.seed, layout=layout)
-    try:
-        print(f"wrote {calibration.save(out)}")
-    except OSError as e:
-        raise RunDirectoryError(f"cannot write calibration file '{out}': "
-                                f"{e.strerror or e}") from None
+    print(f"wrote {write_atomically(out, calibration.save, 'calibration file')}")
     return 0
 
 
 def build_parser():
     parser = argparse.ArgumentParser(prog="tactile-drake", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.set_defaults(interrupted="nothing half-written is left")
     subparsers = parser.add_subparsers(dest="command", required=True)
-    _add_run_parser(subparsers).set_defaults(func=cmd_run)
+    _add_run_parser(subparsers).set_defaults(func=cmd_run,
+                                             interrupted="no run directory was written")
     _add_sweep_parser(subparsers)
     models = subparsers.add_parser(
         "models", help="print each model's joints, dofs and hydroelastic geometries")
@@ -224,7 +230,7 @@ def main(argv=None):
         print(f"tactile-drake: error: {where}{e.strerror or e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("\ntactile-drake: interrupted; no run directory was written", file=sys.stderr)
+        print(f"\ntactile-drake: interrupted; {args.interrupted}", file=sys.stderr)
         return 130
     except Exception as e:
         if os.environ.get(TRACEBACK_VARIABLE):

@@ -34,7 +34,7 @@ RUN_FILES = ("scenario.yaml", "metrics.json", "signals.npz")
 FIGURES = "figures"
 
 
-def _refuse_unsafe_path(path, what):
+def refuse_unsafe_path(path, what):
     """Refuse a target that names no directory of its own ('', '.', '..', '/'), a
     symlink, or the home or current directory (or one above it)."""
     text = str(path)
@@ -103,7 +103,7 @@ def check_target(out_dir, overwrite):
     an unsafe path, an existing one without `overwrite`, one that is not a run directory
     even with it, a staging directory the tool did not make, a folder it cannot write."""
     what = "run directory"
-    _refuse_unsafe_path(out_dir, what)
+    refuse_unsafe_path(out_dir, what)
     out_dir = Path(out_dir)
     if out_dir.exists():
         if not overwrite:

@@ -16,5 +16,6 @@ def load_trial_scenario(spec, overrides):
 
 
 def run(name, scenario, out_dir=None):
-    """The trial's metrics (timing included)."""
-    return run_experiment(name, scenario, out_dir, progress=False).metrics
+    """The trial's metrics (timing included). A run directory already at `out_dir` is a
+    rerun trial's (its row was never written) and is replaced."""
+    return run_experiment(name, scenario, out_dir, overwrite=True, progress=False).metrics

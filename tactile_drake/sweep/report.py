@@ -2,11 +2,14 @@
 `tactile-drake analyze SWEEP_DIR` can rebuild them)."""
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from tactile_drake.errors import RunDirectoryError
+from tactile_drake.experiments.run_directory import save_figure, write_file
 from tactile_drake.sweep.outcomes import FAILURE_CAUSES
 from tactile_drake.sweep.stats import (binned_success, mcnemar_exact,
                                        paired_difference_interval, wilson_interval)
@@ -95,7 +98,7 @@ def _plot_success_by_parameter(table, variants, path):
         row[0].set_ylabel("success (Wilson 95 %)")
     axes.flat[0].legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path)
     plt.close(fig)
     return path
 
@@ -117,12 +120,14 @@ def _plot_release_delay(table, variants, path):
     ax.set_ylabel("release delay after ground contact (s)")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path)
     plt.close(fig)
     return path
 
 
 def _pct(entry):
+    if not entry["trials"]:
+        return "0/0"
     low, high = entry["ci95"]
     return (f"{entry['successes']}/{entry['trials']} = {100 * entry['rate']:.1f} % "
             f"[{100 * low:.1f}, {100 * high:.1f}]")
@@ -173,16 +178,32 @@ def report_markdown(summary, spec_text, figures, command=""):
     return "\n".join(lines)
 
 
+def json_safe(value):
+    """`value` with every NaN or infinity replaced by None (JSON has neither)."""
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
 def write_report(out_dir, table, spec, command="", variants=None):
     """summary.json, report.md and figures/ of a sweep directory; `variants` in report
-    order (default the spec's), the first the paired comparisons' reference."""
+    order (default the spec's), the first the paired comparisons' reference. Each file
+    is renamed into place only when whole."""
     from tactile_drake.sweep.spec import dump_spec
     out_dir = Path(out_dir)
     variants = variants or spec.variant_names()
     summary = summarize(table, variants) if len(table) else {
         "trials": 0, "rows": 0, "variants": {}, "paired": {}}
-    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    write_file(out_dir / "summary.json",
+               json.dumps(json_safe(summary), indent=2, allow_nan=False) + "\n", "summary")
     figures_dir = out_dir / "figures"
+    if figures_dir.is_symlink() or (figures_dir.exists() and not figures_dir.is_dir()):
+        raise RunDirectoryError(f"'{figures_dir}' is not a directory of figures; move it "
+                                "away")
     figures_dir.mkdir(exist_ok=True)
     figures = []
     if len(table):
@@ -193,6 +214,6 @@ def write_report(out_dir, table, spec, command="", variants=None):
                  "release_delay_by_height.png")):
             if plot(table, variants, figures_dir / name):
                 figures.append((title, f"figures/{name}"))
-    (out_dir / "report.md").write_text(
-        report_markdown(summary, dump_spec(spec), figures, command))
+    write_file(out_dir / "report.md",
+               report_markdown(summary, dump_spec(spec), figures, command), "report")
     return summary

@@ -3,49 +3,57 @@ scenario keys are drawn from which distributions, and the controller variants ru
 same draws (a paired design: trial i has the same scene for every variant).
 
 Typed like the scenario (Drake's `yaml_load_typed`); each distribution is a tagged YAML
-value, e.g. `scene.object_yaw_deg: !Uniform {min: -15, max: 15}`. A trial's values are a
-pure function of (seed, trial index), so any worker count or completion order gives the
-same samples. `!Grid {values: [...], every: N}` is the one distribution that is not random:
-trial i takes values[(i // N) % len(values)], so grids with every 1 and every len(first)
+value, e.g. `scene.object_yaw_deg: !Uniform {min: -15, max: 15}`, and a mapping without
+a tag is refused (Drake's loader would read it as the first kind). Where Drake has the
+type it is Drake's (`pydrake.common.schema`):
+
+    !Uniform {min, max}            Drake's Uniform: uniform on [min, max]
+    !UniformDiscrete {values}      Drake's UniformDiscrete: one of the numbers, equally likely
+
+and where Drake has none it is ours: `!Normal` (Drake's `Gaussian` has no clipping, and an
+unclipped normal leaves every valid range), `!LogUniform`, `!IntegerRange`, `!Choice` (any
+YAML value: names, lists; Drake's discrete kind holds numbers only) and `!Grid` (not
+random). Every kind is drawn here with numpy from the sweep's seed, never with Drake's
+`Sample`, so a trial's values are a pure function of (seed, trial index): any worker count
+or completion order gives the same samples. `!Grid {values: [...], every: N}` takes trial
+i's value values[(i // N) % len(values)], so grids with every 1 and every len(first)
 enumerate their product; it takes no random numbers, so adding a grid leaves every other
 key's draws as they were.
+
+Bounds, checked before anything starts: 1 <= trials, trials x variants <= MAX_ROWS,
+0 < trial_timeout_s <= MAX_TRIAL_TIMEOUT_S; variant names are file-name safe (they name
+the trials' signal directories).
 """
 
 import dataclasses as dc
 import hashlib
+import importlib.metadata
 import importlib.util
 import json
 import math
+import re
+import reprlib
 import sys
 import typing
 from pathlib import Path
 
 import numpy as np
 import yaml
+from pydrake.common.schema import Uniform, UniformDiscrete
 from pydrake.common.yaml import yaml_dump_typed
 
 from tactile_drake.errors import ScenarioError
 from tactile_drake.experiments.scenario import parse_override  # one parser for both --set's
-from tactile_drake.typed_yaml import load_typed
+from tactile_drake.typed_yaml import StrictLoader, load_typed
 
 SPECS_DIR = Path(__file__).resolve().parent.parent.parent / "sweeps"
+MAX_ROWS = 100_000  # trials x variants: each row is one simulation
+MAX_TRIAL_TIMEOUT_S = 86_400.0
+VARIANT_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}$")
 
 
 class SweepSpecError(ScenarioError):
     """A sweep spec field or file is invalid; the message names it and what is valid."""
-
-
-@dc.dataclass
-class Uniform:
-    """Uniform on [min, max]."""
-    min: float = 0.0
-    max: float = 1.0
-
-    def bounds(self):
-        return [self.min, self.max]
-
-    def draw(self, rng):
-        return float(rng.uniform(self.min, self.max))
 
 
 @dc.dataclass
@@ -55,9 +63,6 @@ class Normal:
     std: float = 1.0
     min: float = -math.inf
     max: float = math.inf
-
-    def bounds(self):
-        return [self.min, self.max]
 
     def draw(self, rng):
         return float(np.clip(rng.normal(self.mean, self.std), self.min, self.max))
@@ -69,9 +74,6 @@ class LogUniform:
     min: float = 1.0
     max: float = 10.0
 
-    def bounds(self):
-        return [self.min, self.max]
-
     def draw(self, rng):
         return float(math.exp(rng.uniform(math.log(self.min), math.log(self.max))))
 
@@ -82,11 +84,12 @@ class IntegerRange:
     min: int = 0
     max: int = 1
 
-    def bounds(self):
-        return [self.min, self.max]
-
     def draw(self, rng):
         return int(rng.integers(self.min, self.max, endpoint=True))
+
+
+def _choose(values, rng):
+    return values[int(rng.integers(len(values)))]
 
 
 @dc.dataclass
@@ -97,11 +100,8 @@ class Choice:
     def parsed(self):
         return [yaml.safe_load(v) for v in self.values]
 
-    def bounds(self):
-        return self.parsed()
-
     def draw(self, rng):
-        return self.parsed()[int(rng.integers(len(self.values)))]
+        return _choose(self.parsed(), rng)
 
 
 @dc.dataclass
@@ -114,15 +114,41 @@ class Grid:
     def parsed(self):
         return [yaml.safe_load(v) for v in self.values]
 
-    def bounds(self):
-        return self.parsed()
-
     def at(self, index):
         return self.parsed()[(index // self.every) % len(self.values)]
 
 
-Distribution = typing.Union[Uniform, Normal, LogUniform, IntegerRange, Choice, Grid]
-DISTRIBUTIONS = ("Uniform", "Normal", "LogUniform", "IntegerRange", "Choice", "Grid")
+# Drake's loader reads an untagged mapping as the first kind and dumps that kind without
+# its tag; `dump_spec` writes the tag back and a user's spec must carry one.
+Distribution = typing.Union[Uniform, Normal, LogUniform, IntegerRange, Choice, Grid,
+                            UniformDiscrete]
+KINDS = {kind.__name__: kind for kind in typing.get_args(Distribution)}
+DISTRIBUTIONS = tuple(KINDS)
+
+
+def field_types(kind):
+    """name -> type of a distribution kind's fields (Drake's or ours)."""
+    if dc.is_dataclass(kind):
+        return {f.name: f.type for f in dc.fields(kind)}
+    return {f.name: f.type for f in kind.__fields__}
+
+
+def bounds(dist):
+    """The values `check_spec` tries: [min, max], or every value of a discrete kind."""
+    if isinstance(dist, (Choice, Grid)):
+        return dist.parsed()
+    if isinstance(dist, UniformDiscrete):
+        return list(dist.values)
+    return [dist.min, dist.max]
+
+
+def draw(dist, rng):
+    """One value of a random distribution, from numpy's rng (Drake's kinds too)."""
+    if isinstance(dist, Uniform):
+        return float(rng.uniform(dist.min, dist.max))
+    if isinstance(dist, UniformDiscrete):
+        return _choose(list(dist.values), rng)
+    return dist.draw(rng)
 
 
 @dc.dataclass
@@ -130,12 +156,15 @@ class SweepSpec:
     """experiment: a registered experiment name (e.g. transfer).
     scenario_file: an optional base scenario YAML (relative to the spec's folder).
     overrides: `dotted.key=value` applied to every trial, after the file.
-    trials: the number of sampled scenes; each runs once per variant.
-    seed: the sweep's seed; trial i draws from numpy's SeedSequence([seed, i]).
-    trial_timeout_s: a trial still running after this is stopped and recorded as a hang.
+    trials: the number of sampled scenes; each runs once per variant (at most MAX_ROWS
+        rows in all).
+    seed: the sweep's seed (>= 0); trial i draws from numpy's SeedSequence([seed, i]).
+    trial_timeout_s: a trial still running this long after it started (its process up,
+        its scenario loaded) is stopped and recorded as an error.
     parameters: dotted scenario key -> distribution, drawn per trial.
-    variants: name -> overrides applied on top of the trial's draws (controller settings);
-        at least one (`default: []` runs the scenario as it is).
+    variants: name -> a list of overrides applied on top of the trial's draws (controller
+        settings); at least one (`default: []` runs the scenario as it is). Names are
+        letters, digits, '_', '.' and '-'.
     plugins: Python files (relative to the spec's folder) imported by every process
         before it runs a trial, to register experiments of one's own
         (`tactile_drake.runs.registry.register`).
@@ -165,7 +194,7 @@ def draw_trial(spec, index):
     that order and a Grid key is skipped on it (it reads the index), so adding or
     removing a grid does not shift the other keys' draws."""
     rng = np.random.default_rng(np.random.SeedSequence([spec.seed, index]))
-    return {key: dist.at(index) if isinstance(dist, Grid) else dist.draw(rng)
+    return {key: dist.at(index) if isinstance(dist, Grid) else draw(dist, rng)
             for key, dist in sorted(spec.parameters.items())}
 
 
@@ -177,13 +206,53 @@ def trial_overrides(spec, index, variant):
             + list(spec.variants[variant]))
 
 
-def spec_fingerprint(spec):
-    """A hash of everything that decides the trials' rows (resume refuses another)."""
-    return hashlib.sha256(dump_spec(spec).encode()).hexdigest()[:16]
+def _digest(data):
+    return hashlib.sha256(data).hexdigest()[:16]
+
+
+def _version(distribution):
+    try:
+        return importlib.metadata.version(distribution)
+    except importlib.metadata.PackageNotFoundError:
+        return "unknown"
+
+
+def spec_inputs(spec):
+    """What a trial's row depends on besides the code's behaviour: the spec, the contents
+    of its scenario file and plugins, tactile-drake's and Drake's versions (a resume
+    refuses a sweep directory started with other inputs). Each a short hash or version."""
+    def contents(path):
+        try:
+            return _digest(Path(path).read_bytes())
+        except OSError as e:
+            raise SweepSpecError(f"cannot read '{path}': {e.strerror or e}") from None
+    return {"spec": _digest(dump_spec(spec).encode()),
+            "scenario_file": contents(spec.scenario_file) if spec.scenario_file else "",
+            "plugins": {p: contents(p) for p in spec.plugins},
+            "tactile_drake": _version("tactile-drake"), "drake": _version("drake")}
 
 
 def dump_spec(spec):
-    return yaml_dump_typed(spec)
+    """The spec as YAML, every distribution tagged."""
+    return _tag_untagged(yaml_dump_typed(spec))
+
+
+def _tag_untagged(text):
+    """`text` with each untagged distribution tagged !Uniform: Drake dumps the first kind
+    of a union without its tag (also in spec.yaml files written before tags were
+    required), and reads an untagged mapping as that kind."""
+    root = yaml.compose(text, Loader=yaml.SafeLoader)
+    if not isinstance(root, yaml.MappingNode):
+        return text
+    for key, value in root.value:
+        if key.value == "parameters" and isinstance(value, yaml.MappingNode):
+            for _, dist in value.value:
+                if isinstance(dist, yaml.MappingNode) and dist.tag == _MAP_TAG:
+                    dist.tag = "!Uniform"
+    return yaml.serialize(root, Dumper=yaml.SafeDumper, width=90)
+
+
+_MAP_TAG = "tag:yaml.org,2002:map"
 
 
 def resolve_spec_path(path_or_name):
@@ -192,34 +261,151 @@ def resolve_spec_path(path_or_name):
     if path.is_file():
         return path
     shipped = SPECS_DIR / f"{path_or_name}.yaml"
-    if shipped.is_file():
+    if "/" not in str(path_or_name) and shipped.is_file():
         return shipped
     names = sorted(p.stem for p in SPECS_DIR.glob("*.yaml"))
     raise SweepSpecError(f"sweep spec '{path_or_name}' is neither a file nor a shipped "
                          f"spec; shipped: {', '.join(names)}")
 
 
-def _check_keys(data, schema, where):
-    known = {f.name for f in dc.fields(schema)}
+# --- the structure check: every field's kind, named, before Drake's loader -----------------
+
+@dc.dataclass
+class _Tagged:
+    tag: str
+    value: object
+
+
+class _TaggedLoader(StrictLoader):
+    """StrictLoader keeping each tag (`!Uniform {...}` -> _Tagged('Uniform', {...}))."""
+
+
+def _construct_tagged(loader, suffix, node):
+    if isinstance(node, yaml.MappingNode):
+        return _Tagged(suffix, loader.construct_mapping(node, deep=True))
+    if isinstance(node, yaml.SequenceNode):
+        return _Tagged(suffix, loader.construct_sequence(node, deep=True))
+    return _Tagged(suffix, loader.construct_scalar(node))
+
+
+_TaggedLoader.add_multi_constructor("!", _construct_tagged)
+
+
+def _short(value):
+    if isinstance(value, _Tagged):
+        return f"!{value.tag} {reprlib.repr(value.value)}"
+    return reprlib.repr(value)
+
+
+def _is_int(value):
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _is_number(value):
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _drake_reads(value, kind):
+    """Whether Drake's loader reads `value` as `kind` (int, float or str): its rules take
+    an int as a float, an integral float as an int, and text Python parses as a number
+    (PyYAML reads `5.0e5` as text)."""
+    if isinstance(value, bool) or kind is str:
+        return isinstance(value, str) and kind is str
+    if isinstance(value, str):
+        try:
+            kind(value)
+        except ValueError:
+            return False
+        return True
+    if kind is float:
+        return isinstance(value, (int, float))
+    return isinstance(value, int) or (isinstance(value, float) and value.is_integer())
+
+
+_KIND_NAMES = {int: "an integer", float: "a number", str: "text"}
+
+
+def _check_value(value, expected, where, source):
+    """Refuse `value` unless it has the declared type `expected` (int, float, str or a
+    list of one of them)."""
+    if typing.get_origin(expected) is list:
+        (item,) = typing.get_args(expected)
+        if not isinstance(value, list):
+            raise SweepSpecError(f"{source}: '{where}' must be a list, got {_short(value)}")
+        for i, v in enumerate(value):
+            if item is str and not isinstance(v, str):
+                raise SweepSpecError(
+                    f"{source}: '{where}[{i}]' is {_short(v)}; write each value as "
+                    f"quoted YAML text, e.g. '{json.dumps(v, default=str)}'")
+            _check_value(v, item, f"{where}[{i}]", source)
+        return
+    if not _drake_reads(value, expected):
+        raise SweepSpecError(f"{source}: '{where}' must be {_KIND_NAMES[expected]}, got "
+                             f"{_short(value)}")
+
+
+def _check_distribution(key, value, source):
+    where = f"parameters.{key}"
+    kinds = ", ".join("!" + d for d in DISTRIBUTIONS)
+    if not isinstance(value, _Tagged):
+        if isinstance(value, dict):
+            raise SweepSpecError(f"{source}: '{where}' has no tag; write the kind, e.g. "
+                                 f"!Uniform {{min: 0, max: 1}} (kinds: {kinds})")
+        raise SweepSpecError(f"{source}: '{where}' must be a tagged distribution, e.g. "
+                             f"!Uniform {{min: 0, max: 1}}, got {_short(value)}")
+    if value.tag not in KINDS:
+        raise SweepSpecError(f"{source}: '{where}': unknown distribution !{value.tag} "
+                             f"(kinds: {kinds})")
+    fields = field_types(KINDS[value.tag])
+    if not isinstance(value.value, dict):
+        raise SweepSpecError(f"{source}: '{where}': !{value.tag} takes a mapping with "
+                             f"keys {', '.join(fields)}, got {_short(value.value)}")
+    for name, item in value.value.items():
+        if name not in fields:
+            raise SweepSpecError(f"{source}: '{where}': !{value.tag} has no key "
+                                 f"{_short(name)}; its keys: {', '.join(fields)}")
+        _check_value(item, fields[name], f"{where}.{name}", source)
+
+
+def _check_structure(data, source):
+    """Refuse unknown keys and values of the wrong kind, naming the field."""
+    fields = {f.name: f.type for f in dc.fields(SweepSpec)}
     if not isinstance(data, dict):
-        raise SweepSpecError(f"{where}: expected a mapping with keys {sorted(known)}")
-    for key in data:
-        if key not in known:
-            raise SweepSpecError(f"unknown sweep spec key '{key}'; valid keys: "
-                                 f"{', '.join(sorted(known))}")
+        raise SweepSpecError(f"{source}: expected a mapping with keys {sorted(fields)}, "
+                             f"got {_short(data)}")
+    for key, value in data.items():
+        if key not in fields:
+            raise SweepSpecError(f"unknown sweep spec key {_short(key)}; valid keys: "
+                                 f"{', '.join(sorted(fields))}")
+        if key == "parameters":
+            if not isinstance(value, dict):
+                raise SweepSpecError(f"{source}: 'parameters' must be a mapping of "
+                                     f"scenario keys to distributions, got {_short(value)}")
+            for name, dist in value.items():
+                if not (isinstance(name, str) and name.strip()):
+                    raise SweepSpecError(f"{source}: 'parameters' key {_short(name)} is "
+                                         "not a dotted scenario key")
+                _check_distribution(name, dist, source)
+        elif key == "variants":
+            if not isinstance(value, dict):
+                raise SweepSpecError(f"{source}: 'variants' must be a mapping of names to "
+                                     f"lists of overrides, got {_short(value)}")
+            for name, overrides in value.items():
+                if not (isinstance(name, str) and VARIANT_NAME.match(name)):
+                    raise SweepSpecError(
+                        f"{source}: variant name {_short(name)}: use letters, digits, "
+                        "'_', '.' and '-' (at most 64, not starting with '.' or '-')")
+                if not isinstance(overrides, list):
+                    raise SweepSpecError(
+                        f"{source}: 'variants.{name}' must be a list of overrides, e.g. "
+                        f"{name}: [\"key=value\"] (or [] for none), got {_short(overrides)}")
+                _check_value(overrides, list[str], f"variants.{name}", source)
+        else:
+            _check_value(value, fields[key], key, source)
 
 
-def _check_values_are_text(data, where):
-    """Drake reads a !Choice's or !Grid's values as strings (each YAML text, parsed when
-    drawn), refusing an unquoted number with a bare type error; name it here instead."""
-    parameters = data.get("parameters")
-    for key, dist in (parameters.items() if isinstance(parameters, dict) else ()):
-        values = dist.get("values") if isinstance(dist, dict) else None
-        for i, value in enumerate(values if isinstance(values, list) else ()):
-            if not isinstance(value, str):
-                raise SweepSpecError(f"{where}: 'parameters.{key}.values[{i}]' is "
-                                     f"{value!r}; write each value as quoted YAML text, "
-                                     f"e.g. '{json.dumps(value)}'")
+def _parse_for_check(text):
+    return yaml.load(text, Loader=_TaggedLoader)
 
 
 def load_spec(path_or_name, overrides=()):
@@ -227,7 +413,14 @@ def load_spec(path_or_name, overrides=()):
     `--set` on the spec), validated for its own fields. The scenario-dependent checks
     (keys exist, every draw valid) are `check_spec`'s."""
     path = resolve_spec_path(path_or_name)
-    text = path.read_text(encoding="utf-8")
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise SweepSpecError(f"sweep spec '{path}' is not UTF-8 text (byte {e.start}); is "
+                             "it a YAML file?") from None
+    except OSError as e:
+        raise SweepSpecError(f"sweep spec '{path}' cannot be read: "
+                             f"{e.strerror or e}") from None
     spec = _load_text(text, SweepSpec(), f"sweep spec '{path}'")
     for item in overrides:
         if item.startswith("parameters."):
@@ -253,69 +446,91 @@ def _override_parameter(spec, item):
                              f"one of {', '.join(sorted(spec.parameters)) or '(none)'}")
     key = max(matches, key=len)
     dist, field = spec.parameters[key], rest[len(key) + 1:]
-    names = [f.name for f in dc.fields(dist)]
-    if field not in names:
+    types = field_types(type(dist))
+    if field not in types:
         raise SweepSpecError(f"--set {item}: a !{type(dist).__name__} has fields "
-                             f"{', '.join(names)}")
-    value = yaml.safe_load(raw)
-    expected = type(getattr(dist, field))
+                             f"{', '.join(types)}")
     try:
-        converted = [str(v) for v in value] if expected is list else expected(value)
-        if expected is int and converted != value:  # int() would truncate 1.5 to 1
-            raise ValueError(value)
-        value = converted
-    except (TypeError, ValueError):
-        raise SweepSpecError(f"--set {item}: '{field}' must be a {expected.__name__}, "
-                             f"got {raw!r}") from None
-    setattr(dist, field, value)
+        value = yaml.safe_load(raw)
+    except yaml.YAMLError:
+        raise SweepSpecError(f"--set {item}: the value is not valid YAML") from None
+    expected = types[field]
+    _check_value(value, expected, f"parameters.{key}.{field}", f"--set {item}")
+    item_type = typing.get_args(expected)[0] if typing.get_origin(expected) is list else None
+    setattr(dist, field, [item_type(v) for v in value] if item_type else expected(value))
 
 
-def load_spec_text(text):
-    """A spec from its dumped YAML (what a trial process receives)."""
-    return _load_text(text, SweepSpec(), "sweep spec text")
+def load_spec_text(text, source="sweep spec text"):
+    """A spec from its dumped YAML (what a trial process receives, a sweep directory's
+    spec.yaml; one written before tags were required has its !Uniform untagged)."""
+    try:
+        text = _tag_untagged(text)
+    except yaml.YAMLError:
+        pass  # _load_text names the YAML error
+    return _load_text(text, SweepSpec(), source)
 
 
 def _load_text(text, defaults, source):
     return load_typed(text, SweepSpec, defaults, source,
-                      lambda data: (_check_keys(data, SweepSpec, source),
-                                    _check_values_are_text(data, source)), SweepSpecError,
+                      lambda data: _check_structure(_parse_for_check(text), source),
+                      SweepSpecError,
                       f" (distributions: {', '.join('!' + d for d in DISTRIBUTIONS)})")
 
 
 def _finite(value):
-    return isinstance(value, (int, float)) and math.isfinite(value)
+    return _is_number(value) and math.isfinite(value)
 
 
-def _integer(value):
-    return isinstance(value, int) and not isinstance(value, bool)
+def _check_yaml_value(text, where):
+    """A !Choice's or !Grid's value is YAML text; refuse one safe YAML cannot read."""
+    try:
+        yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        problem = getattr(e, "problem", None) or str(e).splitlines()[0]
+        raise SweepSpecError(f"'{where}': {reprlib.repr(text)} is not plain YAML "
+                             f"({problem})") from None
 
 
 def validate_spec_fields(spec):
-    """Raise SweepSpecError naming the first bad field of the spec itself."""
-    if not (isinstance(spec.trials, int) and spec.trials >= 1):
+    """Raise SweepSpecError naming the first bad field of the spec itself; the bounds on
+    its size come first."""
+    if not (_is_int(spec.trials) and spec.trials >= 1):
         raise SweepSpecError(f"'trials' must be an integer >= 1, got {spec.trials}")
-    if spec.seed < 0:
-        raise SweepSpecError(f"'seed' must be >= 0, got {spec.seed}")
-    if not (_finite(spec.trial_timeout_s) and spec.trial_timeout_s > 0):
-        raise SweepSpecError(f"'trial_timeout_s' must be a positive number of seconds, "
-                             f"got {spec.trial_timeout_s}")
     if not spec.variants:
         raise SweepSpecError("'variants' must name at least one variant (e.g. "
                              "default: [])")
+    rows = spec.trials * len(spec.variants)
+    if rows > MAX_ROWS:
+        raise SweepSpecError(f"'trials' x variants is {spec.trials} x "
+                             f"{len(spec.variants)} = {rows} rows; a sweep runs at most "
+                             f"{MAX_ROWS}")
+    if spec.seed < 0:
+        raise SweepSpecError(f"'seed' must be >= 0, got {spec.seed}")
+    if not (_finite(spec.trial_timeout_s) and 0 < spec.trial_timeout_s
+            <= MAX_TRIAL_TIMEOUT_S):
+        raise SweepSpecError(f"'trial_timeout_s' must be a number of seconds in (0, "
+                             f"{MAX_TRIAL_TIMEOUT_S:g}], got {spec.trial_timeout_s}")
     for i, plugin in enumerate(spec.plugins):
         if not Path(plugin).is_file():
             raise SweepSpecError(f"'plugins[{i}]': no such file '{plugin}'")
     for key, dist in spec.parameters.items():
         where = f"parameters.{key}"
-        if isinstance(dist, (Choice, Grid)):
-            if not dist.values:
+        if isinstance(dist, (Choice, Grid, UniformDiscrete)):
+            if not len(dist.values):
                 raise SweepSpecError(f"'{where}': !{type(dist).__name__} needs at least "
                                      "one value")
-            if isinstance(dist, Grid) and not (_integer(dist.every) and dist.every >= 1):
+            if isinstance(dist, UniformDiscrete):
+                if not all(_finite(v) for v in dist.values):
+                    raise SweepSpecError(f"'{where}': !UniformDiscrete needs finite "
+                                         f"values, got {list(dist.values)}")
+                continue
+            for i, value in enumerate(dist.values):
+                _check_yaml_value(value, f"{where}.values[{i}]")
+            if isinstance(dist, Grid) and not (_is_int(dist.every) and dist.every >= 1):
                 raise SweepSpecError(f"'{where}.every': !Grid needs an integer >= 1, "
                                      f"got {dist.every!r}")
             continue
-        low, high = dist.bounds()
+        low, high = bounds(dist)
         if isinstance(dist, Normal):
             if not (_finite(dist.mean) and _finite(dist.std) and dist.std > 0):
                 raise SweepSpecError(f"'{where}': !Normal needs a finite mean and std > 0")
@@ -324,27 +539,48 @@ def validate_spec_fields(spec):
                                      "to (an unclipped normal leaves any valid range)")
         if not (_finite(low) and _finite(high) and low <= high):
             raise SweepSpecError(f"'{where}': needs finite min <= max, got [{low}, {high}]")
+        if isinstance(dist, Uniform) and not math.isfinite(high - low):
+            raise SweepSpecError(f"'{where}': max - min must be finite, got "
+                                 f"[{low}, {high}]")
         if isinstance(dist, LogUniform) and not low > 0:
             raise SweepSpecError(f"'{where}': !LogUniform needs min > 0, got {low}")
+        if isinstance(dist, IntegerRange) and not (-2**63 <= low and high < 2**63):
+            raise SweepSpecError(f"'{where}': !IntegerRange needs 64-bit bounds, got "
+                                 f"[{low}, {high}]")
+
+
+def _plugin_module_name(plugin):
+    return "tactile_drake_sweep_plugin_" + hashlib.sha256(plugin.encode()).hexdigest()[:12]
 
 
 def load_plugins(spec):
-    """Import the spec's plugin files into this process (each once)."""
-    for plugin in spec.plugins:
-        name = "tactile_drake_sweep_plugin_" + hashlib.sha256(plugin.encode()).hexdigest()[:12]
+    """Import the spec's plugin files into this process (each once). A plugin that
+    raises while it is imported (a syntax error, an experiment registered twice) is a
+    SweepSpecError naming it."""
+    for i, plugin in enumerate(spec.plugins):
+        name = _plugin_module_name(plugin)
         if name in sys.modules:
             continue
         module_spec = importlib.util.spec_from_file_location(name, plugin)
+        if module_spec is None:
+            raise SweepSpecError(f"'plugins[{i}]' '{plugin}' is not a Python file")
         module = importlib.util.module_from_spec(module_spec)
         sys.modules[name] = module
-        module_spec.loader.exec_module(module)
+        try:
+            module_spec.loader.exec_module(module)
+        except (Exception, SystemExit) as e:
+            del sys.modules[name]
+            message = " ".join(str(e).split())
+            raise SweepSpecError(f"'plugins[{i}]' '{plugin}' failed to import: "
+                                 f"{type(e).__name__}: {message}") from None
 
 
 def check_spec(spec, default_scenario, load_scenario):
     """Refuse a spec whose keys or draws the scenario would refuse, before any trial
     runs: for each parameter, each variant, the scenario is built with the parameter at
-    each end of its range (each value of a choice), the others at their lower ends."""
-    low_draws = {key: dist.bounds()[0] for key, dist in spec.parameters.items()}
+    each end of its range (each value of a discrete one), the others at their lower
+    ends."""
+    low_draws = {key: bounds(dist)[0] for key, dist in spec.parameters.items()}
 
     def build(draws, variant):
         overrides = (list(spec.overrides) + [_override(k, v) for k, v in draws.items()]
@@ -358,7 +594,7 @@ def check_spec(spec, default_scenario, load_scenario):
         except ScenarioError as e:
             raise SweepSpecError(f"variant '{variant}': {e}") from None
         for key, dist in spec.parameters.items():
-            for value in dist.bounds():
+            for value in bounds(dist):
                 try:
                     build({**low_draws, key: value}, variant)
                 except ScenarioError as e:

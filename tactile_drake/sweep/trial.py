@@ -1,11 +1,15 @@
 """One trial: a pure function of (spec, trial index, variant) -> one result row.
 
-The row holds the trial's draws (`param.<key>`), every metric (`metric.<key>`, nested
-keys dotted, lists indexed), the outcome (`success`, `cause`), `error` text, and timing.
-Runs in a trial process (isolation.py), so a C++ abort ends only that process.
+The row holds the value each drawn key had in the scenario that ran (`param.<key>`: the
+draw, or the variant's value where the variant overrides that key), every metric
+(`metric.<key>`, nested keys dotted, lists indexed), the outcome (`success`, `cause`),
+`error` text, and timing. Runs in a trial process (isolation.py), so a C++ abort ends
+only that process.
 """
 
+import json
 import math
+import re
 import time
 import traceback
 
@@ -51,26 +55,59 @@ def outcome(experiment, metrics, scenario):
     return generic_outcome(metrics)
 
 
-def base_row(spec, index, variant):
-    row = {"trial": index, "variant": variant}
-    row.update({f"param.{k}": v for k, v in draw_trial(spec, index).items()})
-    return row
+_KEY = re.compile(r"^(?P<path>[^\[\]]+)(?P<indices>(\[\d+\])*)$")
 
 
-def error_row(spec, index, variant, message, wall_time_s=float("nan")):
+def scenario_value(scenario, key, default):
+    """The value at dotted `key` (`a.b[1]`) of `scenario`, or `default` when the key
+    does not name a plain (JSON) value there."""
+    match = _KEY.match(key)
+    if not match:
+        return default
+    value = scenario
+    try:
+        for part in match["path"].split("."):
+            value = getattr(value, part)
+        for i in re.findall(r"\[(\d+)\]", match["indices"]):
+            value = value[int(i)]
+        json.dumps(value, allow_nan=True)
+    except (AttributeError, IndexError, KeyError, TypeError, ValueError):
+        return default
+    return value
+
+
+def ran_params(spec, index, scenario):
+    """key -> the value each drawn key had in the scenario that ran."""
+    return {key: scenario_value(scenario, key, value)
+            for key, value in draw_trial(spec, index).items()}
+
+
+def base_row(spec, index, variant, params=None):
+    """The row's keys: trial, variant and `param.<key>` (the draws unless `params`)."""
+    params = draw_trial(spec, index) if params is None else params
+    return {"trial": index, "variant": variant,
+            **{f"param.{k}": v for k, v in params.items()}}
+
+
+def error_row(spec, index, variant, message, wall_time_s=float("nan"), params=None):
     """The row of a trial that did not finish (raised, aborted, hung, NaN)."""
-    return {**base_row(spec, index, variant), "success": False, "cause": "error",
+    return {**base_row(spec, index, variant, params), "success": False, "cause": "error",
             "error": message, "wall_time_s": wall_time_s}
 
 
-def run_trial(spec, index, variant, signals_dir=None):
+def run_trial(spec, index, variant, signals_dir=None, on_start=None):
     """Simulate trial `index` of `variant` in this process; return its row. Errors of
-    the trial itself (bad scenario, a raise) come back as an error row."""
+    the trial itself (bad scenario, a raise) come back as an error row. `on_start(params)`
+    is called once the scenario is loaded, as the simulation starts."""
     from tactile_drake.sweep import experiments_api as api
     start = time.perf_counter()
+    params = None
     try:
         load_plugins(spec)
         scenario = api.load_trial_scenario(spec, trial_overrides(spec, index, variant))
+        params = ran_params(spec, index, scenario)
+        if on_start is not None:
+            on_start(params)
         metrics = api.run(spec.experiment, scenario, signals_dir)
         bad = non_finite_metrics(metrics)
         if bad:
@@ -79,10 +116,10 @@ def run_trial(spec, index, variant, signals_dir=None):
         last = traceback.extract_tb(e.__traceback__)[-1:]
         where = f" at {last[0].filename}:{last[0].lineno}" if last else ""
         return error_row(spec, index, variant, f"{type(e).__name__}: {e}{where}",
-                         time.perf_counter() - start)
+                         time.perf_counter() - start, params)
     success, cause = outcome(spec.experiment, metrics, scenario)
     wall = time.perf_counter() - start
     simulated = metrics.get("wall_time_s", float("nan"))
-    return {**base_row(spec, index, variant), "success": success, "cause": cause,
+    return {**base_row(spec, index, variant, params), "success": success, "cause": cause,
             "error": "", "wall_time_s": wall, "simulation_wall_time_s": simulated,
             "overhead_s": wall - simulated, **flatten(metrics)}
