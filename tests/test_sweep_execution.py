@@ -98,28 +98,37 @@ def test_a_new_sweep_refuses_a_used_directory(two_worker_sweep):
 
 
 def test_failing_trials_are_recorded_and_the_sweep_goes_on(tmp_path):
+    """Every fault becomes an error row, and only the trial itself is timed: the 1 s
+    timeout is shorter than a trial process's start-up (Python, pydrake and a plugin
+    that takes 1.5 s to import), paid again after the abort and the hang by the trials
+    that follow them on the one worker."""
+    slow_import = tmp_path / "slow_import.py"
+    slow_import.write_text("import time\ntime.sleep(1.5)\n")
     spec = load_spec(spec_file(tmp_path, f"""
 experiment: faults
-plugins: ["{FAULTS}"]
+plugins: ["{FAULTS}", "{slow_import}"]
 trials: 1
-trial_timeout_s: 8
+trial_timeout_s: 1
 variants:
   ok: [random_seed=0]
   raises: [random_seed=1]
   aborts: [random_seed=2]
   hangs: [random_seed=3]
   nan: [random_seed=4]
+  slow: [random_seed=5]
 """))
-    table = run_sweep(spec, tmp_path / "out", workers=2, progress=False)
-    by_variant = table.set_index("variant")
-    assert by_variant.loc["ok", "cause"] is None or pd.isna(by_variant.loc["ok", "cause"])
-    assert bool(by_variant.loc["ok", "success"])
+    table = run_sweep(spec, tmp_path / "out", workers=1, progress=False)
+    assert len(table) == 6
+    for _, row in table.iterrows():
+        if row["variant"] in ("ok", "slow"):
+            assert row["success"] and pd.isna(row["cause"]), row["error"]
     for variant, message in (("raises", "RuntimeError: this trial raises"),
                              ("aborts", "trial process died (signal 6)"),
-                             ("hangs", "timeout: still running after 8 s"),
+                             ("hangs", "timeout: still running after 1 s"),
                              ("nan", "non-finite metrics: value")):
-        assert by_variant.loc[variant, "cause"] == "error"
-        assert message in by_variant.loc[variant, "error"]
+        rows = table[table["variant"] == variant]
+        assert (rows["cause"] == "error").all()
+        assert all(message in error for error in rows["error"]), rows["error"].tolist()
 
 
 def test_the_command_line_runs_a_sweep_and_analyze_rebuilds_its_report(tmp_path, capsys):

@@ -219,6 +219,7 @@ def build_parser():
 
 
 def main(argv=None):
+    """The command line (argv None: this process's own arguments, as the program)."""
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
@@ -231,6 +232,12 @@ def main(argv=None):
         return 2
     except KeyboardInterrupt:
         print(f"\ntactile-drake: interrupted; {args.interrupted}", file=sys.stderr)
+        if argv is None:
+            # Everything is written or removed by now; the interpreter's teardown (Dask's
+            # and Drake's modules) would take seconds more.
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(130)
         return 130
     except Exception as e:
         if os.environ.get(TRACEBACK_VARIABLE):

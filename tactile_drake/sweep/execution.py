@@ -21,6 +21,7 @@ trial process's start-up bound (isolation.STARTUP_TIMEOUT_S).
 
 import contextlib
 import functools
+import importlib.util
 import json
 import logging
 import numbers
@@ -215,11 +216,22 @@ def _append_row(handle, row, path):
 
 # --- the sweep directory --------------------------------------------------------------------
 
+OUTPUT_FILES = (SPEC_FILE, META_FILE, ROWS_FILE, TABLE_FILE, "summary.json", "report.md")
+
+
+def _refuse_odd_files(out_dir):
+    """Refuse a sweep directory whose files are not regular files (a FIFO would block
+    the read, a device or a link would be replaced)."""
+    for name in OUTPUT_FILES:
+        refuse_unless_regular_file(Path(out_dir) / name, WHAT + " file")
+
+
 def read_sweep_directory(out_dir):
     """(spec, meta) of a sweep directory, from its spec.yaml and sweep.json; either one
     damaged is a SweepDirectoryError (or SweepSpecError) naming it."""
     out_dir = Path(out_dir)
     meta_path, spec_path = out_dir / META_FILE, out_dir / SPEC_FILE
+    _refuse_odd_files(out_dir)
     try:
         meta = json.loads(meta_path.read_bytes().decode("utf-8"))
     except (OSError, UnicodeDecodeError, ValueError) as e:
@@ -263,8 +275,18 @@ def _changed_input(old, new, out_dir):
 
 
 def prepare_directory(spec, out_dir, resume, command=""):
-    """Create the sweep directory (or check it for --resume); return the pairs done.
+    """Check the sweep directory and create it (unless `resume`); return the pairs done.
     Runs under the directory's writer lock."""
+    done = check_directory(spec, out_dir, resume)
+    if not resume:
+        create_directory(spec, out_dir, command)
+    return done
+
+
+def check_directory(spec, out_dir, resume):
+    """Refuse a sweep directory that cannot be started (or, with `resume`, continued:
+    its inputs, its files); return the pairs done. A row log cut short by a kill is
+    rewritten without its torn line (that trial reruns)."""
     out_dir = Path(out_dir)
     refuse_unsafe_path(out_dir, WHAT)
     if out_dir.exists() and not out_dir.is_dir():
@@ -285,8 +307,6 @@ def prepare_directory(spec, out_dir, resume, command=""):
         if not (out_dir / ROWS_FILE).exists() and (out_dir / TABLE_FILE).exists():
             raise SweepDirectoryError(f"--resume: '{out_dir}' has a trial table but no row "
                                       f"log ({ROWS_FILE}) to continue")
-        for name in (ROWS_FILE, TABLE_FILE, "summary.json", "report.md"):
-            refuse_unless_regular_file(out_dir / name, WHAT + " file")
         rows, torn = read_row_log(out_dir, spec)
         if torn:  # a kill mid-write: its trial reruns, the next row starts a line
             write_file(out_dir / ROWS_FILE, "".join(json.dumps(r) + "\n" for r in rows),
@@ -295,6 +315,13 @@ def prepare_directory(spec, out_dir, resume, command=""):
     if out_dir.exists() and any(out_dir.iterdir()):
         raise SweepDirectoryError(f"{WHAT} '{out_dir}' exists and is not empty; pass "
                                   "--resume to finish it or choose another --out")
+    return set()
+
+
+def create_directory(spec, out_dir, command):
+    """A new sweep directory with its spec.yaml and sweep.json."""
+    out_dir = Path(out_dir)
+    inputs = spec_inputs(spec)
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as e:
@@ -307,7 +334,6 @@ def prepare_directory(spec, out_dir, resume, command=""):
         {"command": command, "experiment": spec.experiment,
          "variants": spec.variant_names(), "inputs": inputs}, indent=2) + "\n",
         "sweep record")
-    return set()
 
 
 def is_sweep_directory(path):
@@ -354,14 +380,14 @@ def _security(address):
     return security
 
 
-def _client(workers, scheduler, dashboard):
-    """(client, cluster or None)."""
+def _client(workers, scheduler, security, dashboard):
+    """(client, cluster or None): a client of the scheduler (its `security` for tls://)
+    or of a new local cluster."""
     from distributed import Client, LocalCluster
 
     from tactile_drake.sweep.interrupts import IgnoreInterrupts
     if scheduler:
         address = check_scheduler_address(scheduler)
-        security = _security(address)
         try:
             client = Client(address, security=security, timeout=CONNECT_TIMEOUT_S)
         except (OSError, TimeoutError) as e:
@@ -450,49 +476,62 @@ def _run_pairs(client, spec, out_dir, pending, keep_signals, record):
 
 def run_sweep(spec, out_dir, workers=None, scheduler=None, resume=False,
               keep_signals=False, progress=True, command="", dashboard=False):
-    """Run every (trial, variant) pair not yet done; return the trial table."""
-    from tqdm import tqdm
-
-    from tactile_drake.sweep.report import write_report
-
+    """Run every (trial, variant) pair not yet done; return the trial table. Everything
+    that can be checked is, before the cluster starts; the directory is created once the
+    cluster is there."""
     check_workers(workers)
-    if scheduler:
-        check_scheduler_address(scheduler)
+    security = _security(check_scheduler_address(scheduler)) if scheduler else None
     out_dir = Path(out_dir)
     refuse_unsafe_path(out_dir, WHAT)
     with writer_lock(out_dir, WHAT):
-        done = prepare_directory(spec, out_dir, resume, command)
+        done = check_directory(spec, out_dir, resume)
         pending = [(i, v) for i in range(spec.trials) for v in spec.variants
                    if (i, v) not in done]
-        if pending:
-            previous, _ = read_row_log(out_dir, spec)
-            counts = {"failed": sum(not r.get("success") for r in previous),
-                      "errors": sum(r.get("cause") == "error" for r in previous)}
-            bar = tqdm(total=len(pending) + len(done), initial=len(done), unit="trial",
-                       disable=not progress, desc=f"sweep {spec.experiment}")
-            rows_path = out_dir / ROWS_FILE
-            client = cluster = None
-            interrupted = True
-            try:
-                with open(rows_path, "a") as rows:
-                    def record(row):
-                        _append_row(rows, row, rows_path)
-                        counts["failed"] += not row.get("success")
-                        counts["errors"] += row.get("cause") == "error"
-                        bar.set_postfix(counts, refresh=False)
-                        bar.update(1)
-                    client, cluster = _client(workers, scheduler, dashboard)
-                    _run_pairs(client, spec, out_dir, pending, keep_signals, record)
-                interrupted = False
-            finally:
-                bar.close()
-                if client is not None:
-                    _close(client, cluster, quick=interrupted)
-        table = _table(read_row_log(out_dir, spec)[0])
-        _write_table(out_dir, table)
-        _, meta = read_sweep_directory(out_dir)
-        write_report(out_dir, table, spec, meta.get("command", command))
-    return table
+        client = cluster = None
+        interrupted = True
+        try:
+            if pending:
+                client, cluster = _client(workers, scheduler, security, dashboard)
+            if not resume:
+                create_directory(spec, out_dir, command)
+            if pending:
+                _run_with_progress(client, spec, out_dir, pending, len(done),
+                                   keep_signals, progress)
+            interrupted = False
+        finally:
+            if client is not None:
+                _close(client, cluster, quick=interrupted)
+        return write_results(out_dir, spec)[0]
+
+
+def _run_with_progress(client, spec, out_dir, pending, done, keep_signals, progress):
+    """Run the pending pairs, appending each row to the row log, with a progress bar."""
+    from tqdm import tqdm
+    previous, _ = read_row_log(out_dir, spec)
+    counts = {"failed": sum(not r.get("success") for r in previous),
+              "errors": sum(r.get("cause") == "error" for r in previous)}
+    rows_path = out_dir / ROWS_FILE
+    with tqdm(total=len(pending) + done, initial=done, unit="trial",
+              disable=not progress, desc=f"sweep {spec.experiment}") as bar, \
+            open(rows_path, "a") as rows:
+        def record(row):
+            _append_row(rows, row, rows_path)
+            counts["failed"] += not row.get("success")
+            counts["errors"] += row.get("cause") == "error"
+            bar.set_postfix(counts, refresh=False)
+            bar.update(1)
+        _run_pairs(client, spec, out_dir, pending, keep_signals, record)
+
+
+def write_results(out_dir, spec):
+    """trials.parquet, summary.json and report.md from the (whole) row log; return the
+    trial table and the summary."""
+    from tactile_drake.sweep.report import write_report
+    table = _table(read_row_log(out_dir, spec)[0])
+    _write_table(out_dir, table)
+    _, meta = read_sweep_directory(out_dir)
+    return table, write_report(out_dir, table, spec, meta.get("command", ""),
+                               meta.get("variants"))
 
 
 def sweep_from_spec(spec_ref, out_dir, overrides=(), *, workers=None, scheduler=None,
@@ -509,6 +548,8 @@ def sweep_from_spec(spec_ref, out_dir, overrides=(), *, workers=None, scheduler=
             raise SweepSpecError("--workers and --dashboard are the local cluster's; with "
                                  "--scheduler the cluster's own workers run the trials")
         check_scheduler_address(scheduler)
+    if dashboard and importlib.util.find_spec("bokeh") is None:
+        raise SweepSpecError("--dashboard needs the bokeh package (pip install bokeh)")
     spec = load_spec(spec_ref, overrides)
     load_plugins(spec)
     check_spec(spec, lambda: api.default_scenario(spec.experiment), api.load_scenario)
@@ -516,41 +557,44 @@ def sweep_from_spec(spec_ref, out_dir, overrides=(), *, workers=None, scheduler=
                      command, dashboard)
 
 
+def _check_log_is_whole(out_dir, spec):
+    """Refuse a row log cut short, or lacking rows the table holds."""
+    log, table_path = out_dir / ROWS_FILE, out_dir / TABLE_FILE
+    rows, torn = read_row_log(out_dir, spec)
+    if torn:
+        raise SweepDirectoryError(
+            f"'{log}' line {torn} is cut short (the sweep was stopped while writing it): "
+            "`tactile-drake sweep SPEC --out DIR --resume` finishes the sweep")
+    if not table_path.exists():
+        return
+    try:
+        table = read_table(out_dir, spec)
+    except SweepDirectoryError:
+        return  # the whole log rebuilds it
+    lost = set(zip(table["trial"], table["variant"])) - {(r["trial"], r["variant"])
+                                                         for r in rows}
+    if lost:
+        trial, variant = min(lost)
+        raise SweepDirectoryError(
+            f"'{log}' lacks {len(lost)} of the rows '{table_path}' holds (e.g. trial "
+            f"{trial} of '{variant}'): the row log is not whole; restore it, or remove it "
+            "to analyse the table")
+
+
 def reanalyze_sweep(out_dir):
     """Rebuild trials.parquet, summary.json and report.md: from trials.jsonl when the row
     log is there and whole (it holds every finished row, also those of a killed sweep),
     else from trials.parquet; a log cut short, or lacking rows the table holds, is
-    refused."""
+    refused. Return the summary."""
     from tactile_drake.sweep.report import write_report
     out_dir = Path(out_dir)
     with writer_lock(out_dir, WHAT):
         spec, meta = read_sweep_directory(out_dir)
-        log, table_path = out_dir / ROWS_FILE, out_dir / TABLE_FILE
-        if log.exists() or log.is_symlink():
-            rows, torn = read_row_log(out_dir, spec)
-            if torn:
-                raise SweepDirectoryError(
-                    f"'{log}' line {torn} is cut short (the sweep was stopped while writing "
-                    "it): `tactile-drake sweep SPEC --out DIR --resume` finishes the sweep")
-            table = _table(rows)
-            if table_path.exists():
-                try:
-                    old = read_table(out_dir, spec)
-                except SweepDirectoryError:
-                    old = None  # the whole log rebuilds it
-                lost = set() if old is None else set(
-                    zip(old["trial"], old["variant"])) - {(r["trial"], r["variant"])
-                                                          for r in rows}
-                if lost:
-                    trial, variant = min(lost)
-                    raise SweepDirectoryError(
-                        f"'{log}' lacks {len(lost)} of the rows '{table_path}' holds (e.g. "
-                        f"trial {trial} of '{variant}'): the row log is not whole; restore "
-                        "it, or remove it to analyse the table")
-            _write_table(out_dir, table)
-        elif table_path.exists() or table_path.is_symlink():
-            table = read_table(out_dir, spec)
-        else:  # stopped before its first row
-            table = _table([])
+        if (out_dir / ROWS_FILE).exists() or (out_dir / ROWS_FILE).is_symlink():
+            _check_log_is_whole(out_dir, spec)
+            return write_results(out_dir, spec)[1]
+        table_path = out_dir / TABLE_FILE
+        exists = table_path.exists() or table_path.is_symlink()
+        table = read_table(out_dir, spec) if exists else _table([])  # none: no row yet
         return write_report(out_dir, table, spec, meta.get("command", ""),
                             meta.get("variants"))
