@@ -153,8 +153,12 @@ def _table(rows):
     kept as text."""
     import pyarrow as pa
     table = pd.DataFrame(rows)
-    if table.empty:
-        return table
+    if table.empty:  # the columns every row has, so that the table reads back
+        return pd.DataFrame({"trial": pd.Series(dtype="int64"),
+                             "variant": pd.Series(dtype=object),
+                             "success": pd.Series(dtype=bool),
+                             "cause": pd.Series(dtype=object),
+                             "error": pd.Series(dtype=object)})
     for column in table.columns[table.dtypes == object]:
         try:
             pa.array(table[column], from_pandas=True)
@@ -170,18 +174,22 @@ def _write_table(out_dir, table):
                      lambda tmp: table.to_parquet(tmp, index=False), "trial table")
 
 
-def read_table(out_dir, spec):
-    """trials.parquet, checked to hold rows of this sweep, each pair once."""
+def _read_parquet(path):
     import pyarrow as pa
-    path = Path(out_dir) / TABLE_FILE
     refuse_unless_regular_file(path, "trial table")
     try:
-        table = pd.read_parquet(path)
+        return pd.read_parquet(path)
     except (OSError, ValueError, pa.ArrowException) as e:
         reason = " ".join(str(e).split())[:120]
         raise SweepDirectoryError(f"'{path}' is not a readable Parquet table ({reason}); "
                                   "rebuild it from trials.jsonl or rerun the sweep") \
             from None
+
+
+def read_table(out_dir, spec):
+    """trials.parquet, checked to hold rows of this sweep, each pair once."""
+    path = Path(out_dir) / TABLE_FILE
+    table = _read_parquet(path)
     missing = [c for c in ("trial", "variant", "success") if c not in table]
     if missing:
         raise SweepDirectoryError(f"'{path}' is not a trial table: no column "
@@ -221,9 +229,11 @@ OUTPUT_FILES = (SPEC_FILE, META_FILE, ROWS_FILE, TABLE_FILE, "summary.json", "re
 
 def _refuse_odd_files(out_dir):
     """Refuse a sweep directory whose files are not regular files (a FIFO would block
-    the read, a device or a link would be replaced)."""
+    the read, a device or a link would be replaced) or whose figures/ is no folder."""
+    from tactile_drake.sweep.report import refuse_odd_figures_folder
     for name in OUTPUT_FILES:
         refuse_unless_regular_file(Path(out_dir) / name, WHAT + " file")
+    refuse_odd_figures_folder(out_dir)
 
 
 def read_sweep_directory(out_dir):
@@ -568,13 +578,16 @@ def _check_log_is_whole(out_dir, spec):
     if not table_path.exists():
         return
     try:
-        table = read_table(out_dir, spec)
+        table = _read_parquet(table_path)
     except SweepDirectoryError:
         return  # the whole log rebuilds it
-    lost = set(zip(table["trial"], table["variant"])) - {(r["trial"], r["variant"])
-                                                         for r in rows}
+    if "trial" not in table or "variant" not in table:
+        return  # no table of rows: likewise
+    # Whatever the spec says (it may be what is damaged), no row of the table is lost.
+    lost = set(zip(table["trial"].tolist(), table["variant"].tolist())) - {
+        (r["trial"], r["variant"]) for r in rows}
     if lost:
-        trial, variant = min(lost)
+        trial, variant = min(lost, key=repr)
         raise SweepDirectoryError(
             f"'{log}' lacks {len(lost)} of the rows '{table_path}' holds (e.g. trial "
             f"{trial} of '{variant}'): the row log is not whole; restore it, or remove it "
@@ -590,11 +603,10 @@ def reanalyze_sweep(out_dir):
     out_dir = Path(out_dir)
     with writer_lock(out_dir, WHAT):
         spec, meta = read_sweep_directory(out_dir)
-        if (out_dir / ROWS_FILE).exists() or (out_dir / ROWS_FILE).is_symlink():
+        log = (out_dir / ROWS_FILE).exists()
+        if log:
             _check_log_is_whole(out_dir, spec)
+        if log or not (out_dir / TABLE_FILE).exists():  # neither: stopped before a row
             return write_results(out_dir, spec)[1]
-        table_path = out_dir / TABLE_FILE
-        exists = table_path.exists() or table_path.is_symlink()
-        table = read_table(out_dir, spec) if exists else _table([])  # none: no row yet
-        return write_report(out_dir, table, spec, meta.get("command", ""),
-                            meta.get("variants"))
+        return write_report(out_dir, read_table(out_dir, spec), spec,
+                            meta.get("command", ""), meta.get("variants"))

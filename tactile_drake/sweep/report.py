@@ -189,6 +189,15 @@ def json_safe(value):
     return value
 
 
+def refuse_odd_figures_folder(out_dir):
+    """The sweep's figures/ folder, refused if it is a link or not a folder."""
+    figures_dir = Path(out_dir) / "figures"
+    if figures_dir.is_symlink() or (figures_dir.exists() and not figures_dir.is_dir()):
+        raise RunDirectoryError(f"'{figures_dir}' is not a directory of figures; move it "
+                                "away")
+    return figures_dir
+
+
 def write_report(out_dir, table, spec, command="", variants=None):
     """summary.json, report.md and figures/ of a sweep directory; `variants` in report
     order (default the spec's), the first the paired comparisons' reference. Each file
@@ -200,10 +209,7 @@ def write_report(out_dir, table, spec, command="", variants=None):
         "trials": 0, "rows": 0, "variants": {}, "paired": {}}
     write_file(out_dir / "summary.json",
                json.dumps(json_safe(summary), indent=2, allow_nan=False) + "\n", "summary")
-    figures_dir = out_dir / "figures"
-    if figures_dir.is_symlink() or (figures_dir.exists() and not figures_dir.is_dir()):
-        raise RunDirectoryError(f"'{figures_dir}' is not a directory of figures; move it "
-                                "away")
+    figures_dir = refuse_odd_figures_folder(out_dir)
     figures_dir.mkdir(exist_ok=True)
     figures = []
     if len(table):

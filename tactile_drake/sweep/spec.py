@@ -576,27 +576,37 @@ def load_plugins(spec):
 
 
 def check_spec(spec, default_scenario, load_scenario):
-    """Refuse a spec whose keys or draws the scenario would refuse, before any trial
-    runs: for each parameter, each variant, the scenario is built with the parameter at
-    each end of its range (each value of a discrete one), the others at their lower
-    ends."""
-    low_draws = {key: bounds(dist)[0] for key, dist in spec.parameters.items()}
-
-    def build(draws, variant):
-        overrides = (list(spec.overrides) + [_override(k, v) for k, v in draws.items()]
-                     + list(spec.variants[variant]))
+    """Refuse a spec whose scenario, keys or draws the trials would refuse, before any
+    trial runs, naming the part at fault: the base scenario (scenario_file, then
+    overrides) on its own; each parameter at each end of its range (each value of a
+    discrete one), the others at their lower ends; then the same with each variant."""
+    def build(draws, variant=None, overrides=None):
+        overrides = (list(spec.overrides) if overrides is None else overrides) + [
+            _override(k, v) for k, v in draws.items()] + (
+            list(spec.variants[variant]) if variant else [])
         return load_scenario(spec.scenario_file or None, overrides,
                              defaults=default_scenario())
 
-    for variant in spec.variants:
+    for field, overrides in (("scenario_file", []), ("overrides", None)):
+        try:
+            build({}, overrides=overrides)
+        except ScenarioError as e:
+            raise SweepSpecError(f"'{field}': {e}") from None
+    low_draws = {key: bounds(dist)[0] for key, dist in spec.parameters.items()}
+    for variant in (None, *spec.variants):
+        with_variant = f" with variant '{variant}'" if variant else ""
         try:
             build(low_draws, variant)
         except ScenarioError as e:
-            raise SweepSpecError(f"variant '{variant}': {e}") from None
+            if variant:
+                raise SweepSpecError(f"variant '{variant}': {e}") from None
+            raise SweepSpecError(f"'parameters': the lower ends together are refused: "
+                                 f"{e}") from None
         for key, dist in spec.parameters.items():
             for value in bounds(dist):
                 try:
                     build({**low_draws, key: value}, variant)
                 except ScenarioError as e:
                     raise SweepSpecError(f"'parameters.{key}' can draw {value!r}, which "
-                                         f"the scenario refuses: {e}") from None
+                                         f"the scenario refuses{with_variant}: {e}") \
+                        from None
