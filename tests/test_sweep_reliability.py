@@ -562,8 +562,11 @@ def test_the_local_cluster_listens_on_loopback_without_a_dashboard():
         execution._close(client, cluster, quick=False)
 
 
-def test_ctrl_c_stops_a_sweep_in_one_line_within_2_s(tmp_path):
-    """As a terminal sends it: SIGINT to the whole process group, mid-trial."""
+@pytest.mark.parametrize("how", ["ctrl-c", "sigkill"])
+def test_ctrl_c_stops_a_sweep_in_one_line_within_2_s(tmp_path, how):
+    """As a terminal sends it: SIGINT to the whole process group, mid-trial. And a
+    SIGKILL of the main process alone: its workers and their trial processes go with it
+    (nothing keeps writing into the sweep directory, its lock is free at once)."""
     marker = tmp_path / "hang.pid"
     spec = write(tmp_path / "spec.yaml", f"experiment: faults\nplugins: ['{FAULTS}']\n"
                                          "trials: 1\nvariants: {hangs: [random_seed=3]}\n")
@@ -577,19 +580,25 @@ def test_ctrl_c_stops_a_sweep_in_one_line_within_2_s(tmp_path):
         time.sleep(0.1)
     trial_process = int(marker.read_text())
     start = time.monotonic()
-    os.killpg(sweep.pid, signal.SIGINT)
+    if how == "ctrl-c":
+        os.killpg(sweep.pid, signal.SIGINT)
+    else:
+        sweep.kill()
     _, err = sweep.communicate(timeout=30)
     took = time.monotonic() - start
-    assert sweep.returncode == 130, err
-    assert err.strip() == ("tactile-drake: interrupted; the finished rows are kept in the "
-                           "sweep directory; --resume finishes it")
-    assert took < 2.0, took
+    if how == "ctrl-c":
+        assert sweep.returncode == 130, err
+        assert err.strip() == ("tactile-drake: interrupted; the finished rows are kept in "
+                               "the sweep directory; --resume finishes it")
+        assert took < 2.0, took
+        assert not run_directory.lock_file_of(tmp_path / "out").exists()
     deadline = time.monotonic() + 5
     while psutil_alive(trial_process) and time.monotonic() < deadline:
         time.sleep(0.1)
     assert not psutil_alive(trial_process)  # the hung trial's process is gone too
     assert (tmp_path / "out" / META_FILE).is_file()
-    assert not run_directory.lock_file_of(tmp_path / "out").exists()
+    with writer_lock(tmp_path / "out", "sweep directory"):
+        pass
 
 
 def psutil_alive(pid):

@@ -479,7 +479,10 @@ def _run_pairs(client, spec, out_dir, pending, keep_signals, record):
             if future.status == "finished":
                 record(future.result())
             else:  # the task itself failed on its worker (e.g. the worker was killed)
-                error = future.exception()
+                try:
+                    error = future.exception()
+                except Exception as e:  # cancelled by the scheduler
+                    error = e
                 record(error_row(spec, index, variant, f"the sweep worker failed: "
                                  f"{type(error).__name__}: {error}"))
 
