@@ -20,7 +20,6 @@ import os
 import shutil
 import signal
 import socket
-from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -37,7 +36,7 @@ from tactile_drake.sweep.execution import (META_FILE, ROWS_FILE, SPEC_FILE, TABL
 from tactile_drake.sweep.spec import (DISTRIBUTIONS, KINDS, Choice, Grid, IntegerRange,
                                       LogUniform, Normal, Uniform, UniformDiscrete,
                                       draw_trial, dump_spec, field_types,
-                                      load_spec, load_spec_text, trial_overrides)
+                                      load_spec_text, trial_overrides)
 from test_sweep_reliability import FAULT_SPEC, FAULTS, make_sweep, snapshot, strict_json
 
 COUNTS = collections.defaultdict(collections.Counter)
@@ -120,7 +119,7 @@ def _variants():
         st.sampled_from(["{}", "[ok]", '"ok"', "5"]), one_in=10)
 
 
-def _field(name, folder):
+def _field(name):
     """(YAML text of one top-level field's value), valid ones most often."""
     plugin = json.dumps(str(FAULTS))
     choices = {  # (good, bad)
@@ -166,7 +165,7 @@ def spec_texts(draw):
     for name in SPEC_FIELDS:
         required = name in ("experiment", "plugins", "variants")  # else a transfer spec
         if draw(st.sampled_from([True] * 9 + [False] if required else [True, False])):
-            lines.append(f"{name}: {draw(_field(name, None))}")
+            lines.append(f"{name}: {draw(_field(name))}")
     extra = draw(_rarely(st.sampled_from(["trails", "variant", "Seed"]), 20))
     if extra:
         lines.append(f"{extra}: 1")

@@ -178,7 +178,7 @@ def run_experiment(name, scenario, out_dir=None, *, overwrite=False, meshcat=Non
     experiment = check_run(name, scenario, out_dir, overwrite=overwrite, html=html)
     out_dir = None if out_dir is None else Path(out_dir)
     html = None if html is None else Path(html)
-    # One writer per run directory, from its check to its publication.
+    # One writer per run directory while it is simulated and published.
     with writer_lock(out_dir) if out_dir is not None else contextlib.nullcontext():
         meshcat = _start_meshcat(meshcat, html)
         signals, wall_time_s = experiment.simulate(scenario, meshcat, progress)
