@@ -548,13 +548,19 @@ def test_the_local_cluster_listens_on_loopback_without_a_dashboard():
     import urllib.request
 
     import psutil
+
+    def listening(pids):
+        return {c.laddr for pid in pids
+                for c in psutil.Process(pid).net_connections(kind="inet")
+                if c.status == psutil.CONN_LISTEN}
+
+    # What this process listened on before (a Meshcat of an earlier test) is not the
+    # cluster's.
+    before = listening([os.getpid()])
     client, cluster = execution._client(1, None, None, False)
     try:
-        pids = [os.getpid(), *client.run(os.getpid).values()]
-        listening = [c.laddr for pid in pids
-                     for c in psutil.Process(pid).net_connections(kind="inet")
-                     if c.status == psutil.CONN_LISTEN]
-        assert listening and all(address.ip == "127.0.0.1" for address in listening)
+        opened = listening([os.getpid(), *client.run(os.getpid).values()]) - before
+        assert opened and all(address.ip == "127.0.0.1" for address in opened), opened
         port = cluster.scheduler.http_server.port
         with pytest.raises(urllib.error.HTTPError, match="404"):
             urllib.request.urlopen(f"http://127.0.0.1:{port}/status", timeout=10)
