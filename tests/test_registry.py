@@ -6,8 +6,8 @@ import pydrake.geometry
 
 from tactile_drake.errors import RunDirectoryError, ScenarioError, UnknownExperimentError
 from tactile_drake.experiments.scenario import load_scenario
-from tactile_drake.runs.registry import (EXPERIMENTS, Experiment, get_experiment, reanalyze,
-                                    register, run_experiment)
+from tactile_drake.runs.registry import (EXPERIMENTS, Experiment, _start_meshcat,
+                                         get_experiment, reanalyze, register, run_experiment)
 from tactile_drake.app.reproduce import Claim, Run, reproduce
 
 
@@ -18,10 +18,25 @@ def _demo(duration_s=0.5):
 
 @pytest.fixture
 def no_meshcat(monkeypatch):
-    """StartMeshcat fails the test: whatever is checked must be checked before it."""
-    def start():
+    """Starting a Meshcat fails the test: whatever is checked must be checked before it."""
+    def start(*args):
         raise AssertionError("Meshcat started before the checks")
     monkeypatch.setattr(pydrake.geometry, "StartMeshcat", start)
+    monkeypatch.setattr(pydrake.geometry, "Meshcat", start)
+
+
+def test_a_replay_alone_records_into_a_meshcat_listening_on_loopback_only(tmp_path):
+    import psutil
+
+    def listening():
+        return {c.laddr for c in psutil.Process().net_connections(kind="inet")
+                if c.status == psutil.CONN_LISTEN}
+
+    before = listening()
+    meshcat = _start_meshcat(None, tmp_path / "replay.html")
+    opened = listening() - before
+    assert opened and {address.ip for address in opened} <= {"127.0.0.1", "::1"}, opened
+    del meshcat
 
 
 def test_the_registry_holds_every_experiment_as_a_record():

@@ -143,7 +143,9 @@ def _start_meshcat(meshcat, html):
     if meshcat is None or meshcat is False:
         if html is None:
             return None
-        meshcat = True
+        # Only recorded for the replay: its server listens on loopback alone.
+        from pydrake.geometry import Meshcat, MeshcatParams
+        return Meshcat(MeshcatParams(host="localhost"))
     if meshcat is True:
         from pydrake.geometry import StartMeshcat
         return StartMeshcat()
