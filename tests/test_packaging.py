@@ -14,8 +14,9 @@ SETUPTOOLS = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setup
 
 
 def test_the_wheel_lists_every_folder_of_the_library_and_the_mapped_ones():
-    library = {"tactile_drake"} | {
-        "tactile_drake." + d.name for d in (ROOT / "tactile_drake").iterdir()
+    source = ROOT / "tactile_drake"
+    library = {"tactile_drake"} | {  # nested folders too (sensor/kernels)
+        ".".join(("tactile_drake",) + d.relative_to(source).parts) for d in source.rglob("*")
         if d.is_dir() and any(d.glob("*.py"))}
     mapped = set(SETUPTOOLS["package-dir"])
     assert mapped == {"tactile_drake.models", "tactile_drake.sweeps"}
