@@ -289,6 +289,9 @@ def _damage(out, kind, data):
     special = data.draw(st.sampled_from(["fifo", "socket", "directory", "symlink"])) \
         if how == "special" else None
     target = {"log": log, "table": table, "record": record, "spec": spec}.get(what)
+    if target is not None and how != "special" and (target.is_symlink() or (
+            target.exists() and not target.is_file())):
+        return  # an earlier damage made it a FIFO, socket or directory: opening it blocks
     if how == "special":
         _special(target or out / data.draw(st.sampled_from(["summary.json", "report.md"])),
                  special)
@@ -384,13 +387,13 @@ def test_damaged_sweep_directories(tmp_path_factory, capsys, good_sweep):
         root = tmp_path_factory.mktemp("d")
         out = root / "sweep"
         shutil.copytree(good, out, symlinks=True)
-        for kind in kinds:
-            _damage(out, kind, data)
-        before = snapshot(out)
-        before_pairs = _pairs_of_readable_table(out, spec)
-        capsys.readouterr()
         signal.alarm(30)
         try:
+            for kind in kinds:
+                _damage(out, kind, data)
+            before = snapshot(out)
+            before_pairs = _pairs_of_readable_table(out, spec)
+            capsys.readouterr()
             rc = main(["analyze", str(out)])
         finally:
             signal.alarm(0)
