@@ -45,7 +45,7 @@ def test_demo_run_writes_a_complete_run_directory(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["run", "demo", "--set", "scene.object=rubber_duck"], "'scene.object' must be one of"),
+    (["run", "demo", "--set", "scene.object=rubber_duck"], "'scene.object' must be a catalogue name"),
     (["run", "demo", "--set", "plant_config.time_step=0"], "'plant_config.time_step'"),
     (["run", "demo", "--set", "scene.objekt=x"], "unknown scenario key 'scene.objekt'"),
     (["run", "nonsense"], "unknown experiment 'nonsense'"),

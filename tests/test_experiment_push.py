@@ -15,6 +15,7 @@ from tactile_drake.analysis.push_metrics import (direction_deviations_deg,
 from tactile_drake.app.cli import main
 from tactile_drake.experiments import push
 from tactile_drake.experiments.configs import PushConfig
+from tactile_drake.station.config import SceneConfig
 
 
 def test_magnitude_ramps_holds_and_stops():
@@ -42,11 +43,11 @@ def test_push_force_system_contract_and_output():
 
 
 def test_application_point_on_or_in_the_object():
-    shape, half = push.object_half_extents("wood_block")
+    shape, half = push.object_half_extents(SceneConfig(object="wood_block"))
     assert shape == "box" and half == pytest.approx([0.02] * 3)
     assert push.point_in_object([0.0, 0.0, 0.02], shape, half)
     assert not push.point_in_object([0.0, 0.0, 0.021], shape, half)
-    shape, half = push.object_half_extents("paper_cup")
+    shape, half = push.object_half_extents(SceneConfig(object="paper_cup"))
     assert shape == "cylinder" and half == pytest.approx([0.02, 0.03])
     assert not push.point_in_object([0.015, 0.015, 0.0], shape, half)
 

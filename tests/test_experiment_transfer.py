@@ -91,7 +91,7 @@ def test_known_height_releases_in_the_air_when_the_table_is_not_where_it_believe
 @pytest.mark.parametrize("overrides, message", [
     (["finger_controller.soft_target_force=1.9"], "exceeds max_force F2"),
     (["arm_trajectory.p_AG_C=[0.7, 0.25, -0.1]"], "out of the arm's reach"),
-    (["scene.object=teapot"], "'scene.object' must be one of"),
+    (["scene.object=teapot"], "'scene.object' must be a catalogue name"),
 ])
 def test_bad_settings_fail_before_simulating(tmp_path, capsys, overrides, message):
     out = tmp_path / "run"

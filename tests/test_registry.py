@@ -94,6 +94,6 @@ def test_reanalyze_recomputes_metrics_and_keeps_the_timing(tmp_path):
 def test_reproduce_raises_the_real_error_before_running_anything(tmp_path, capsys):
     good = Run("demo-ok", "demo", ("duration_s=0.5",), "smoke", (Claim("x", (), bool),))
     bad = Run("demo-bad", "demo", ("scene.object=rubber_duck",), "smoke", ())
-    with pytest.raises(ScenarioError, match="'scene.object' must be one of"):
+    with pytest.raises(ScenarioError, match="'scene.object' must be a catalogue name"):
         reproduce(tmp_path, progress=False, runs=[good, bad])
     assert list(tmp_path.iterdir()) == []

@@ -37,7 +37,7 @@ def test_override_parsing():
     ("random_seed: 1.5", r"random_seed"),
     ("plant_config: {time_step: 0.0}", r"'plant_config.time_step' must be a number within \(0, "),
     ("plant_config: {time_step: -0.001}", r"'plant_config.time_step' must be a number within"),
-    ("scene: {object: rubber_duck}", r"'scene.object' must be one of .*paper_box"),
+    ("scene: {object: rubber_duck}", r"'scene.object' must be a catalogue name .*paper_box"),
     ("scene: {object_position_mm: [1, 2, 3]}", r"scene.object_position_mm"),
     ("scene: [1, 2]", r"scene: expected a mapping"),
     ("scene: {object: [paper_box", r"not valid YAML"),

@@ -16,7 +16,7 @@ from tactile_drake.control.arm_trajectory import ArmPhase
 from tactile_drake.control.finger_controller import FingerMode, select_slip_AG
 from tactile_drake.control.handshake import FingerStatus
 from tactile_drake.control.stiffness import STIFFNESS_CLASSES
-from tactile_drake.station.objects import OBJECTS
+from tactile_drake.station.objects import object_spec
 
 GRAVITY = 9.81
 
@@ -54,7 +54,8 @@ def compute(signals, scenario):
     p_AG_O = true.p_AG_O
     support = np.linalg.norm(true.f_W_object_support, axis=1)
     dome = [np.linalg.norm(getattr(true, f"f_W_dome{k}"), axis=1) for k in geo.FINGER_NAMES]
-    weight = GRAVITY * OBJECTS[scenario.scene.object].mass_kg * scenario.scene.object_mass_scale
+    spec = object_spec(scenario.scene)
+    weight = GRAVITY * spec.mass_kg * scenario.scene.object_mass_scale
 
     tc = signals["finger_controller.status.t"]
     status = signals["finger_controller.status"][:, 0]
@@ -93,7 +94,6 @@ def compute(signals, scenario):
     dropped = bool(lifted and ((max_slip or 0.0) > DROPPED_SLIP_MM or early_touch))
 
     # Resting on the place surface at the end: carried by it, free of the fingers, still.
-    spec = OBJECTS[scenario.scene.object]
     floor_x_AG = p_AG_O[0, 0] + spec.base_depth
     table_top = floor_x_AG - scenario.scene.place_surface_height_mm * 1e-3
     last = t >= t[-1] - 1.0

@@ -37,7 +37,7 @@ from tactile_drake.analysis.signals import (DROPPED_SLIP_MM, LIFTED_MM, SENSORS,
 from tactile_drake.control.arm_trajectory import ArmPhase
 from tactile_drake.control.finger_controller import FingerMode
 from tactile_drake.control.handshake import FingerStatus
-from tactile_drake.station.objects import OBJECTS
+from tactile_drake.station.objects import object_spec
 from tactile_drake.experiments.pours import mass_schedule
 
 MAX_SLIP_WHILE_HELD_MM = 2.0  # what the issue holds the run to
@@ -201,7 +201,7 @@ def compute(signals, scenario):
     t_slip, slipping = slip_samples(signals, scenario.finger_controller.slip_threshold_grasp)
     t_c, onset, gap = repush_onsets(signals)
     starts = [p[0] for p in pours]
-    base = OBJECTS[scenario.scene.object].mass_kg * scenario.scene.object_mass_scale
+    base = object_spec(scenario.scene).mass_kg * scenario.scene.object_mass_scale
     per_pour = [pour_metrics(signals, scenario, a, b, t_slip, slipping, t_c, onset, gap)
                 for a, b in zip(starts, starts[1:] + [end])]
 

@@ -182,10 +182,22 @@ FIELD_RANGES = {
     "plant_config.contact_surface_representation": Choice(("polygon", "triangle")),
     "plant_config.adjacent_bodies_collision_filters": Choice((True, False)),
     # The scene: positions in the arm frame AG (mm), within the floor around the arm.
-    "scene.object": Choice(tuple(sorted(OBJECTS)) + ("",), "'' for none"),
+    # A name, a path or a URL, checked by reading the model (station/objects.py).
+    "scene.object": Text(),
     "scene.object_position_mm": _positions("mm", 1000, 2, "[y_AG, z_AG]"),
     "scene.object_yaw_deg": Range(-180, 180, "deg"),
     "scene.object_mass_scale": Range(0.1, 10),
+    # The parametric object: from a thin card the fingers still span to a tall bottle;
+    # from a feather to what no grip of F2 holds; moduli from foam to well past metal
+    # (Drake's compliant-hydroelastic range; rigid is a model file's choice).
+    "scene.object_width_mm": Range(5, 150, "mm"),
+    "scene.object_height_mm": Range(5, 300, "mm"),
+    "scene.object_mass_kg": Range(0, 5, "kg", low_open=True),
+    "scene.object_hydroelastic_modulus": Range(1e3, 1e10, "Pa"),
+    "scene.object_friction": Range(0, 3, low_open=True),
+    "scene.object_hunt_crossley_dissipation": Range(0, 100, "s/m"),
+    "scene.object_stiffness": Choice(("", "soft", "medium", "hard"),
+                                     "'' for the model's"),
     "scene.object_hydroelastic_margin_mm": Range(0, 10, "mm"),
     "scene.place_surface_height_mm": Range(0, 100, "mm"),
     "scene.place_table_position_mm": _positions("mm", 1000, 2, "[y_AG, z_AG]"),

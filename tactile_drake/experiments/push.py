@@ -20,8 +20,8 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from tactile_drake.errors import ScenarioError
 from tactile_drake.experiments.grasp_loop import CONTROL_LOG_PERIOD, run_grasp_diagram
-from tactile_drake.experiments.scenario import carry_scenario
-from tactile_drake.station.objects import OBJECTS
+from tactile_drake.experiments.scenario import carry_scenario, check_grasped_object
+from tactile_drake.station.objects import object_spec
 from tactile_drake.station.config import SceneConfig
 
 NAME = "push"
@@ -33,13 +33,13 @@ def default_scenario():
     return carry_scenario(duration_s=15.0, scene=SceneConfig(object="wood_block"))
 
 
-def object_half_extents(name):
+def object_half_extents(scene):
     """The object's collision shape in its body frame O: ('box', (3,) half sizes) or
-    ('cylinder', (radius, half length along z_O)), m, from the object catalogue."""
-    spec = OBJECTS[name]
+    ('cylinder', (radius, half length along z_O)), m, from its model."""
+    spec = object_spec(scene)
     if spec.shape not in ("box", "cylinder"):
         raise ScenarioError(f"'scene.object': the push needs a box or cylinder object, "
-                            f"'{name}' is neither")
+                            f"'{scene.object}' is neither")
     return spec.shape, np.asarray(spec.half_extents, dtype=float)
 
 
@@ -56,14 +56,12 @@ def point_in_object(p_OQ, shape, half_extents, tolerance=ON_SURFACE_TOLERANCE_M)
 def check_scenario(scenario):
     """Raise ScenarioError for settings that only the whole scenario shows wrong."""
     push, name = scenario.push, scenario.scene.object
-    if not name or OBJECTS[name].welded:
-        raise ScenarioError(f"'scene.object' must be an object the fingers can hold for "
-                            f"the push, got '{name}'")
+    check_grasped_object(scenario, "push")
     if not push.end_s <= scenario.duration_s:
         raise ScenarioError(f"'push': the force ends at start_s + ramp_s + hold_s = "
                             f"{push.end_s} s, after the run (duration_s = "
                             f"{scenario.duration_s} s)")
-    shape, half = object_half_extents(name)
+    shape, half = object_half_extents(scenario.scene)
     if not point_in_object(np.asarray(push.point_O_mm) * 1e-3, shape, half):
         raise ScenarioError(f"'push.edge_point_O_mm': {push.edge_point_O_mm} mm is off "
                             f"the {name} ({shape}, half extents {np.round(half * 1e3, 1)} mm "

@@ -10,12 +10,16 @@ naming the field (as a dotted path) and what would be valid.
 
 import copy
 import dataclasses as dc
+import itertools
 import json
+import math
 import re
 import typing
 from pathlib import Path
 
+import numpy as np
 import yaml
+from pydrake.math import RotationMatrix
 from pydrake.common.yaml import yaml_dump_typed
 from pydrake.multibody.parsing import ModelDirective
 from pydrake.multibody.plant import MultibodyPlantConfig
@@ -29,12 +33,14 @@ from tactile_drake.errors import ScenarioError
 from tactile_drake.experiments.field_ranges import fields_of, check_field_ranges
 from tactile_drake.experiments.configs import (PushConfig, StiffnessExperimentConfig,
                                                WeightChangeConfig)
+from tactile_drake.arm import geometry as geo
 from tactile_drake.arm.kinematics import UnreachableError, arm_ik
 from tactile_drake.sensor.config import SensorConfig
 from tactile_drake.typed_yaml import load_typed, one_line
 from tactile_drake.station.config import (ARM_SCENE, FingertipConfig, MeshcatConfig,
                                           SceneConfig, StationConfig, default_plant_config,
                                           scene_directives)
+from tactile_drake.station.objects import object_kind, object_spec, resolve_path
 
 GRASP_POINT_AG = (0.220, 0.250, -0.200)  # m, seed 000 Table 1's grasping point
 _STATION_FIELDS = tuple(f.name for f in dc.fields(StationConfig))
@@ -134,7 +140,8 @@ def parse_override(text):
     if not all(parts):
         raise ScenarioError(f"--set expects dotted.key=value, got '{text}'")
     try:
-        value = yaml.safe_load(raw)
+        # Nothing after '=' is the empty string (a shell turns key='' into key=).
+        value = yaml.safe_load(raw) if raw.strip() else ""
     except yaml.YAMLError as e:
         raise ScenarioError(f"--set {key}: value '{raw}' is not valid YAML: "
                             f"{one_line(e)}") from None
@@ -199,6 +206,7 @@ def load_scenario(path=None, overrides=(), defaults=None, check_calibration=True
     for text in overrides:
         scenario = _load_into(yaml.safe_dump(parse_override(expand_indexed(text, scenario))),
                               scenario, f"--set {text}")
+    _resolve_object_path(scenario)
     validate(scenario, check_calibration)
     return scenario
 
@@ -206,8 +214,16 @@ def load_scenario(path=None, overrides=(), defaults=None, check_calibration=True
 def scenario_from_yaml(text):
     """A validated scenario from a YAML string (tests, notebooks)."""
     scenario = _load_into(text, Scenario(), "scenario text")
+    _resolve_object_path(scenario)
     validate(scenario)
     return scenario
+
+
+def _resolve_object_path(scenario):
+    """An object file named relative to the current directory, made absolute: the run
+    directory's scenario.yaml then names the same file from anywhere."""
+    if isinstance(scenario.scene.object, str):
+        scenario.scene.object = resolve_path(scenario.scene.object)
 
 
 def dump_scenario(scenario):
@@ -236,3 +252,48 @@ def validate(scenario, check_calibration=True):
             arm_ik(getattr(scenario.arm_trajectory, name), what=f"'arm_trajectory.{name}'")
         except UnreachableError as e:
             raise ScenarioError(str(e)) from None
+
+
+def graspable_object_spec(scenario, experiment):
+    """The ObjectSpec of the scene's object; ScenarioError unless it is named by
+    scene.object (models added by the directives are scenery) and free."""
+    scene = scenario.scene
+    if object_kind(scene.object) == "none":
+        raise ScenarioError(
+            f"'scene.object' must name the object the fingers grasp in the {experiment} "
+            "(a catalogue name, box or cylinder, an .sdf or .urdf file, or a package:// "
+            "URL), got '' (models the directives add are scenery to the station)")
+    spec = object_spec(scene)
+    if spec.welded:
+        raise ScenarioError(f"'scene.object' must be an object the fingers can lift in "
+                            f"the {experiment}; '{scene.object}' is welded to the world")
+    return spec
+
+
+def check_grasped_object(scenario, experiment):
+    """Raise ScenarioError unless the scene holds an object the fingers can grasp for
+    `experiment` (graspable_object_spec) narrow enough across the closing direction
+    (y_AG), at its yaw and offset from the grasping point, for the open fingers to
+    stand clear of it."""
+    scene = scenario.scene
+    spec = graspable_object_spec(scenario, experiment)
+    offset = scene.object_position_mm[0] * 1e-3 - scenario.arm_trajectory.p_AG_grasp[1]
+    # The bounding box's corners' y_AG about O (the torso stands world-aligned, as in
+    # the arm's scene; the object turns by its yaw about z_W).
+    yaw = math.radians(scene.object_yaw_deg)
+    R_AG_O = geo.R_TORSO_AG.T @ RotationMatrix.MakeZRotation(yaw).matrix()
+    corners = np.array(list(itertools.product(*zip(spec.p_O_min, spec.p_O_max))))
+    corners_y = corners @ R_AG_O[1]
+    near1, near2 = offset + corners_y.max(), offset + corners_y.min()  # fingers 1, 2
+    x1, x2 = scenario.finger_controller.initial_fingertip_x_FG
+    face1, face2 = x1 - geo.DOME_RADIUS, x2 + geo.DOME_RADIUS
+    if not (near1 <= face1 and near2 >= face2):
+        field = ("scene.object_width_mm" if object_kind(scene.object) == "parametric"
+                 else "scene.object")
+        raise ScenarioError(
+            f"'{field}': the object spans {near2 * 1e3:+.1f} to {near1 * 1e3:+.1f} mm "
+            f"along the closing direction y_AG about the grasping point (yaw "
+            f"{scene.object_yaw_deg:g} deg, centre {offset * 1e3:+.1f} mm off it); the "
+            f"open fingers' domes (finger_controller.initial_fingertip_x_FG) stand at "
+            f"{face2 * 1e3:+.1f} to {face1 * 1e3:+.1f} mm: open them wider or place it "
+            "nearer")

@@ -13,15 +13,20 @@ from pydrake.trajectories import PiecewisePolynomial
 from tactile_drake.arm import geometry as geo
 from tactile_drake.station.contact_summary import SUMMARY_SIZE, ContactSummary
 from tactile_drake.experiments.runner import collect_signals, simulate_diagram
-from tactile_drake.experiments.scenario import Scenario
+from tactile_drake.experiments.scenario import Scenario, graspable_object_spec
 from tactile_drake.arm.kinematics import joint_targets
-from tactile_drake.station.objects import OBJECTS
+from tactile_drake.station.objects import object_spec
 from tactile_drake.sensor.system import add_sensor
 from tactile_drake.station.builder import AddStation
 
 
 def default_scenario():
     return Scenario(duration_s=10.0)
+
+
+def check_scenario(scenario):
+    """Raise ScenarioError for settings that only the whole scenario shows wrong."""
+    graspable_object_spec(scenario, "demo")
 
 
 @dc.dataclass(frozen=True)
@@ -41,7 +46,7 @@ class SqueezePlan:
 
 def squeeze_trajectory(scenario, plan=SqueezePlan()):
     """Joint-target trajectory [q (11)] through the plan's knots."""
-    half = OBJECTS[scenario.scene.object].half_width + geo.DOME_RADIUS
+    half = object_spec(scenario.scene).half_width + geo.DOME_RADIUS
     open_w = half + plan.open_clearance_mm * 1e-3
     closed_w = half - plan.squeeze_mm * 1e-3
     p_grasp = np.asarray(plan.grasp_point_mm) * 1e-3

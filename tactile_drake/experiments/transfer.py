@@ -6,13 +6,18 @@ ground's height or the object's position (the wiring is experiments/grasp_loop.p
 """
 
 from tactile_drake.experiments.grasp_loop import run_grasp_diagram
-from tactile_drake.experiments.scenario import Scenario
+from tactile_drake.experiments.scenario import Scenario, check_grasped_object
 
 NAME = "transfer"
 
 
 def default_scenario():
     return Scenario(duration_s=120.0)
+
+
+def check_scenario(scenario):
+    """Raise ScenarioError for settings that only the whole scenario shows wrong."""
+    check_grasped_object(scenario, "transfer")
 
 
 def simulate(scenario, meshcat=None, progress=True):

@@ -13,8 +13,7 @@ be running then.
 
 from tactile_drake.errors import ScenarioError
 from tactile_drake.experiments.grasp_loop import run_grasp_diagram
-from tactile_drake.experiments.scenario import carry_scenario
-from tactile_drake.station.objects import OBJECTS
+from tactile_drake.experiments.scenario import carry_scenario, check_grasped_object
 from tactile_drake.experiments.pours import mass_schedule
 from tactile_drake.station.config import SceneConfig, default_plant_config
 
@@ -62,10 +61,7 @@ def default_scenario():
 
 def check_scenario(scenario):
     """Raise ScenarioError for settings that only the whole scenario shows wrong."""
-    name = scenario.scene.object
-    if not name or OBJECTS[name].welded:
-        raise ScenarioError(f"'scene.object' must be an object the fingers can lift for "
-                            f"the weight change, got '{name}'")
+    check_grasped_object(scenario, "weight change")
     for i, (time_s, _) in enumerate(scenario.weight_change.pours):
         if not 0 < time_s < scenario.duration_s:
             raise ScenarioError(f"'weight_change.pours[{i}]': pour time {time_s} s is "

@@ -102,7 +102,7 @@ def get_experiment(name):
 # In the order `tactile-drake run --help` lists them.
 register(Experiment(
     "transfer", transfer.default_scenario, transfer.simulate, transfer_metrics.compute,
-    transfer_figures.plot, labels=_object_label))
+    transfer_figures.plot, check=transfer.check_scenario, labels=_object_label))
 register(Experiment(
     "stiffness", stiffness.default_scenario, stiffness.simulate, stiffness_metrics.compute,
     stiffness_figures.plot, simulated_time_s=stiffness.simulated_time_s))
@@ -120,7 +120,7 @@ register(Experiment(
     exploration_metrics.compute, exploration_figures.plot, check=exploration.check_scenario))
 register(Experiment(
     "demo", squeeze_demo.default_scenario, squeeze_demo.simulate, squeeze_demo.analyze,
-    squeeze_demo.plot_demo, labels=_object_label))
+    squeeze_demo.plot_demo, check=squeeze_demo.check_scenario, labels=_object_label))
 
 
 @dc.dataclass

@@ -8,7 +8,6 @@ dotted, exported port names for standalone use.
 
 import dataclasses as dc
 import math
-import xml.etree.ElementTree as ET
 
 import numpy as np
 from pydrake.geometry import (AddCompliantHydroelasticProperties, AddContactMaterial,
@@ -23,7 +22,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from tactile_drake.arm import geometry as geo
 from tactile_drake.station.model_package import make_parser
-from tactile_drake.station.objects import OBJECTS
+from tactile_drake.station.objects import add_object_model, object_spec
 from tactile_drake.errors import ScenarioError
 from tactile_drake.station.config import StationConfig
 
@@ -84,7 +83,7 @@ def AddStation(builder, station_config, meshcat=None):
                                 station_config.fingertip)
     plant.Finalize()
     if handles.arm is not None and handles.object_body is not None \
-            and not OBJECTS[station_config.scene.object].welded:
+            and not object_spec(station_config.scene).welded:
         plant.SetDefaultFloatingBaseBodyPose(handles.object_body,
                                              _object_pose(station_config.scene, handles))
     if meshcat is not None:
@@ -152,10 +151,10 @@ def _add_arm_scene(parser, plant, scene, handles):
                                              scene.place_surface_height_mm * 1e-3)
         plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("body", table),
                          RigidTransform(p_W))
-    if scene.object:
-        spec = OBJECTS[scene.object]
-        handles.object_instance = _add_object(parser, spec, scene.object_mass_scale)
-        handles.object_body = plant.GetBodyByName("body", handles.object_instance)
+    spec = object_spec(scene)
+    if spec is not None:
+        handles.object_instance = add_object_model(parser, spec, scene.object_mass_scale)
+        handles.object_body = plant.GetBodyByName(spec.body_name, handles.object_instance)
         if spec.welded:
             plant.WeldFrames(plant.world_frame(), handles.object_body.body_frame(),
                              _object_pose(scene, handles))
@@ -174,35 +173,20 @@ def _set_hydroelastic_margin(plant, scene_graph, body, margin):
 
 
 def _object_pose(scene, handles):
-    spec = OBJECTS[scene.object]
+    spec = object_spec(scene)
     y, z = np.asarray(scene.object_position_mm) * 1e-3
     p_W = handles.X_W_AG @ _point_on_floor_in_AG(handles, y, z, spec.base_depth)
     return RigidTransform(RotationMatrix.MakeZRotation(math.radians(scene.object_yaw_deg)),
                           p_W)
 
 
-def _add_object(parser, spec, mass_scale):
-    """The object's model instance; with its mass and inertia scaled when mass_scale
-    is not 1 (its SDF rewritten in memory: the same shape and material, lighter or
-    heavier)."""
-    if mass_scale == 1.0:
-        return parser.AddModels(url=spec.url)[0]
-    tree = ET.parse(spec.sdf_path)
-    ET.register_namespace("drake", "http://drake.mit.edu")
-    inertial = tree.find(".//link/inertial")
-    for element in [inertial.find("mass"), *inertial.find("inertia")]:
-        element.text = repr(float(element.text) * mass_scale)
-    return parser.AddModelsFromString(ET.tostring(tree.getroot(), encoding="unicode"),
-                                      "sdf")[0]
-
-
 def _add_press_rig_scene(parser, plant, scene, handles):
     """Weld the object so its top face touches the dome's pole at zero rig travel."""
-    if not scene.object:
+    spec = object_spec(scene)
+    if spec is None:
         return
-    spec = OBJECTS[scene.object]
-    handles.object_instance = parser.AddModels(url=spec.url)[0]
-    handles.object_body = plant.GetBodyByName("body", handles.object_instance)
+    handles.object_instance = add_object_model(parser, spec)
+    handles.object_body = plant.GetBodyByName(spec.body_name, handles.object_instance)
     X_W_S = (_welded_pose_in_world(plant, plant.GetBodyByName("rig_base"))
              @ plant.GetFrameByName("rig_sensor").GetFixedPoseInBodyFrame())
     # Tilting the surface about y moves the touch point to polar angle |tilt| on the dome.

@@ -10,7 +10,7 @@ from pydrake.multibody.parsing import AddDirectives, ModelDirective
 from pydrake.multibody.plant import MultibodyPlantConfig
 
 from tactile_drake.errors import require, require_positive
-from tactile_drake.station.objects import OBJECTS
+from tactile_drake.station.objects import object_spec
 
 ARM_SCENE = "package://tactile_drake/scenes/arm_on_floor.dmd.yaml"
 PRESS_RIG_SCENE = "package://tactile_drake/scenes/press_rig.dmd.yaml"
@@ -30,6 +30,9 @@ class FingertipConfig:
 class SceneConfig:
     """What stands in front of the arm (or under the press rig). Positions are in the arm
     frame AG, in millimetres; no controller reads any of these."""
+    # A catalogue name, box or cylinder (built from the object_* fields below), a path
+    # to an .sdf or .urdf file (one free body, hydroelastic collision geometry), a
+    # package:// URL, or '' for none (station/objects.py).
     object: str = "paper_box"
     # (y_AG, z_AG) of the object's centre; it rests on the floor.
     object_position_mm: list[float] = dc.field(default_factory=lambda: [250.0, -200.0])
@@ -37,6 +40,19 @@ class SceneConfig:
     # The object's mass (and rotational inertia) times this: a lighter or heavier object
     # of the same shape and material; free objects only.
     object_mass_scale: float = 1.0
+    # The parametric box's (width x width x height) or upright cylinder's (diameter
+    # width): its size, mass and material; not read for other objects. The default
+    # is the wood block's.
+    object_width_mm: float = 40.0  # across the fingers' closing direction at yaw 0
+    object_height_mm: float = 40.0
+    object_mass_kg: float = 0.038
+    object_hydroelastic_modulus: float = 1.0e7  # Pa
+    object_friction: float = 0.6  # static = dynamic Coulomb coefficient
+    object_hunt_crossley_dissipation: float = 20.0  # s/m
+    # The stiffness class that counts as correct: 'soft', 'medium' or 'hard'; '' takes
+    # the catalogue's, or for any other object the one its pressure gradient calls for
+    # (objects.derived_stiffness).
+    object_stiffness: str = ""
     # Top of the place table above the floor; 0 means no table (release on the floor).
     place_surface_height_mm: float = 20.0
     # (y_AG, z_AG) of the place table's centre.
@@ -111,9 +127,7 @@ class StationConfig:
                 f"must be >= 0, got {ft.hunt_crossley_dissipation}")
         require(ft.friction > 0, "fingertip.friction", f"must be > 0, got {ft.friction}")
         scene = self.scene
-        require(scene.object in OBJECTS or scene.object == "", "scene.object",
-                f"must be one of {', '.join(sorted(OBJECTS))} (or '' for none), "
-                f"got '{scene.object}'")
+        spec = object_spec(scene)  # reads and checks the model, naming the field
         for name in ("object_position_mm", "place_table_position_mm"):
             value = getattr(scene, name)
             require(len(value) == 2, f"scene.{name}",
@@ -124,8 +138,8 @@ class StationConfig:
         require(scene.object_hydroelastic_margin_mm >= 0,
                 "scene.object_hydroelastic_margin_mm",
                 f"must be >= 0 mm, got {scene.object_hydroelastic_margin_mm}")
-        require(scene.object_mass_scale == 1.0 or not scene.object
-                or not OBJECTS[scene.object].welded, "scene.object_mass_scale",
+        require(scene.object_mass_scale == 1.0 or spec is None or not spec.welded,
+                "scene.object_mass_scale",
                 f"must be 1 for '{scene.object}', which is welded to the world")
         require(0 <= scene.place_surface_height_mm <= 100, "scene.place_surface_height_mm",
                 f"must be within [0, 100] mm, got {scene.place_surface_height_mm}")

@@ -82,6 +82,9 @@ class TruthProbe(LeafSystem):
 
     def __init__(self, station):
         super().__init__()
+        if station.object_body is None:
+            raise ValueError("truth probe: the station has no object (scene.object is "
+                             "''): nothing to report the pose and support of")
         plant = station.plant
         self._plant = plant
         self._X_W_AG_inverse = station.X_W_AG.inverse()

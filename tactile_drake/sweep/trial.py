@@ -43,10 +43,10 @@ def non_finite_metrics(metrics):
 def outcome(experiment, metrics, scenario):
     """(success, cause) of a finished trial."""
     if experiment == "transfer":
-        from tactile_drake.station.objects import OBJECTS
+        from tactile_drake.station.objects import expected_stiffness
         # A fixed grip classifies nothing, so it cannot misclassify.
         classifies = scenario.finger_controller.grip == "classified"
-        expected = OBJECTS[scenario.scene.object].stiffness if classifies else ""
+        expected = expected_stiffness(scenario.scene) if classifies else ""
         return transfer_outcome(metrics, scenario.finger_controller.max_force, expected)
     return generic_outcome(metrics)
 
