@@ -21,4 +21,6 @@ variants:
   robust: []
   paper: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
           "finger_controller.pivot=ignore", "finger_controller.hold_repush=classified",
-          "finger_controller.release_settle_samples=0"]
+          "finger_controller.release_settle_samples=0",
+          "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
+          "finger_controller.grip_lost=ignore"]

@@ -15,22 +15,31 @@ parameters:
   fingertip.friction: !Uniform {min: 0.5, max: 1.0}
   random_seed: !IntegerRange {min: 0, max: 1000000}
 # The papers' rules first: every other variant is compared with it pair by pair. The
-# default controller (robust: F2 on the predicted force, a carry contact halts the arm)
+# default controller (robust: the adaptive grip, F2 on the predicted force, a carry that
+# goes over what it meets, too heavy set down, a lost grip stops the arm)
 # next; the baselines change one of the papers' rules.
 variants:
   paper: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
           "finger_controller.pivot=ignore", "finger_controller.hold_repush=classified",
-          "finger_controller.release_settle_samples=0"]
+          "finger_controller.release_settle_samples=0",
+          "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
+          "finger_controller.grip_lost=ignore"]
   robust: []
   force_drop: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
                "finger_controller.pivot=ignore", "finger_controller.hold_repush=classified",
                "finger_controller.release_settle_samples=0",
+               "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
+               "finger_controller.grip_lost=ignore",
                "finger_controller.release=force_drop"]
   known_height: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
                  "finger_controller.pivot=ignore", "finger_controller.hold_repush=classified",
                  "finger_controller.release_settle_samples=0",
+                 "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
+                 "finger_controller.grip_lost=ignore",
                  "finger_controller.release=known_height"]
   fixed_grip: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
                "finger_controller.pivot=ignore", "finger_controller.hold_repush=classified",
                "finger_controller.release_settle_samples=0",
+               "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
+               "finger_controller.grip_lost=ignore",
                "finger_controller.grip=fixed"]

@@ -25,7 +25,7 @@ def _distance(a, b):
 def _run_until(phase, p, status, stop_phase, max_ticks=100000):
     """Ticks until the planner enters stop_phase: (ticks, phase, p)."""
     for tick in range(1, max_ticks + 1):
-        phase, p = arm_step(phase, p, status, CONFIG)
+        phase, p, _ = arm_step(phase, p, status, CONFIG)
         if phase == stop_phase:
             return tick, phase, p
     raise AssertionError(f"{stop_phase.name} not reached")
@@ -71,10 +71,10 @@ def test_waits_at_the_grasp_point_until_grasping_ended():
     p = np.array(CONFIG.p_AG_grasp)
     phase = ArmPhase.WAIT_GRASP
     for status in (FingerStatus.STANDBY, FingerStatus.GRASPING) * 200:
-        phase, p = arm_step(phase, p, status, CONFIG)
+        phase, p, _ = arm_step(phase, p, status, CONFIG)
         assert phase == ArmPhase.WAIT_GRASP and PHASE_COMMAND[phase] == ArmCommand.START_GRASP
         np.testing.assert_array_equal(p, CONFIG.p_AG_grasp)
-    phase, p = arm_step(phase, p, FingerStatus.GRASPING_ENDED, CONFIG)
+    phase, p, _ = arm_step(phase, p, FingerStatus.GRASPING_ENDED, CONFIG)
     assert phase == ArmPhase.MOVE3
     # Lifting: x_AG decreases (x_AG points down).
     assert p[0] < CONFIG.p_AG_grasp[0]
@@ -83,14 +83,14 @@ def test_waits_at_the_grasp_point_until_grasping_ended():
 def test_stops_descending_on_stand_by_arm_and_returns_after_release_ended():
     phase, p = ArmPhase.MOVE5, np.array(CONFIG.p_AG_B)
     for _ in range(100):
-        phase, p = arm_step(phase, p, FingerStatus.RELEASING, CONFIG)
+        phase, p, _ = arm_step(phase, p, FingerStatus.RELEASING, CONFIG)
     assert phase == ArmPhase.MOVE5 and PHASE_COMMAND[phase] == ArmCommand.START_RELEASE
     stopped_at = p.copy()
     for _ in range(50):
-        phase, p = arm_step(phase, p, FingerStatus.LOOSENING, CONFIG)
+        phase, p, _ = arm_step(phase, p, FingerStatus.LOOSENING, CONFIG)
         assert phase == ArmPhase.WAIT_RELEASE
         np.testing.assert_array_equal(p, stopped_at)
-    phase, p = arm_step(phase, p, FingerStatus.RELEASE_ENDED, CONFIG)
+    phase, p, _ = arm_step(phase, p, FingerStatus.RELEASE_ENDED, CONFIG)
     assert phase == ArmPhase.MOVE6 and PHASE_COMMAND[phase] == ArmCommand.RETURN
     ticks, phase, p = _run_until(phase, p, FingerStatus.STANDBY, ArmPhase.DONE)
     np.testing.assert_allclose(p, CONFIG.p_AG_B, atol=1e-15)
@@ -100,24 +100,24 @@ def test_stops_descending_on_stand_by_arm_and_returns_after_release_ended():
 @pytest.mark.parametrize("phase", [ArmPhase.MOVE3, ArmPhase.MOVE4])
 def test_carry_contact_stops_the_carry_for_good(phase):
     p = np.array(CONFIG.p_AG_A)
-    phase, p1 = arm_step(phase, p, FingerStatus.CARRY_CONTACT, CONFIG)
+    phase, p1, _ = arm_step(phase, p, FingerStatus.CARRY_CONTACT, CONFIG)
     assert phase == ArmPhase.HALTED and np.array_equal(p1, p)
-    assert arm_step(phase, p1, FingerStatus.RELEASE_ENDED, CONFIG) == (phase, p1)
+    assert arm_step(phase, p1, FingerStatus.RELEASE_ENDED, CONFIG)[:2] == (phase, p1)
 
 
 def test_reaching_C_without_release_waits_there():
     _, phase, p = _run_until(ArmPhase.MOVE5, np.array(CONFIG.p_AG_B),
                              FingerStatus.RELEASING, ArmPhase.WAIT_RELEASE)
-    phase, p = arm_step(phase, p, FingerStatus.RELEASING, CONFIG)
+    phase, p, _ = arm_step(phase, p, FingerStatus.RELEASING, CONFIG)
     assert phase == ArmPhase.WAIT_RELEASE
     np.testing.assert_allclose(p, CONFIG.p_AG_C)
 
 
 def test_emergency_stop_halts_the_arm():
     p = np.array(CONFIG.p_AG_A)
-    phase, p1 = arm_step(ArmPhase.MOVE4, p, FingerStatus.EMERGENCY_STOP, CONFIG)
+    phase, p1, _ = arm_step(ArmPhase.MOVE4, p, FingerStatus.EMERGENCY_STOP, CONFIG)
     assert phase == ArmPhase.HALTED and np.array_equal(p1, p)
-    assert arm_step(phase, p1, FingerStatus.GRASPING_ENDED, CONFIG) == (phase, p1)
+    assert arm_step(phase, p1, FingerStatus.GRASPING_ENDED, CONFIG)[:2] == (phase, p1)
 
 
 def test_system_contract():
@@ -175,32 +175,32 @@ def test_without_release_the_arm_carries_the_object_at_B():
     config = ArmTrajectoryConfig(release=False)
     phase, p = ArmPhase.MOVE4, np.asarray(config.p_AG_A, float)
     for _ in range(10000):
-        phase, p = arm_step(phase, p, FingerStatus.GRASPING_ENDED, config)
+        phase, p, _ = arm_step(phase, p, FingerStatus.GRASPING_ENDED, config)
         if phase != ArmPhase.MOVE4:
             break
     assert phase == ArmPhase.CARRY
     np.testing.assert_allclose(p, config.p_AG_B)
     assert PHASE_COMMAND[phase] == ArmCommand.NONE
-    assert arm_step(phase, p, FingerStatus.GRASPING_ENDED, config) == (ArmPhase.CARRY, p)
+    assert arm_step(phase, p, FingerStatus.GRASPING_ENDED, config)[:2] == (ArmPhase.CARRY, p)
 
 
 def test_a_regrasp_sets_down_waits_for_the_open_fingers_and_moves_the_grasp_point():
     lifted = np.asarray(CONFIG.p_AG_grasp) + [-0.005, 0.0, 0.0]
-    phase, p = arm_step(ArmPhase.MOVE3, lifted, FingerStatus.PIVOTING, CONFIG)
+    phase, p, _ = arm_step(ArmPhase.MOVE3, lifted, FingerStatus.PIVOTING, CONFIG)
     assert phase == ArmPhase.SET_DOWN and PHASE_COMMAND[phase] == ArmCommand.NONE
     assert _distance(p, lifted) == pytest.approx(CONFIG.slow_speed * DT)
     ticks, phase, p = _run_until(phase, p, FingerStatus.PIVOTING, ArmPhase.REGRASP_OPEN)
     np.testing.assert_allclose(p, CONFIG.p_AG_grasp)
     assert PHASE_COMMAND[phase] == ArmCommand.REGRASP
-    assert arm_step(phase, p, FingerStatus.PIVOTING, CONFIG) == (phase, p)  # opening
+    assert arm_step(phase, p, FingerStatus.PIVOTING, CONFIG)[:2] == (phase, p)  # opening
     offset = np.array([0.0, 0.0, 0.008])
-    phase, p = arm_step(phase, p, FingerStatus.REGRASP_OPENED, CONFIG, offset)
+    phase, p, _ = arm_step(phase, p, FingerStatus.REGRASP_OPENED, CONFIG, offset)
     assert phase == ArmPhase.SHIFT and PHASE_COMMAND[phase] == ArmCommand.NONE
     assert _distance(p, CONFIG.p_AG_grasp) == pytest.approx(CONFIG.fast_speed * DT)
     while phase == ArmPhase.SHIFT:
-        phase, p = arm_step(phase, p, FingerStatus.REGRASP_OPENED, CONFIG, offset)
+        phase, p, _ = arm_step(phase, p, FingerStatus.REGRASP_OPENED, CONFIG, offset)
     assert phase == ArmPhase.WAIT_GRASP
     np.testing.assert_allclose(p, np.asarray(CONFIG.p_AG_grasp) + offset)
     # Grasped again: the lift starts from the moved grasp point.
-    phase, _ = arm_step(phase, p, FingerStatus.GRASPING_ENDED, CONFIG, offset)
+    phase, _, _ = arm_step(phase, p, FingerStatus.GRASPING_ENDED, CONFIG, offset)
     assert phase == ArmPhase.MOVE3

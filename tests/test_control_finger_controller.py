@@ -11,7 +11,8 @@ from tactile_drake.arm import geometry as geo
 from tactile_drake.arm import frames
 from tactile_drake.control.finger_controller import (
     FingerController, FingerControllerConfig, FingerControllerInputs,
-    FingerControllerState, FingerMode, HANDLERS, MODE_STATUS, select_slip_AG, step)
+    FingerControllerState, FingerMode, HANDLERS, MODE_STATUS, PAPER_RULES, select_slip_AG,
+    step)
 from tactile_drake.control.handshake import ArmCommand, FingerStatus
 from tactile_drake.control.stiffness import STIFFNESS_CLASSES, UNCLASSIFIED
 
@@ -23,9 +24,13 @@ PHI = np.concatenate([[0.0], np.linspace(0, 2 * np.pi, 8, endpoint=False),
                       np.linspace(0, 2 * np.pi, 16, endpoint=False)])
 GRASP_Q = np.array([[0.0, np.pi / 2, np.pi / 2]] * 2)  # poles face each other
 R_AG_FG = frames.R_y(np.pi / 2)  # fingers point down: z_FG = +x_AG
-# The papers' rules (the `paper` preset); the robust ones are tested at the end.
+# The papers' rules but the pivot's (the `paper` preset is PAPER_RULES); the robust ones
+# are tested at the end, the rules for unknown objects after them. A predicted limit is
+# tested at F2 itself (force_limit_margin 0) unless a test says otherwise.
 CONFIG = FingerControllerConfig(force_limit="measured", carry_contact="ignore",
-                                hold_repush="classified", release_settle_samples=0)
+                                hold_repush="classified", release_settle_samples=0,
+                                grip="classified", too_heavy="ignore", grip_lost="ignore",
+                                force_limit_margin=0.0)
 DT = CONFIG.period
 SOFT, HARD = STIFFNESS_CLASSES.index("soft"), STIFFNESS_CLASSES.index("hard")
 SLIP = 0.01e-3  # m, a per-sample displacement well above dr_G = dr_L = 0.004 mm
@@ -556,15 +561,18 @@ def test_system_known_height_release_reads_the_hand_port():
 PREDICTED = _config(force_limit="predicted")
 
 
-def test_the_robust_rules_are_the_default():
+def test_the_robust_rules_are_the_default_and_paper_turns_each_off():
     default = FingerControllerConfig()
-    assert (default.force_limit, default.carry_contact) == ("predicted", "stop")
+    assert (default.force_limit, default.carry_contact, default.grip, default.too_heavy,
+            default.grip_lost) == ("predicted", "raise", "adaptive", "set_down", "stop")
+    paper = FingerControllerConfig(**PAPER_RULES)
+    assert all(getattr(paper, k) != getattr(default, k) for k in PAPER_RULES)
 
 
 def test_the_robust_rule_settings_are_validated_by_name():
     with pytest.raises(ValueError, match="force_limit must be one of measured, predicted"):
         FingerControllerConfig(force_limit="true")
-    with pytest.raises(ValueError, match="carry_contact must be one of ignore, stop"):
+    with pytest.raises(ValueError, match="carry_contact must be one of ignore, stop, raise"):
         FingerControllerConfig(carry_contact="set_down")
     with pytest.raises(ValueError, match="force_slowdown_band must be > 0"):
         FingerControllerConfig(force_slowdown_band=0.0)
@@ -621,7 +629,7 @@ def test_predicted_limit_starts_no_hold_repush_whose_prediction_is_high():
     assert step(state, inputs, CONFIG, THETA, PHI).repush_remaining > 0.0
 
 
-STOP = _config(carry_contact="stop")
+STOP = _config(carry_contact="stop", carry_contact_samples=1)
 
 
 def _both_slip(x_AG):

@@ -10,6 +10,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from tactile_drake.app.cli import main
+from tactile_drake.control.finger_controller import PAPER_RULES
 from tactile_drake.experiments import transfer
 from tactile_drake.experiments.grasp_loop import add_grasp_systems, initial_arm_positions
 from tactile_drake.experiments.runner import collect_signals
@@ -112,9 +113,7 @@ def test_default_scenario_is_the_papers():
     assert scenario.finger_controller.period == scenario.arm_trajectory.period == 0.025
 
 
-PAPER = ("finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
-         "finger_controller.pivot=ignore", "finger_controller.hold_repush=classified",
-         "finger_controller.release_settle_samples=0")
+PAPER = tuple(f"finger_controller.{key}={value}" for key, value in PAPER_RULES.items())
 
 
 @pytest.mark.slow

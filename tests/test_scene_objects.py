@@ -149,3 +149,24 @@ def test_a_package_url_of_a_users_package_on_ros_package_path(tmp_path, monkeypa
     scenario = load_scenario(overrides=["scene.object=package://my_objects/cup.sdf"])
     X_AG_O, station = _object_pose_in_AG(scenario.station_config())
     assert station.object_body.name() == "shell"
+
+
+@pytest.mark.parametrize("overrides, holdable", [
+    # 150 g, friction 0.5 with the 0.8 fingertips (0.615): 1.47 N <= 1.6 x 0.615 x 1.8.
+    (["scene.object_mass_kg=0.15", "scene.object_friction=0.5"], True),
+    # 250 g, friction 0.4 (0.533): 2.45 N > 1.54 N.
+    (["scene.object_mass_kg=0.25", "scene.object_friction=0.4"], False),
+])
+def test_feasibility_is_the_weight_two_fingers_hold_at_the_pairs_friction(overrides,
+                                                                          holdable):
+    from tactile_drake.analysis.transfer_metrics import feasibility
+    from tactile_drake.station.objects import object_spec
+    scenario = load_scenario(overrides=["scene.object=box", *overrides])
+    facts = feasibility(scenario, object_spec(scenario.scene))
+    mu = 2 * 0.8 * scenario.scene.object_friction / (0.8 + scenario.scene.object_friction)
+    assert facts["combined_friction"] == pytest.approx(mu)
+    assert facts["holdable"] is holdable and facts["feasible"] is holdable
+    # The arm carries the object (20 mm below the hand) up to B raised 90 mm: 130 mm.
+    assert facts["highest_carry_mm"] == pytest.approx(130.0)
+    high = load_scenario(overrides=["scene.place_surface_height_mm=100"])
+    assert feasibility(high, object_spec(high.scene))["surface_reachable"]

@@ -2,7 +2,7 @@
 
 import pytest
 
-from tactile_drake.sweep.outcomes import FAILURE_CAUSES, transfer_outcome
+from tactile_drake.sweep.outcomes import FAILURE_CAUSES, SAFE_CAUSES, transfer_outcome
 
 F2 = 1.8
 
@@ -22,6 +22,8 @@ def test_a_good_transfer_succeeds():
 @pytest.mark.parametrize("changes,cause", [
     ({"emergency_stop_time_s": 12.0}, "emergency_stop"),
     ({"peak_total_normal_force_N": [1.9, 0.5]}, "crushed"),
+    ({"too_heavy_time_s": 45.3, "lifted": False, "release_time_s": None}, "too_heavy"),
+    ({"grip_lost_time_s": 60.1, "release_time_s": None}, "grip_lost"),
     ({"lifted": False}, "not_lifted"),
     ({"carry_contact_time_s": 70.2, "release_time_s": None}, "blocked"),
     ({"dropped": True}, "dropped"),
@@ -48,3 +50,9 @@ def test_no_expected_class_means_no_misclassification():
 
 def test_the_causes_are_unique():
     assert len(set(FAILURE_CAUSES)) == len(FAILURE_CAUSES)
+
+
+def test_too_heavy_is_the_one_safe_end_and_f2_still_comes_first():
+    assert SAFE_CAUSES == ("too_heavy",) and set(SAFE_CAUSES) <= set(FAILURE_CAUSES)
+    metrics = good_metrics(too_heavy_time_s=45.3, peak_total_normal_force_N=[1.9, 1.0])
+    assert transfer_outcome(metrics, F2, "soft") == (False, "crushed")

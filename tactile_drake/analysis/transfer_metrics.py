@@ -16,9 +16,33 @@ from tactile_drake.control.arm_trajectory import ArmPhase
 from tactile_drake.control.finger_controller import FingerMode, select_slip_AG
 from tactile_drake.control.handshake import FingerStatus
 from tactile_drake.control.stiffness import STIFFNESS_CLASSES
-from tactile_drake.station.objects import object_spec
+from tactile_drake.station.objects import combined_friction, object_spec
 
 GRAVITY = 9.81
+# Feasible: held with at most this share of F2 per finger at the pair's friction, and a
+# surface this far below the highest carry the arm reaches (m).
+FEASIBLE_FORCE_SHARE = 0.8
+FEASIBLE_SURFACE_MARGIN = 0.005
+
+
+def feasibility(scenario, spec):
+    """Whether the trial can be done at all, from the scene alone (physics, not the
+    controller): the weight within two fingers' FEASIBLE_FORCE_SHARE x F2 x mu at
+    Drake's combined friction of the object and the fingertips (m g <= 1.6 mu F2), and
+    the place surface under what the arm carries over: its highest carry (B raised by
+    max_carry_raise) with the object hanging below the hand as it was grasped (the
+    grasping point's height above the floor it stood on)."""
+    mu = combined_friction(spec.friction, scenario.fingertip.friction)
+    weight = GRAVITY * spec.mass_kg * scenario.scene.object_mass_scale
+    F2 = scenario.finger_controller.max_force
+    arm = scenario.arm_trajectory
+    carry_height = arm.p_AG_grasp[0] - arm.p_AG_B[0] + arm.max_carry_raise
+    holdable = bool(weight <= 2 * FEASIBLE_FORCE_SHARE * mu * F2)
+    reachable = bool(scenario.scene.place_surface_height_mm * 1e-3
+                     <= carry_height - FEASIBLE_SURFACE_MARGIN)
+    return {"feasible": holdable and reachable, "holdable": holdable,
+            "surface_reachable": reachable, "combined_friction": mu,
+            "weight_N": weight, "highest_carry_mm": carry_height * 1e3}
 
 
 def slip_x_AG(signals, scenario, finger):
@@ -49,6 +73,21 @@ def _first_sign(t, x, threshold, start, end=None):
     return int(np.sign(x[idx[0]])) if idx.size else 0
 
 
+def _drop_height_mm(t, p_AG_O, dome, support, weight, grasp_ended):
+    """The farthest the object fell free (mm): from a truth sample where neither dome nor
+    anything else touches it to the next where something carries half its weight."""
+    if grasp_ended is None:
+        return 0.0
+    free = ((dome[0] < 0.02) & (dome[1] < 0.02) & (support < 0.05 * weight)
+            & (t > grasp_ended))
+    drop = 0.0
+    for i in np.flatnonzero(rising_edges(free)):
+        landed = np.flatnonzero((t > t[i]) & (support > 0.5 * weight))
+        j = landed[0] if landed.size else len(t) - 1
+        drop = max(drop, float(p_AG_O[j, 0] - p_AG_O[i, 0]) * 1e3)  # down is +x_AG
+    return drop
+
+
 def compute(signals, scenario):
     t, true = truth(signals)
     p_AG_O = true.p_AG_O
@@ -70,7 +109,14 @@ def compute(signals, scenario):
     grasp_ended = first_time(tc, (status == FingerStatus.GRASPING_ENDED)
                              & (tc > last_grasp_start))
     release = first_time(tc, mode == FingerMode.LOOSEN)
-    carry_contact = first_time(tc, mode == FingerMode.CARRY_CONTACT)
+    halted = phase == ArmPhase.HALTED
+    # The carry met something and the arm stopped holding it: at once (carry_contact
+    # stop), or once raised as high as it goes (raise).
+    carry_contact = first_time(tc, (mode == FingerMode.CARRY_CONTACT)
+                               | ((mode == FingerMode.CARRY_RAISE) & halted))
+    carry_raises = int(np.count_nonzero(rising_edges(mode == FingerMode.CARRY_RAISE)))
+    too_heavy = first_time(tc, mode == FingerMode.TOO_HEAVY)
+    grip_lost = first_time(tc, mode == FingerMode.GRIP_LOST)
     descend = first_time(tc, phase == ArmPhase.MOVE5)
     emergency = first_time(tc, mode == FingerMode.EMERGENCY_STOP)
 
@@ -83,7 +129,17 @@ def compute(signals, scenario):
                            & (t >= (grasp_ended if grasp_ended is not None else np.inf)))
     ground_contact = None
     if airborne is not None:
-        ground_contact = first_time(t, (t > airborne) & (support > 0.2 * weight))
+        # The first contact it is not carried clear of again before the descent (a
+        # raised carry lifts it off what it met), from its first touch (a twentieth of
+        # its weight: a heavy object's first millimetre of hydroelastic margin carries
+        # a fifth only after some 0.2 s of the descent).
+        touching = support > 0.05 * weight
+        clear_again = ~touching & (t < (descend or np.inf))
+        for i in np.flatnonzero(rising_edges((t > airborne) & (support > 0.2 * weight))):
+            if not np.any(clear_again[i:]):
+                untouched = np.flatnonzero(~touching[:i])
+                ground_contact = float(t[untouched[-1] + 1 if untouched.size else i])
+                break
 
     max_slip = None
     if grasp_ended is not None:
@@ -103,6 +159,8 @@ def compute(signals, scenario):
     carried = abs(support[last].mean() - weight) < 0.2 * weight
     released_on_ground = bool(release is not None and resting_height_ok and still
                               and free and carried)
+
+    drop_height_mm = _drop_height_mm(t, p_AG_O, dome, support, weight, grasp_ended)
 
     release_delay = (release - ground_contact
                      if release is not None and ground_contact is not None else None)
@@ -142,6 +200,13 @@ def compute(signals, scenario):
         "emergency_stop_time_s": emergency,
         "emergency_stop_measured_force_N": at_stop,
         "carry_contact_time_s": carry_contact,
+        "carry_raises": carry_raises,
+        "too_heavy_time_s": too_heavy,
+        "let_go": bool(np.any(mode == FingerMode.GAVE_UP)),
+        "grip_lost_time_s": grip_lost,
+        "halted": bool(halted[-1]),
+        "drop_height_mm": drop_height_mm,
+        "feasibility": feasibility(scenario, spec),
         "stiffness_class": STIFFNESS_CLASSES[cls] if cls >= 0 else "unclassified",
         "grasp_ended_time_s": grasp_ended,
         "regrasps": regrasps,

@@ -20,6 +20,13 @@ Phases (ArmPhase) and their motion, speed and command to the fingers:
     SHIFT         -> grasping point + the finger's grasp offset   fast   NONE
                   (the hand is open and moves along the faces it grasped)
                   (then WAIT_GRASP: the grasp starts again)
+    BACK_OFF      -> carry_back_off back along the carry    slow   AVOID, after the
+                  finger's CARRY_RAISE in MOVE3 / MOVE4 (the carried object met something)
+    RAISE         -> carry_raise_step up                    slow   AVOID
+                  (then the move it left, to its waypoint raised by every raise so far;
+                  a raise past max_carry_raise halts instead)
+A too heavy object (the finger's TOO_HEAVY) is set down as a turning one (SET_DOWN,
+REGRASP_OPEN); the finger's GAVE_UP, like GRIP_LOST, halts the arm.
 The grasping point is p_AG_grasp plus the finger controller's grasp offset (its input
 port; zero until a re-grasp moves it).
 Each phase moves at most speed x period per tick and snaps to its waypoint on arrival,
@@ -52,6 +59,8 @@ class ArmPhase(enum.IntEnum):
     SET_DOWN = 11  # lowering a turning object back to where it was grasped
     REGRASP_OPEN = 12  # holding still while the fingers open beside it
     SHIFT = 13  # moving the open hand to the grasp point moved toward the centre of mass
+    BACK_OFF = 14  # backing off along the carry after the object met something
+    RAISE = 15  # raising the carry over what it met
 
 
 PHASE_COMMAND = {
@@ -69,7 +78,14 @@ PHASE_COMMAND = {
     ArmPhase.SET_DOWN: ArmCommand.NONE,
     ArmPhase.REGRASP_OPEN: ArmCommand.REGRASP,
     ArmPhase.SHIFT: ArmCommand.NONE,
+    ArmPhase.BACK_OFF: ArmCommand.AVOID,
+    ArmPhase.RAISE: ArmCommand.AVOID,
 }
+# Finger statuses that halt the arm where it is, in any phase.
+HALTING_STATUSES = (FingerStatus.EMERGENCY_STOP, FingerStatus.CARRY_CONTACT,
+                    FingerStatus.GRIP_LOST, FingerStatus.GAVE_UP)
+# Finger statuses on which the carry sets the object back down at the grasp point.
+SET_DOWN_STATUSES = (FingerStatus.PIVOTING, FingerStatus.TOO_HEAVY)
 
 
 @dc.dataclass
@@ -85,6 +101,12 @@ class ArmTrajectoryConfig:
     slow_speed: float = 0.002
     period: float = 0.025
     release: bool = True  # False: carry the object at B (grasp-and-hold experiments)
+    # A carry contact with the finger's carry_contact=raise: back off this far along the
+    # carry, raise it by a step, go on; at most max_carry_raise above A and B in all
+    # (m). At B the hand reaches x_AG = 0.01 (230 mm above the floor), 170 mm above B.
+    carry_back_off: float = 0.010
+    carry_raise_step: float = 0.015
+    max_carry_raise: float = 0.090
 
     def __post_init__(self):
         self.validate()
@@ -97,20 +119,46 @@ class ArmTrajectoryConfig:
             if p.shape != (3,) or not np.all(np.isfinite(p)):
                 raise ValueError(f"arm trajectory: {name} must be 3 finite numbers (m), "
                                  f"got {getattr(self, name)}")
-        for name in ("fast_speed", "slow_speed", "period"):
+        for name in ("fast_speed", "slow_speed", "period", "carry_back_off",
+                     "carry_raise_step"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"arm trajectory: {name} must be > 0, got "
                                  f"{getattr(self, name)}")
+        if not self.max_carry_raise >= 0:
+            raise ValueError(f"arm trajectory: max_carry_raise must be >= 0, got "
+                             f"{self.max_carry_raise}")
 
-    def motion(self, phase, grasp_offset_AG=(0.0, 0.0, 0.0)):
+    def motion(self, phase, grasp_offset_AG=(0.0, 0.0, 0.0), carry=None):
         """(waypoint (3,) m, speed m/s) of a moving phase; the grasping point is moved by
-        grasp_offset_AG (3,) m."""
+        grasp_offset_AG (3,) m, A and B raised by carry.raised (m; RAISED_MOVES), and
+        BACK_OFF / RAISE go to carry.target."""
         waypoint, speed = MOTION[phase]
-        if waypoint == "p_AG_grasp":
+        if waypoint == "carry.target":
+            waypoint = carry.target
+        elif waypoint == "p_AG_grasp":
             waypoint = np.asarray(self.p_AG_grasp, dtype=float) + np.asarray(grasp_offset_AG)
+        elif phase in RAISED_MOVES and carry is not None and carry.raised:
+            waypoint = np.asarray(getattr(self, waypoint), dtype=float) - np.array(
+                [carry.raised, 0.0, 0.0])  # up is -x_AG
         else:
             waypoint = getattr(self, waypoint)
         return np.asarray(waypoint, dtype=float), getattr(self, speed)
+
+
+# The moves to the carry's waypoints, raised once the carry went over something (MOVE6
+# returns to B over what the object was set down on).
+RAISED_MOVES = (ArmPhase.MOVE3, ArmPhase.MOVE4, ArmPhase.MOVE6)
+
+
+class CarryRaise(NamedTuple):
+    """How the carry goes over what it met: raised, m above the planned carry so far;
+    resume, the move to go on with; target (3,) m, the BACK_OFF or RAISE waypoint."""
+    raised: float = 0.0
+    resume: int = ArmPhase.MOVE4
+    target: np.ndarray = None
+
+
+NO_RAISE = CarryRaise()
 
 
 # The waypoint and speed of each moving phase, by ArmTrajectoryConfig field.
@@ -123,6 +171,8 @@ MOTION = {
     ArmPhase.MOVE4: ("p_AG_B", "fast_speed"),
     ArmPhase.MOVE5: ("p_AG_C", "slow_speed"),
     ArmPhase.MOVE6: ("p_AG_B", "slow_speed"),
+    ArmPhase.BACK_OFF: ("carry.target", "slow_speed"),
+    ArmPhase.RAISE: ("carry.target", "slow_speed"),
 }
 
 
@@ -136,6 +186,8 @@ NEXT_PHASE = {
     ArmPhase.MOVE6: ArmPhase.DONE,
     ArmPhase.SET_DOWN: ArmPhase.REGRASP_OPEN,
     ArmPhase.SHIFT: ArmPhase.WAIT_GRASP,
+    ArmPhase.BACK_OFF: ArmPhase.RAISE,
+    ArmPhase.RAISE: ArmPhase.MOVE4,  # or MOVE3: the move it left (CarryRaise.resume)
 }
 
 
@@ -148,20 +200,31 @@ def move_toward(p, target, max_step):
     return p + offset * (max_step / distance), False
 
 
-def arm_step(phase, p_AG_FG, finger_status, config, grasp_offset_AG=(0.0, 0.0, 0.0)):
-    """One tick of the planner: (phase, p_AG_FG (3,) m) -> the next (phase, p_AG_FG);
-    grasp_offset_AG (3,) m: the finger controller's move of the grasping point.
+def arm_step(phase, p_AG_FG, finger_status, config, grasp_offset_AG=(0.0, 0.0, 0.0),
+             carry=NO_RAISE):
+    """One tick of the planner: (phase, p_AG_FG (3,) m, carry) -> the next (phase,
+    p_AG_FG, carry: CarryRaise); grasp_offset_AG (3,) m: the finger controller's move
+    of the grasping point.
 
     The status is acted on before moving, so the arm stops on the tick it reads
-    LOOSENING and starts MOVE3 / MOVE6 / SET_DOWN / SHIFT on the tick it reads
-    GRASPING_ENDED / RELEASE_ENDED / PIVOTING / REGRASP_OPENED.
+    LOOSENING and starts MOVE3 / MOVE6 / SET_DOWN / SHIFT / BACK_OFF on the tick it reads
+    GRASPING_ENDED / RELEASE_ENDED / PIVOTING or TOO_HEAVY / REGRASP_OPENED /
+    CARRY_RAISE.
     """
-    if finger_status in (FingerStatus.EMERGENCY_STOP, FingerStatus.CARRY_CONTACT):
-        return ArmPhase.HALTED, p_AG_FG
+    if finger_status in HALTING_STATUSES:
+        return ArmPhase.HALTED, p_AG_FG, carry
+    carrying = phase in (ArmPhase.MOVE3, ArmPhase.MOVE4)
     if phase == ArmPhase.WAIT_GRASP and finger_status == FingerStatus.GRASPING_ENDED:
         phase = ArmPhase.MOVE3
-    elif phase in (ArmPhase.MOVE3, ArmPhase.MOVE4) and finger_status == FingerStatus.PIVOTING:
+    elif carrying and finger_status in SET_DOWN_STATUSES:
         phase = ArmPhase.SET_DOWN
+    elif carrying and finger_status == FingerStatus.CARRY_RAISE:
+        if carry.raised + config.carry_raise_step > config.max_carry_raise + 1e-12:
+            return ArmPhase.HALTED, p_AG_FG, carry
+        ahead = config.motion(phase, grasp_offset_AG, carry)[0] - p_AG_FG
+        norm = math.sqrt(ahead.dot(ahead))
+        back = p_AG_FG - config.carry_back_off * (ahead / norm if norm > 0 else ahead)
+        phase, carry = ArmPhase.BACK_OFF, carry._replace(resume=int(phase), target=back)
     elif phase == ArmPhase.REGRASP_OPEN and finger_status == FingerStatus.REGRASP_OPENED:
         phase = ArmPhase.SHIFT
     elif phase in (ArmPhase.MOVE5, ArmPhase.WAIT_RELEASE):
@@ -170,20 +233,28 @@ def arm_step(phase, p_AG_FG, finger_status, config, grasp_offset_AG=(0.0, 0.0, 0
         elif finger_status == FingerStatus.LOOSENING:
             phase = ArmPhase.WAIT_RELEASE
     if phase not in NEXT_PHASE:
-        return phase, p_AG_FG
-    target, speed = config.motion(phase, grasp_offset_AG)
+        return phase, p_AG_FG, carry
+    target, speed = config.motion(phase, grasp_offset_AG, carry)
     p_new, arrived = move_toward(p_AG_FG, target, speed * config.period)
     if not arrived:
-        return phase, p_new
+        return phase, p_new, carry
+    if phase == ArmPhase.BACK_OFF:
+        up = p_new - np.array([config.carry_raise_step, 0.0, 0.0])  # up is -x_AG
+        return ArmPhase.RAISE, p_new, carry._replace(target=up)
+    if phase == ArmPhase.RAISE:
+        return ArmPhase(carry.resume), p_new, CarryRaise(
+            carry.raised + config.carry_raise_step, carry.resume)
     if phase == ArmPhase.MOVE4 and not config.release:
-        return ArmPhase.CARRY, p_new
-    return NEXT_PHASE[phase], p_new
+        return ArmPhase.CARRY, p_new, carry
+    return NEXT_PHASE[phase], p_new, carry
 
 
 class ArmTrajectoryState(NamedTuple):
-    """The planner's state: its phase and the desired FG origin p_AG_FG (3,) m."""
+    """The planner's state: its phase, the desired FG origin p_AG_FG (3,) m and how the
+    carry goes over what it met (CarryRaise)."""
     phase: ArmPhase
     p_AG_FG: np.ndarray
+    carry: CarryRaise = NO_RAISE
 
 
 class ArmTrajectory(PeriodicStep):
@@ -214,4 +285,6 @@ class ArmTrajectory(PeriodicStep):
     def next_state(self, context, state):
         status = FingerStatus.from_port_value(self._status_port.Eval(context)[0])
         offset = self._offset_port.Eval(context)
-        return ArmTrajectoryState(*arm_step(*state, status, self._config, offset))
+        phase, p_AG_FG, carry = state
+        return ArmTrajectoryState(*arm_step(phase, p_AG_FG, status, self._config, offset,
+                                            carry))

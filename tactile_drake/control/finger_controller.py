@@ -31,10 +31,19 @@ Modes (FingerMode) and the transitions `step` makes:
     REGRASP_OPEN  --opened by regrasp_open_distance-->                  REGRASP_OPENED
                   (the grasp offset output moves by the offset read, toward it)
     REGRASP_OPENED --arm START_GRASP (moved by the offset)-->           GRASP
+    HOLD          --carry contact with carry_contact raise-->          CARRY_RAISE
+    CARRY_RAISE   --arm AVOID (backing off, raising the carry)-->       HOLD
+    HOLD          --too heavy: sliding at the force cap while carried
+                  (too_heavy set_down)-->                               TOO_HEAVY
+    TOO_HEAVY     --arm REGRASP (set down at the grasp point), or the floor felt
+                  first-->                                              LET_GO
+    LET_GO        --opened by loosen_distance-->                        GAVE_UP
+    HOLD, RELEASE_WATCH --either F_k below the contact force on a new sample
+                  (grip_lost stop)-->                                   GRIP_LOST
     GRASP, CLASSIFY, REPUSH --closing with any F_k >= F2-->             EMERGENCY_STOP
 EMERGENCY_STOP is final: the targets freeze and the arm is told to hold; so is
 CARRY_CONTACT, holding the object where the carry met something (the arm is told so and
-holds too). In HOLD and RELEASE_WATCH, F2 caps the re-push instead: a step is dropped once
+holds too), GAVE_UP (open beside the set-down object) and GRIP_LOST. In HOLD and RELEASE_WATCH, F2 caps the re-push instead: a step is dropped once
 any F_k >= F2. With force_limit predicted, F2 bounds the predicted force instead
 (finger_rules.py): the closing slows below it and a finger predicted past it opens, so it
 is never reached.
@@ -90,6 +99,11 @@ class FingerMode(enum.IntEnum):
     PIVOT_HOLD = 10  # holding an object that turns in the pinch while the arm sets it down
     REGRASP_OPEN = 11  # opening to grasp the set-down object again nearer its centre
     REGRASP_OPENED = 12  # open beside it, waiting for the arm to move and start the grasp
+    TOO_HEAVY = 13  # holding an object no grip within F2 holds while the arm sets it down
+    LET_GO = 14  # opening beside the set-down too heavy object
+    GAVE_UP = 15  # open beside it: the transfer ends safely without it
+    GRIP_LOST = 16  # the object left the fingers: they stop, the arm halts
+    CARRY_RAISE = 17  # holding while the arm backs off and raises the carry
 
 
 MODE_STATUS = {
@@ -106,11 +120,16 @@ MODE_STATUS = {
     FingerMode.PIVOT_HOLD: FingerStatus.PIVOTING,
     FingerMode.REGRASP_OPEN: FingerStatus.PIVOTING,
     FingerMode.REGRASP_OPENED: FingerStatus.REGRASP_OPENED,
+    FingerMode.TOO_HEAVY: FingerStatus.TOO_HEAVY,
+    FingerMode.LET_GO: FingerStatus.TOO_HEAVY,
+    FingerMode.GAVE_UP: FingerStatus.GAVE_UP,
+    FingerMode.GRIP_LOST: FingerStatus.GRIP_LOST,
+    FingerMode.CARRY_RAISE: FingerStatus.CARRY_RAISE,
 }
 # Modes in which the fingers hold or close on the object: a predicted force limit acts.
 GRIPPING_MODES = (FingerMode.GRASP, FingerMode.CLASSIFY, FingerMode.REPUSH,
                   FingerMode.HOLD, FingerMode.RELEASE_WATCH, FingerMode.CARRY_CONTACT,
-                  FingerMode.PIVOT_HOLD)
+                  FingerMode.PIVOT_HOLD, FingerMode.TOO_HEAVY, FingerMode.CARRY_RAISE)
 
 
 @dc.dataclass
@@ -149,18 +168,47 @@ class FingerControllerConfig:
         believed_place_surface_height_mm  known_height releases at the hand's x_AG at
                             grasp minus this (mm): the nominal scene's table, what a robot
                             without touch believes; never the true scene's
-        grip                classified (the papers') or fixed
+        grip                classified (the papers'), fixed or adaptive
         fixed_grip_force    grip fixed: the grasp force for every object (N). The firm
                             target: the force the classified grip puts on the medium and
                             hard objects, so it holds every object the papers' grip holds,
                             squeezing the soft ones harder
+        adaptive_grasp_force  grip adaptive: the force the grasp's re-push closes to,
+                            for every object (N); the hold then follows the load
+        grip_force_cap      grip adaptive: no hold re-push step starts at or above it
+                            (predicted force, N), and each shrinks over
+                            force_slowdown_band below it: the measured force reads up to
+                            ~8 % under the true one, so it stays well under F2
+        adaptive_load_rise  grip adaptive: the commanded hand's rise since the grasp (m)
+                            from which the shear is read as the load the grip carries
+                            (margin, sliding): before it the fingers, closing along their
+                            arcs, press the object into its floor, and shear reads that
+        sliding_min_rise    grip adaptive: the normal-force rise (N, both fingers) over
+                            which a re-push step tells a sliding contact from a holding one
+        sliding_shear_ratio grip adaptive: the contact slides when the summed shear rose
+                            by at least this x T / F x that rise (T = mu F follows F;
+                            a held object's shear stays at its weight)
+        too_heavy           ignore (the papers') or set_down: sliding within
+                            too_heavy_band of the cap while carried sets the object back
+                            down and lets go (GAVE_UP, a safe end)
+        too_heavy_band      too_heavy set_down: N below the cap that counts as at it
+        grip_lost           ignore (the papers') or stop: either finger's force below
+                            contact_force while holding or watching stops the fingers
+                            and the arm (GRIP_LOST)
         force_limit         measured (the papers') or predicted: how F2 is enforced
         force_lookahead_samples  force_limit predicted: samples ahead the force is
                             predicted (the reading lags the true force while closing)
         force_slowdown_band force_limit predicted: the closing slows linearly over this
                             much below F2 (N)
-        carry_contact       ignore (the papers') or stop: -x_AG slip while carrying
-                            stops the arm, the fingers keep holding (blocked transfer)
+        force_limit_margin  force_limit predicted: F2 acts on the measured force at
+                            max_force minus this (N): the reading is up to ~8 % below
+                            the true force, which F2 bounds
+        carry_contact       ignore (the papers'), stop or raise: -x_AG slip while
+                            carrying stops the arm, the fingers keep holding (blocked
+                            transfer); raise: the arm backs off, raises the carry and
+                            goes on (ArmTrajectoryConfig.carry_*)
+        carry_contact_samples  carry_contact stop, raise: relaxed samples in a row that
+                            show the contact
         carry_clearance     carry_contact stop: the commanded hand's rise since the
                             grasp (m) before -x_AG slip counts as contact: the grip still
                             settles as the object leaves its floor, and a surface the carry
@@ -189,10 +237,11 @@ class FingerControllerConfig:
         release_settle_samples  the release rule acts from this new sample of the watch
                             for the ground on (the arm's stop at B shakes the grip; 0:
                             from the first, the papers')
-    The defaults are the robust rules (force_limit=predicted, carry_contact=stop,
-    pivot=regrasp, hold_repush=fast, release_settle_samples=5); the papers' rules exactly
-    (`paper`) are force_limit=measured, carry_contact=ignore, pivot=ignore,
-    hold_repush=classified, release_settle_samples=0.
+    The defaults are the robust rules (grip=adaptive, force_limit=predicted,
+    carry_contact=raise, pivot=regrasp, hold_repush=fast, release_settle_samples=5,
+    too_heavy=set_down, grip_lost=stop); the papers' rules exactly (`paper`) are
+    grip=classified, force_limit=measured, carry_contact=ignore, pivot=ignore,
+    hold_repush=classified, release_settle_samples=0, too_heavy=ignore, grip_lost=ignore.
     """
     period: float = 0.025
     grasp_speed: float = 0.002
@@ -216,13 +265,25 @@ class FingerControllerConfig:
     release: str = "slip_direction"
     force_drop_fraction: float = 0.5
     believed_place_surface_height_mm: float = 20.0  # SceneConfig's nominal default
-    grip: str = "classified"
+    grip: str = "adaptive"
     fixed_grip_force: float = 1.2
+    adaptive_grasp_force: float = 0.8
+    grip_force_cap: float = 1.5
+    adaptive_load_rise: float = 0.003
+    sliding_min_rise: float = 0.05
+    sliding_shear_ratio: float = 0.5
+    too_heavy: str = "set_down"
+    too_heavy_band: float = 0.1
+    grip_lost: str = "stop"
     force_limit: str = "predicted"
     force_lookahead_samples: float = 2.0
     force_slowdown_band: float = 0.6
-    carry_contact: str = "stop"
+    force_limit_margin: float = 0.2
+    carry_contact: str = "raise"
     carry_clearance: float = 0.020
+    # Two: a heavy object's grip shows one sample of -x_AG slip where the carry starts
+    # or turns; a surface the carry meets pushes on sample after sample.
+    carry_contact_samples: int = 2
     pivot: str = "regrasp"
     pivot_offset: float = 0.003
     pivot_min_rise: float = 0.003
@@ -251,7 +312,9 @@ class FingerControllerConfig:
                     "force_slowdown_band", "carry_clearance", "pivot_offset",
                     "pivot_min_rise", "pivot_max_rise", "pivot_min_load",
                     "max_regrasp_shift", "regrasp_open_distance", "regrasp_shift_gain",
-                    "set_down_force_rise")
+                    "set_down_force_rise", "adaptive_grasp_force", "grip_force_cap",
+                    "adaptive_load_rise",
+                    "sliding_min_rise", "sliding_shear_ratio", "too_heavy_band")
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f"finger controller: {name} must be > 0, got "
@@ -260,13 +323,19 @@ class FingerControllerConfig:
                             ("force_limit", rules.FORCE_LIMITS),
                             ("carry_contact", rules.CARRY_CONTACT_RULES),
                             ("pivot", rules.PIVOT_RULES),
-                            ("hold_repush", rules.HOLD_REPUSH_RULES)):
+                            ("hold_repush", rules.HOLD_REPUSH_RULES),
+                            ("too_heavy", rules.TOO_HEAVY_RULES),
+                            ("grip_lost", rules.GRIP_LOST_RULES)):
             if getattr(self, name) not in valid:
                 raise ValueError(f"finger controller: {name} must be one of "
                                  f"{', '.join(valid)}, got '{getattr(self, name)}'")
         if not self.pivot_min_rise < self.pivot_max_rise:
             raise ValueError("finger controller: need pivot_min_rise < pivot_max_rise, "
                              f"got {self.pivot_min_rise} and {self.pivot_max_rise}")
+        if isinstance(self.carry_contact_samples, bool) or not isinstance(
+                self.carry_contact_samples, int) or self.carry_contact_samples < 1:
+            raise ValueError("finger controller: carry_contact_samples must be an "
+                             f"integer >= 1, got {self.carry_contact_samples}")
         for name in ("max_regrasps", "release_settle_samples"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 0:
@@ -281,11 +350,17 @@ class FingerControllerConfig:
         if not self.grip_margin >= 0:
             raise ValueError(f"finger controller: grip_margin must be >= 0 (0 turns it "
                              f"off), got {self.grip_margin}")
-        for name in ("soft_target_force", "fixed_grip_force"):
+        if not 0 <= self.force_limit_margin < self.max_force:
+            raise ValueError("finger controller: force_limit_margin must be in [0, "
+                             f"max_force), got {self.force_limit_margin}")
+        for name in ("soft_target_force", "fixed_grip_force", "adaptive_grasp_force"):
             if not self.contact_force < getattr(self, name):
                 raise ValueError(f"finger controller: need contact_force < {name}")
+        if self.adaptive_grasp_force > self.grip_force_cap:
+            raise ValueError("finger controller: need adaptive_grasp_force <= "
+                             "grip_force_cap")
         for name in ("soft_target_force", "firm_target_force", "hold_max_force",
-                     "fixed_grip_force"):
+                     "fixed_grip_force", "grip_force_cap"):
             if getattr(self, name) > self.max_force:
                 raise ValueError(f"finger controller: {name} = {getattr(self, name)} N "
                                  f"exceeds max_force F2 = {self.max_force} N")
@@ -301,6 +376,12 @@ class FingerControllerConfig:
         index (N)."""
         soft = STIFFNESS_CLASSES.index("soft")
         return self.soft_target_force if stiffness_class == soft else self.firm_target_force
+
+
+# The papers' rules exactly (the `paper` preset): every rule beyond them switched off.
+PAPER_RULES = {"grip": "classified", "force_limit": "measured", "carry_contact": "ignore",
+               "pivot": "ignore", "hold_repush": "classified", "release_settle_samples": 0,
+               "too_heavy": "ignore", "grip_lost": "ignore"}
 
 
 @dc.dataclass(frozen=True)
@@ -321,7 +402,11 @@ class FingerControllerState:
     pivot); regrasps: re-grasps so far; grasp_offset_z_AG: how far the arm is to move the
     grasp point along z_AG (m; the output the arm reads), pending_shift the offset read
     when the turning was seen, added to it once the fingers are open; watch_samples: new
-    samples seen while watching for the ground."""
+    samples seen while watching for the ground; probe_force, probe_load: the summed F_k
+    and the load the shear carried on the sample before the hold re-push steps since the
+    last verdict started (N, NaN when none is pending; grip adaptive), sliding: what
+    they showed last (the contact slides); contact_samples: relaxed samples in a row that
+    showed a carry contact."""
     mode: FingerMode
     fingertip_x_FG: np.ndarray
     last_sample: float = -np.inf
@@ -340,6 +425,10 @@ class FingerControllerState:
     grasp_offset_z_AG: float = 0.0
     pending_shift: float = 0.0
     watch_samples: int = 0
+    probe_force: float = np.nan
+    probe_load: float = np.nan
+    sliding: bool = False
+    contact_samples: int = 0
 
     @classmethod
     def initial(cls, config):
@@ -484,11 +573,22 @@ class Readings:
         return summed_shear_S(self.inputs.element_forces, self.theta, self.phi)
 
     @functools.cached_property
+    def load(self):
+        """The weight the grip's shear carries now: both fingers' measured shear along
+        x_AG, down (N). Not |shear|: an off-pole patch on a soft object reads a sideways
+        shear that no force on the object balances."""
+        inputs = self.inputs
+        return float(grip_shear_wrench_AG(inputs.element_forces, self.theta, self.phi,
+                                          self.p_S, inputs.finger_joint_angles,
+                                          inputs.R_AG_FG)[1][0])
+
+    @functools.cached_property
     def setpoint(self):
         """(grasp force F_k to reach and hold (N), re-push velocity ratio) of the grip."""
         config, inputs = self.config, self.inputs
         return rules.grip_setpoint(config.grip, config.target_force(inputs.stiffness_class),
-                                   config.fixed_grip_force, inputs.velocity_ratio)
+                                   config.fixed_grip_force, inputs.velocity_ratio,
+                                   config.adaptive_grasp_force)
 
     @property
     def grasp_force(self):
@@ -510,6 +610,12 @@ class Readings:
         return 2.0 * self.sample_forces - self.previous_sample_forces
 
     @property
+    def loaded(self):
+        """Grip adaptive: the arm carries the object risen adaptive_load_rise, so the
+        shear is the load the grip carries."""
+        return self.carrying and self.rise >= self.config.adaptive_load_rise
+
+    @property
     def carrying(self):
         """The arm carries the held object (lifting it, or moving it to B)."""
         return self.inputs.arm_command == ArmCommand.NONE
@@ -524,6 +630,7 @@ class Readings:
         return np.full(2, speed * self.dt)
 
 
+MIN_STEP_SHARE = 0.1  # grip adaptive: the shortest hold re-push step, x its distance
 _HELD = np.zeros(2)  # the fingers stay where they are (never modified: a step's arrays
                      # are new or shared read-only, periodic_step.py)
 
@@ -532,7 +639,9 @@ def _standby(r):
     """STANDBY, REGRASP_OPENED: wait for the arm to start the grasp."""
     if r.inputs.arm_command == ArmCommand.START_GRASP:
         return _grasp_closing(r, {"x_AG_at_grasp": float(r.inputs.p_AG_FG[0]),
-                                  "offset_before": np.nan, "watch_samples": 0})
+                                  "offset_before": np.nan, "watch_samples": 0,
+                                  "sliding": False, "probe_force": np.nan,
+                                  "probe_load": np.nan})
     return r.state.mode, _HELD, {}
 
 
@@ -541,7 +650,7 @@ def _grasp(r):
     config = r.config
     if r.new_sample and (r.forces.max() > config.contact_force
                          or r.magnitudes.max() > config.contact_displacement):
-        if config.grip == "classified":
+        if config.grip != "fixed":
             return FingerMode.CLASSIFY, r.closing(config.grasp_speed), {}
         return _repush_closing(r)
     return _grasp_closing(r, {})
@@ -581,6 +690,9 @@ def _hold(r):
     # re-pushes on every other sample, so no sample is relaxed while it turns.
     offset = _offset_read(r)
     changes = {"offset_before": offset} if r.still else {}
+    changes.update(_probe_verdict(r))
+    if _grip_lost(r):
+        return FingerMode.GRIP_LOST, _HELD, {**changes, "repush_remaining": 0.0}
     if inputs.arm_command == ArmCommand.START_RELEASE:
         if config.release == "force_drop":
             changes["watch_shear_S"] = r.shear_S
@@ -588,16 +700,52 @@ def _hold(r):
         return _hold_repush(r, FingerMode.RELEASE_WATCH, _watch_repushing(r), changes)
     # `r.relaxed and` first: the hand's position is read only on a relaxed sample, so an
     # idle tick between samples reads nothing that moves and is skipped.
-    if (config.carry_contact == "stop" and r.relaxed
-            and rules.carry_contact(r.slip_AG, config.slip_threshold_release, r.relaxed,
-                                    r.carrying, r.rise, config.carry_clearance)):
-        return FingerMode.CARRY_CONTACT, _HELD, {**changes, "repush_remaining": 0.0}
+    if config.carry_contact != "ignore" and r.new_sample:
+        hit = r.relaxed and rules.carry_contact(r.slip_AG, config.slip_threshold_release,
+                                                r.relaxed, r.carrying, r.rise,
+                                                config.carry_clearance)
+        changes["contact_samples"] = state.contact_samples + 1 if hit else 0
+        if changes["contact_samples"] >= config.carry_contact_samples:
+            mode = (FingerMode.CARRY_CONTACT if config.carry_contact == "stop"
+                    else FingerMode.CARRY_RAISE)
+            return mode, _HELD, {**changes, "repush_remaining": 0.0, "contact_samples": 0}
     if rules.pivoting(offset, state.offset_before, config.pivot_offset):
         shift = float(np.clip(config.regrasp_shift_gain * offset,
                               -config.max_regrasp_shift, config.max_regrasp_shift))
         return FingerMode.PIVOT_HOLD, _HELD, {**changes, "repush_remaining": 0.0,
                                               "pending_shift": shift}
-    return _hold_repush(r, FingerMode.HOLD, _hold_repushing(r), changes)
+    # Sliding is read while the hand lifts the object off its floor (below the carry's
+    # clearance); beyond, a surface the carry meets can make the shear follow the force.
+    sliding = (changes.get("sliding", r.state.sliding) and r.new_sample and r.carrying
+               and r.rise < config.carry_clearance)
+    if (config.too_heavy == "set_down" and sliding
+            and rules.too_heavy(sliding, r.forces, config.grip_force_cap,
+                                config.too_heavy_band, r.carrying)):
+        return FingerMode.TOO_HEAVY, _HELD, {**changes, "repush_remaining": 0.0}
+    return _hold_repush(r, FingerMode.HOLD, _hold_repushing(r) or sliding, changes)
+
+
+def _probe_verdict(r):
+    """Grip adaptive, on a still sample after hold re-push steps: whether the contact
+    slides (the state fields it changes; none while the normal force has risen too
+    little to tell)."""
+    state, config = r.state, r.config
+    if config.grip != "adaptive" or not r.still or np.isnan(state.probe_force):
+        return {}
+    if not r.loaded:  # steps begun before the load was read say nothing
+        return {"probe_force": np.nan, "probe_load": np.nan}
+    slides = rules.contact_slides(float(np.sum(r.forces)), r.load, state.probe_force,
+                                  state.probe_load, config.sliding_min_rise,
+                                  config.sliding_shear_ratio)
+    if slides is None:
+        return {}
+    return {"sliding": slides, "probe_force": np.nan, "probe_load": np.nan}
+
+
+def _grip_lost(r):
+    """grip_lost stop: the object has left the fingers (read on a new sample)."""
+    return (r.config.grip_lost == "stop" and r.new_sample
+            and rules.grip_vanished(r.forces, r.config.contact_force))
 
 
 def _hold_repushing(r):
@@ -613,9 +761,11 @@ def _hold_repushing(r):
     if not rules.repushes_on_slip(config.grip):
         return False
     slipped = (r.still and r.magnitudes.max() > config.slip_threshold_grasp
-               and not (config.carry_contact == "stop" and rules.watching_carry(
+               and not (config.carry_contact != "ignore" and rules.watching_carry(
                    r.carrying, r.rise, config.carry_clearance, r.slip_AG,
                    config.slip_threshold_release)))
+    if config.grip == "adaptive":  # the margin on the weight carried, once it is
+        return slipped or (r.loaded and np.any(r.forces < config.grip_margin * r.load / 2))
     return slipped or np.any(r.forces < config.grip_margin * carried_shear(
         r.inputs.element_forces, r.theta, r.phi))
 
@@ -630,12 +780,23 @@ def _watch_repushing(r):
 
 def _hold_repush(r, mode, repushing, changes):
     """A hold re-push step in `mode` (HOLD or RELEASE_WATCH): started where `repushing`
-    while every F_k is below the hold limit, then closed by its distance."""
+    while every F_k is below the hold limit, then closed by its distance. The adaptive
+    grip's limit is its cap, its step shrinks near it, and the sample a step starts on
+    is kept for the verdict on sliding (_probe_verdict)."""
     config = r.config
     repush = changes.get("repush_remaining", r.state.repush_remaining)
-    if repushing and (r.forces_ahead if r.predicting else r.forces).max() < \
-            config.hold_max_force:
+    adaptive = config.grip == "adaptive"
+    limit = config.grip_force_cap if adaptive else config.hold_max_force
+    predicted = r.forces_ahead if r.predicting else r.forces
+    if repushing and predicted.max() < limit:
         repush = config.hold_repush_distance
+        if adaptive:  # a step too short to tell anything leaves the fingers still
+            repush *= rules.step_scale(predicted, limit, config.force_slowdown_band)
+            repush = repush if repush >= MIN_STEP_SHARE * config.hold_repush_distance \
+                else 0.0
+            if r.loaded and np.isnan(changes.get("probe_force", r.state.probe_force)):
+                changes = {**changes, "probe_force": float(np.sum(r.forces)),
+                           "probe_load": r.load}
     if repush > 0.0:
         speed = config.repush_speed * rules.hold_repush_ratio(config.hold_repush,
                                                               r.setpoint[1])
@@ -652,6 +813,8 @@ def _release_watch(r):
     config = r.config
     watch_samples = r.state.watch_samples + int(r.new_sample)
     changes = {"watch_samples": watch_samples}
+    if _grip_lost(r):
+        return FingerMode.GRIP_LOST, _HELD, {**changes, "repush_remaining": 0.0}
     if watch_samples >= config.release_settle_samples and _release(r):
         return _opening(r, FingerMode.LOOSEN, config.loosen_distance,
                         {**changes, "repush_remaining": 0.0})
@@ -685,6 +848,8 @@ def _opening(r, mode, loosen, changes):
     changes = {**changes, "loosen_remaining": loosen}
     if loosen == 0.0 and mode == FingerMode.LOOSEN:
         mode = FingerMode.RELEASE_ENDED
+    elif loosen == 0.0 and mode == FingerMode.LET_GO:
+        mode = FingerMode.GAVE_UP
     elif loosen == 0.0:
         state = r.state
         mode = FingerMode.REGRASP_OPENED
@@ -704,6 +869,24 @@ def _pivot_hold(r):
     return FingerMode.PIVOT_HOLD, _HELD, {}
 
 
+def _too_heavy(r):
+    """TOO_HEAVY: hold while the arm sets the object down; let go on the arm's REGRASP
+    (it is where the object was grasped) or once the floor is felt first."""
+    config = r.config
+    if r.inputs.arm_command == ArmCommand.REGRASP or (r.new_sample and rules.floor_felt(
+            r.slip_AG, config.slip_threshold_release, r.still, r.sample_forces,
+            r.previous_sample_forces, config.set_down_force_rise)):
+        return _opening(r, FingerMode.LET_GO, config.loosen_distance, {})
+    return FingerMode.TOO_HEAVY, _HELD, {}
+
+
+def _carry_raise(r):
+    """CARRY_RAISE: hold until the arm backs off and raises the carry (AVOID)."""
+    if r.inputs.arm_command == ArmCommand.AVOID:
+        return FingerMode.HOLD, _HELD, {}
+    return FingerMode.CARRY_RAISE, _HELD, {}
+
+
 def _release_ended(r):
     """RELEASE_ENDED: stand by once the arm returns."""
     if r.inputs.arm_command == ArmCommand.RETURN:
@@ -712,7 +895,7 @@ def _release_ended(r):
 
 
 def _final(r):
-    """EMERGENCY_STOP, CARRY_CONTACT: hold where the fingers are."""
+    """EMERGENCY_STOP, CARRY_CONTACT, GAVE_UP, GRIP_LOST: stay where the fingers are."""
     return r.state.mode, _HELD, {}
 
 
@@ -747,6 +930,11 @@ HANDLERS = {
     FingerMode.PIVOT_HOLD: _pivot_hold,
     FingerMode.REGRASP_OPEN: _loosen,
     FingerMode.REGRASP_OPENED: _standby,
+    FingerMode.TOO_HEAVY: _too_heavy,
+    FingerMode.LET_GO: _loosen,
+    FingerMode.GAVE_UP: _final,
+    FingerMode.GRIP_LOST: _final,
+    FingerMode.CARRY_RAISE: _carry_raise,
 }
 
 
@@ -757,13 +945,14 @@ def _force_limit(r, mode, close, changes):
     ends a hold re-push step, and is an emergency stop while grasping."""
     config = r.config
     if r.predicting and mode in GRIPPING_MODES:
+        limit = config.max_force - config.force_limit_margin
         if mode in (FingerMode.GRASP, FingerMode.CLASSIFY, FingerMode.REPUSH):
-            close = close * rules.closing_scale(r.forces_ahead, config.max_force,
+            close = close * rules.closing_scale(r.forces_ahead, limit,
                                                 config.force_slowdown_band)
         # Opening acts on the one-sample prediction: the rise a finished re-push step
         # showed does not go on for two samples, and opening on it cycles the grip.
         close = np.where(rules.passes_limit(rules.predicted_force(
-            r.sample_forces, r.previous_sample_forces, 1.0), config.max_force),
+            r.sample_forces, r.previous_sample_forces, 1.0), limit),
                          -config.loosen_speed * r.dt, close)
     elif not r.predicting and np.any(close > 0.0) and r.forces.max() >= config.max_force:
         if mode in (FingerMode.HOLD, FingerMode.RELEASE_WATCH):

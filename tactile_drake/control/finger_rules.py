@@ -4,8 +4,9 @@ touch), how to grip (the papers' classified grasp force, or a fixed one), how to
 (on the measured force as the papers, or on a predicted one) and what contact during the
 carry means (nothing as in the papers, or a blocked transfer). The state machine
 (finger_controller.step) picks one of each by the config's `release`, `grip`,
-`force_limit`, `carry_contact`, `pivot` and `hold_repush`; the papers' rules exactly
-(`paper`) are slip_direction, classified, measured, ignore, ignore, classified.
+`force_limit`, `carry_contact`, `pivot`, `hold_repush`, `too_heavy` and `grip_lost`; the
+papers' rules exactly (`paper`) are slip_direction, classified, measured, ignore, ignore,
+classified, ignore, ignore.
 
 Release rules, asked while watching for the ground (RELEASE_WATCH):
     slip_direction  seed 000 §IV step 5: the selected slip, taken to AG, points toward
@@ -26,6 +27,14 @@ Grip rules:
                     re-push while holding
     fixed           one grasp force for every object, re-push at v_p x 1, and no re-push on
                     slip or margin while holding (only the top-up to the grasp force)
+    adaptive        the grip follows what the fingers feel, within a cap under F2: the
+                    grasp closes to one modest force for every object (the class sets
+                    only the re-push speed), then the hold re-pushes on slip, on a grip
+                    short of its shear margin (the weight the shear carries), and on the
+                    friction slip reveals: a re-push step whose shear rose with its
+                    normal force (T = mu F: the contact slides) asks for another. Each
+                    step shrinks over `force_slowdown_band` below the cap, so the force
+                    approaches it instead of overshooting by a step
 Force limits (F2), on every tick the fingers hold or close on the object:
     measured        the papers': closing stops (an emergency stop while grasping, the end
                     of a hold re-push step) once a measured F_k >= F2. The reading is a
@@ -42,6 +51,9 @@ Force limits (F2), on every tick the fingers hold or close on the object:
                     step, a cycle)
 Contact while carrying (HOLD, the arm lifting or moving to B, before the descent):
     ignore          the papers': only the descent watches for the ground
+    raise           as stop, but the arm backs off, raises the carry and goes on
+                    (FingerStatus.CARRY_RAISE; at most ArmTrajectoryConfig.max_carry_raise
+                    above the planned carry), the fingers holding throughout
     stop            slip toward -x_AG on both fingers on a relaxed sample, once the hand
                     has risen clear of the floor it lifted from, means the object met
                     something: the fingers tell the arm (FingerStatus.CARRY_CONTACT),
@@ -81,16 +93,30 @@ A grasp off the centre of mass (HOLD, while the hand lifts the object off its fl
                     as soon as they feel the floor take it (slip toward -x_AG on a
                     still sample, or the grip force rising with the fingers still),
                     not when the arm arrives (waiting would press it into the floor)
+Too heavy (HOLD while carrying, grip adaptive):
+    ignore          the papers': the grip holds at its limit whatever slides
+    set_down        the last re-push step showed the contact sliding (shear rising with
+                    the normal force) and the force is within `too_heavy_band` of the
+                    cap: no grip within F2 holds it, so the arm sets it back down where it
+                    was grasped and the fingers let go (open by loosen_distance as soon as
+                    the floor is felt or the arm is there), a safe end (GAVE_UP)
+A vanishing grip (HOLD, RELEASE_WATCH):
+    ignore          the papers': the arm goes on with empty fingers
+    stop            either finger's measured force below the contact force on a new
+                    sample: the object is gone, the fingers stop and the arm halts
+                    (GRIP_LOST), so the hand never descends onto a dropped object
 """
 
 import numpy as np
 
 RELEASE_RULES = ("slip_direction", "force_drop", "known_height")
-GRIP_RULES = ("classified", "fixed")
+GRIP_RULES = ("classified", "fixed", "adaptive")
 FORCE_LIMITS = ("measured", "predicted")
-CARRY_CONTACT_RULES = ("ignore", "stop")
+CARRY_CONTACT_RULES = ("ignore", "stop", "raise")
 PIVOT_RULES = ("ignore", "regrasp")
 HOLD_REPUSH_RULES = ("classified", "fast")
+TOO_HEAVY_RULES = ("ignore", "set_down")
+GRIP_LOST_RULES = ("ignore", "stop")
 
 
 def slip_direction_release(slip_AG, threshold):
@@ -122,11 +148,15 @@ def known_height_release(x_AG_hand, x_AG_at_grasp, believed_height):
     return bool(x_AG_hand >= x_AG_at_grasp - believed_height)
 
 
-def grip_setpoint(grip, stiffness_class_force, fixed_force, velocity_ratio):
+def grip_setpoint(grip, stiffness_class_force, fixed_force, velocity_ratio,
+                  adaptive_force=None):
     """(grasp force N, re-push velocity ratio) of a grip rule: `classified` takes the
-    class's force and the classifier's ratio, `fixed` the fixed force and ratio 1."""
+    class's force and the classifier's ratio, `fixed` the fixed force and ratio 1,
+    `adaptive` its one grasp force and the classifier's ratio."""
     if grip == "fixed":
         return fixed_force, 1.0
+    if grip == "adaptive":
+        return adaptive_force, velocity_ratio
     return stiffness_class_force, velocity_ratio
 
 
@@ -137,7 +167,38 @@ def hold_repush_ratio(rule, velocity_ratio):
 
 def repushes_on_slip(grip):
     """Whether the grip re-pushes on slip or a short shear margin while holding."""
-    return grip == "classified"
+    return grip in ("classified", "adaptive")
+
+
+def contact_slides(force, load, probe_force, probe_load, min_rise, ratio):
+    """What hold re-push steps showed, from the fingers' summed normal force and the
+    load their shear carries (N) now and before the steps (probe_*): True if the contact
+    slides (the load rose by at least `ratio` x its share load / force of the force's
+    rise: friction-limited, load = mu force), False if it holds (the load stayed: the
+    weight, not mu force), None while the force has risen by less than `min_rise` (N)."""
+    rise = force - probe_force
+    if not rise >= min_rise:
+        return None
+    share = probe_load / max(probe_force, 1e-12)
+    return bool(load - probe_load >= ratio * share * rise)
+
+
+def step_scale(predicted, cap, band):
+    """The factor in [0, 1] on an adaptive hold re-push step's distance: 1 while the
+    largest predicted force (2,) N is at least `band` below the cap, 0 at it."""
+    return float(np.clip((cap - np.max(predicted)) / band, 0.0, 1.0))
+
+
+def too_heavy(sliding, forces, cap, band, carrying):
+    """No grip within the cap holds the carried object: the last re-push step showed it
+    sliding and the largest measured F_k (2,) N is within `band` of the cap."""
+    return bool(carrying and sliding and np.max(forces) >= cap - band)
+
+
+def grip_vanished(forces, contact_force):
+    """The object has left the grip: either finger's measured F_k (2,) N below the
+    contact force."""
+    return bool(np.min(forces) < contact_force)
 
 
 def predicted_force(sample_forces, previous_sample_forces, lookahead):

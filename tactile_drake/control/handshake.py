@@ -25,6 +25,18 @@ A re-grasp (pivot=regrasp: the object turns in the pinch while lifted):
                                          finger REGRASP_OPENED    (grasp offset moved)
     arm  NONE (SHIFT: to the grasp point moved by the finger's grasp offset)
     arm  START_GRASP                     finger GRASPING ...      (as above)
+A too heavy object (too_heavy=set_down: it slides in the grip at the force cap):
+                                         finger TOO_HEAVY         (holding it)
+    arm  NONE (SET_DOWN: back to the grasp point)
+    arm  REGRASP                         finger TOO_HEAVY         (opening)
+                                         finger GAVE_UP           (open beside it)
+    arm  holds where it is
+A carry contact with carry_contact=raise:
+                                         finger CARRY_RAISE       (holding it)
+    arm  AVOID (BACK_OFF along the carry, RAISE it)   finger GRASPING_ENDED (holding)
+    arm  NONE (the carry goes on, raised)
+A finger GRIP_LOST (grip_lost=stop: the object left the fingers) makes the arm hold
+where it is.
 """
 
 import enum
@@ -52,6 +64,10 @@ class FingerStatus(_PortEnum):
     CARRY_CONTACT = 7
     PIVOTING = 8
     REGRASP_OPENED = 9
+    TOO_HEAVY = 10
+    GAVE_UP = 11
+    GRIP_LOST = 12
+    CARRY_RAISE = 13
 
 
 class ArmCommand(_PortEnum):
@@ -61,6 +77,7 @@ class ArmCommand(_PortEnum):
     START_RELEASE = 2
     RETURN = 3
     REGRASP = 4
+    AVOID = 5
 
 
 _BY_PORT_VALUE = {cls: {float(member): member for member in cls}

@@ -17,7 +17,7 @@ call the pure step.
 
         def next_state(self, context, state):
             status = FingerStatus.from_port_value(self._status_port.Eval(context)[0])
-            return ArmTrajectoryState(*arm_step(*state, status, self._config))
+            return ArmTrajectoryState(*arm_step(*state[:2], status, self._config))
 
 The update is an unrestricted event: a discrete update cannot change an abstract state,
 and the Simulator applies unrestricted updates before discrete ones at the same time, so

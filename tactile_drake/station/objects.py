@@ -73,7 +73,9 @@ class ObjectSpec:
     ('' for a parametric object, whose SDF is `model_text`); model_path: the model file
     on disk (None for a parametric object). body_name: its one body's name.
     hydroelastic_modulus: Pa, the smallest of its collision geometries' (inf: rigid);
-    field_depth: m, the depth at which that geometry's pressure field reaches it.
+    field_depth: m, the depth at which that geometry's pressure field reaches it;
+    friction: the smallest static Coulomb coefficient of its collision geometries (Drake
+    combines it with the fingertips' as 2 mu1 mu2 / (mu1 + mu2); inf when unset).
     """
     name: str
     url: str
@@ -90,6 +92,7 @@ class ObjectSpec:
     model_text: str = ""
     hydroelastic_modulus: float = math.inf
     field_depth: float = 0.0
+    friction: float = math.inf
 
     @property
     def base_depth(self):
@@ -171,9 +174,16 @@ def _hydroelastic_modulus(props):
     return math.inf
 
 
+def _static_friction(props):
+    """The static Coulomb coefficient of a geometry's contact material (inf: unset)."""
+    if props is None or not props.HasProperty("material", "coulomb_friction"):
+        return math.inf
+    return float(props.GetProperty("material", "coulomb_friction").static_friction())
+
+
 def _model_facts(plant, scene_graph, instance, where):
-    """(body name, mass, shape kind, size, p_O_min, p_O_max, modulus, field depth) of the
-    one free body of a parsed model instance; ScenarioError naming `where` when the
+    """(body name, mass, shape kind, size, p_O_min, p_O_max, modulus, field depth,
+    friction) of the one free body of a parsed model instance; ScenarioError naming `where` when the
     model is not one free body with hydroelastic collision geometry and positive mass."""
     bodies = [plant.get_body(i) for i in plant.GetBodyIndices(instance)]
     if len(bodies) != 1:
@@ -191,9 +201,10 @@ def _model_facts(plant, scene_graph, instance, where):
     geometries = plant.GetCollisionGeometriesForBody(body)
     if not geometries:
         raise ScenarioError(f"{where}: body '{body.name()}' has no collision geometry")
-    corners, fields, kinds = [], [], []
+    corners, fields, kinds, frictions = [], [], [], []
     for gid in geometries:
         name = inspector.GetName(gid).split("::")[-1]
+        frictions.append(_static_friction(inspector.GetProximityProperties(gid)))
         modulus = _hydroelastic_modulus(inspector.GetProximityProperties(gid))
         if modulus is None:
             raise ScenarioError(
@@ -213,7 +224,7 @@ def _model_facts(plant, scene_graph, instance, where):
     modulus, depth = min(fields, key=lambda f: f[0] / f[1] if f[1] > 0 else math.inf)
     return (body.name(), body.default_mass(), kind, size,
             tuple(corners.min(axis=0).tolist()), tuple(corners.max(axis=0).tolist()),
-            modulus, depth)
+            modulus, depth, min(frictions))
 
 
 def _scratch_plant():
@@ -229,13 +240,14 @@ def _read_models():
     specs = {}
     for name, (welded, stiffness) in _ROLES.items():
         instance = parser.AddModels(url=_url(name))[0]
-        body_name, mass, kind, size, lo, hi, modulus, depth = _model_facts(
+        body_name, mass, kind, size, lo, hi, modulus, depth, friction = _model_facts(
             plant, scene_graph, instance, f"object catalogue: '{name}'")
         specs[name] = ObjectSpec(name=name, url=_url(name), mass_kg=mass, shape=kind,
                                  size=size, p_O_min=lo, p_O_max=hi, welded=welded,
                                  stiffness=stiffness, body_name=body_name,
                                  model_path=MODELS_DIR / "objects" / f"{name}.sdf",
-                                 hydroelastic_modulus=modulus, field_depth=depth)
+                                 hydroelastic_modulus=modulus, field_depth=depth,
+                                 friction=friction)
     return specs
 
 
@@ -341,7 +353,7 @@ def _parsed_spec(name, kind, where, load, url="", model_path=None, model_text=""
     if len(instances) != 1:
         raise ScenarioError(f"{where}: the file must hold one model, holds "
                             f"{len(instances)}")
-    body_name, mass, shape, size, lo, hi, modulus, depth = _model_facts(
+    body_name, mass, shape, size, lo, hi, modulus, depth, friction = _model_facts(
         plant, scene_graph, instances[0], where)
     if model_path is not None:
         _check_declared_mass(model_path, where)
@@ -349,7 +361,7 @@ def _parsed_spec(name, kind, where, load, url="", model_path=None, model_text=""
                       p_O_min=lo, p_O_max=hi, welded=False,
                       stiffness=derived_stiffness(modulus, depth), kind=kind,
                       body_name=body_name, model_path=model_path, model_text=model_text,
-                      hydroelastic_modulus=modulus, field_depth=depth)
+                      hydroelastic_modulus=modulus, field_depth=depth, friction=friction)
 
 
 def _check_declared_mass(path, where):
@@ -400,6 +412,13 @@ def _parametric_spec(shape, *fields):
     return _parsed_spec(shape, "parametric", f"'scene.object' ({shape})",
                         lambda parser: parser.AddModelsFromString(text, "sdf"),
                         model_text=text)
+
+
+def combined_friction(mu1, mu2):
+    """Drake's combined Coulomb coefficient of a contact pair, 2 mu1 mu2 / (mu1 + mu2)."""
+    if math.isinf(mu1) or math.isinf(mu2):
+        return min(mu1, mu2)
+    return 2 * mu1 * mu2 / (mu1 + mu2)
 
 
 def resolve_path(name):

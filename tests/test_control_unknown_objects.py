@@ -1,0 +1,279 @@
+"""The finger and arm rules for unknown objects, each on fixed inputs: the adaptive grip
+(its grasp force, the margin on the weight the shear carries, the verdict on sliding,
+the cap), too heavy (set down, let go), a vanishing grip, the carry that goes over what
+it meets, and F2 kept with a margin for the reading."""
+
+import dataclasses as dc
+
+import numpy as np
+import pytest
+
+from tactile_drake.control import finger_rules as rules
+from tactile_drake.control.arm_trajectory import (PHASE_COMMAND, ArmPhase,
+                                                  ArmTrajectoryConfig, CarryRaise, arm_step)
+from tactile_drake.control.finger_controller import (FingerControllerConfig, FingerMode,
+                                                     MIN_STEP_SHARE, PAPER_RULES, step)
+from tactile_drake.control.handshake import ArmCommand, FingerStatus
+
+from test_control_finger_controller import (CONFIG, HARD, PHI, R_AG_FG_PINCH_Y, SLIP, SOFT,
+                                            THETA, _both_slip, _forces, _hanging_forces,
+                                            _inputs, _state)
+
+DEFAULT = FingerControllerConfig()
+ADAPTIVE = dc.replace(CONFIG, grip="adaptive", too_heavy="set_down", grip_lost="stop")
+LIFTED_6MM = dict(x_AG_at_grasp=0.226)  # the commanded hand (x_AG 0.22) has risen 6 mm
+ARM = ArmTrajectoryConfig()
+
+
+def _pinch(state, config=ADAPTIVE, **kwargs):
+    return step(state, _inputs(R_AG_FG=R_AG_FG_PINCH_Y, **kwargs), config, THETA, PHI)
+
+
+# --- finger_rules: the pure decisions --------------------------------------------------
+
+def test_the_adaptive_setpoint_is_one_force_for_every_class():
+    assert rules.grip_setpoint("adaptive", 0.5, 1.2, 0.25, 0.8) == (0.8, 0.25)
+    assert rules.grip_setpoint("adaptive", 1.2, 1.2, 1.25, 0.8) == (0.8, 1.25)
+    assert rules.repushes_on_slip("adaptive")
+
+
+@pytest.mark.parametrize("force, load, expected", [
+    (2.2, 0.80, False),   # the load stayed at the weight: held
+    (2.2, 0.82, False),   # less than half of mu's share of the rise: held
+    (2.2, 0.88, True),    # the load rose as mu x the force: sliding
+    (2.2, 0.85, True),    # half of mu's share of the rise is enough
+    (2.04, 0.85, None)])  # the force rose 0.04 N: too little to tell
+def test_contact_slides_when_the_load_follows_the_force(force, load, expected):
+    # Before: 2.0 N carrying 0.8 N (share 0.4); after: the force 0.2 N higher.
+    assert rules.contact_slides(force, load, 2.0, 0.8, 0.05, 0.5) is expected
+
+
+def test_the_step_scale_and_too_heavy_at_the_cap():
+    assert rules.step_scale([0.6, 0.9], 1.5, 0.6) == 1.0
+    assert rules.step_scale([1.2, 1.0], 1.5, 0.6) == pytest.approx(0.5)
+    assert rules.step_scale([1.6, 1.0], 1.5, 0.6) == 0.0
+    assert rules.too_heavy(True, [1.42, 1.3], 1.5, 0.1, True)
+    assert not rules.too_heavy(True, [1.38, 1.3], 1.5, 0.1, True)  # room left
+    assert not rules.too_heavy(False, [1.5, 1.5], 1.5, 0.1, True)  # held at the cap
+    assert not rules.too_heavy(True, [1.5, 1.5], 1.5, 0.1, False)  # not carried
+
+
+def test_a_grip_vanishes_when_either_finger_loses_its_contact():
+    assert rules.grip_vanished([0.6, 0.04], 0.05)
+    assert not rules.grip_vanished([0.6, 0.06], 0.05)
+
+
+# --- the adaptive grip in the state machine --------------------------------------------
+
+@pytest.mark.parametrize("stiffness_class, ratio", [(SOFT, 0.25), (HARD, 1.25)])
+def test_the_adaptive_grasp_closes_every_object_to_one_force(stiffness_class, ratio):
+    state = _state(FingerMode.REPUSH, last_sample=0.0, sample_forces=np.array([0.7, 0.7]))
+    out = step(state, _inputs(element_forces=_forces(0.72, 0.72), sample=1.0,
+                              stiffness_class=stiffness_class, velocity_ratio=ratio),
+               ADAPTIVE, THETA, PHI)
+    assert out.mode == FingerMode.REPUSH  # 0.74 N a sample ahead: short of 0.8 N
+    closed = (state.fingertip_x_FG - out.fingertip_x_FG) * [1, -1]
+    np.testing.assert_allclose(closed, CONFIG.repush_speed * ratio * CONFIG.period)
+    out = step(state, _inputs(element_forces=_forces(0.85, 0.85), sample=1.0,
+                              stiffness_class=stiffness_class, velocity_ratio=ratio),
+               ADAPTIVE, THETA, PHI)
+    assert out.mode == FingerMode.HOLD
+
+
+def test_the_margin_reads_the_weight_the_shear_carries_once_lifted():
+    # 1.0 N per finger carrying 1.0 N in all: short of the 2.5 x 0.5 N margin.
+    forces = _hanging_forces(0.0, weight=1.0, F=1.0)
+    state = _state(FingerMode.HOLD, last_sample=0.0, **LIFTED_6MM)
+    out = _pinch(state, element_forces=forces, sample=1.0, stiffness_class=HARD,
+                 velocity_ratio=1.25)
+    assert out.repush_remaining > 0.0
+    assert (out.probe_force, out.probe_load) == pytest.approx((2.0, 1.0))
+    # Before the hand has risen adaptive_load_rise the shear is the floor's doing.
+    on_floor = _state(FingerMode.HOLD, last_sample=0.0, x_AG_at_grasp=0.221)
+    out = _pinch(on_floor, element_forces=forces, sample=1.0, stiffness_class=HARD,
+                 velocity_ratio=1.25)
+    assert out.repush_remaining == 0.0 and np.isnan(out.probe_force)
+
+
+@pytest.mark.parametrize("load, sliding", [(0.9, False), (1.08, True)])
+def test_a_re_push_verdict_tells_sliding_from_holding(load, sliding):
+    """The step raised the force 2.0 -> 2.4 N: a held object's load stays at 0.9 N, a
+    sliding one's follows mu F (share 0.45: 1.08 N)."""
+    state = _state(FingerMode.HOLD, last_sample=0.0, probe_force=2.0, probe_load=0.9,
+                   **LIFTED_6MM)
+    out = _pinch(state, element_forces=_hanging_forces(0.0, weight=load, F=1.2),
+                 sample=1.0, stiffness_class=HARD, velocity_ratio=1.25)
+    assert out.sliding is sliding
+    # Sliding asks for another step; a holding grip has its margin (1.2 >= 2.5 x 0.45 N).
+    assert bool(out.repush_remaining > 0.0) is sliding
+
+
+def test_adaptive_steps_shrink_toward_the_cap_and_stop_short_of_it():
+    forces = _hanging_forces(0.0, weight=1.4, F=1.2)
+    state = _state(FingerMode.HOLD, last_sample=0.0, sample_forces=np.array([1.2, 1.2]),
+                   **LIFTED_6MM)
+    out = _pinch(state, element_forces=forces, sample=1.0, stiffness_class=HARD,
+                 velocity_ratio=1.25)
+    band = (ADAPTIVE.grip_force_cap - 1.2) / ADAPTIVE.force_slowdown_band
+    closed = (state.fingertip_x_FG - out.fingertip_x_FG)[0]
+    assert closed + out.repush_remaining == pytest.approx(
+        band * ADAPTIVE.hold_repush_distance)
+    near = _hanging_forces(0.0, weight=1.4, F=ADAPTIVE.grip_force_cap - 0.05)
+    state = dc.replace(state, sample_forces=np.full(2, ADAPTIVE.grip_force_cap - 0.05))
+    out = _pinch(state, element_forces=near, sample=1.0, stiffness_class=HARD,
+                 velocity_ratio=1.25)
+    assert 0.05 / ADAPTIVE.force_slowdown_band < MIN_STEP_SHARE
+    assert out.repush_remaining == 0.0
+    np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
+
+
+# --- too heavy: set down, let go --------------------------------------------------------
+
+def test_sliding_at_the_cap_while_lifted_is_too_heavy_and_is_let_go():
+    at_cap = _hanging_forces(0.0, weight=1.4, F=1.45)
+    state = _state(FingerMode.HOLD, last_sample=0.0, sliding=True,
+                   sample_forces=np.array([1.45, 1.45]), **LIFTED_6MM)
+    out = _pinch(state, element_forces=at_cap, sample=1.0, stiffness_class=HARD,
+                 velocity_ratio=1.25)
+    assert out.mode == FingerMode.TOO_HEAVY and out.status == FingerStatus.TOO_HEAVY
+    held = out.fingertip_x_FG
+    out = _pinch(out, element_forces=at_cap, sample=1.0)
+    np.testing.assert_array_equal(out.fingertip_x_FG, held)  # held while set down
+    out = _pinch(out, element_forces=at_cap, sample=1.0, arm_command=ArmCommand.REGRASP)
+    assert out.mode == FingerMode.LET_GO and out.status == FingerStatus.TOO_HEAVY
+    while out.mode == FingerMode.LET_GO:
+        out = _pinch(out, sample=1.0, arm_command=ArmCommand.REGRASP)
+    assert out.mode == FingerMode.GAVE_UP and out.status == FingerStatus.GAVE_UP
+    np.testing.assert_allclose((out.fingertip_x_FG - held) * [1, -1],
+                               ADAPTIVE.loosen_distance, atol=1e-12)
+    assert _pinch(out, sample=2.0, arm_command=ArmCommand.START_GRASP).mode == \
+        FingerMode.GAVE_UP  # final
+
+
+@pytest.mark.parametrize("change", [
+    dict(config=dc.replace(ADAPTIVE, too_heavy="ignore")),  # the papers'
+    dict(x_AG_at_grasp=0.25),                               # carried clear: a surface
+    dict(arm_command=ArmCommand.START_GRASP)])              # not carrying
+def test_too_heavy_needs_its_rule_a_lift_and_a_carry(change):
+    change = dict(change)
+    config = change.pop("config", ADAPTIVE)
+    command = change.pop("arm_command", ArmCommand.NONE)
+    state = _state(FingerMode.HOLD, last_sample=0.0, sliding=True,
+                   sample_forces=np.array([1.45, 1.45]), **{**LIFTED_6MM, **change})
+    out = _pinch(state, config, element_forces=_hanging_forces(0.0, weight=1.4, F=1.45),
+                 sample=1.0, stiffness_class=HARD, velocity_ratio=1.25,
+                 arm_command=command)
+    assert out.mode != FingerMode.TOO_HEAVY
+
+
+# --- a vanishing grip --------------------------------------------------------------------
+
+@pytest.mark.parametrize("mode, command", [(FingerMode.HOLD, ArmCommand.NONE),
+                                           (FingerMode.RELEASE_WATCH,
+                                            ArmCommand.START_RELEASE)])
+def test_a_vanished_grip_stops_fingers_and_arm(mode, command):
+    state = _state(mode, last_sample=0.0)
+    out = step(state, _inputs(element_forces=_forces(0.5, 0.01), sample=1.0,
+                              arm_command=command), ADAPTIVE, THETA, PHI)
+    assert out.mode == FingerMode.GRIP_LOST and out.status == FingerStatus.GRIP_LOST
+    np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)
+    paper = step(state, _inputs(element_forces=_forces(0.5, 0.01), sample=1.0,
+                                arm_command=command), CONFIG, THETA, PHI)
+    assert paper.mode == mode  # the papers' rules go on
+
+
+# --- the carry that goes over what it meets ----------------------------------------------
+
+def test_a_carry_contact_on_two_relaxed_samples_raises_the_carry():
+    config = dc.replace(ADAPTIVE, carry_contact="raise")
+    held = _forces(0.8, 0.8)
+
+    def tick(state, **kwargs):
+        return step(state, _inputs(element_forces=held, **kwargs), config, THETA, PHI)
+
+    state = _state(FingerMode.HOLD, last_sample=0.0, x_AG_at_grasp=0.25)
+    out = tick(state, displacements=_both_slip(-SLIP), sample=1.0)
+    assert out.mode == FingerMode.HOLD and out.contact_samples == 1  # one: a jolt
+    out = tick(out, displacements=_both_slip(-SLIP), sample=2.0)
+    assert out.mode == FingerMode.CARRY_RAISE and out.status == FingerStatus.CARRY_RAISE
+    out = tick(out, sample=2.0)
+    assert out.mode == FingerMode.CARRY_RAISE  # until the arm backs off
+    out = tick(out, sample=2.0, arm_command=ArmCommand.AVOID)
+    assert out.mode == FingerMode.HOLD and out.contact_samples == 0
+    # A sample without the contact in between starts the count again.
+    out = tick(state, displacements=_both_slip(-SLIP), sample=1.0)
+    out = tick(out, sample=2.0)
+    assert out.contact_samples == 0
+
+
+def test_the_arm_backs_off_raises_and_carries_on_raised():
+    p = np.array(ARM.p_AG_A, float)
+    phase, p1, carry = arm_step(ArmPhase.MOVE4, p, FingerStatus.CARRY_RAISE, ARM)
+    assert phase == ArmPhase.BACK_OFF and PHASE_COMMAND[phase] == ArmCommand.AVOID
+    ahead = np.subtract(ARM.p_AG_B, p)
+    np.testing.assert_allclose(carry.target, p - ARM.carry_back_off * ahead
+                               / np.linalg.norm(ahead))
+    while phase == ArmPhase.BACK_OFF:
+        phase, p1, carry = arm_step(phase, p1, FingerStatus.GRASPING_ENDED, ARM,
+                                    carry=carry)
+    assert phase == ArmPhase.RAISE and PHASE_COMMAND[phase] == ArmCommand.AVOID
+    while phase == ArmPhase.RAISE:
+        phase, p2, carry = arm_step(phase, p1, FingerStatus.GRASPING_ENDED, ARM,
+                                    carry=carry)
+        p1 = p2
+    assert phase == ArmPhase.MOVE4 and carry.raised == ARM.carry_raise_step
+    while phase == ArmPhase.MOVE4:
+        phase, p1, carry = arm_step(phase, p1, FingerStatus.GRASPING_ENDED, ARM,
+                                    carry=carry)
+    np.testing.assert_allclose(p1, np.subtract(ARM.p_AG_B, [ARM.carry_raise_step, 0, 0]))
+    # The return after the release goes back to B raised too.
+    assert ARM.motion(ArmPhase.MOVE6, carry=carry)[0][0] == pytest.approx(
+        ARM.p_AG_B[0] - ARM.carry_raise_step)
+
+
+def test_a_raise_past_the_arms_limit_halts_holding():
+    carry = CarryRaise(raised=ARM.max_carry_raise)
+    p = np.array(ARM.p_AG_A, float)
+    phase, p1, _ = arm_step(ArmPhase.MOVE4, p, FingerStatus.CARRY_RAISE, ARM, carry=carry)
+    assert phase == ArmPhase.HALTED and np.array_equal(p1, p)
+
+
+@pytest.mark.parametrize("status", [FingerStatus.GRIP_LOST, FingerStatus.GAVE_UP])
+def test_a_lost_or_given_up_object_halts_the_arm(status):
+    p = np.array(ARM.p_AG_B, float)
+    assert arm_step(ArmPhase.MOVE5, p, status, ARM)[:2] == (ArmPhase.HALTED, p)
+
+
+def test_a_too_heavy_object_is_set_down_where_it_was_grasped():
+    lifted = np.asarray(ARM.p_AG_grasp) + [-0.004, 0.0, 0.0]
+    phase, p, _ = arm_step(ArmPhase.MOVE3, lifted, FingerStatus.TOO_HEAVY, ARM)
+    assert phase == ArmPhase.SET_DOWN
+    while phase == ArmPhase.SET_DOWN:
+        phase, p, _ = arm_step(phase, p, FingerStatus.TOO_HEAVY, ARM)
+    assert phase == ArmPhase.REGRASP_OPEN and PHASE_COMMAND[phase] == ArmCommand.REGRASP
+    np.testing.assert_allclose(p, ARM.p_AG_grasp)
+
+
+# --- F2 with a margin for the reading ---------------------------------------------------
+
+def test_the_predicted_limit_opens_at_F2_less_its_margin():
+    config = dc.replace(CONFIG, force_limit="predicted", force_limit_margin=0.2)
+    # 1.55 -> 1.62 N predicts 1.69 N a sample ahead: past 1.8 - 0.2 N, so it opens.
+    state = _state(FingerMode.HOLD, last_sample=0.0, sample_forces=np.array([1.55, 1.0]))
+    out = step(state, _inputs(element_forces=_forces(1.62, 1.0), sample=1.0,
+                              stiffness_class=HARD, velocity_ratio=1.25), config, THETA,
+               PHI)
+    opened = (out.fingertip_x_FG - state.fingertip_x_FG) * [1, -1]
+    assert opened[0] == pytest.approx(CONFIG.loosen_speed * CONFIG.period)
+    at_F2 = step(state, _inputs(element_forces=_forces(1.62, 1.0), sample=1.0,
+                                stiffness_class=HARD, velocity_ratio=1.25),
+                 dc.replace(config, force_limit_margin=0.0), THETA, PHI)
+    assert ((at_F2.fingertip_x_FG - state.fingertip_x_FG) * [1, -1])[0] <= 0.0
+
+
+def test_the_paper_preset_is_every_rule_beyond_the_papers_off():
+    paper = FingerControllerConfig(**PAPER_RULES)
+    assert (paper.grip, paper.too_heavy, paper.grip_lost, paper.carry_contact) == (
+        "classified", "ignore", "ignore", "ignore")
+    assert (DEFAULT.grip, DEFAULT.too_heavy, DEFAULT.grip_lost, DEFAULT.carry_contact) == (
+        "adaptive", "set_down", "stop", "raise")
