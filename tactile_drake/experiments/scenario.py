@@ -5,7 +5,13 @@ gives the StationConfig), the sensor, the controllers and the experiment configs
 top level of the YAML.
 
 Every field is checked before anything is built, so bad input stops with one message
-naming the field (as a dotted path) and what would be valid.
+naming the field (as a dotted path) and what would be valid; each field's range is
+declared once, beside its default (tactile_drake/ranges.py).
+
+Units: a field is in SI (m, s, N, kg, rad, Pa) without a suffix; a field in another unit
+names it as a suffix (`_mm`, `_deg`, `_ml`, `_px`), e.g. the scene's positions in mm,
+`object_yaw_deg`. An SI suffix may stay where it reads better (`duration_s`,
+`magnitude_N`, `footprint_diameter_m`); it then names that SI unit, never another.
 """
 
 import copy
@@ -35,6 +41,7 @@ from tactile_drake.experiments.configs import (PushConfig, StiffnessExperimentCo
                                                WeightChangeConfig)
 from tactile_drake.arm import geometry as geo
 from tactile_drake.arm.kinematics import UnreachableError, arm_ik
+from tactile_drake.ranges import positive, ranged
 from tactile_drake.sensor.config import SensorConfig
 from tactile_drake.typed_yaml import load_typed, one_line
 from tactile_drake.station.config import (ARM_SCENE, FingertipConfig, MeshcatConfig,
@@ -50,8 +57,8 @@ _STATION_FIELDS = tuple(f.name for f in dc.fields(StationConfig))
 class Scenario:
     """One run's whole input: the station, the sensor, the controllers and the
     experiments' own settings."""
-    random_seed: int = 0
-    duration_s: float = 10.0
+    random_seed: int = ranged(0, 0, 2**32 - 1, integer=True)
+    duration_s: float = positive(10.0, 3600, "s")
     simulator_config: SimulatorConfig = dc.field(default_factory=SimulatorConfig)
     # The station's fields (StationConfig), at the top level as in every scenario file.
     plant_config: MultibodyPlantConfig = dc.field(default_factory=default_plant_config)
@@ -108,8 +115,8 @@ def _check_structure(data, schema, path):
     where = path or "the scenario"
     if not isinstance(data, dict):
         raise ScenarioError(f"{where}: expected a mapping with keys "
-                            f"{sorted(n for n, _ in fields)}, got {data!r}")
-    known = dict(fields)
+                            f"{sorted(n for n, _, _ in fields)}, got {data!r}")
+    known = {name: child for name, child, _ in fields}
     for key, value in data.items():
         dotted = f"{path}.{key}" if path else str(key)
         if key not in known:
