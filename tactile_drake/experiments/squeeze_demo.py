@@ -7,17 +7,19 @@ import dataclasses as dc
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput, TrajectorySource
+from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from tactile_drake.arm import geometry as geo
 from tactile_drake.station.contact_summary import SUMMARY_SIZE, ContactSummary
-from tactile_drake.experiments.runner import collect_signals, simulate_diagram
+from tactile_drake.experiments.runner import (collect_signals, log_as_read, log_computed,
+                                              simulate_diagram)
 from tactile_drake.experiments.scenario import Scenario, graspable_object_spec
 from tactile_drake.arm.kinematics import joint_targets
 from tactile_drake.station.objects import object_spec
 from tactile_drake.sensor.system import add_sensor
 from tactile_drake.station.builder import AddStation
+from tactile_drake.experiments.run_directory import save_figure
 
 
 def default_scenario():
@@ -62,12 +64,12 @@ def squeeze_trajectory(scenario, plan=SqueezePlan()):
 
 def build_squeeze_demo(scenario, meshcat=None, log_period=0.01, with_sensors=False):
     """Diagram, station handles, and the loggers {'object_state', 'contact'};
-    `with_sensors` adds both fingertips' optical tactile sensors (for the benchmark)."""
+    `with_sensors` adds both fingertips' optical tactile sensors (for the benchmark) and
+    logs their true wrench ('<sensor>.true_wrench')."""
     builder = DiagramBuilder()
     station = AddStation(builder, scenario.station_config(), meshcat)
-    if with_sensors:
-        for name in geo.SENSOR_NAMES:
-            add_sensor(builder, station, name, scenario.sensor)
+    sensors = ([add_sensor(builder, station, name, scenario.sensor)
+                for name in geo.SENSOR_NAMES] if with_sensors else [])
     plant = station.plant
     traj = squeeze_trajectory(scenario)
     source = builder.AddNamedSystem("joint_targets",
@@ -78,9 +80,13 @@ def build_squeeze_demo(scenario, meshcat=None, log_period=0.01, with_sensors=Fal
                                      ContactSummary(station.dome_geometry_ids.values()))
     builder.Connect(plant.get_contact_results_output_port(), summary.get_input_port())
     loggers = {
-        "object_state": LogVectorOutput(plant.get_state_output_port(station.object_instance),
-                                        builder, log_period),
-        "contact": LogVectorOutput(summary.get_output_port(), builder, log_period),
+        "object_state": log_as_read(builder,
+                                    plant.get_state_output_port(station.object_instance),
+                                    log_period),
+        "contact": log_as_read(builder, summary.get_output_port(), log_period),
+        **{f"{sensor.get_name()}.true_wrench": log_computed(
+            builder, sensor.GetOutputPort("true_wrench"), scenario.sensor.period)
+           for sensor in sensors},
     }
     diagram = builder.Build()
     diagram.set_name("squeeze_demo")
@@ -99,7 +105,7 @@ def summarize(scenario, loggers, context):
 
 
 def simulate(scenario, meshcat=None, progress=True):
-    """Simulate the demo. Returns (signals, wall_time_s)."""
+    """Simulate the demo. Returns (signals, RunTiming)."""
     diagram, station, loggers, traj = build_squeeze_demo(scenario, meshcat)
 
     def setup(context):
@@ -107,10 +113,10 @@ def simulate(scenario, meshcat=None, progress=True):
 
     if station.meshcat_visualizer is not None:
         station.meshcat_visualizer.StartRecording()
-    simulator, wall = simulate_diagram(diagram, scenario, setup, progress)
+    simulator, timing = simulate_diagram(diagram, scenario, setup, progress)
     if station.meshcat_visualizer is not None:
         station.meshcat_visualizer.PublishRecording()
-    return collect_signals(loggers, simulator.get_context()), wall
+    return collect_signals(loggers, simulator.get_context()), timing
 
 
 def analyze(signals, scenario):
@@ -146,5 +152,5 @@ def plot_demo(signals, scenario, figures_dir):
     ax1.legend()
     fig.suptitle("Scripted squeeze-lift-release (station only)")
     fig.tight_layout()
-    fig.savefig(figures_dir / "squeeze_demo.png", dpi=110)
+    save_figure(fig, figures_dir / "squeeze_demo.png")
     plt.close(fig)
