@@ -142,13 +142,19 @@ def _statuses(monitor, context, times):
     return statuses
 
 
-def test_the_run_ends_once_the_arm_is_done_and_the_object_has_been_still_for_a_second():
-    monitor, context = _monitor_at_done(0.0)
+@pytest.mark.parametrize("phase", [ArmPhase.DONE, ArmPhase.HALTED])
+def test_the_run_ends_once_the_arm_is_done_or_halted_and_the_object_still_for_a_second(
+        phase):
+    # HALTED is final too: an emergency stop, a blocked carry, a too heavy object let go
+    # or a lost grip would otherwise run to the duration cap.
+    monitor, context = _monitor_at_done(0.0, phase)
     nothing, ended = EventStatus.Severity.kDidNothing, EventStatus.Severity.kReachedTermination
     assert _statuses(monitor, context, [10.0, 10.5, 10.975, 11.0]) == [nothing] * 3 + [ended]
 
 
-@pytest.mark.parametrize("speed, phase", [(1e-3, ArmPhase.DONE), (0.0, ArmPhase.MOVE6)])
+@pytest.mark.parametrize("speed, phase", [
+    (1e-3, ArmPhase.DONE), (1e-3, ArmPhase.HALTED), (0.0, ArmPhase.MOVE6),
+    (0.0, ArmPhase.SET_DOWN), (0.0, ArmPhase.CARRY)])
 def test_the_run_goes_on_while_the_object_moves_or_the_arm_is_not_done(speed, phase):
     monitor, context = _monitor_at_done(speed, phase)
     assert set(_statuses(monitor, context, [10.0, 11.0, 12.0])) == {

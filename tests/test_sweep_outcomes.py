@@ -30,6 +30,9 @@ def test_a_good_transfer_succeeds():
     ({"release_time_s": None, "release_delay_s": None, "ended_by": "duration_s"},
      "timeout"),
     ({"release_time_s": None, "release_delay_s": None}, "never_released"),
+    # The run ended itself (the arm halted for good, the object still): not the cap.
+    ({"release_time_s": None, "release_delay_s": None, "ended_by": "done"},
+     "never_released"),
     ({"release_delay_s": -0.6}, "released_in_air"),
     ({"release_delay_s": None}, "released_in_air"),  # released, never touched
     ({"release_delay_s": 1.4}, "released_late"),

@@ -25,7 +25,7 @@ from tactile_drake.experiments.scenario import dump_scenario
 from tactile_drake.experiments.run_directory import staged_run_directory, write_metrics, write_signals
 
 
-ENDED_BY_DONE = "done"  # the experiment's monitor found its work done
+ENDED_BY_DONE = "done"  # the monitor found the work done (a transfer: or the arm halted)
 ENDED_BY_CAP = "duration_s"  # the run reached its duration_s
 _TERMINATED = SimulatorStatus.ReturnReason.kReachedTerminationCondition
 

@@ -4,8 +4,9 @@ classify its stiffness, hold it against slip while the arm moves it, and release
 the slippage direction in AG says it touched the ground. No controller reads the
 ground's height or the object's position (the wiring is experiments/grasp_loop.py).
 
-A run ends when its work is done: the arm is back at B after the release and the object
-lies still (`done_monitor`); `duration_s` is only a cap, long enough for the slowest
+A run ends when its work is done: the arm is back at B after the release, or has halted
+for good (an emergency stop, a blocked carry, a too heavy object set down and let go, a
+lost grip), and the object lies still (`done_monitor`); `duration_s` is only a cap, long enough for the slowest
 transfer the shipped sweeps have seen succeed (two re-grasps, released at ~121 s, the
 arm back ~15 s later).
 """
@@ -29,10 +30,18 @@ def default_scenario():
     return Scenario(duration_s=DURATION_CAP_S)
 
 
+# The arm phases nothing follows: DONE (released, the fingers opened, back at B) and
+# HALTED (the arm stopped where a finger's EMERGENCY_STOP, CARRY_CONTACT, GRIP_LOST or
+# GAVE_UP, or a raise past max_carry_raise, came; it never moves again).
+FINAL_PHASES = {ArmPhase.DONE: "released, and the object is still",
+                ArmPhase.HALTED: "the arm halted, and the object is still"}
+
+
 def done_monitor(station, systems):
     """A Simulator monitor that ends the run (EventStatus.ReachedTermination) once the arm
-    trajectory is DONE (released, the fingers opened, back at B) and the object has moved
-    slower than STILL_SPEED for STILL_FOR_S. Before DONE it reads only the phase."""
+    trajectory is in a final phase (FINAL_PHASES: DONE, or HALTED for good) and the object
+    has moved slower than STILL_SPEED for STILL_FOR_S. Before that phase it reads only
+    the phase."""
     plant, body = station.plant, station.object_body
     arm = systems["arm_trajectory"]
     phase = arm.GetOutputPort("phase")
@@ -40,7 +49,10 @@ def done_monitor(station, systems):
 
     def monitor(root_context):
         nonlocal still_since
-        if phase.Eval(arm.GetMyContextFromRoot(root_context))[0] != ArmPhase.DONE:
+        reason = FINAL_PHASES.get(
+            int(phase.Eval(arm.GetMyContextFromRoot(root_context))[0]))
+        if reason is None:
+            still_since = None
             return EventStatus.DidNothing()
         t = root_context.get_time()
         v_WO = plant.EvalBodySpatialVelocityInWorld(plant.GetMyContextFromRoot(root_context),
@@ -50,7 +62,7 @@ def done_monitor(station, systems):
         elif still_since is None:
             still_since = t
         elif t - still_since >= STILL_FOR_S - 1e-9:
-            return EventStatus.ReachedTermination(arm, "released, and the object is still")
+            return EventStatus.ReachedTermination(arm, reason)
         return EventStatus.DidNothing()
 
     return monitor
