@@ -23,4 +23,5 @@ variants:
           "finger_controller.pivot=ignore", "finger_controller.hold_repush=classified",
           "finger_controller.release_settle_samples=0",
           "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
-          "finger_controller.grip_lost=ignore"]
+          "finger_controller.grip_lost=ignore",
+          "finger_controller.turning=ignore", "finger_controller.release_fingers=either"]

@@ -30,6 +30,7 @@ R_AG_FG = frames.R_y(np.pi / 2)  # fingers point down: z_FG = +x_AG
 CONFIG = FingerControllerConfig(force_limit="measured", carry_contact="ignore",
                                 hold_repush="classified", release_settle_samples=0,
                                 grip="classified", too_heavy="ignore", grip_lost="ignore",
+                                turning="ignore", release_fingers="either",
                                 force_limit_margin=0.0)
 DT = CONFIG.period
 SOFT, HARD = STIFFNESS_CLASSES.index("soft"), STIFFNESS_CLASSES.index("hard")

@@ -124,19 +124,27 @@ class ArmTrajectoryConfig:
 
     def motion(self, phase, grasp_offset_AG=(0.0, 0.0, 0.0), carry=None):
         """(waypoint (3,) m, speed m/s) of a moving phase; the grasping point is moved by
-        grasp_offset_AG (3,) m, A and B raised by carry.raised (m; RAISED_MOVES), and
-        BACK_OFF / RAISE go to carry.target."""
+        grasp_offset_AG (3,) m, A and B raised by carry.raised (m; RAISED_MOVES) and by
+        the grasp point's move up, and BACK_OFF / RAISE go to carry.target."""
         waypoint, speed = MOTION[phase]
         if waypoint == "carry.target":
             waypoint = carry.target
         elif waypoint == "p_AG_grasp":
             waypoint = np.asarray(self.p_AG_grasp, dtype=float) + np.asarray(grasp_offset_AG)
-        elif phase in RAISED_MOVES and carry is not None and carry.raised:
+        elif phase in RAISED_MOVES and _raised(carry, grasp_offset_AG):
             waypoint = np.asarray(getattr(self, waypoint), dtype=float) - np.array(
-                [carry.raised, 0.0, 0.0])  # up is -x_AG
+                [_raised(carry, grasp_offset_AG), 0.0, 0.0])  # up is -x_AG
         else:
             waypoint = getattr(self, waypoint)
         return np.asarray(waypoint, dtype=float), getattr(self, speed)
+
+
+def _raised(carry, grasp_offset_AG):
+    """How far (m) the carry's waypoints A and B are raised: by the raises over what the
+    carry met, and by a grasp point moved up (a negative x_AG offset: the object, held
+    higher up, is carried as high as planned)."""
+    raised = carry.raised if carry is not None else 0.0
+    return raised - grasp_offset_AG[0] if grasp_offset_AG[0] < 0.0 else raised
 
 
 # The moves to the carry's waypoints, raised once the carry went over something (MOVE6

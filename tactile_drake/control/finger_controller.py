@@ -235,14 +235,25 @@ class FingerControllerConfig:
                             still that means the floor takes the object being set down
         hold_repush         classified (the papers') or fast: the speed of a hold
                             re-push step (finger_rules.py)
+        turning             ignore (the papers') or regrasp_higher: an object whose centre
+                            of mass's offset grows away from the pinch while carried
+                            turns over it (grasped below its centre of mass): set down and
+                            grasped again turning_shift higher (finger_rules.py)
+        turning_offset      turning regrasp_higher: the offset's growth (m) since the
+                            grasp's first reading that means the object turns
+        turning_samples     turning regrasp_higher: still samples in a row that show it
+        turning_shift       turning regrasp_higher: how far up (m) the grasp point moves
+        release_fingers     release slip_direction: either (the papers') or both fingers'
+                            slip toward -x_AG releases (finger_rules.py)
         release_settle_samples  the release rule acts from this new sample of the watch
                             for the ground on (the arm's stop at B shakes the grip; 0:
                             from the first, the papers')
     The defaults are the robust rules (grip=adaptive, force_limit=predicted,
     carry_contact=raise, pivot=regrasp, hold_repush=fast, release_settle_samples=5,
-    too_heavy=set_down, grip_lost=stop); the papers' rules exactly (`paper`) are
-    grip=classified, force_limit=measured, carry_contact=ignore, pivot=ignore,
-    hold_repush=classified, release_settle_samples=0, too_heavy=ignore, grip_lost=ignore.
+    too_heavy=set_down, grip_lost=stop, turning=regrasp_higher, release_fingers=both); the
+    papers' rules exactly (`paper`) are grip=classified, force_limit=measured,
+    carry_contact=ignore, pivot=ignore, hold_repush=classified, release_settle_samples=0,
+    too_heavy=ignore, grip_lost=ignore, turning=ignore, release_fingers=either.
     """
     period: float = ranged(0.025, 0.001, 1.0, "s")
     grasp_speed: float = positive(0.002, 0.05, "m/s")
@@ -300,6 +311,14 @@ class FingerControllerConfig:
     hold_repush: str = chosen("fast", rules.HOLD_REPUSH_RULES)
     # The carry's stop at B rings the grip for a few samples; 0 is the papers'.
     release_settle_samples: int = ranged(5, 0, 50, "samples", integer=True)
+    release_fingers: str = chosen("both", rules.RELEASE_FINGERS)
+    turning: str = chosen("regrasp_higher", rules.TURNING_RULES)
+    # Ten times the reading's noise on a still hand (~0.03 mm).
+    turning_offset: float = positive(0.0003, 0.05, "m")
+    turning_samples: int = ranged(2, 1, 10, "samples", integer=True)
+    # Twice the offset of a 60 mm object's centre of mass above a pinch 20 mm up: it then
+    # hangs below the new one (stable), as much as it stood above the old.
+    turning_shift: float = positive(0.020, 0.05, "m")
 
     def __post_init__(self):
         self.validate()
@@ -343,7 +362,8 @@ class FingerControllerConfig:
 # The papers' rules exactly (the `paper` preset): every rule beyond them switched off.
 PAPER_RULES = {"grip": "classified", "force_limit": "measured", "carry_contact": "ignore",
                "pivot": "ignore", "hold_repush": "classified", "release_settle_samples": 0,
-               "too_heavy": "ignore", "grip_lost": "ignore"}
+               "too_heavy": "ignore", "grip_lost": "ignore", "turning": "ignore",
+               "release_fingers": "either"}
 
 
 @dc.dataclass(frozen=True)
@@ -368,7 +388,10 @@ class FingerControllerState:
     and the load the shear carried on the sample before the hold re-push steps since the
     last verdict started (N, NaN when none is pending; grip adaptive), sliding: what
     they showed last (the contact slides); contact_samples: relaxed samples in a row that
-    showed a carry contact."""
+    showed a carry contact; turning_reference: the centre of mass's offset along z_AG read
+    first in this grasp while carried (m, NaN before; turning), turning_count: still
+    samples in a row since that showed it turning; grasp_offset_x_AG, pending_rise: as
+    grasp_offset_z_AG and pending_shift, along x_AG (a re-grasp higher up is negative)."""
     mode: FingerMode
     fingertip_x_FG: np.ndarray
     last_sample: float = -np.inf
@@ -391,6 +414,10 @@ class FingerControllerState:
     probe_load: float = np.nan
     sliding: bool = False
     contact_samples: int = 0
+    turning_reference: float = np.nan
+    turning_count: int = 0
+    grasp_offset_x_AG: float = 0.0
+    pending_rise: float = 0.0
 
     @classmethod
     def initial(cls, config):
@@ -603,7 +630,8 @@ def _standby(r):
         return _grasp_closing(r, {"x_AG_at_grasp": float(r.inputs.p_AG_FG[0]),
                                   "offset_before": np.nan, "watch_samples": 0,
                                   "sliding": False, "probe_force": np.nan,
-                                  "probe_load": np.nan})
+                                  "probe_load": np.nan, "turning_reference": np.nan,
+                                  "turning_count": 0})
     return r.state.mode, _HELD, {}
 
 
@@ -676,6 +704,12 @@ def _hold(r):
                               -config.max_regrasp_shift, config.max_regrasp_shift))
         return FingerMode.PIVOT_HOLD, _HELD, {**changes, "repush_remaining": 0.0,
                                               "pending_shift": shift}
+    if config.turning != "ignore" and r.still:
+        changes.update(_turning(r))
+        if changes["turning_count"] >= config.turning_samples:
+            return FingerMode.PIVOT_HOLD, _HELD, {**changes, "repush_remaining": 0.0,
+                                                  "turning_count": 0,
+                                                  "pending_rise": -config.turning_shift}
     # Sliding is read while the hand lifts the object off its floor (below the carry's
     # clearance); beyond, a surface the carry meets can make the shear follow the force.
     sliding = (changes.get("sliding", r.state.sliding) and r.new_sample and r.carrying
@@ -685,6 +719,26 @@ def _hold(r):
                                 config.too_heavy_band, r.carrying)):
         return FingerMode.TOO_HEAVY, _HELD, {**changes, "repush_remaining": 0.0}
     return _hold_repush(r, FingerMode.HOLD, _hold_repushing(r) or sliding, changes)
+
+
+def _turning(r):
+    """turning regrasp_higher, on a still HOLD sample: the state fields it changes (the
+    grasp's first offset read while carried, the samples in a row showing it turn)."""
+    state, config, inputs = r.state, r.config, r.inputs
+    # Once: grasped turning_shift higher, the object hangs below the pinch, and a swing
+    # (the carry starting or turning) moves the offset without turning it over.
+    if not (r.carrying and state.regrasps < config.max_regrasps
+            and state.grasp_offset_x_AG == 0.0 and r.rise >= config.pivot_min_rise):
+        return {"turning_count": 0}
+    moment, force = grip_shear_wrench_AG(inputs.element_forces, r.theta, r.phi, r.p_S,
+                                         inputs.finger_joint_angles, inputs.R_AG_FG)
+    offset = rules.centre_of_mass_offset(moment, force, config.pivot_min_load)
+    if np.isnan(offset):
+        return {"turning_count": 0}
+    if np.isnan(state.turning_reference):
+        return {"turning_reference": offset, "turning_count": 0}
+    turns = rules.turning_over(offset, state.turning_reference, config.turning_offset)
+    return {"turning_count": state.turning_count + 1 if turns else 0}
 
 
 def _probe_verdict(r):
@@ -794,7 +848,8 @@ def _release(r):
         return rules.known_height_release(r.inputs.p_AG_FG[0], state.x_AG_at_grasp,
                                           config.believed_place_surface_height_mm * 1e-3)
     return r.still and rules.slip_direction_release(r.slip_AG,
-                                                    config.slip_threshold_release)
+                                                    config.slip_threshold_release,
+                                                    config.release_fingers)
 
 
 def _loosen(r):
@@ -817,6 +872,9 @@ def _opening(r, mode, loosen, changes):
         mode = FingerMode.REGRASP_OPENED
         changes.update(regrasps=state.regrasps + 1, pending_shift=0.0,
                        grasp_offset_z_AG=state.grasp_offset_z_AG + state.pending_shift)
+        if state.pending_rise != 0.0:  # (the papers' never: their output stays as it was)
+            changes.update(pending_rise=0.0,
+                           grasp_offset_x_AG=state.grasp_offset_x_AG + state.pending_rise)
     return mode, close, changes
 
 
@@ -824,9 +882,7 @@ def _pivot_hold(r):
     """PIVOT_HOLD: hold while the arm sets the object down; open on the arm's REGRASP or
     once the floor is felt first."""
     config = r.config
-    if r.inputs.arm_command == ArmCommand.REGRASP or (r.new_sample and rules.floor_felt(
-            r.slip_AG, config.slip_threshold_release, r.still, r.sample_forces,
-            r.previous_sample_forces, config.set_down_force_rise)):
+    if r.inputs.arm_command == ArmCommand.REGRASP or _floor_felt(r):
         return _opening(r, FingerMode.REGRASP_OPEN, config.regrasp_open_distance, {})
     return FingerMode.PIVOT_HOLD, _HELD, {}
 
@@ -835,11 +891,21 @@ def _too_heavy(r):
     """TOO_HEAVY: hold while the arm sets the object down; let go on the arm's REGRASP
     (it is where the object was grasped) or once the floor is felt first."""
     config = r.config
-    if r.inputs.arm_command == ArmCommand.REGRASP or (r.new_sample and rules.floor_felt(
-            r.slip_AG, config.slip_threshold_release, r.still, r.sample_forces,
-            r.previous_sample_forces, config.set_down_force_rise)):
+    if r.inputs.arm_command == ArmCommand.REGRASP or _floor_felt(r):
         return _opening(r, FingerMode.LET_GO, config.loosen_distance, {})
     return FingerMode.TOO_HEAVY, _HELD, {}
+
+
+def _floor_felt(r):
+    """A set-down meets the object's floor (finger_rules.floor_felt, on a new sample),
+    once the commanded hand is back within pivot_max_rise above where it grasped: higher
+    up, the arm's turn from lifting to lowering jolts the grip alike (-x_AG slip, a
+    force step) with the object in the air. (A set-down the pivot starts is within it.)"""
+    config = r.config
+    return bool(r.new_sample and rules.floor_felt(
+        r.slip_AG, config.slip_threshold_release, r.still, r.sample_forces,
+        r.previous_sample_forces, config.set_down_force_rise)
+        and (config.turning == "ignore" or r.rise <= config.pivot_max_rise))
 
 
 def _carry_raise(r):
@@ -972,8 +1038,8 @@ class FingerController(PeriodicStep):
         classify_request (1): 1 in CLASSIFY, to StiffnessClassifier's `grasping`.
         mode (1): FingerMode.
         slip_AG (6): each finger's selected element displacement in AG (m), for logs.
-        grasp_offset_AG (3): how far the arm moves the grasp point (m; pivot regrasp),
-            along z_AG.
+        grasp_offset_AG (3): how far the arm moves the grasp point (m): along z_AG (pivot
+            regrasp), along x_AG (turning regrasp_higher).
         regrasps (1): re-grasps so far.
     """
 
@@ -991,7 +1057,7 @@ class FingerController(PeriodicStep):
                 "classify_request": lambda s: [float(s.classify_request)],
                 "mode": lambda s: [float(s.mode)],
                 "slip_AG": lambda s: s.slip_AG.ravel(),
-                "grasp_offset_AG": lambda s: [0.0, 0.0, s.grasp_offset_z_AG],
+                "grasp_offset_AG": lambda s: [s.grasp_offset_x_AG, 0.0, s.grasp_offset_z_AG],
                 "regrasps": lambda s: [float(s.regrasps)]})
         n = self._theta.size
         self._n = n

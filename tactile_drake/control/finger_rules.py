@@ -4,9 +4,10 @@ touch), how to grip (the papers' classified grasp force, or a fixed one), how to
 (on the measured force as the papers, or on a predicted one) and what contact during the
 carry means (nothing as in the papers, or a blocked transfer). The state machine
 (finger_controller.step) picks one of each by the config's `release`, `grip`,
-`force_limit`, `carry_contact`, `pivot`, `hold_repush`, `too_heavy` and `grip_lost`; the
-papers' rules exactly (`paper`) are slip_direction, classified, measured, ignore, ignore,
-classified, ignore, ignore.
+`force_limit`, `carry_contact`, `pivot`, `hold_repush`, `too_heavy`, `grip_lost` and
+`turning` (and the slip direction's `release_fingers`); the papers' rules exactly
+(`paper`) are slip_direction, classified, measured, ignore, ignore, classified, ignore,
+ignore, ignore (and either).
 
 Release rules, asked while watching for the ground (RELEASE_WATCH):
     slip_direction  seed 000 §IV step 5: the selected slip, taken to AG, points toward
@@ -21,6 +22,11 @@ Release rules, asked while watching for the ground (RELEASE_WATCH):
     known_height    no touch: the hand has descended to where the ground is believed to be,
                     the hand's x_AG at grasp (the object stood on the floor there) minus
                     the believed table height
+    The slip direction's fingers (`release_fingers`):
+    either          the papers': one finger's slip toward -x_AG releases
+    both            both fingers' on the same sample: the ground pushes the object up
+                    through the whole grip, while one patch alone can read a few um
+                    toward -x_AG from a held object's swing (one hanging below the pinch)
 Grip rules:
     classified      seed 001 §IV: the stiffness class sets the grasp force (F1 or the firm
                     target) and the re-push speed ratio; slip and a short shear margin
@@ -93,6 +99,21 @@ A grasp off the centre of mass (HOLD, while the hand lifts the object off its fl
                     as soon as they feel the floor take it (slip toward -x_AG on a
                     still sample, or the grip force rising with the fingers still),
                     not when the arm arrives (waiting would press it into the floor)
+An object turning over the pinch (HOLD, while the arm carries the object):
+    ignore          the papers': a grasp below the centre of mass holds the object as an
+                    inverted pendulum: nothing but the patches' torsional friction keeps
+                    it upright, the weight's torque m g h sin(tilt) grows as it tilts, and
+                    it turns slowly (Drake's regularised friction creeps under any
+                    torque), faster the more it has turned: carried for 40 s it arrives
+                    tilted by tens of degrees, lands on an edge and falls over
+    regrasp_higher  the centre of mass's offset along z_AG read from the shear's moment
+                    (as the pivot's) has grown by `turning_offset` away from the pinch
+                    since the first reading of this grasp, on `turning_samples` still
+                    samples in a row: the centre of mass is above the pinch and the
+                    object turns over it. The fingers ask the arm to set it down (as a
+                    pivot; it rights itself on its floor when they open) and it is
+                    grasped again `turning_shift` higher (-x_AG), nearer the centre of
+                    mass (sharing max_regrasps with the pivot)
 Too heavy (HOLD while carrying, grip adaptive):
     ignore          the papers': the grip holds at its limit whatever slides
     set_down        the last re-push step showed the contact sliding (shear rising with
@@ -116,13 +137,16 @@ CARRY_CONTACT_RULES = ("ignore", "stop", "raise")
 PIVOT_RULES = ("ignore", "regrasp")
 HOLD_REPUSH_RULES = ("classified", "fast")
 TOO_HEAVY_RULES = ("ignore", "set_down")
+TURNING_RULES = ("ignore", "regrasp_higher")
 GRIP_LOST_RULES = ("ignore", "stop")
+RELEASE_FINGERS = ("either", "both")
 
 
-def slip_direction_release(slip_AG, threshold):
+def slip_direction_release(slip_AG, threshold, fingers="either"):
     """Release when either finger's selected slip in AG, slip_AG (2, 3) m, has an x_AG
-    component below -threshold (m)."""
-    return bool(np.any(slip_AG[:, 0] < -threshold))
+    component below -threshold (m) (the papers'), or, fingers `both`, both fingers'."""
+    down = slip_AG[:, 0] < -threshold
+    return bool(np.all(down) if fingers == "both" else np.any(down))
 
 
 def grip_load(forces, shear_S, reference_shear_S):
@@ -261,6 +285,13 @@ def pivoting(offset, offset_before, threshold):
     the one before (m) lie beyond `threshold` (m) with one sign (NaN: not read)."""
     return bool(abs(offset) > threshold and abs(offset_before) > threshold
                 and np.sign(offset) == np.sign(offset_before))
+
+
+def turning_over(offset, reference, threshold):
+    """The object turns over the pinch (its centre of mass above it): the offset read now
+    (m, along z_AG) lies farther from the pinch than the first one of the grasp,
+    `reference` (m), by at least `threshold` (m). NaN (not read): False."""
+    return bool(abs(offset) - abs(reference) >= threshold)
 
 
 def floor_felt(slip_AG, threshold, still, forces, previous_forces, max_rise):
