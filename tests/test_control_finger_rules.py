@@ -16,6 +16,30 @@ def test_slip_direction_releases_on_minus_x_AG_slip_beyond_dr_L(x_AG, fires):
     assert rules.slip_direction_release(slip_AG, DR) is fires
 
 
+@pytest.mark.parametrize("finger1, finger2, either, both", [
+    (-0.005e-3, 0.0, True, False),         # one patch: a held object's swing
+    (-0.005e-3, -0.0045e-3, True, True),   # the ground pushes it up through both
+    (-0.005e-3, +0.005e-3, True, False)])  # a twist: the patches opposite ways
+def test_the_slip_direction_on_either_finger_or_on_both(finger1, finger2, either, both):
+    slip_AG = np.zeros((2, 3))
+    slip_AG[:, 0] = finger1, finger2
+    assert rules.slip_direction_release(slip_AG, DR) is either
+    assert rules.slip_direction_release(slip_AG, DR, "either") is either
+    assert rules.slip_direction_release(slip_AG, DR, "both") is both
+
+
+@pytest.mark.parametrize("offset, reference, turns", [
+    (0.0009, 0.0005, True),     # grown 0.4 mm away from the pinch
+    (-0.0009, -0.0005, True),   # on the other side
+    (0.0007, 0.0005, False),    # within 0.3 mm
+    (0.0003, 0.0008, False),    # swinging back under the pinch: a hanging object
+    (0.0004, -0.0001, True),    # through the pinch and beyond it by 0.3 mm
+    (float("nan"), 0.0005, False)])
+def test_an_object_turns_over_the_pinch_when_its_offset_grows_away_from_it(
+        offset, reference, turns):
+    assert rules.turning_over(offset, reference, 0.0003) is turns
+
+
 def test_grip_load_sums_normal_forces_and_the_shear_along_its_reference():
     reference = np.array([[0.0, -0.05, 0.0], [0.0, 0.0, 0.0]])  # finger 2 carried none
     shear_S = np.array([[0.01, -0.04, 0.0], [0.0, -0.03, 0.0]])

@@ -17,7 +17,7 @@ from tactile_drake.control.handshake import ArmCommand, FingerStatus
 
 from test_control_finger_controller import (CONFIG, HARD, PHI, R_AG_FG_PINCH_Y, SLIP, SOFT,
                                             THETA, _both_slip, _forces, _hanging_forces,
-                                            _inputs, _state)
+                                            _inputs, _slip, _state)
 
 DEFAULT = FingerControllerConfig()
 ADAPTIVE = dc.replace(CONFIG, grip="adaptive", too_heavy="set_down", grip_lost="stop")
@@ -254,6 +254,102 @@ def test_a_too_heavy_object_is_set_down_where_it_was_grasped():
     np.testing.assert_allclose(p, ARM.p_AG_grasp)
 
 
+# --- an object turning over the pinch: grasped again higher ------------------------------
+
+TURNING = dc.replace(ADAPTIVE, turning="regrasp_higher")
+
+
+def _carry(state, offsets, config=TURNING, **kwargs):
+    """HOLD on still samples 1, 2, ... of an object hanging offsets[i] m off the pinch."""
+    for sample, offset in enumerate(offsets, start=1):
+        state = _pinch(state, config, element_forces=_hanging_forces(offset), sample=sample,
+                       stiffness_class=HARD, velocity_ratio=1.25, **kwargs)
+    return state
+
+
+def test_an_object_turning_over_the_pinch_is_set_down_and_grasped_higher():
+    state = _state(FingerMode.HOLD, last_sample=0.0, **LIFTED_6MM)
+    out = _carry(state, [0.0005])
+    assert out.mode == FingerMode.HOLD and out.turning_reference == pytest.approx(0.0005)
+    out = _carry(state, [0.0005, 0.0009])
+    assert out.mode == FingerMode.HOLD and out.turning_count == 1  # one sample: not yet
+    out = _carry(state, [0.0005, 0.0009, 0.0010])
+    assert out.mode == FingerMode.PIVOT_HOLD and out.status == FingerStatus.PIVOTING
+    assert out.pending_rise == -TURNING.turning_shift and out.pending_shift == 0.0
+    held = out.fingertip_x_FG
+    out = _pinch(out, TURNING, element_forces=_hanging_forces(0.001), sample=3.0)
+    np.testing.assert_array_equal(out.fingertip_x_FG, held)  # held while set down
+    out = _pinch(out, TURNING, sample=3.0, arm_command=ArmCommand.REGRASP)
+    while out.mode == FingerMode.REGRASP_OPEN:
+        out = _pinch(out, TURNING, sample=3.0, arm_command=ArmCommand.REGRASP)
+    assert out.mode == FingerMode.REGRASP_OPENED and out.regrasps == 1
+    # The grasp point moves up (-x_AG) by turning_shift, not along the faces.
+    assert (out.grasp_offset_x_AG, out.grasp_offset_z_AG, out.pending_rise) == (
+        -TURNING.turning_shift, 0.0, 0.0)
+    out = _pinch(out, TURNING, sample=3.0, arm_command=ArmCommand.START_GRASP)
+    assert out.mode == FingerMode.GRASP and np.isnan(out.turning_reference)
+
+
+@pytest.mark.parametrize("change", [
+    dict(config=ADAPTIVE),                                 # turning ignore (the papers')
+    dict(offsets=[0.0008, 0.0005, 0.0003]),               # swinging under the pinch
+    dict(offsets=[0.0005, 0.0007, 0.0007]),               # grown less than 0.3 mm
+    dict(offsets=[0.0005, 0.0009, 0.0005, 0.0010]),       # not on two samples in a row
+    dict(state=dict(grasp_offset_x_AG=-0.02)),            # already grasped higher
+    dict(state=dict(regrasps=2)),                         # no re-grasps left
+    dict(state=dict(x_AG_at_grasp=0.221)),                # risen 1 mm: on its floor
+    dict(arm_command=ArmCommand.START_RELEASE)])          # descending: not carried
+def test_turning_needs_its_rule_a_carry_and_an_offset_growing_on_two_samples(change):
+    config = change.get("config", TURNING)
+    state = _state(FingerMode.HOLD, last_sample=0.0,
+                   **{**LIFTED_6MM, **change.get("state", {})})
+    out = _carry(state, change.get("offsets", [0.0005, 0.0009, 0.0010]), config,
+                 arm_command=change.get("arm_command", ArmCommand.NONE))
+    assert out.mode in (FingerMode.HOLD, FingerMode.RELEASE_WATCH)
+
+
+def test_a_set_down_from_high_up_waits_to_be_near_the_floor_before_it_feels_it():
+    # The arm's turn from lifting to lowering jolts the grip: a force step on a still
+    # sample, 20 mm above the floor. Within pivot_max_rise of the grasp it is the floor.
+    jolt = dict(element_forces=_forces(1.5, 1.4), sample=1.0)
+    high = _state(FingerMode.PIVOT_HOLD, last_sample=0.0, pending_rise=-0.02,
+                  sample_forces=np.array([1.4, 1.4]), x_AG_at_grasp=0.24)
+    assert _pinch(high, TURNING, **jolt).mode == FingerMode.PIVOT_HOLD
+    near = dc.replace(high, x_AG_at_grasp=0.226)
+    assert _pinch(near, TURNING, **jolt).mode == FingerMode.REGRASP_OPEN
+    # Without the turning rule, as before it: a pivot's set-down starts within the rise.
+    assert _pinch(high, ADAPTIVE, **jolt).mode == FingerMode.REGRASP_OPEN
+
+
+def test_the_watch_releases_on_both_fingers_slip_toward_minus_x_AG():
+    config = dc.replace(ADAPTIVE, release_fingers="both")
+    state = _state(FingerMode.RELEASE_WATCH, last_sample=0.0)
+    one = _pinch(state, config, displacements=_slip(-SLIP), sample=1.0,
+                 element_forces=_forces(1.0, 1.0), arm_command=ArmCommand.START_RELEASE)
+    assert one.mode == FingerMode.RELEASE_WATCH
+    both = _pinch(state, config, displacements=_both_slip(-SLIP), sample=1.0,
+                  element_forces=_forces(1.0, 1.0), arm_command=ArmCommand.START_RELEASE)
+    assert both.mode == FingerMode.LOOSEN
+    papers = _pinch(state, ADAPTIVE, displacements=_slip(-SLIP), sample=1.0,
+                    element_forces=_forces(1.0, 1.0), arm_command=ArmCommand.START_RELEASE)
+    assert papers.mode == FingerMode.LOOSEN
+
+
+def test_a_grasp_moved_up_raises_the_carry_with_it():
+    up = (-0.02, 0.0, 0.0)
+    for phase, waypoint in ((ArmPhase.MOVE3, ARM.p_AG_A), (ArmPhase.MOVE4, ARM.p_AG_B),
+                            (ArmPhase.MOVE6, ARM.p_AG_B)):
+        np.testing.assert_allclose(ARM.motion(phase, up)[0], np.add(waypoint, up))
+        np.testing.assert_allclose(ARM.motion(phase, up, CarryRaise(raised=0.015))[0],
+                                   np.add(waypoint, [-0.035, 0.0, 0.0]))
+    np.testing.assert_allclose(ARM.motion(ArmPhase.SET_DOWN, up)[0],
+                               np.add(ARM.p_AG_grasp, up))
+    np.testing.assert_allclose(ARM.motion(ArmPhase.MOVE5, up)[0], ARM.p_AG_C)
+    # Along the faces (a pivot's z_AG offset) the carry is not moved.
+    np.testing.assert_allclose(ARM.motion(ArmPhase.MOVE4, (0.0, 0.0, 0.007))[0],
+                               ARM.p_AG_B)
+
+
 # --- F2 with a margin for the reading ---------------------------------------------------
 
 def test_the_predicted_limit_opens_at_F2_less_its_margin():
@@ -277,3 +373,5 @@ def test_the_paper_preset_is_every_rule_beyond_the_papers_off():
         "classified", "ignore", "ignore", "ignore")
     assert (DEFAULT.grip, DEFAULT.too_heavy, DEFAULT.grip_lost, DEFAULT.carry_contact) == (
         "adaptive", "set_down", "stop", "raise")
+    assert (paper.turning, paper.release_fingers) == ("ignore", "either")
+    assert (DEFAULT.turning, DEFAULT.release_fingers) == ("regrasp_higher", "both")
