@@ -28,16 +28,16 @@ def test_the_slip_direction_on_either_finger_or_on_both(finger1, finger2, either
     assert rules.slip_direction_release(slip_AG, DR, "both") is both
 
 
-@pytest.mark.parametrize("offset, reference, turns", [
-    (0.0009, 0.0005, True),     # grown 0.4 mm away from the pinch
-    (-0.0009, -0.0005, True),   # on the other side
-    (0.0007, 0.0005, False),    # within 0.3 mm
-    (0.0003, 0.0008, False),    # swinging back under the pinch: a hanging object
-    (0.0004, -0.0001, True),    # through the pinch and beyond it by 0.3 mm
-    (float("nan"), 0.0005, False)])
-def test_an_object_turns_over_the_pinch_when_its_offset_grows_away_from_it(
-        offset, reference, turns):
-    assert rules.turning_over(offset, reference, 0.0003) is turns
+@pytest.mark.parametrize("moment, reference, turns", [
+    (3.5e-4, 1.8e-4, True),     # the weight's torque grown 1.7e-4 N m away from zero
+    (-3.5e-4, -1.8e-4, True),   # on the other side
+    (2.8e-4, 1.8e-4, False),    # within 1.5e-4 N m: the reading's noise is ~2e-5
+    (1.0e-4, 3.0e-4, False),    # swinging back under the pinch: a hanging object
+    (1.6e-4, -0.1e-4, True),    # through zero and beyond it
+    (float("nan"), 1.8e-4, False)])
+def test_an_object_turns_over_the_pinch_when_the_weights_torque_grows(
+        moment, reference, turns):
+    assert rules.turning_over(moment, reference, 1.5e-4) is turns
 
 
 def test_grip_load_sums_normal_forces_and_the_shear_along_its_reference():

@@ -269,15 +269,17 @@ def _carry(state, offsets, config=TURNING, **kwargs):
 
 def test_an_object_turning_over_the_pinch_is_set_down_and_grasped_higher():
     state = _state(FingerMode.HOLD, last_sample=0.0, **LIFTED_6MM)
+    # The weight's torque 0.37 N x the offset: 1.85e-4 N m, then 1.7e-4 and 2.0e-4 more.
     out = _carry(state, [0.0005])
-    assert out.mode == FingerMode.HOLD and out.turning_reference == pytest.approx(0.0005)
-    out = _carry(state, [0.0005, 0.0009])
+    assert out.mode == FingerMode.HOLD
+    assert out.turning_reference == pytest.approx(0.0005 * 0.37)
+    out = _carry(state, [0.0005, 0.00096])
     assert out.mode == FingerMode.HOLD and out.turning_count == 1  # one sample: not yet
-    out = _carry(state, [0.0005, 0.0009, 0.0010])
+    out = _carry(state, [0.0005, 0.00096, 0.00105])
     assert out.mode == FingerMode.PIVOT_HOLD and out.status == FingerStatus.PIVOTING
     assert out.pending_rise == -TURNING.turning_shift and out.pending_shift == 0.0
     held = out.fingertip_x_FG
-    out = _pinch(out, TURNING, element_forces=_hanging_forces(0.001), sample=3.0)
+    out = _pinch(out, TURNING, element_forces=_hanging_forces(0.0011), sample=3.0)
     np.testing.assert_array_equal(out.fingertip_x_FG, held)  # held while set down
     out = _pinch(out, TURNING, sample=3.0, arm_command=ArmCommand.REGRASP)
     while out.mode == FingerMode.REGRASP_OPEN:
@@ -293,8 +295,8 @@ def test_an_object_turning_over_the_pinch_is_set_down_and_grasped_higher():
 @pytest.mark.parametrize("change", [
     dict(config=ADAPTIVE),                                 # turning ignore (the papers')
     dict(offsets=[0.0008, 0.0005, 0.0003]),               # swinging under the pinch
-    dict(offsets=[0.0005, 0.0007, 0.0007]),               # grown less than 0.3 mm
-    dict(offsets=[0.0005, 0.0009, 0.0005, 0.0010]),       # not on two samples in a row
+    dict(offsets=[0.0005, 0.0008, 0.0008]),               # grown 1.1e-4 N m, < 1.5e-4
+    dict(offsets=[0.0005, 0.001, 0.0005, 0.001]),         # not on two samples in a row
     dict(state=dict(grasp_offset_x_AG=-0.02)),            # already grasped higher
     dict(state=dict(regrasps=2)),                         # no re-grasps left
     dict(state=dict(x_AG_at_grasp=0.221)),                # risen 1 mm: on its floor
@@ -303,7 +305,7 @@ def test_turning_needs_its_rule_a_carry_and_an_offset_growing_on_two_samples(cha
     config = change.get("config", TURNING)
     state = _state(FingerMode.HOLD, last_sample=0.0,
                    **{**LIFTED_6MM, **change.get("state", {})})
-    out = _carry(state, change.get("offsets", [0.0005, 0.0009, 0.0010]), config,
+    out = _carry(state, change.get("offsets", [0.0005, 0.001, 0.0011]), config,
                  arm_command=change.get("arm_command", ArmCommand.NONE))
     assert out.mode in (FingerMode.HOLD, FingerMode.RELEASE_WATCH)
 

@@ -239,8 +239,9 @@ class FingerControllerConfig:
                             of mass's offset grows away from the pinch while carried
                             turns over it (grasped below its centre of mass): set down and
                             grasped again turning_shift higher (finger_rules.py)
-        turning_offset      turning regrasp_higher: the offset's growth (m) since the
-                            grasp's first reading that means the object turns
+        turning_moment      turning regrasp_higher: the growth of the weight's torque
+                            about the pinch axis (the shear's moment, N m) away from
+                            zero since the grasp's first reading that means it turns
         turning_samples     turning regrasp_higher: still samples in a row that show it
         turning_shift       turning regrasp_higher: how far up (m) the grasp point moves
         release_fingers     release slip_direction: either (the papers') or both fingers'
@@ -313,8 +314,9 @@ class FingerControllerConfig:
     release_settle_samples: int = ranged(5, 0, 50, "samples", integer=True)
     release_fingers: str = chosen("both", rules.RELEASE_FINGERS)
     turning: str = chosen("regrasp_higher", rules.TURNING_RULES)
-    # Ten times the reading's noise on a still hand (~0.03 mm).
-    turning_offset: float = positive(0.0003, 0.05, "m")
+    # Seven times the reading's noise on a still hand (~2e-5 N m): 0.25 mm of a 60 g
+    # object's offset.
+    turning_moment: float = positive(1.5e-4, 0.1, "N m")
     turning_samples: int = ranged(2, 1, 10, "samples", integer=True)
     # Twice the offset of a 60 mm object's centre of mass above a pinch 20 mm up: it then
     # hangs below the new one (stable), as much as it stood above the old.
@@ -388,8 +390,8 @@ class FingerControllerState:
     and the load the shear carried on the sample before the hold re-push steps since the
     last verdict started (N, NaN when none is pending; grip adaptive), sliding: what
     they showed last (the contact slides); contact_samples: relaxed samples in a row that
-    showed a carry contact; turning_reference: the centre of mass's offset along z_AG read
-    first in this grasp while carried (m, NaN before; turning), turning_count: still
+    showed a carry contact; turning_reference: the shear's moment about y_AG read first in
+    this grasp while carried (N m, NaN before; turning), turning_count: still
     samples in a row since that showed it turning; grasp_offset_x_AG, pending_rise: as
     grasp_offset_z_AG and pending_shift, along x_AG (a re-grasp higher up is negative)."""
     mode: FingerMode
@@ -732,12 +734,14 @@ def _turning(r):
         return {"turning_count": 0}
     moment, force = grip_shear_wrench_AG(inputs.element_forces, r.theta, r.phi, r.p_S,
                                          inputs.finger_joint_angles, inputs.R_AG_FG)
-    offset = rules.centre_of_mass_offset(moment, force, config.pivot_min_load)
-    if np.isnan(offset):
+    if not force[0] >= config.pivot_min_load:
         return {"turning_count": 0}
+    # The weight's torque m g d about the pinch axis (y_AG): the moment, not the offset
+    # d, whose reading's noise grows as 1 / m g (the moment's is ~2e-5 N m).
     if np.isnan(state.turning_reference):
-        return {"turning_reference": offset, "turning_count": 0}
-    turns = rules.turning_over(offset, state.turning_reference, config.turning_offset)
+        return {"turning_reference": float(moment[1]), "turning_count": 0}
+    turns = rules.turning_over(float(moment[1]), state.turning_reference,
+                               config.turning_moment)
     return {"turning_count": state.turning_count + 1 if turns else 0}
 
 

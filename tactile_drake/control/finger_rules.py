@@ -106,10 +106,11 @@ An object turning over the pinch (HOLD, while the arm carries the object):
                     it turns slowly (Drake's regularised friction creeps under any
                     torque), faster the more it has turned: carried for 40 s it arrives
                     tilted by tens of degrees, lands on an edge and falls over
-    regrasp_higher  the centre of mass's offset along z_AG read from the shear's moment
-                    (as the pivot's) has grown by `turning_offset` away from the pinch
-                    since the first reading of this grasp, on `turning_samples` still
-                    samples in a row: the centre of mass is above the pinch and the
+    regrasp_higher  the weight's torque about the pinch axis, the shear's moment m g d
+                    (d the centre of mass's offset along z_AG, as the pivot reads it), has
+                    grown by `turning_moment` away from zero since the first reading of
+                    this grasp, on `turning_samples` still samples in a row (d grows as
+                    the object tilts): the centre of mass is above the pinch and the
                     object turns over it. The fingers ask the arm to set it down (as a
                     pivot; it rights itself on its floor when they open) and it is
                     grasped again `turning_shift` higher (-x_AG), nearer the centre of
@@ -287,11 +288,13 @@ def pivoting(offset, offset_before, threshold):
                 and np.sign(offset) == np.sign(offset_before))
 
 
-def turning_over(offset, reference, threshold):
-    """The object turns over the pinch (its centre of mass above it): the offset read now
-    (m, along z_AG) lies farther from the pinch than the first one of the grasp,
-    `reference` (m), by at least `threshold` (m). NaN (not read): False."""
-    return bool(abs(offset) - abs(reference) >= threshold)
+def turning_over(moment, reference, threshold):
+    """The object turns over the pinch (its centre of mass above it): the weight's torque
+    about the pinch axis read now, `moment` (the shear's moment, m g d with d the centre
+    of mass's offset along z_AG), lies farther from zero than the grasp's first reading,
+    `reference`, by at least `threshold` (all N m; a hanging object's swings back toward
+    zero). NaN (not read): False."""
+    return bool(abs(moment) - abs(reference) >= threshold)
 
 
 def floor_felt(slip_AG, threshold, still, forces, previous_forces, max_rise):
