@@ -300,6 +300,7 @@ def test_an_object_turning_over_the_pinch_is_set_down_and_grasped_higher():
     dict(state=dict(grasp_offset_x_AG=-0.02)),            # already grasped higher
     dict(state=dict(regrasps=2)),                         # no re-grasps left
     dict(state=dict(x_AG_at_grasp=0.221)),                # risen 1 mm: on its floor
+    dict(state=dict(x_AG_at_grasp=0.255)),                # risen 35 mm: carried to B
     dict(arm_command=ArmCommand.START_RELEASE)])          # descending: not carried
 def test_turning_needs_its_rule_a_carry_and_an_offset_growing_on_two_samples(change):
     config = change.get("config", TURNING)

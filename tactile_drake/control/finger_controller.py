@@ -243,6 +243,9 @@ class FingerControllerConfig:
                             about the pinch axis (the shear's moment, N m) away from
                             zero since the grasp's first reading that means it turns
         turning_samples     turning regrasp_higher: still samples in a row that show it
+        turning_max_rise    turning regrasp_higher: the commanded hand's rise since the
+                            grasp (m) up to which it is read (from pivot_min_rise): the
+                            lift, which the set-down retraces
         turning_shift       turning regrasp_higher: how far up (m) the grasp point moves
         release_fingers     release slip_direction: either (the papers') or both fingers'
                             slip toward -x_AG releases (finger_rules.py)
@@ -318,6 +321,8 @@ class FingerControllerConfig:
     # object's offset.
     turning_moment: float = positive(1.5e-4, 0.1, "N m")
     turning_samples: int = ranged(2, 1, 10, "samples", integer=True)
+    # The lift from the grasping point to A rises 35 mm.
+    turning_max_rise: float = positive(0.030, 0.1, "m")
     # Twice the offset of a 60 mm object's centre of mass above a pinch 20 mm up: it then
     # hangs below the new one (stable), as much as it stood above the old.
     turning_shift: float = positive(0.020, 0.05, "m")
@@ -729,8 +734,11 @@ def _turning(r):
     state, config, inputs = r.state, r.config, r.inputs
     # Once: grasped turning_shift higher, the object hangs below the pinch, and a swing
     # (the carry starting or turning) moves the offset without turning it over.
+    # Only while lifting (the set-down retraces the lift; from the carry to B its
+    # straight line to the grasp point could sweep the object through a table).
     if not (r.carrying and state.regrasps < config.max_regrasps
-            and state.grasp_offset_x_AG == 0.0 and r.rise >= config.pivot_min_rise):
+            and state.grasp_offset_x_AG == 0.0
+            and config.pivot_min_rise <= r.rise <= config.turning_max_rise):
         return {"turning_count": 0}
     moment, force = grip_shear_wrench_AG(inputs.element_forces, r.theta, r.phi, r.p_S,
                                          inputs.finger_joint_angles, inputs.R_AG_FG)
