@@ -48,6 +48,12 @@ def test_contact_slides_when_the_load_follows_the_force(force, load, expected):
     assert rules.contact_slides(force, load, 2.0, 0.8, 0.05, 0.5) is expected
 
 
+def test_a_grip_carrying_no_load_does_not_slide():
+    # Nothing carried before or after the step (a scripted world without shear): held.
+    assert rules.contact_slides(2.2, 0.0, 2.0, 0.0, 0.05, 0.5) is False
+    assert rules.contact_slides(2.2, 0.05, 2.0, 0.0, 0.05, 0.5) is True
+
+
 def test_the_step_scale_and_too_heavy_at_the_cap():
     assert rules.step_scale([0.6, 0.9], 1.5, 0.6) == 1.0
     assert rules.step_scale([1.2, 1.0], 1.5, 0.6) == pytest.approx(0.5)

@@ -205,7 +205,9 @@ def contact_slides(force, load, probe_force, probe_load, min_rise, ratio):
     if not rise >= min_rise:
         return None
     share = probe_load / max(probe_force, 1e-12)
-    return bool(load - probe_load >= ratio * share * rise)
+    # A load that did not rise at all holds: with none carried (share 0) the test below
+    # would call an unchanged zero load sliding.
+    return bool(load > probe_load and load - probe_load >= ratio * share * rise)
 
 
 def step_scale(predicted, cap, band):
