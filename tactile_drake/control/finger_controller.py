@@ -26,6 +26,9 @@ Modes (FingerMode) and the transitions `step` makes:
                   sample (carry_contact stop)-->                        CARRY_CONTACT
     HOLD          --pivot: the offset of the centre of mass read on two still samples
                   while lifting (pivot regrasp; finger_rules.py)-->       PIVOT_HOLD
+    HOLD          --turning: the weight's torque about the pinch axis grows on two
+                  still samples while lifting (turning regrasp_higher)--> PIVOT_HOLD
+                  (then as a pivot, the grasp point moved up, not along the faces)
     PIVOT_HOLD    --arm REGRASP (set down at the grasp point), or the floor felt
                   first (new sample; finger_rules.floor_felt)-->        REGRASP_OPEN
     REGRASP_OPEN  --opened by regrasp_open_distance-->                  REGRASP_OPENED
