@@ -24,6 +24,7 @@ variants:
           "finger_controller.release_settle_samples=0",
           "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
           "finger_controller.grip_lost=ignore",
+          "finger_controller.force_guard=ignore",
           "finger_controller.turning=ignore", "finger_controller.release_fingers=either"]
   robust: []
   force_drop: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
@@ -31,16 +32,19 @@ variants:
                "finger_controller.release_settle_samples=0",
                "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
                "finger_controller.grip_lost=ignore",
+               "finger_controller.force_guard=ignore",
                "finger_controller.release=force_drop"]
   known_height: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
                  "finger_controller.pivot=ignore", "finger_controller.hold_repush=classified",
                  "finger_controller.release_settle_samples=0",
                  "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
                  "finger_controller.grip_lost=ignore",
+                 "finger_controller.force_guard=ignore",
                  "finger_controller.release=known_height"]
   fixed_grip: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
                "finger_controller.pivot=ignore", "finger_controller.hold_repush=classified",
                "finger_controller.release_settle_samples=0",
                "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
                "finger_controller.grip_lost=ignore",
+               "finger_controller.force_guard=ignore",
                "finger_controller.grip=fixed"]

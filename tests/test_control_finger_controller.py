@@ -31,7 +31,7 @@ CONFIG = FingerControllerConfig(force_limit="measured", carry_contact="ignore",
                                 hold_repush="classified", release_settle_samples=0,
                                 grip="classified", too_heavy="ignore", grip_lost="ignore",
                                 turning="ignore", release_fingers="either",
-                                force_limit_margin=0.0)
+                                force_guard="ignore", force_limit_margin=0.0)
 DT = CONFIG.period
 SOFT, HARD = STIFFNESS_CLASSES.index("soft"), STIFFNESS_CLASSES.index("hard")
 SLIP = 0.01e-3  # m, a per-sample displacement well above dr_G = dr_L = 0.004 mm

@@ -384,3 +384,92 @@ def test_the_paper_preset_is_every_rule_beyond_the_papers_off():
         "adaptive", "set_down", "stop", "raise")
     assert (paper.turning, paper.release_fingers) == ("ignore", "either")
     assert (DEFAULT.turning, DEFAULT.release_fingers) == ("regrasp_higher", "both")
+
+
+# --- the force guard: F2 after the grasp halts the arm ---------------------------------
+
+GUARD_MEASURED = dc.replace(DEFAULT, force_limit="measured")  # the guard on the reading
+
+
+def test_the_guard_is_reached_at_the_limit():
+    assert rules.guard_reached([1.6, 0.9], 1.6)
+    assert not rules.guard_reached([1.59, 1.59], 1.6)
+
+
+@pytest.mark.parametrize("mode", [FingerMode.HOLD, FingerMode.RELEASE_WATCH,
+                                  FingerMode.PIVOT_HOLD, FingerMode.CARRY_RAISE,
+                                  FingerMode.RELEASE_ENDED, FingerMode.REGRASP_OPENED])
+def test_a_force_at_F2_less_the_margin_after_the_grasp_halts_fingers_and_arm(mode):
+    # 1.62 N on finger 2 (F2 1.8 N - margin 0.2 N = 1.6 N), a hold re-push step under way.
+    state = _state(mode, repush_remaining=1e-4, last_sample=0.0)
+    out = step(state, _inputs(element_forces=_forces(0.9, 1.62), sample=0.0,
+                              stiffness_class=HARD, velocity_ratio=1.25),
+               GUARD_MEASURED, THETA, PHI)
+    assert out.mode == FingerMode.FORCE_HALT and out.status == FingerStatus.EMERGENCY_STOP
+    assert out.repush_remaining == 0.0
+    np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)  # no closing
+    # The arm halts where it is, in whatever phase it moves.
+    p = np.array([0.2, 0.25, -0.15])
+    for phase in (ArmPhase.MOVE3, ArmPhase.MOVE4, ArmPhase.MOVE5, ArmPhase.SET_DOWN,
+                  ArmPhase.MOVE6, ArmPhase.SHIFT, ArmPhase.BACK_OFF):
+        halted, p_new, _ = arm_step(phase, p, out.status, ARM)
+        assert halted == ArmPhase.HALTED
+        np.testing.assert_array_equal(p_new, p)
+
+
+def test_below_the_guard_the_hold_goes_on():
+    state = _state(FingerMode.HOLD, last_sample=0.0)
+    out = step(state, _inputs(element_forces=_forces(1.55, 1.58), sample=0.0,
+                              stiffness_class=HARD, velocity_ratio=1.25),
+               GUARD_MEASURED, THETA, PHI)
+    assert out.mode == FingerMode.HOLD
+
+
+@pytest.mark.parametrize("mode", [FingerMode.GRASP, FingerMode.CLASSIFY,
+                                  FingerMode.REPUSH, FingerMode.LOOSEN])
+def test_the_guard_leaves_the_grasp_and_the_opening_to_their_own_rules(mode):
+    state = _state(mode, last_sample=0.0, loosen_remaining=1e-3)
+    out = step(state, _inputs(element_forces=_forces(1.65, 1.65), sample=0.0,
+                              stiffness_class=HARD, velocity_ratio=1.25),
+               GUARD_MEASURED, THETA, PHI)
+    assert out.mode != FingerMode.FORCE_HALT
+
+
+def test_predicted_the_guard_acts_on_a_still_sample_rising_toward_F2():
+    # Still fingers, the force rising 0.15 N a sample (an outside load: a table the held
+    # object is pressed on): 1.5 N now, 1.65 N predicted a sample ahead.
+    state = _state(FingerMode.HOLD, last_sample=0.0, sample_forces=np.array([1.35, 1.3]))
+    inputs = dict(element_forces=_forces(1.5, 1.4), sample=1.0, stiffness_class=HARD,
+                  velocity_ratio=1.25)
+    out = step(state, _inputs(**inputs), DEFAULT, THETA, PHI)
+    assert out.mode == FingerMode.FORCE_HALT
+    # The fingers moved over that sample: the rise is their own push, read as measured.
+    moved = step(dc.replace(state, moved=True), _inputs(**inputs), DEFAULT, THETA, PHI)
+    assert moved.mode != FingerMode.FORCE_HALT
+
+
+def test_halted_a_finger_whose_force_still_rises_opens_slightly():
+    state = _state(FingerMode.FORCE_HALT, last_sample=0.0,
+                   sample_forces=np.array([1.5, 1.5]))
+    out = step(state, _inputs(element_forces=_forces(1.7, 1.5), sample=1.0),
+               DEFAULT, THETA, PHI)
+    assert out.mode == FingerMode.FORCE_HALT
+    step_m = DEFAULT.loosen_speed * DEFAULT.period
+    np.testing.assert_allclose(out.fingertip_x_FG, state.fingertip_x_FG + [step_m, 0.0])
+    # Between samples it goes on opening; a force that stopped rising holds.
+    again = step(out, _inputs(element_forces=_forces(1.7, 1.5), sample=1.0),
+                 DEFAULT, THETA, PHI)
+    np.testing.assert_allclose(again.fingertip_x_FG, out.fingertip_x_FG + [step_m, 0.0])
+    still = step(again, _inputs(element_forces=_forces(1.7, 1.5), sample=2.0),
+                 DEFAULT, THETA, PHI)
+    np.testing.assert_array_equal(still.fingertip_x_FG, again.fingertip_x_FG)
+
+
+def test_the_papers_rules_have_no_guard():
+    paper = FingerControllerConfig(**PAPER_RULES)
+    assert paper.force_guard == "ignore" and DEFAULT.force_guard == "halt"
+    state = _state(FingerMode.HOLD, last_sample=0.0)
+    out = step(state, _inputs(element_forces=_forces(1.7, 1.7), sample=0.0,
+                              stiffness_class=HARD, velocity_ratio=1.25),
+               paper, THETA, PHI)
+    assert out.mode == FingerMode.HOLD

@@ -118,7 +118,11 @@ def compute(signals, scenario):
     too_heavy = first_time(tc, mode == FingerMode.TOO_HEAVY)
     grip_lost = first_time(tc, mode == FingerMode.GRIP_LOST)
     descend = first_time(tc, phase == ArmPhase.MOVE5)
-    emergency = first_time(tc, mode == FingerMode.EMERGENCY_STOP)
+    # The papers' F2 stop while grasping, or the force guard's halt after it (both the
+    # arm's EMERGENCY_STOP).
+    force_halt = first_time(tc, mode == FingerMode.FORCE_HALT)
+    emergency = first_time(tc, (mode == FingerMode.EMERGENCY_STOP)
+                           | (mode == FingerMode.FORCE_HALT))
 
     rise_mm = (p_AG_O[0, 0] - p_AG_O[:, 0]) * 1e3  # up is -x_AG
     lifted = bool(rise_mm.max() > LIFTED_MM)
@@ -196,6 +200,7 @@ def compute(signals, scenario):
         "released_on_ground": released_on_ground,
         "emergency_stop_time_s": emergency,
         "emergency_stop_measured_force_N": at_stop,
+        "force_halt_time_s": force_halt,
         "carry_contact_time_s": carry_contact,
         "carry_raises": carry_raises,
         "too_heavy_time_s": too_heavy,

@@ -12,7 +12,8 @@ Phases (ArmPhase) and their motion, speed and command to the fingers:
     WAIT_RELEASE  hold (at C, or where LOOSENING came)   START_RELEASE
     MOVE6         -> B                  slow   RETURN, after RELEASE_ENDED
     DONE          hold at B                    RETURN
-    HALTED        hold where the finger EMERGENCY_STOP or CARRY_CONTACT came   NONE
+    HALTED        hold where the finger EMERGENCY_STOP (the F2 stop or the force
+                  guard's halt) or CARRY_CONTACT came   NONE
     CARRY         hold at B with the object (config.release False: the grasp-and-hold
                   experiments)                 NONE
     SET_DOWN      -> grasping point     slow   NONE, after the finger's PIVOTING (re-grasp)

@@ -44,9 +44,16 @@ Modes (FingerMode) and the transitions `step` makes:
     HOLD, RELEASE_WATCH --either F_k below the contact force on a new sample
                   (grip_lost stop)-->                                   GRIP_LOST
     GRASP, CLASSIFY, REPUSH --closing with any F_k >= F2-->             EMERGENCY_STOP
+    HOLD, RELEASE_WATCH, RELEASE_ENDED, PIVOT_HOLD, REGRASP_OPENED, TOO_HEAVY,
+    CARRY_RAISE --any F_k >= F2 - force_limit_margin, or, predicted, its one-sample
+                  prediction on a still sample (force_guard halt)-->    FORCE_HALT
+    FORCE_HALT    --a finger whose force rose past it on the last sample opens at
+                  loosen_speed until the next one (final otherwise)-->  FORCE_HALT
 EMERGENCY_STOP is final: the targets freeze and the arm is told to hold; so is
 CARRY_CONTACT, holding the object where the carry met something (the arm is told so and
-holds too), GAVE_UP (open beside the set-down object) and GRIP_LOST. In HOLD and RELEASE_WATCH, F2 caps the re-push instead: a step is dropped once
+holds too), GAVE_UP (open beside the set-down object), GRIP_LOST and FORCE_HALT (the arm
+is told EMERGENCY_STOP: an outside load, a table the held object or the empty fingers
+are pressed on, is near F2, and the fingers stop closing). In HOLD and RELEASE_WATCH, F2 caps the re-push instead: a step is dropped once
 any F_k >= F2. With force_limit predicted, F2 bounds the predicted force instead
 (finger_rules.py): the closing slows below it and a finger predicted past it opens, so it
 is never reached.
@@ -108,6 +115,7 @@ class FingerMode(enum.IntEnum):
     GAVE_UP = 15  # open beside it: the transfer ends safely without it
     GRIP_LOST = 16  # the object left the fingers: they stop, the arm halts
     CARRY_RAISE = 17  # holding while the arm backs off and raises the carry
+    FORCE_HALT = 18  # the force guard: a force near F2 after the grasp, fingers and arm stop
 
 
 MODE_STATUS = {
@@ -129,11 +137,18 @@ MODE_STATUS = {
     FingerMode.GAVE_UP: FingerStatus.GAVE_UP,
     FingerMode.GRIP_LOST: FingerStatus.GRIP_LOST,
     FingerMode.CARRY_RAISE: FingerStatus.CARRY_RAISE,
+    FingerMode.FORCE_HALT: FingerStatus.EMERGENCY_STOP,
 }
 # Modes in which the fingers hold or close on the object: a predicted force limit acts.
 GRIPPING_MODES = (FingerMode.GRASP, FingerMode.CLASSIFY, FingerMode.REPUSH,
                   FingerMode.HOLD, FingerMode.RELEASE_WATCH, FingerMode.CARRY_CONTACT,
                   FingerMode.PIVOT_HOLD, FingerMode.TOO_HEAVY, FingerMode.CARRY_RAISE)
+# Modes after the grasp in which the arm moves with the fingers on or near something (the
+# lift, the carry, the descent, the return, a set-down, the move to a re-grasp): the force
+# guard acts (force_guard halt). Not the opening modes (the arm holds, the force falls).
+GUARDED_MODES = (FingerMode.HOLD, FingerMode.RELEASE_WATCH, FingerMode.RELEASE_ENDED,
+                 FingerMode.PIVOT_HOLD, FingerMode.REGRASP_OPENED, FingerMode.TOO_HEAVY,
+                 FingerMode.CARRY_RAISE)
 
 
 @dc.dataclass
@@ -207,6 +222,13 @@ class FingerControllerConfig:
         force_limit_margin  force_limit predicted: F2 acts on the measured force at
                             max_force minus this (N): the reading is up to ~8 % below
                             the true force, which F2 bounds
+        force_guard         ignore (the papers') or halt: after the grasp, in the modes
+                            the arm moves in (GUARDED_MODES), any F_k at or above
+                            max_force - force_limit_margin (with force_limit predicted
+                            also the one-sample prediction on a still sample: the rise
+                            is an outside load's) stops the fingers closing and halts the
+                            arm (FORCE_HALT, the arm told EMERGENCY_STOP); halted, a
+                            finger whose force still rises past it opens at loosen_speed
         carry_contact       ignore (the papers'), stop or raise: -x_AG slip while
                             carrying stops the arm, the fingers keep holding (blocked
                             transfer); raise: the arm backs off, raises the carry and
@@ -257,10 +279,12 @@ class FingerControllerConfig:
                             from the first, the papers')
     The defaults are the robust rules (grip=adaptive, force_limit=predicted,
     carry_contact=raise, pivot=regrasp, hold_repush=fast, release_settle_samples=5,
-    too_heavy=set_down, grip_lost=stop, turning=regrasp_higher, release_fingers=both); the
+    too_heavy=set_down, grip_lost=stop, turning=regrasp_higher, release_fingers=both,
+    force_guard=halt); the
     papers' rules exactly (`paper`) are grip=classified, force_limit=measured,
     carry_contact=ignore, pivot=ignore, hold_repush=classified, release_settle_samples=0,
-    too_heavy=ignore, grip_lost=ignore, turning=ignore, release_fingers=either.
+    too_heavy=ignore, grip_lost=ignore, turning=ignore, release_fingers=either,
+    force_guard=ignore.
     """
     period: float = ranged(0.025, 0.001, 1.0, "s")
     grasp_speed: float = positive(0.002, 0.05, "m/s")
@@ -300,6 +324,7 @@ class FingerControllerConfig:
     force_lookahead_samples: float = positive(2.0, 10, "samples")
     force_slowdown_band: float = positive(0.6, 10.0, "N")
     force_limit_margin: float = ranged(0.2, 0, 1, "N")
+    force_guard: str = chosen("halt", rules.FORCE_GUARD_RULES)
     carry_contact: str = chosen("raise", rules.CARRY_CONTACT_RULES)
     carry_clearance: float = positive(0.020, 0.1, "m")
     # Two: a heavy object's grip shows one sample of -x_AG slip where the carry starts
@@ -373,7 +398,7 @@ class FingerControllerConfig:
 PAPER_RULES = {"grip": "classified", "force_limit": "measured", "carry_contact": "ignore",
                "pivot": "ignore", "hold_repush": "classified", "release_settle_samples": 0,
                "too_heavy": "ignore", "grip_lost": "ignore", "turning": "ignore",
-               "release_fingers": "either"}
+               "release_fingers": "either", "force_guard": "ignore"}
 
 
 @dc.dataclass(frozen=True)
@@ -937,6 +962,15 @@ def _release_ended(r):
     return FingerMode.RELEASE_ENDED, _HELD, {}
 
 
+def _force_halt(r):
+    """FORCE_HALT: final, the fingers held; a finger whose force rose on the last sample
+    and stands at or above the guard's limit opens at loosen_speed until the next one."""
+    config = r.config
+    rising = ((r.sample_forces > r.previous_sample_forces)
+              & (r.sample_forces >= config.max_force - config.force_limit_margin))
+    return FingerMode.FORCE_HALT, np.where(rising, -config.loosen_speed * r.dt, 0.0), {}
+
+
 def _final(r):
     """EMERGENCY_STOP, CARRY_CONTACT, GAVE_UP, GRIP_LOST: stay where the fingers are."""
     return r.state.mode, _HELD, {}
@@ -978,6 +1012,7 @@ HANDLERS = {
     FingerMode.GAVE_UP: _final,
     FingerMode.GRIP_LOST: _final,
     FingerMode.CARRY_RAISE: _carry_raise,
+    FingerMode.FORCE_HALT: _force_halt,
 }
 
 
@@ -1005,6 +1040,25 @@ def _force_limit(r, mode, close, changes):
     return mode, close, changes
 
 
+def _force_guard(r, mode, close, changes):
+    """force_guard halt, on the mode the tick ends in (mode, close, changes): in a guarded
+    mode, any F_k at or above max_force - force_limit_margin (predicted: or its
+    one-sample prediction, on a still sample, where the rise is not the fingers' own
+    closing) stops the closing and halts the arm (FORCE_HALT); an opening stays."""
+    config = r.config
+    if config.force_guard != "halt" or mode not in GUARDED_MODES:
+        return mode, close, changes
+    limit = config.max_force - config.force_limit_margin
+    forces = r.forces
+    if r.predicting and r.still:
+        forces = np.maximum(forces, rules.predicted_force(
+            r.sample_forces, r.previous_sample_forces, 1.0))
+    if not rules.guard_reached(forces, limit):
+        return mode, close, changes
+    return FingerMode.FORCE_HALT, np.minimum(close, 0.0), {**changes,
+                                                           "repush_remaining": 0.0}
+
+
 def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
     """One 25 ms tick: returns the next FingerControllerState. element_p_S (N, 3): the
     elements' positions on the dome (m; default from the angles and the dome radius).
@@ -1014,7 +1068,7 @@ def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
     if element_p_S is None:
         element_p_S = element_positions_S(element_theta, element_phi)
     r = Readings(state, inputs, config, element_theta, element_phi, element_p_S)
-    mode, close, changes = _force_limit(r, *HANDLERS[state.mode](r))
+    mode, close, changes = _force_guard(r, *_force_limit(r, *HANDLERS[state.mode](r)))
     half_gap = config.min_fingertip_separation / 2
     x = state.fingertip_x_FG + CLOSING_DIRECTION_FG * close
     x = np.array([max(x[0], half_gap), min(x[1], -half_gap)])

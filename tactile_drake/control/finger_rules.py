@@ -4,10 +4,10 @@ touch), how to grip (the papers' classified grasp force, or a fixed one), how to
 (on the measured force as the papers, or on a predicted one) and what contact during the
 carry means (nothing as in the papers, or a blocked transfer). The state machine
 (finger_controller.step) picks one of each by the config's `release`, `grip`,
-`force_limit`, `carry_contact`, `pivot`, `hold_repush`, `too_heavy`, `grip_lost` and
-`turning` (and the slip direction's `release_fingers`); the papers' rules exactly
-(`paper`) are slip_direction, classified, measured, ignore, ignore, classified, ignore,
-ignore, ignore (and either).
+`force_limit`, `carry_contact`, `pivot`, `hold_repush`, `too_heavy`, `grip_lost`,
+`turning` and `force_guard` (and the slip direction's `release_fingers`); the papers'
+rules exactly (`paper`) are slip_direction, classified, measured, ignore, ignore,
+classified, ignore, ignore, ignore, ignore (and either).
 
 Release rules, asked while watching for the ground (RELEASE_WATCH):
     slip_direction  seed 000 §IV step 5: the selected slip, taken to AG, points toward
@@ -55,6 +55,14 @@ Force limits (F2), on every tick the fingers hold or close on the object:
                     table, can raise the force with the fingers still; on the two-sample
                     prediction a hard object's grip would open after every hold re-push
                     step, a cycle)
+The force guard (after the grasp, the modes the arm moves in; GUARDED_MODES):
+    ignore          the papers': F2 acts only on the fingers' own closing
+    halt            either finger's force at F2 - force_limit_margin (measured, or with
+                    force_limit predicted its one-sample prediction on a still sample)
+                    stops the fingers and halts the arm (FORCE_HALT, the arm told
+                    EMERGENCY_STOP): an outside load (a table the held object is dragged
+                    along, the empty fingers lowered onto it) raises the force with the
+                    fingers still, and only the arm's stop ends it
 Contact while carrying (HOLD, the arm lifting or moving to B, before the descent):
     ignore          the papers': only the descent watches for the ground
     raise           as stop, but the arm backs off, raises the carry and goes on
@@ -141,6 +149,7 @@ TOO_HEAVY_RULES = ("ignore", "set_down")
 TURNING_RULES = ("ignore", "regrasp_higher")
 GRIP_LOST_RULES = ("ignore", "stop")
 RELEASE_FINGERS = ("either", "both")
+FORCE_GUARD_RULES = ("ignore", "halt")
 
 
 def slip_direction_release(slip_AG, threshold, fingers="either"):
@@ -240,6 +249,11 @@ def closing_scale(predicted, limit, band):
     """Per finger, the factor in [0, 1] on its closing speed: 1 while the predicted force
     (2,) N is at least `band` below `limit`, falling linearly to 0 at the limit."""
     return np.clip((limit - np.asarray(predicted, dtype=float)) / band, 0.0, 1.0)
+
+
+def guard_reached(forces, limit):
+    """force_guard halt: whether either finger's force (2,) N reached `limit` (N)."""
+    return bool(np.max(forces) >= limit)
 
 
 def passes_limit(predicted, limit):

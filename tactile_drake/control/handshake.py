@@ -15,7 +15,8 @@ Sequence of one transfer:
     arm  holds position
                                          finger RELEASE_ENDED
     arm  RETURN (MOVE6 ->B)              finger STANDBY
-A finger EMERGENCY_STOP (grip force reached F2) makes the arm hold where it is.
+A finger EMERGENCY_STOP (grip force reached F2, or after the grasp, force_guard=halt,
+reached F2 - force_limit_margin) makes the arm hold where it is.
 A finger CARRY_CONTACT (carry_contact=stop: the object met something while lifted or
 carried to B) makes the arm hold where it is too: a blocked transfer.
 A re-grasp (pivot=regrasp: the object turns in the pinch while lifted):
