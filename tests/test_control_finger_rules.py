@@ -16,6 +16,30 @@ def test_slip_direction_releases_on_minus_x_AG_slip_beyond_dr_L(x_AG, fires):
     assert rules.slip_direction_release(slip_AG, DR) is fires
 
 
+@pytest.mark.parametrize("finger1, finger2, either, both", [
+    (-0.005e-3, 0.0, True, False),         # one patch: a held object's swing
+    (-0.005e-3, -0.0045e-3, True, True),   # the ground pushes it up through both
+    (-0.005e-3, +0.005e-3, True, False)])  # a twist: the patches opposite ways
+def test_the_slip_direction_on_either_finger_or_on_both(finger1, finger2, either, both):
+    slip_AG = np.zeros((2, 3))
+    slip_AG[:, 0] = finger1, finger2
+    assert rules.slip_direction_release(slip_AG, DR) is either
+    assert rules.slip_direction_release(slip_AG, DR, "either") is either
+    assert rules.slip_direction_release(slip_AG, DR, "both") is both
+
+
+@pytest.mark.parametrize("moment, reference, turns", [
+    (3.5e-4, 1.8e-4, True),     # the weight's torque grown 1.7e-4 N m away from zero
+    (-3.5e-4, -1.8e-4, True),   # on the other side
+    (2.8e-4, 1.8e-4, False),    # within 1.5e-4 N m: the reading's noise is ~2e-5
+    (1.0e-4, 3.0e-4, False),    # swinging back under the pinch: a hanging object
+    (1.6e-4, -0.1e-4, True),    # through zero and beyond it
+    (float("nan"), 1.8e-4, False)])
+def test_an_object_turns_over_the_pinch_when_the_weights_torque_grows(
+        moment, reference, turns):
+    assert rules.turning_over(moment, reference, 1.5e-4) is turns
+
+
 def test_grip_load_sums_normal_forces_and_the_shear_along_its_reference():
     reference = np.array([[0.0, -0.05, 0.0], [0.0, 0.0, 0.0]])  # finger 2 carried none
     shear_S = np.array([[0.01, -0.04, 0.0], [0.0, -0.03, 0.0]])

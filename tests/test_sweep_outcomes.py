@@ -2,7 +2,7 @@
 
 import pytest
 
-from tactile_drake.sweep.outcomes import FAILURE_CAUSES, transfer_outcome
+from tactile_drake.sweep.outcomes import FAILURE_CAUSES, SAFE_CAUSES, transfer_outcome
 
 F2 = 1.8
 
@@ -22,12 +22,17 @@ def test_a_good_transfer_succeeds():
 @pytest.mark.parametrize("changes,cause", [
     ({"emergency_stop_time_s": 12.0}, "emergency_stop"),
     ({"peak_total_normal_force_N": [1.9, 0.5]}, "crushed"),
+    ({"too_heavy_time_s": 45.3, "lifted": False, "release_time_s": None}, "too_heavy"),
+    ({"grip_lost_time_s": 60.1, "release_time_s": None}, "grip_lost"),
     ({"lifted": False}, "not_lifted"),
     ({"carry_contact_time_s": 70.2, "release_time_s": None}, "blocked"),
     ({"dropped": True}, "dropped"),
     ({"release_time_s": None, "release_delay_s": None, "ended_by": "duration_s"},
      "timeout"),
     ({"release_time_s": None, "release_delay_s": None}, "never_released"),
+    # The run ended itself (the arm halted for good, the object still): not the cap.
+    ({"release_time_s": None, "release_delay_s": None, "ended_by": "done"},
+     "never_released"),
     ({"release_delay_s": -0.6}, "released_in_air"),
     ({"release_delay_s": None}, "released_in_air"),  # released, never touched
     ({"release_delay_s": 1.4}, "released_late"),
@@ -50,3 +55,9 @@ def test_no_expected_class_means_no_misclassification():
 
 def test_the_causes_are_unique():
     assert len(set(FAILURE_CAUSES)) == len(FAILURE_CAUSES)
+
+
+def test_too_heavy_is_the_one_safe_end_and_f2_still_comes_first():
+    assert SAFE_CAUSES == ("too_heavy",) and set(SAFE_CAUSES) <= set(FAILURE_CAUSES)
+    metrics = good_metrics(too_heavy_time_s=45.3, peak_total_normal_force_N=[1.9, 1.0])
+    assert transfer_outcome(metrics, F2, "soft") == (False, "crushed")

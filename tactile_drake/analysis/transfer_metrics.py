@@ -16,9 +16,33 @@ from tactile_drake.control.arm_trajectory import ArmPhase
 from tactile_drake.control.finger_controller import FingerMode, select_slip_AG
 from tactile_drake.control.handshake import FingerStatus
 from tactile_drake.control.stiffness import STIFFNESS_CLASSES
-from tactile_drake.station.objects import OBJECTS
+from tactile_drake.station.objects import combined_friction, object_spec
 
 GRAVITY = 9.81
+# Feasible: held with at most this share of F2 per finger at the pair's friction, and a
+# surface this far below the highest carry the arm reaches (m).
+FEASIBLE_FORCE_SHARE = 0.8
+FEASIBLE_SURFACE_MARGIN = 0.005
+
+
+def feasibility(scenario, spec):
+    """Whether the trial can be done at all, from the scene alone (physics, not the
+    controller): the weight within two fingers' FEASIBLE_FORCE_SHARE x F2 x mu at
+    Drake's combined friction of the object and the fingertips (m g <= 1.6 mu F2), and
+    the place surface under what the arm carries over: its highest carry (B raised by
+    max_carry_raise) with the object hanging below the hand as it was grasped (the
+    grasping point's height above the floor it stood on)."""
+    mu = combined_friction(spec.friction, scenario.fingertip.friction)
+    weight = GRAVITY * spec.mass_kg * scenario.scene.object_mass_scale
+    F2 = scenario.finger_controller.max_force
+    arm = scenario.arm_trajectory
+    carry_height = arm.p_AG_grasp[0] - arm.p_AG_B[0] + arm.max_carry_raise
+    holdable = bool(weight <= 2 * FEASIBLE_FORCE_SHARE * mu * F2)
+    reachable = bool(scenario.scene.place_surface_height_mm * 1e-3
+                     <= carry_height - FEASIBLE_SURFACE_MARGIN)
+    return {"feasible": holdable and reachable, "holdable": holdable,
+            "surface_reachable": reachable, "combined_friction": mu,
+            "weight_N": weight, "highest_carry_mm": carry_height * 1e3}
 
 
 def slip_x_AG(signals, scenario, finger):
@@ -49,12 +73,28 @@ def _first_sign(t, x, threshold, start, end=None):
     return int(np.sign(x[idx[0]])) if idx.size else 0
 
 
+def _drop_height_mm(t, p_AG_O, dome, support, weight, grasp_ended):
+    """The farthest the object fell free (mm): from a truth sample where neither dome nor
+    anything else touches it to the next where something carries half its weight."""
+    if grasp_ended is None:
+        return 0.0
+    free = ((dome[0] < 0.02) & (dome[1] < 0.02) & (support < 0.05 * weight)
+            & (t > grasp_ended))
+    drop = 0.0
+    for i in np.flatnonzero(rising_edges(free)):
+        landed = np.flatnonzero((t > t[i]) & (support > 0.5 * weight))
+        j = landed[0] if landed.size else len(t) - 1
+        drop = max(drop, float(p_AG_O[j, 0] - p_AG_O[i, 0]) * 1e3)  # down is +x_AG
+    return drop
+
+
 def compute(signals, scenario):
     t, true = truth(signals)
     p_AG_O = true.p_AG_O
     support = np.linalg.norm(true.f_W_object_support, axis=1)
     dome = [np.linalg.norm(getattr(true, f"f_W_dome{k}"), axis=1) for k in geo.FINGER_NAMES]
-    weight = GRAVITY * OBJECTS[scenario.scene.object].mass_kg * scenario.scene.object_mass_scale
+    spec = object_spec(scenario.scene)
+    weight = GRAVITY * spec.mass_kg * scenario.scene.object_mass_scale
 
     tc = signals["finger_controller.status.t"]
     status = signals["finger_controller.status"][:, 0]
@@ -69,9 +109,20 @@ def compute(signals, scenario):
     grasp_ended = first_time(tc, (status == FingerStatus.GRASPING_ENDED)
                              & (tc > last_grasp_start))
     release = first_time(tc, mode == FingerMode.LOOSEN)
-    carry_contact = first_time(tc, mode == FingerMode.CARRY_CONTACT)
+    halted = phase == ArmPhase.HALTED
+    # The carry met something and the arm stopped holding it: at once (carry_contact
+    # stop), or once raised as high as it goes (raise).
+    carry_contact = first_time(tc, (mode == FingerMode.CARRY_CONTACT)
+                               | ((mode == FingerMode.CARRY_RAISE) & halted))
+    carry_raises = int(np.count_nonzero(rising_edges(mode == FingerMode.CARRY_RAISE)))
+    too_heavy = first_time(tc, mode == FingerMode.TOO_HEAVY)
+    grip_lost = first_time(tc, mode == FingerMode.GRIP_LOST)
     descend = first_time(tc, phase == ArmPhase.MOVE5)
-    emergency = first_time(tc, mode == FingerMode.EMERGENCY_STOP)
+    # The papers' F2 stop while grasping, or the force guard's halt after it (both the
+    # arm's EMERGENCY_STOP).
+    force_halt = first_time(tc, mode == FingerMode.FORCE_HALT)
+    emergency = first_time(tc, (mode == FingerMode.EMERGENCY_STOP)
+                           | (mode == FingerMode.FORCE_HALT))
 
     rise_mm = (p_AG_O[0, 0] - p_AG_O[:, 0]) * 1e3  # up is -x_AG
     lifted = bool(rise_mm.max() > LIFTED_MM)
@@ -82,7 +133,17 @@ def compute(signals, scenario):
                            & (t >= (grasp_ended if grasp_ended is not None else np.inf)))
     ground_contact = None
     if airborne is not None:
-        ground_contact = first_time(t, (t > airborne) & (support > 0.2 * weight))
+        # The first contact it is not carried clear of again before the descent (a
+        # raised carry lifts it off what it met), from its first touch (a twentieth of
+        # its weight: a heavy object's first millimetre of hydroelastic margin carries
+        # a fifth only after some 0.2 s of the descent).
+        touching = support > 0.05 * weight
+        clear_again = ~touching & (t < (descend or np.inf))
+        for i in np.flatnonzero(rising_edges((t > airborne) & (support > 0.2 * weight))):
+            if not np.any(clear_again[i:]):
+                untouched = np.flatnonzero(~touching[:i])
+                ground_contact = float(t[untouched[-1] + 1 if untouched.size else i])
+                break
 
     max_slip = None
     if grasp_ended is not None:
@@ -93,7 +154,6 @@ def compute(signals, scenario):
     dropped = bool(lifted and ((max_slip or 0.0) > DROPPED_SLIP_MM or early_touch))
 
     # Resting on the place surface at the end: carried by it, free of the fingers, still.
-    spec = OBJECTS[scenario.scene.object]
     floor_x_AG = p_AG_O[0, 0] + spec.base_depth
     table_top = floor_x_AG - scenario.scene.place_surface_height_mm * 1e-3
     last = t >= t[-1] - 1.0
@@ -103,6 +163,8 @@ def compute(signals, scenario):
     carried = abs(support[last].mean() - weight) < 0.2 * weight
     released_on_ground = bool(release is not None and resting_height_ok and still
                               and free and carried)
+
+    drop_height_mm = _drop_height_mm(t, p_AG_O, dome, support, weight, grasp_ended)
 
     release_delay = (release - ground_contact
                      if release is not None and ground_contact is not None else None)
@@ -138,7 +200,15 @@ def compute(signals, scenario):
         "released_on_ground": released_on_ground,
         "emergency_stop_time_s": emergency,
         "emergency_stop_measured_force_N": at_stop,
+        "force_halt_time_s": force_halt,
         "carry_contact_time_s": carry_contact,
+        "carry_raises": carry_raises,
+        "too_heavy_time_s": too_heavy,
+        "let_go": bool(np.any(mode == FingerMode.GAVE_UP)),
+        "grip_lost_time_s": grip_lost,
+        "halted": bool(halted[-1]),
+        "drop_height_mm": drop_height_mm,
+        "feasibility": feasibility(scenario, spec),
         "stiffness_class": STIFFNESS_CLASSES[cls] if cls >= 0 else "unclassified",
         "grasp_ended_time_s": grasp_ended,
         "regrasps": regrasps,

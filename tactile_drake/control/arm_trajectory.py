@@ -12,7 +12,8 @@ Phases (ArmPhase) and their motion, speed and command to the fingers:
     WAIT_RELEASE  hold (at C, or where LOOSENING came)   START_RELEASE
     MOVE6         -> B                  slow   RETURN, after RELEASE_ENDED
     DONE          hold at B                    RETURN
-    HALTED        hold where the finger EMERGENCY_STOP or CARRY_CONTACT came   NONE
+    HALTED        hold where the finger EMERGENCY_STOP (the F2 stop or the force
+                  guard's halt) or CARRY_CONTACT came   NONE
     CARRY         hold at B with the object (config.release False: the grasp-and-hold
                   experiments)                 NONE
     SET_DOWN      -> grasping point     slow   NONE, after the finger's PIVOTING (re-grasp)
@@ -20,6 +21,13 @@ Phases (ArmPhase) and their motion, speed and command to the fingers:
     SHIFT         -> grasping point + the finger's grasp offset   fast   NONE
                   (the hand is open and moves along the faces it grasped)
                   (then WAIT_GRASP: the grasp starts again)
+    BACK_OFF      -> carry_back_off back along the carry    slow   AVOID, after the
+                  finger's CARRY_RAISE in MOVE3 / MOVE4 (the carried object met something)
+    RAISE         -> carry_raise_step up                    slow   AVOID
+                  (then the move it left, to its waypoint raised by every raise so far;
+                  a raise past max_carry_raise halts instead)
+A too heavy object (the finger's TOO_HEAVY) is set down as a turning one (SET_DOWN,
+REGRASP_OPEN); the finger's GAVE_UP, like GRIP_LOST, halts the arm.
 The grasping point is p_AG_grasp plus the finger controller's grasp offset (its input
 port; zero until a re-grasp moves it).
 Each phase moves at most speed x period per tick and snaps to its waypoint on arrival,
@@ -53,6 +61,8 @@ class ArmPhase(enum.IntEnum):
     SET_DOWN = 11  # lowering a turning object back to where it was grasped
     REGRASP_OPEN = 12  # holding still while the fingers open beside it
     SHIFT = 13  # moving the open hand to the grasp point moved toward the centre of mass
+    BACK_OFF = 14  # backing off along the carry after the object met something
+    RAISE = 15  # raising the carry over what it met
 
 
 PHASE_COMMAND = {
@@ -70,7 +80,14 @@ PHASE_COMMAND = {
     ArmPhase.SET_DOWN: ArmCommand.NONE,
     ArmPhase.REGRASP_OPEN: ArmCommand.REGRASP,
     ArmPhase.SHIFT: ArmCommand.NONE,
+    ArmPhase.BACK_OFF: ArmCommand.AVOID,
+    ArmPhase.RAISE: ArmCommand.AVOID,
 }
+# Finger statuses that halt the arm where it is, in any phase.
+HALTING_STATUSES = (FingerStatus.EMERGENCY_STOP, FingerStatus.CARRY_CONTACT,
+                    FingerStatus.GRIP_LOST, FingerStatus.GAVE_UP)
+# Finger statuses on which the carry sets the object back down at the grasp point.
+SET_DOWN_STATUSES = (FingerStatus.PIVOTING, FingerStatus.TOO_HEAVY)
 
 
 _POSITION = Range(-1.0, 1.0, "m")  # a waypoint coordinate in AG
@@ -91,6 +108,12 @@ class ArmTrajectoryConfig:
     period: float = ranged(0.025, 0.001, 1.0, "s")
     # False: carry the object at B (grasp-and-hold experiments).
     release: bool = chosen(True, (True, False))
+    # A carry contact with the finger's carry_contact=raise: back off this far along the
+    # carry, raise it by a step, go on; at most max_carry_raise above A and B in all.
+    # At B the hand reaches x_AG = 0.01 (230 mm above the floor), 170 mm above B.
+    carry_back_off: float = positive(0.010, 0.05, "m")
+    carry_raise_step: float = positive(0.015, 0.05, "m")
+    max_carry_raise: float = ranged(0.090, 0.0, 0.2, "m")
 
     def __post_init__(self):
         self.validate()
@@ -100,15 +123,45 @@ class ArmTrajectoryConfig:
         loading, which sets fields one by one)."""
         check_fields(self, "arm_trajectory")
 
-    def motion(self, phase, grasp_offset_AG=(0.0, 0.0, 0.0)):
+    def motion(self, phase, grasp_offset_AG=(0.0, 0.0, 0.0), carry=None):
         """(waypoint (3,) m, speed m/s) of a moving phase; the grasping point is moved by
-        grasp_offset_AG (3,) m."""
+        grasp_offset_AG (3,) m, A and B raised by carry.raised (m; RAISED_MOVES) and by
+        the grasp point's move up, and BACK_OFF / RAISE go to carry.target."""
         waypoint, speed = MOTION[phase]
-        if waypoint == "p_AG_grasp":
+        if waypoint == "carry.target":
+            waypoint = carry.target
+        elif waypoint == "p_AG_grasp":
             waypoint = np.asarray(self.p_AG_grasp, dtype=float) + np.asarray(grasp_offset_AG)
+        elif phase in RAISED_MOVES and _raised(carry, grasp_offset_AG):
+            waypoint = np.asarray(getattr(self, waypoint), dtype=float) - np.array(
+                [_raised(carry, grasp_offset_AG), 0.0, 0.0])  # up is -x_AG
         else:
             waypoint = getattr(self, waypoint)
         return np.asarray(waypoint, dtype=float), getattr(self, speed)
+
+
+def _raised(carry, grasp_offset_AG):
+    """How far (m) the carry's waypoints A and B are raised: by the raises over what the
+    carry met, and by a grasp point moved up (a negative x_AG offset: the object, held
+    higher up, is carried as high as planned)."""
+    raised = carry.raised if carry is not None else 0.0
+    return raised - grasp_offset_AG[0] if grasp_offset_AG[0] < 0.0 else raised
+
+
+# The moves to the carry's waypoints, raised once the carry went over something (MOVE6
+# returns to B over what the object was set down on).
+RAISED_MOVES = (ArmPhase.MOVE3, ArmPhase.MOVE4, ArmPhase.MOVE6)
+
+
+class CarryRaise(NamedTuple):
+    """How the carry goes over what it met: raised, m above the planned carry so far;
+    resume, the move to go on with; target (3,) m, the BACK_OFF or RAISE waypoint."""
+    raised: float = 0.0
+    resume: int = ArmPhase.MOVE4
+    target: np.ndarray = None
+
+
+NO_RAISE = CarryRaise()
 
 
 # The waypoint and speed of each moving phase, by ArmTrajectoryConfig field.
@@ -121,6 +174,8 @@ MOTION = {
     ArmPhase.MOVE4: ("p_AG_B", "fast_speed"),
     ArmPhase.MOVE5: ("p_AG_C", "slow_speed"),
     ArmPhase.MOVE6: ("p_AG_B", "slow_speed"),
+    ArmPhase.BACK_OFF: ("carry.target", "slow_speed"),
+    ArmPhase.RAISE: ("carry.target", "slow_speed"),
 }
 
 
@@ -134,6 +189,8 @@ NEXT_PHASE = {
     ArmPhase.MOVE6: ArmPhase.DONE,
     ArmPhase.SET_DOWN: ArmPhase.REGRASP_OPEN,
     ArmPhase.SHIFT: ArmPhase.WAIT_GRASP,
+    ArmPhase.BACK_OFF: ArmPhase.RAISE,
+    ArmPhase.RAISE: ArmPhase.MOVE4,  # or MOVE3: the move it left (CarryRaise.resume)
 }
 
 
@@ -146,20 +203,31 @@ def move_toward(p, target, max_step):
     return p + offset * (max_step / distance), False
 
 
-def arm_step(phase, p_AG_FG, finger_status, config, grasp_offset_AG=(0.0, 0.0, 0.0)):
-    """One tick of the planner: (phase, p_AG_FG (3,) m) -> the next (phase, p_AG_FG);
-    grasp_offset_AG (3,) m: the finger controller's move of the grasping point.
+def arm_step(phase, p_AG_FG, finger_status, config, grasp_offset_AG=(0.0, 0.0, 0.0),
+             carry=NO_RAISE):
+    """One tick of the planner: (phase, p_AG_FG (3,) m, carry) -> the next (phase,
+    p_AG_FG, carry: CarryRaise); grasp_offset_AG (3,) m: the finger controller's move
+    of the grasping point.
 
     The status is acted on before moving, so the arm stops on the tick it reads
-    LOOSENING and starts MOVE3 / MOVE6 / SET_DOWN / SHIFT on the tick it reads
-    GRASPING_ENDED / RELEASE_ENDED / PIVOTING / REGRASP_OPENED.
+    LOOSENING and starts MOVE3 / MOVE6 / SET_DOWN / SHIFT / BACK_OFF on the tick it reads
+    GRASPING_ENDED / RELEASE_ENDED / PIVOTING or TOO_HEAVY / REGRASP_OPENED /
+    CARRY_RAISE.
     """
-    if finger_status in (FingerStatus.EMERGENCY_STOP, FingerStatus.CARRY_CONTACT):
-        return ArmPhase.HALTED, p_AG_FG
+    if finger_status in HALTING_STATUSES:
+        return ArmPhase.HALTED, p_AG_FG, carry
+    carrying = phase in (ArmPhase.MOVE3, ArmPhase.MOVE4)
     if phase == ArmPhase.WAIT_GRASP and finger_status == FingerStatus.GRASPING_ENDED:
         phase = ArmPhase.MOVE3
-    elif phase in (ArmPhase.MOVE3, ArmPhase.MOVE4) and finger_status == FingerStatus.PIVOTING:
+    elif carrying and finger_status in SET_DOWN_STATUSES:
         phase = ArmPhase.SET_DOWN
+    elif carrying and finger_status == FingerStatus.CARRY_RAISE:
+        if carry.raised + config.carry_raise_step > config.max_carry_raise + 1e-12:
+            return ArmPhase.HALTED, p_AG_FG, carry
+        ahead = config.motion(phase, grasp_offset_AG, carry)[0] - p_AG_FG
+        norm = math.sqrt(ahead.dot(ahead))
+        back = p_AG_FG - config.carry_back_off * (ahead / norm if norm > 0 else ahead)
+        phase, carry = ArmPhase.BACK_OFF, carry._replace(resume=int(phase), target=back)
     elif phase == ArmPhase.REGRASP_OPEN and finger_status == FingerStatus.REGRASP_OPENED:
         phase = ArmPhase.SHIFT
     elif phase in (ArmPhase.MOVE5, ArmPhase.WAIT_RELEASE):
@@ -168,20 +236,28 @@ def arm_step(phase, p_AG_FG, finger_status, config, grasp_offset_AG=(0.0, 0.0, 0
         elif finger_status == FingerStatus.LOOSENING:
             phase = ArmPhase.WAIT_RELEASE
     if phase not in NEXT_PHASE:
-        return phase, p_AG_FG
-    target, speed = config.motion(phase, grasp_offset_AG)
+        return phase, p_AG_FG, carry
+    target, speed = config.motion(phase, grasp_offset_AG, carry)
     p_new, arrived = move_toward(p_AG_FG, target, speed * config.period)
     if not arrived:
-        return phase, p_new
+        return phase, p_new, carry
+    if phase == ArmPhase.BACK_OFF:
+        up = p_new - np.array([config.carry_raise_step, 0.0, 0.0])  # up is -x_AG
+        return ArmPhase.RAISE, p_new, carry._replace(target=up)
+    if phase == ArmPhase.RAISE:
+        return ArmPhase(carry.resume), p_new, CarryRaise(
+            carry.raised + config.carry_raise_step, carry.resume)
     if phase == ArmPhase.MOVE4 and not config.release:
-        return ArmPhase.CARRY, p_new
-    return NEXT_PHASE[phase], p_new
+        return ArmPhase.CARRY, p_new, carry
+    return NEXT_PHASE[phase], p_new, carry
 
 
 class ArmTrajectoryState(NamedTuple):
-    """The planner's state: its phase and the desired FG origin p_AG_FG (3,) m."""
+    """The planner's state: its phase, the desired FG origin p_AG_FG (3,) m and how the
+    carry goes over what it met (CarryRaise)."""
     phase: ArmPhase
     p_AG_FG: np.ndarray
+    carry: CarryRaise = NO_RAISE
 
 
 class ArmTrajectory(PeriodicStep):
@@ -212,4 +288,6 @@ class ArmTrajectory(PeriodicStep):
     def next_state(self, context, state):
         status = FingerStatus.from_port_value(self._status_port.Eval(context)[0])
         offset = self._offset_port.Eval(context)
-        return ArmTrajectoryState(*arm_step(*state, status, self._config, offset))
+        phase, p_AG_FG, carry = state
+        return ArmTrajectoryState(*arm_step(phase, p_AG_FG, status, self._config, offset,
+                                            carry))

@@ -26,15 +26,34 @@ Modes (FingerMode) and the transitions `step` makes:
                   sample (carry_contact stop)-->                        CARRY_CONTACT
     HOLD          --pivot: the offset of the centre of mass read on two still samples
                   while lifting (pivot regrasp; finger_rules.py)-->       PIVOT_HOLD
+    HOLD          --turning: the weight's torque about the pinch axis grows on two
+                  still samples while lifting (turning regrasp_higher)--> PIVOT_HOLD
+                  (then as a pivot, the grasp point moved up, not along the faces)
     PIVOT_HOLD    --arm REGRASP (set down at the grasp point), or the floor felt
                   first (new sample; finger_rules.floor_felt)-->        REGRASP_OPEN
     REGRASP_OPEN  --opened by regrasp_open_distance-->                  REGRASP_OPENED
                   (the grasp offset output moves by the offset read, toward it)
     REGRASP_OPENED --arm START_GRASP (moved by the offset)-->           GRASP
+    HOLD          --carry contact with carry_contact raise-->          CARRY_RAISE
+    CARRY_RAISE   --arm AVOID (backing off, raising the carry)-->       HOLD
+    HOLD          --too heavy: sliding at the force cap while carried
+                  (too_heavy set_down)-->                               TOO_HEAVY
+    TOO_HEAVY     --arm REGRASP (set down at the grasp point), or the floor felt
+                  first-->                                              LET_GO
+    LET_GO        --opened by loosen_distance-->                        GAVE_UP
+    HOLD, RELEASE_WATCH --either F_k below the contact force on a new sample
+                  (grip_lost stop)-->                                   GRIP_LOST
     GRASP, CLASSIFY, REPUSH --closing with any F_k >= F2-->             EMERGENCY_STOP
+    HOLD, RELEASE_WATCH, RELEASE_ENDED, PIVOT_HOLD, REGRASP_OPENED, TOO_HEAVY,
+    CARRY_RAISE --any F_k >= F2 - force_limit_margin, or, predicted, its one-sample
+                  prediction on a still sample (force_guard halt)-->    FORCE_HALT
+    FORCE_HALT    --a finger whose force rose past it on the last sample opens at
+                  loosen_speed until the next one (final otherwise)-->  FORCE_HALT
 EMERGENCY_STOP is final: the targets freeze and the arm is told to hold; so is
 CARRY_CONTACT, holding the object where the carry met something (the arm is told so and
-holds too). In HOLD and RELEASE_WATCH, F2 caps the re-push instead: a step is dropped once
+holds too), GAVE_UP (open beside the set-down object), GRIP_LOST and FORCE_HALT (the arm
+is told EMERGENCY_STOP: an outside load, a table the held object or the empty fingers
+are pressed on, is near F2, and the fingers stop closing). In HOLD and RELEASE_WATCH, F2 caps the re-push instead: a step is dropped once
 any F_k >= F2. With force_limit predicted, F2 bounds the predicted force instead
 (finger_rules.py): the closing slows below it and a finger predicted past it opens, so it
 is never reached.
@@ -91,6 +110,12 @@ class FingerMode(enum.IntEnum):
     PIVOT_HOLD = 10  # holding an object that turns in the pinch while the arm sets it down
     REGRASP_OPEN = 11  # opening to grasp the set-down object again nearer its centre
     REGRASP_OPENED = 12  # open beside it, waiting for the arm to move and start the grasp
+    TOO_HEAVY = 13  # holding an object no grip within F2 holds while the arm sets it down
+    LET_GO = 14  # opening beside the set-down too heavy object
+    GAVE_UP = 15  # open beside it: the transfer ends safely without it
+    GRIP_LOST = 16  # the object left the fingers: they stop, the arm halts
+    CARRY_RAISE = 17  # holding while the arm backs off and raises the carry
+    FORCE_HALT = 18  # the force guard: a force near F2 after the grasp, fingers and arm stop
 
 
 MODE_STATUS = {
@@ -107,11 +132,23 @@ MODE_STATUS = {
     FingerMode.PIVOT_HOLD: FingerStatus.PIVOTING,
     FingerMode.REGRASP_OPEN: FingerStatus.PIVOTING,
     FingerMode.REGRASP_OPENED: FingerStatus.REGRASP_OPENED,
+    FingerMode.TOO_HEAVY: FingerStatus.TOO_HEAVY,
+    FingerMode.LET_GO: FingerStatus.TOO_HEAVY,
+    FingerMode.GAVE_UP: FingerStatus.GAVE_UP,
+    FingerMode.GRIP_LOST: FingerStatus.GRIP_LOST,
+    FingerMode.CARRY_RAISE: FingerStatus.CARRY_RAISE,
+    FingerMode.FORCE_HALT: FingerStatus.EMERGENCY_STOP,
 }
 # Modes in which the fingers hold or close on the object: a predicted force limit acts.
 GRIPPING_MODES = (FingerMode.GRASP, FingerMode.CLASSIFY, FingerMode.REPUSH,
                   FingerMode.HOLD, FingerMode.RELEASE_WATCH, FingerMode.CARRY_CONTACT,
-                  FingerMode.PIVOT_HOLD)
+                  FingerMode.PIVOT_HOLD, FingerMode.TOO_HEAVY, FingerMode.CARRY_RAISE)
+# Modes after the grasp in which the arm moves with the fingers on or near something (the
+# lift, the carry, the descent, the return, a set-down, the move to a re-grasp): the force
+# guard acts (force_guard halt). Not the opening modes (the arm holds, the force falls).
+GUARDED_MODES = (FingerMode.HOLD, FingerMode.RELEASE_WATCH, FingerMode.RELEASE_ENDED,
+                 FingerMode.PIVOT_HOLD, FingerMode.REGRASP_OPENED, FingerMode.TOO_HEAVY,
+                 FingerMode.CARRY_RAISE)
 
 
 @dc.dataclass
@@ -150,18 +187,54 @@ class FingerControllerConfig:
         believed_place_surface_height_mm  known_height releases at the hand's x_AG at
                             grasp minus this (mm): the nominal scene's table, what a robot
                             without touch believes; never the true scene's
-        grip                classified (the papers') or fixed
+        grip                classified (the papers'), fixed or adaptive
         fixed_grip_force    grip fixed: the grasp force for every object (N). The firm
                             target: the force the classified grip puts on the medium and
                             hard objects, so it holds every object the papers' grip holds,
                             squeezing the soft ones harder
+        adaptive_grasp_force  grip adaptive: the force the grasp's re-push closes to,
+                            for every object (N); the hold then follows the load
+        grip_force_cap      grip adaptive: no hold re-push step starts at or above it
+                            (predicted force, N), and each shrinks over
+                            force_slowdown_band below it: the measured force reads up to
+                            ~8 % under the true one, so it stays well under F2
+        adaptive_load_rise  grip adaptive: the commanded hand's rise since the grasp (m)
+                            from which the shear is read as the load the grip carries
+                            (margin, sliding): before it the fingers, closing along their
+                            arcs, press the object into its floor, and shear reads that
+        sliding_min_rise    grip adaptive: the normal-force rise (N, both fingers) over
+                            which a re-push step tells a sliding contact from a holding one
+        sliding_shear_ratio grip adaptive: the contact slides when the summed shear rose
+                            by at least this x T / F x that rise (T = mu F follows F;
+                            a held object's shear stays at its weight)
+        too_heavy           ignore (the papers') or set_down: sliding within
+                            too_heavy_band of the cap while carried sets the object back
+                            down and lets go (GAVE_UP, a safe end)
+        too_heavy_band      too_heavy set_down: N below the cap that counts as at it
+        grip_lost           ignore (the papers') or stop: either finger's force below
+                            contact_force while holding or watching stops the fingers
+                            and the arm (GRIP_LOST)
         force_limit         measured (the papers') or predicted: how F2 is enforced
         force_lookahead_samples  force_limit predicted: samples ahead the force is
                             predicted (the reading lags the true force while closing)
         force_slowdown_band force_limit predicted: the closing slows linearly over this
                             much below F2 (N)
-        carry_contact       ignore (the papers') or stop: -x_AG slip while carrying
-                            stops the arm, the fingers keep holding (blocked transfer)
+        force_limit_margin  force_limit predicted: F2 acts on the measured force at
+                            max_force minus this (N): the reading is up to ~8 % below
+                            the true force, which F2 bounds
+        force_guard         ignore (the papers') or halt: after the grasp, in the modes
+                            the arm moves in (GUARDED_MODES), any F_k at or above
+                            max_force - force_limit_margin (with force_limit predicted
+                            also the one-sample prediction on a still sample: the rise
+                            is an outside load's) stops the fingers closing and halts the
+                            arm (FORCE_HALT, the arm told EMERGENCY_STOP); halted, a
+                            finger whose force still rises past it opens at loosen_speed
+        carry_contact       ignore (the papers'), stop or raise: -x_AG slip while
+                            carrying stops the arm, the fingers keep holding (blocked
+                            transfer); raise: the arm backs off, raises the carry and
+                            goes on (ArmTrajectoryConfig.carry_*)
+        carry_contact_samples  carry_contact stop, raise: relaxed samples in a row that
+                            show the contact
         carry_clearance     carry_contact stop: the commanded hand's rise since the
                             grasp (m) before -x_AG slip counts as contact: the grip still
                             settles as the object leaves its floor, and a surface the carry
@@ -187,13 +260,31 @@ class FingerControllerConfig:
                             still that means the floor takes the object being set down
         hold_repush         classified (the papers') or fast: the speed of a hold
                             re-push step (finger_rules.py)
+        turning             ignore (the papers') or regrasp_higher: an object whose centre
+                            of mass's offset grows away from the pinch while carried
+                            turns over it (grasped below its centre of mass): set down and
+                            grasped again turning_shift higher (finger_rules.py)
+        turning_moment      turning regrasp_higher: the growth of the weight's torque
+                            about the pinch axis (the shear's moment, N m) away from
+                            zero since the grasp's first reading that means it turns
+        turning_samples     turning regrasp_higher: still samples in a row that show it
+        turning_max_rise    turning regrasp_higher: the commanded hand's rise since the
+                            grasp (m) up to which it is read (from pivot_min_rise): the
+                            lift, which the set-down retraces
+        turning_shift       turning regrasp_higher: how far up (m) the grasp point moves
+        release_fingers     release slip_direction: either (the papers') or both fingers'
+                            slip toward -x_AG releases (finger_rules.py)
         release_settle_samples  the release rule acts from this new sample of the watch
                             for the ground on (the arm's stop at B shakes the grip; 0:
                             from the first, the papers')
-    The defaults are the robust rules (force_limit=predicted, carry_contact=stop,
-    pivot=regrasp, hold_repush=fast, release_settle_samples=5); the papers' rules exactly
-    (`paper`) are force_limit=measured, carry_contact=ignore, pivot=ignore,
-    hold_repush=classified, release_settle_samples=0.
+    The defaults are the robust rules (grip=adaptive, force_limit=predicted,
+    carry_contact=raise, pivot=regrasp, hold_repush=fast, release_settle_samples=5,
+    too_heavy=set_down, grip_lost=stop, turning=regrasp_higher, release_fingers=both,
+    force_guard=halt); the
+    papers' rules exactly (`paper`) are grip=classified, force_limit=measured,
+    carry_contact=ignore, pivot=ignore, hold_repush=classified, release_settle_samples=0,
+    too_heavy=ignore, grip_lost=ignore, turning=ignore, release_fingers=either,
+    force_guard=ignore.
     """
     period: float = ranged(0.025, 0.001, 1.0, "s")
     grasp_speed: float = positive(0.002, 0.05, "m/s")
@@ -219,13 +310,26 @@ class FingerControllerConfig:
     force_drop_fraction: float = ranged(0.5, 0, 1, low_open=True, high_open=True)
     # SceneConfig's nominal default.
     believed_place_surface_height_mm: float = ranged(20.0, 0, 100, "mm")
-    grip: str = chosen("classified", rules.GRIP_RULES)
+    grip: str = chosen("adaptive", rules.GRIP_RULES)
     fixed_grip_force: float = positive(1.2, 10.0, "N")
+    adaptive_grasp_force: float = positive(0.8, 10.0, "N")
+    grip_force_cap: float = positive(1.5, 10.0, "N")
+    adaptive_load_rise: float = positive(0.003, 0.05, "m")
+    sliding_min_rise: float = positive(0.05, 10.0, "N")
+    sliding_shear_ratio: float = ranged(0.5, 0, 1, low_open=True)
+    too_heavy: str = chosen("set_down", rules.TOO_HEAVY_RULES)
+    too_heavy_band: float = positive(0.1, 10.0, "N")
+    grip_lost: str = chosen("stop", rules.GRIP_LOST_RULES)
     force_limit: str = chosen("predicted", rules.FORCE_LIMITS)
     force_lookahead_samples: float = positive(2.0, 10, "samples")
     force_slowdown_band: float = positive(0.6, 10.0, "N")
-    carry_contact: str = chosen("stop", rules.CARRY_CONTACT_RULES)
+    force_limit_margin: float = ranged(0.2, 0, 1, "N")
+    force_guard: str = chosen("halt", rules.FORCE_GUARD_RULES)
+    carry_contact: str = chosen("raise", rules.CARRY_CONTACT_RULES)
     carry_clearance: float = positive(0.020, 0.1, "m")
+    # Two: a heavy object's grip shows one sample of -x_AG slip where the carry starts
+    # or turns; a surface the carry meets pushes on sample after sample.
+    carry_contact_samples: int = ranged(2, 1, 10, "samples", integer=True)
     pivot: str = chosen("regrasp", rules.PIVOT_RULES)
     pivot_offset: float = positive(0.003, 0.05, "m")
     pivot_min_rise: float = positive(0.003, 0.05, "m")
@@ -239,6 +343,17 @@ class FingerControllerConfig:
     hold_repush: str = chosen("fast", rules.HOLD_REPUSH_RULES)
     # The carry's stop at B rings the grip for a few samples; 0 is the papers'.
     release_settle_samples: int = ranged(5, 0, 50, "samples", integer=True)
+    release_fingers: str = chosen("both", rules.RELEASE_FINGERS)
+    turning: str = chosen("regrasp_higher", rules.TURNING_RULES)
+    # Seven times the reading's noise on a still hand (~2e-5 N m): 0.25 mm of a 60 g
+    # object's offset.
+    turning_moment: float = positive(1.5e-4, 0.1, "N m")
+    turning_samples: int = ranged(2, 1, 10, "samples", integer=True)
+    # The lift from the grasping point to A rises 35 mm.
+    turning_max_rise: float = positive(0.030, 0.1, "m")
+    # Twice the offset of a 60 mm object's centre of mass above a pinch 20 mm up: it then
+    # hangs below the new one (stable), as much as it stood above the old.
+    turning_shift: float = positive(0.020, 0.05, "m")
 
     def __post_init__(self):
         self.validate()
@@ -251,11 +366,17 @@ class FingerControllerConfig:
         if not self.pivot_min_rise < self.pivot_max_rise:
             raise ValueError("finger controller: need pivot_min_rise < pivot_max_rise, "
                              f"got {self.pivot_min_rise} and {self.pivot_max_rise}")
-        for name in ("soft_target_force", "fixed_grip_force"):
+        if not self.force_limit_margin < self.max_force:
+            raise ValueError("finger controller: need force_limit_margin < max_force, "
+                             f"got {self.force_limit_margin} and {self.max_force}")
+        for name in ("soft_target_force", "fixed_grip_force", "adaptive_grasp_force"):
             if not self.contact_force < getattr(self, name):
                 raise ValueError(f"finger controller: need contact_force < {name}")
+        if self.adaptive_grasp_force > self.grip_force_cap:
+            raise ValueError("finger controller: need adaptive_grasp_force <= "
+                             "grip_force_cap")
         for name in ("soft_target_force", "firm_target_force", "hold_max_force",
-                     "fixed_grip_force"):
+                     "fixed_grip_force", "grip_force_cap"):
             if getattr(self, name) > self.max_force:
                 raise ValueError(f"finger controller: {name} = {getattr(self, name)} N "
                                  f"exceeds max_force F2 = {self.max_force} N")
@@ -271,6 +392,13 @@ class FingerControllerConfig:
         index (N)."""
         soft = STIFFNESS_CLASSES.index("soft")
         return self.soft_target_force if stiffness_class == soft else self.firm_target_force
+
+
+# The papers' rules exactly (the `paper` preset): every rule beyond them switched off.
+PAPER_RULES = {"grip": "classified", "force_limit": "measured", "carry_contact": "ignore",
+               "pivot": "ignore", "hold_repush": "classified", "release_settle_samples": 0,
+               "too_heavy": "ignore", "grip_lost": "ignore", "turning": "ignore",
+               "release_fingers": "either", "force_guard": "ignore"}
 
 
 @dc.dataclass(frozen=True)
@@ -291,7 +419,14 @@ class FingerControllerState:
     pivot); regrasps: re-grasps so far; grasp_offset_z_AG: how far the arm is to move the
     grasp point along z_AG (m; the output the arm reads), pending_shift the offset read
     when the turning was seen, added to it once the fingers are open; watch_samples: new
-    samples seen while watching for the ground."""
+    samples seen while watching for the ground; probe_force, probe_load: the summed F_k
+    and the load the shear carried on the sample before the hold re-push steps since the
+    last verdict started (N, NaN when none is pending; grip adaptive), sliding: what
+    they showed last (the contact slides); contact_samples: relaxed samples in a row that
+    showed a carry contact; turning_reference: the shear's moment about y_AG read first in
+    this grasp while carried (N m, NaN before; turning), turning_count: still
+    samples in a row since that showed it turning; grasp_offset_x_AG, pending_rise: as
+    grasp_offset_z_AG and pending_shift, along x_AG (a re-grasp higher up is negative)."""
     mode: FingerMode
     fingertip_x_FG: np.ndarray
     last_sample: float = -np.inf
@@ -310,6 +445,14 @@ class FingerControllerState:
     grasp_offset_z_AG: float = 0.0
     pending_shift: float = 0.0
     watch_samples: int = 0
+    probe_force: float = np.nan
+    probe_load: float = np.nan
+    sliding: bool = False
+    contact_samples: int = 0
+    turning_reference: float = np.nan
+    turning_count: int = 0
+    grasp_offset_x_AG: float = 0.0
+    pending_rise: float = 0.0
 
     @classmethod
     def initial(cls, config):
@@ -454,11 +597,22 @@ class Readings:
         return summed_shear_S(self.inputs.element_forces, self.theta, self.phi)
 
     @functools.cached_property
+    def load(self):
+        """The weight the grip's shear carries now: both fingers' measured shear along
+        x_AG, down (N). Not |shear|: an off-pole patch on a soft object reads a sideways
+        shear that no force on the object balances."""
+        inputs = self.inputs
+        return float(grip_shear_wrench_AG(inputs.element_forces, self.theta, self.phi,
+                                          self.p_S, inputs.finger_joint_angles,
+                                          inputs.R_AG_FG)[1][0])
+
+    @functools.cached_property
     def setpoint(self):
         """(grasp force F_k to reach and hold (N), re-push velocity ratio) of the grip."""
         config, inputs = self.config, self.inputs
         return rules.grip_setpoint(config.grip, config.target_force(inputs.stiffness_class),
-                                   config.fixed_grip_force, inputs.velocity_ratio)
+                                   config.fixed_grip_force, inputs.velocity_ratio,
+                                   config.adaptive_grasp_force)
 
     @property
     def grasp_force(self):
@@ -480,6 +634,12 @@ class Readings:
         return 2.0 * self.sample_forces - self.previous_sample_forces
 
     @property
+    def loaded(self):
+        """Grip adaptive: the arm carries the object risen adaptive_load_rise, so the
+        shear is the load the grip carries."""
+        return self.carrying and self.rise >= self.config.adaptive_load_rise
+
+    @property
     def carrying(self):
         """The arm carries the held object (lifting it, or moving it to B)."""
         return self.inputs.arm_command == ArmCommand.NONE
@@ -494,6 +654,7 @@ class Readings:
         return np.full(2, speed * self.dt)
 
 
+MIN_STEP_SHARE = 0.1  # grip adaptive: the shortest hold re-push step, x its distance
 _HELD = np.zeros(2)  # the fingers stay where they are (never modified: a step's arrays
                      # are new or shared read-only, periodic_step.py)
 
@@ -502,7 +663,10 @@ def _standby(r):
     """STANDBY, REGRASP_OPENED: wait for the arm to start the grasp."""
     if r.inputs.arm_command == ArmCommand.START_GRASP:
         return _grasp_closing(r, {"x_AG_at_grasp": float(r.inputs.p_AG_FG[0]),
-                                  "offset_before": np.nan, "watch_samples": 0})
+                                  "offset_before": np.nan, "watch_samples": 0,
+                                  "sliding": False, "probe_force": np.nan,
+                                  "probe_load": np.nan, "turning_reference": np.nan,
+                                  "turning_count": 0})
     return r.state.mode, _HELD, {}
 
 
@@ -511,7 +675,7 @@ def _grasp(r):
     config = r.config
     if r.new_sample and (r.forces.max() > config.contact_force
                          or r.magnitudes.max() > config.contact_displacement):
-        if config.grip == "classified":
+        if config.grip != "fixed":
             return FingerMode.CLASSIFY, r.closing(config.grasp_speed), {}
         return _repush_closing(r)
     return _grasp_closing(r, {})
@@ -551,6 +715,9 @@ def _hold(r):
     # re-pushes on every other sample, so no sample is relaxed while it turns.
     offset = _offset_read(r)
     changes = {"offset_before": offset} if r.still else {}
+    changes.update(_probe_verdict(r))
+    if _grip_lost(r):
+        return FingerMode.GRIP_LOST, _HELD, {**changes, "repush_remaining": 0.0}
     if inputs.arm_command == ArmCommand.START_RELEASE:
         if config.release == "force_drop":
             changes["watch_shear_S"] = r.shear_S
@@ -558,16 +725,83 @@ def _hold(r):
         return _hold_repush(r, FingerMode.RELEASE_WATCH, _watch_repushing(r), changes)
     # `r.relaxed and` first: the hand's position is read only on a relaxed sample, so an
     # idle tick between samples reads nothing that moves and is skipped.
-    if (config.carry_contact == "stop" and r.relaxed
-            and rules.carry_contact(r.slip_AG, config.slip_threshold_release, r.relaxed,
-                                    r.carrying, r.rise, config.carry_clearance)):
-        return FingerMode.CARRY_CONTACT, _HELD, {**changes, "repush_remaining": 0.0}
+    if config.carry_contact != "ignore" and r.new_sample:
+        hit = r.relaxed and rules.carry_contact(r.slip_AG, config.slip_threshold_release,
+                                                r.relaxed, r.carrying, r.rise,
+                                                config.carry_clearance)
+        changes["contact_samples"] = state.contact_samples + 1 if hit else 0
+        if changes["contact_samples"] >= config.carry_contact_samples:
+            mode = (FingerMode.CARRY_CONTACT if config.carry_contact == "stop"
+                    else FingerMode.CARRY_RAISE)
+            return mode, _HELD, {**changes, "repush_remaining": 0.0, "contact_samples": 0}
     if rules.pivoting(offset, state.offset_before, config.pivot_offset):
         shift = float(np.clip(config.regrasp_shift_gain * offset,
                               -config.max_regrasp_shift, config.max_regrasp_shift))
         return FingerMode.PIVOT_HOLD, _HELD, {**changes, "repush_remaining": 0.0,
                                               "pending_shift": shift}
-    return _hold_repush(r, FingerMode.HOLD, _hold_repushing(r), changes)
+    if config.turning != "ignore" and r.still:
+        changes.update(_turning(r))
+        if changes["turning_count"] >= config.turning_samples:
+            return FingerMode.PIVOT_HOLD, _HELD, {**changes, "repush_remaining": 0.0,
+                                                  "turning_count": 0,
+                                                  "pending_rise": -config.turning_shift}
+    # Sliding is read while the hand lifts the object off its floor (below the carry's
+    # clearance); beyond, a surface the carry meets can make the shear follow the force.
+    sliding = (changes.get("sliding", r.state.sliding) and r.new_sample and r.carrying
+               and r.rise < config.carry_clearance)
+    if (config.too_heavy == "set_down" and sliding
+            and rules.too_heavy(sliding, r.forces, config.grip_force_cap,
+                                config.too_heavy_band, r.carrying)):
+        return FingerMode.TOO_HEAVY, _HELD, {**changes, "repush_remaining": 0.0}
+    return _hold_repush(r, FingerMode.HOLD, _hold_repushing(r) or sliding, changes)
+
+
+def _turning(r):
+    """turning regrasp_higher, on a still HOLD sample: the state fields it changes (the
+    grasp's first offset read while carried, the samples in a row showing it turn)."""
+    state, config, inputs = r.state, r.config, r.inputs
+    # Once: grasped turning_shift higher, the object hangs below the pinch, and a swing
+    # (the carry starting or turning) moves the offset without turning it over.
+    # Only while lifting (the set-down retraces the lift; from the carry to B its
+    # straight line to the grasp point could sweep the object through a table).
+    if not (r.carrying and state.regrasps < config.max_regrasps
+            and state.grasp_offset_x_AG == 0.0
+            and config.pivot_min_rise <= r.rise <= config.turning_max_rise):
+        return {"turning_count": 0}
+    moment, force = grip_shear_wrench_AG(inputs.element_forces, r.theta, r.phi, r.p_S,
+                                         inputs.finger_joint_angles, inputs.R_AG_FG)
+    if not force[0] >= config.pivot_min_load:
+        return {"turning_count": 0}
+    # The weight's torque m g d about the pinch axis (y_AG): the moment, not the offset
+    # d, whose reading's noise grows as 1 / m g (the moment's is ~2e-5 N m).
+    if np.isnan(state.turning_reference):
+        return {"turning_reference": float(moment[1]), "turning_count": 0}
+    turns = rules.turning_over(float(moment[1]), state.turning_reference,
+                               config.turning_moment)
+    return {"turning_count": state.turning_count + 1 if turns else 0}
+
+
+def _probe_verdict(r):
+    """Grip adaptive, on a still sample after hold re-push steps: whether the contact
+    slides (the state fields it changes; none while the normal force has risen too
+    little to tell)."""
+    state, config = r.state, r.config
+    if config.grip != "adaptive" or not r.still or np.isnan(state.probe_force):
+        return {}
+    if not r.loaded:  # steps begun before the load was read say nothing
+        return {"probe_force": np.nan, "probe_load": np.nan}
+    slides = rules.contact_slides(float(np.sum(r.forces)), r.load, state.probe_force,
+                                  state.probe_load, config.sliding_min_rise,
+                                  config.sliding_shear_ratio)
+    if slides is None:
+        return {}
+    return {"sliding": slides, "probe_force": np.nan, "probe_load": np.nan}
+
+
+def _grip_lost(r):
+    """grip_lost stop: the object has left the fingers (read on a new sample)."""
+    return (r.config.grip_lost == "stop" and r.new_sample
+            and rules.grip_vanished(r.forces, r.config.contact_force))
 
 
 def _hold_repushing(r):
@@ -583,9 +817,11 @@ def _hold_repushing(r):
     if not rules.repushes_on_slip(config.grip):
         return False
     slipped = (r.still and r.magnitudes.max() > config.slip_threshold_grasp
-               and not (config.carry_contact == "stop" and rules.watching_carry(
+               and not (config.carry_contact != "ignore" and rules.watching_carry(
                    r.carrying, r.rise, config.carry_clearance, r.slip_AG,
                    config.slip_threshold_release)))
+    if config.grip == "adaptive":  # the margin on the weight carried, once it is
+        return slipped or (r.loaded and np.any(r.forces < config.grip_margin * r.load / 2))
     return slipped or np.any(r.forces < config.grip_margin * carried_shear(
         r.inputs.element_forces, r.theta, r.phi))
 
@@ -600,12 +836,23 @@ def _watch_repushing(r):
 
 def _hold_repush(r, mode, repushing, changes):
     """A hold re-push step in `mode` (HOLD or RELEASE_WATCH): started where `repushing`
-    while every F_k is below the hold limit, then closed by its distance."""
+    while every F_k is below the hold limit, then closed by its distance. The adaptive
+    grip's limit is its cap, its step shrinks near it, and the sample a step starts on
+    is kept for the verdict on sliding (_probe_verdict)."""
     config = r.config
     repush = changes.get("repush_remaining", r.state.repush_remaining)
-    if repushing and (r.forces_ahead if r.predicting else r.forces).max() < \
-            config.hold_max_force:
+    adaptive = config.grip == "adaptive"
+    limit = config.grip_force_cap if adaptive else config.hold_max_force
+    predicted = r.forces_ahead if r.predicting else r.forces
+    if repushing and predicted.max() < limit:
         repush = config.hold_repush_distance
+        if adaptive:  # a step too short to tell anything leaves the fingers still
+            repush *= rules.step_scale(predicted, limit, config.force_slowdown_band)
+            repush = repush if repush >= MIN_STEP_SHARE * config.hold_repush_distance \
+                else 0.0
+            if r.loaded and np.isnan(changes.get("probe_force", r.state.probe_force)):
+                changes = {**changes, "probe_force": float(np.sum(r.forces)),
+                           "probe_load": r.load}
     if repush > 0.0:
         speed = config.repush_speed * rules.hold_repush_ratio(config.hold_repush,
                                                               r.setpoint[1])
@@ -622,6 +869,8 @@ def _release_watch(r):
     config = r.config
     watch_samples = r.state.watch_samples + int(r.new_sample)
     changes = {"watch_samples": watch_samples}
+    if _grip_lost(r):
+        return FingerMode.GRIP_LOST, _HELD, {**changes, "repush_remaining": 0.0}
     if watch_samples >= config.release_settle_samples and _release(r):
         return _opening(r, FingerMode.LOOSEN, config.loosen_distance,
                         {**changes, "repush_remaining": 0.0})
@@ -639,7 +888,8 @@ def _release(r):
         return rules.known_height_release(r.inputs.p_AG_FG[0], state.x_AG_at_grasp,
                                           config.believed_place_surface_height_mm * 1e-3)
     return r.still and rules.slip_direction_release(r.slip_AG,
-                                                    config.slip_threshold_release)
+                                                    config.slip_threshold_release,
+                                                    config.release_fingers)
 
 
 def _loosen(r):
@@ -655,11 +905,16 @@ def _opening(r, mode, loosen, changes):
     changes = {**changes, "loosen_remaining": loosen}
     if loosen == 0.0 and mode == FingerMode.LOOSEN:
         mode = FingerMode.RELEASE_ENDED
+    elif loosen == 0.0 and mode == FingerMode.LET_GO:
+        mode = FingerMode.GAVE_UP
     elif loosen == 0.0:
         state = r.state
         mode = FingerMode.REGRASP_OPENED
         changes.update(regrasps=state.regrasps + 1, pending_shift=0.0,
                        grasp_offset_z_AG=state.grasp_offset_z_AG + state.pending_shift)
+        if state.pending_rise != 0.0:  # (the papers' never: their output stays as it was)
+            changes.update(pending_rise=0.0,
+                           grasp_offset_x_AG=state.grasp_offset_x_AG + state.pending_rise)
     return mode, close, changes
 
 
@@ -667,11 +922,37 @@ def _pivot_hold(r):
     """PIVOT_HOLD: hold while the arm sets the object down; open on the arm's REGRASP or
     once the floor is felt first."""
     config = r.config
-    if r.inputs.arm_command == ArmCommand.REGRASP or (r.new_sample and rules.floor_felt(
-            r.slip_AG, config.slip_threshold_release, r.still, r.sample_forces,
-            r.previous_sample_forces, config.set_down_force_rise)):
+    if r.inputs.arm_command == ArmCommand.REGRASP or _floor_felt(r):
         return _opening(r, FingerMode.REGRASP_OPEN, config.regrasp_open_distance, {})
     return FingerMode.PIVOT_HOLD, _HELD, {}
+
+
+def _too_heavy(r):
+    """TOO_HEAVY: hold while the arm sets the object down; let go on the arm's REGRASP
+    (it is where the object was grasped) or once the floor is felt first."""
+    config = r.config
+    if r.inputs.arm_command == ArmCommand.REGRASP or _floor_felt(r):
+        return _opening(r, FingerMode.LET_GO, config.loosen_distance, {})
+    return FingerMode.TOO_HEAVY, _HELD, {}
+
+
+def _floor_felt(r):
+    """A set-down meets the object's floor (finger_rules.floor_felt, on a new sample),
+    once the commanded hand is back within pivot_max_rise above where it grasped: higher
+    up, the arm's turn from lifting to lowering jolts the grip alike (-x_AG slip, a
+    force step) with the object in the air. (A set-down the pivot starts is within it.)"""
+    config = r.config
+    return bool(r.new_sample and rules.floor_felt(
+        r.slip_AG, config.slip_threshold_release, r.still, r.sample_forces,
+        r.previous_sample_forces, config.set_down_force_rise)
+        and (config.turning == "ignore" or r.rise <= config.pivot_max_rise))
+
+
+def _carry_raise(r):
+    """CARRY_RAISE: hold until the arm backs off and raises the carry (AVOID)."""
+    if r.inputs.arm_command == ArmCommand.AVOID:
+        return FingerMode.HOLD, _HELD, {}
+    return FingerMode.CARRY_RAISE, _HELD, {}
 
 
 def _release_ended(r):
@@ -681,8 +962,17 @@ def _release_ended(r):
     return FingerMode.RELEASE_ENDED, _HELD, {}
 
 
+def _force_halt(r):
+    """FORCE_HALT: final, the fingers held; a finger whose force rose on the last sample
+    and stands at or above the guard's limit opens at loosen_speed until the next one."""
+    config = r.config
+    rising = ((r.sample_forces > r.previous_sample_forces)
+              & (r.sample_forces >= config.max_force - config.force_limit_margin))
+    return FingerMode.FORCE_HALT, np.where(rising, -config.loosen_speed * r.dt, 0.0), {}
+
+
 def _final(r):
-    """EMERGENCY_STOP, CARRY_CONTACT: hold where the fingers are."""
+    """EMERGENCY_STOP, CARRY_CONTACT, GAVE_UP, GRIP_LOST: stay where the fingers are."""
     return r.state.mode, _HELD, {}
 
 
@@ -717,6 +1007,12 @@ HANDLERS = {
     FingerMode.PIVOT_HOLD: _pivot_hold,
     FingerMode.REGRASP_OPEN: _loosen,
     FingerMode.REGRASP_OPENED: _standby,
+    FingerMode.TOO_HEAVY: _too_heavy,
+    FingerMode.LET_GO: _loosen,
+    FingerMode.GAVE_UP: _final,
+    FingerMode.GRIP_LOST: _final,
+    FingerMode.CARRY_RAISE: _carry_raise,
+    FingerMode.FORCE_HALT: _force_halt,
 }
 
 
@@ -727,13 +1023,14 @@ def _force_limit(r, mode, close, changes):
     ends a hold re-push step, and is an emergency stop while grasping."""
     config = r.config
     if r.predicting and mode in GRIPPING_MODES:
+        limit = config.max_force - config.force_limit_margin
         if mode in (FingerMode.GRASP, FingerMode.CLASSIFY, FingerMode.REPUSH):
-            close = close * rules.closing_scale(r.forces_ahead, config.max_force,
+            close = close * rules.closing_scale(r.forces_ahead, limit,
                                                 config.force_slowdown_band)
         # Opening acts on the one-sample prediction: the rise a finished re-push step
         # showed does not go on for two samples, and opening on it cycles the grip.
         close = np.where(rules.passes_limit(rules.predicted_force(
-            r.sample_forces, r.previous_sample_forces, 1.0), config.max_force),
+            r.sample_forces, r.previous_sample_forces, 1.0), limit),
                          -config.loosen_speed * r.dt, close)
     elif not r.predicting and np.any(close > 0.0) and r.forces.max() >= config.max_force:
         if mode in (FingerMode.HOLD, FingerMode.RELEASE_WATCH):
@@ -741,6 +1038,25 @@ def _force_limit(r, mode, close, changes):
         else:
             mode, close = FingerMode.EMERGENCY_STOP, _HELD
     return mode, close, changes
+
+
+def _force_guard(r, mode, close, changes):
+    """force_guard halt, on the mode the tick ends in (mode, close, changes): in a guarded
+    mode, any F_k at or above max_force - force_limit_margin (predicted: or its
+    one-sample prediction, on a still sample, where the rise is not the fingers' own
+    closing) stops the closing and halts the arm (FORCE_HALT); an opening stays."""
+    config = r.config
+    if config.force_guard != "halt" or mode not in GUARDED_MODES:
+        return mode, close, changes
+    limit = config.max_force - config.force_limit_margin
+    forces = r.forces
+    if r.predicting and r.still:
+        forces = np.maximum(forces, rules.predicted_force(
+            r.sample_forces, r.previous_sample_forces, 1.0))
+    if not rules.guard_reached(forces, limit):
+        return mode, close, changes
+    return FingerMode.FORCE_HALT, np.minimum(close, 0.0), {**changes,
+                                                           "repush_remaining": 0.0}
 
 
 def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
@@ -752,7 +1068,7 @@ def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
     if element_p_S is None:
         element_p_S = element_positions_S(element_theta, element_phi)
     r = Readings(state, inputs, config, element_theta, element_phi, element_p_S)
-    mode, close, changes = _force_limit(r, *HANDLERS[state.mode](r))
+    mode, close, changes = _force_guard(r, *_force_limit(r, *HANDLERS[state.mode](r)))
     half_gap = config.min_fingertip_separation / 2
     x = state.fingertip_x_FG + CLOSING_DIRECTION_FG * close
     x = np.array([max(x[0], half_gap), min(x[1], -half_gap)])
@@ -791,8 +1107,8 @@ class FingerController(PeriodicStep):
         classify_request (1): 1 in CLASSIFY, to StiffnessClassifier's `grasping`.
         mode (1): FingerMode.
         slip_AG (6): each finger's selected element displacement in AG (m), for logs.
-        grasp_offset_AG (3): how far the arm moves the grasp point (m; pivot regrasp),
-            along z_AG.
+        grasp_offset_AG (3): how far the arm moves the grasp point (m): along z_AG (pivot
+            regrasp), along x_AG (turning regrasp_higher).
         regrasps (1): re-grasps so far.
     """
 
@@ -810,7 +1126,7 @@ class FingerController(PeriodicStep):
                 "classify_request": lambda s: [float(s.classify_request)],
                 "mode": lambda s: [float(s.mode)],
                 "slip_AG": lambda s: s.slip_AG.ravel(),
-                "grasp_offset_AG": lambda s: [0.0, 0.0, s.grasp_offset_z_AG],
+                "grasp_offset_AG": lambda s: [s.grasp_offset_x_AG, 0.0, s.grasp_offset_z_AG],
                 "regrasps": lambda s: [float(s.regrasps)]})
         n = self._theta.size
         self._n = n

@@ -4,8 +4,10 @@ touch), how to grip (the papers' classified grasp force, or a fixed one), how to
 (on the measured force as the papers, or on a predicted one) and what contact during the
 carry means (nothing as in the papers, or a blocked transfer). The state machine
 (finger_controller.step) picks one of each by the config's `release`, `grip`,
-`force_limit`, `carry_contact`, `pivot` and `hold_repush`; the papers' rules exactly
-(`paper`) are slip_direction, classified, measured, ignore, ignore, classified.
+`force_limit`, `carry_contact`, `pivot`, `hold_repush`, `too_heavy`, `grip_lost`,
+`turning` and `force_guard` (and the slip direction's `release_fingers`); the papers'
+rules exactly (`paper`) are slip_direction, classified, measured, ignore, ignore,
+classified, ignore, ignore, ignore, ignore (and either).
 
 Release rules, asked while watching for the ground (RELEASE_WATCH):
     slip_direction  seed 000 §IV step 5: the selected slip, taken to AG, points toward
@@ -20,12 +22,25 @@ Release rules, asked while watching for the ground (RELEASE_WATCH):
     known_height    no touch: the hand has descended to where the ground is believed to be,
                     the hand's x_AG at grasp (the object stood on the floor there) minus
                     the believed table height
+    The slip direction's fingers (`release_fingers`):
+    either          the papers': one finger's slip toward -x_AG releases
+    both            both fingers' on the same sample: the ground pushes the object up
+                    through the whole grip, while one patch alone can read a few um
+                    toward -x_AG from a held object's swing (one hanging below the pinch)
 Grip rules:
     classified      seed 001 §IV: the stiffness class sets the grasp force (F1 or the firm
                     target) and the re-push speed ratio; slip and a short shear margin
                     re-push while holding
     fixed           one grasp force for every object, re-push at v_p x 1, and no re-push on
                     slip or margin while holding (only the top-up to the grasp force)
+    adaptive        the grip follows what the fingers feel, within a cap under F2: the
+                    grasp closes to one modest force for every object (the class sets
+                    only the re-push speed), then the hold re-pushes on slip, on a grip
+                    short of its shear margin (the weight the shear carries), and on the
+                    friction slip reveals: a re-push step whose shear rose with its
+                    normal force (T = mu F: the contact slides) asks for another. Each
+                    step shrinks over `force_slowdown_band` below the cap, so the force
+                    approaches it instead of overshooting by a step
 Force limits (F2), on every tick the fingers hold or close on the object:
     measured        the papers': closing stops (an emergency stop while grasping, the end
                     of a hold re-push step) once a measured F_k >= F2. The reading is a
@@ -40,8 +55,19 @@ Force limits (F2), on every tick the fingers hold or close on the object:
                     table, can raise the force with the fingers still; on the two-sample
                     prediction a hard object's grip would open after every hold re-push
                     step, a cycle)
+The force guard (after the grasp, the modes the arm moves in; GUARDED_MODES):
+    ignore          the papers': F2 acts only on the fingers' own closing
+    halt            either finger's force at F2 - force_limit_margin (measured, or with
+                    force_limit predicted its one-sample prediction on a still sample)
+                    stops the fingers and halts the arm (FORCE_HALT, the arm told
+                    EMERGENCY_STOP): an outside load (a table the held object is dragged
+                    along, the empty fingers lowered onto it) raises the force with the
+                    fingers still, and only the arm's stop ends it
 Contact while carrying (HOLD, the arm lifting or moving to B, before the descent):
     ignore          the papers': only the descent watches for the ground
+    raise           as stop, but the arm backs off, raises the carry and goes on
+                    (FingerStatus.CARRY_RAISE; at most ArmTrajectoryConfig.max_carry_raise
+                    above the planned carry), the fingers holding throughout
     stop            slip toward -x_AG on both fingers on a relaxed sample, once the hand
                     has risen clear of the floor it lifted from, means the object met
                     something: the fingers tell the arm (FingerStatus.CARRY_CONTACT),
@@ -81,22 +107,56 @@ A grasp off the centre of mass (HOLD, while the hand lifts the object off its fl
                     as soon as they feel the floor take it (slip toward -x_AG on a
                     still sample, or the grip force rising with the fingers still),
                     not when the arm arrives (waiting would press it into the floor)
+An object turning over the pinch (HOLD, while the arm carries the object):
+    ignore          the papers': a grasp below the centre of mass holds the object as an
+                    inverted pendulum: nothing but the patches' torsional friction keeps
+                    it upright, the weight's torque m g h sin(tilt) grows as it tilts, and
+                    it turns slowly (Drake's regularised friction creeps under any
+                    torque), faster the more it has turned: carried for 40 s it arrives
+                    tilted by tens of degrees, lands on an edge and falls over
+    regrasp_higher  the weight's torque about the pinch axis, the shear's moment m g d
+                    (d the centre of mass's offset along z_AG, as the pivot reads it), has
+                    grown by `turning_moment` away from zero since the first reading of
+                    this grasp, on `turning_samples` still samples in a row (d grows as
+                    the object tilts): the centre of mass is above the pinch and the
+                    object turns over it. The fingers ask the arm to set it down (as a
+                    pivot; it rights itself on its floor when they open) and it is
+                    grasped again `turning_shift` higher (-x_AG), nearer the centre of
+                    mass (sharing max_regrasps with the pivot)
+Too heavy (HOLD while carrying, grip adaptive):
+    ignore          the papers': the grip holds at its limit whatever slides
+    set_down        the last re-push step showed the contact sliding (shear rising with
+                    the normal force) and the force is within `too_heavy_band` of the
+                    cap: no grip within F2 holds it, so the arm sets it back down where it
+                    was grasped and the fingers let go (open by loosen_distance as soon as
+                    the floor is felt or the arm is there), a safe end (GAVE_UP)
+A vanishing grip (HOLD, RELEASE_WATCH):
+    ignore          the papers': the arm goes on with empty fingers
+    stop            either finger's measured force below the contact force on a new
+                    sample: the object is gone, the fingers stop and the arm halts
+                    (GRIP_LOST), so the hand never descends onto a dropped object
 """
 
 import numpy as np
 
 RELEASE_RULES = ("slip_direction", "force_drop", "known_height")
-GRIP_RULES = ("classified", "fixed")
+GRIP_RULES = ("classified", "fixed", "adaptive")
 FORCE_LIMITS = ("measured", "predicted")
-CARRY_CONTACT_RULES = ("ignore", "stop")
+CARRY_CONTACT_RULES = ("ignore", "stop", "raise")
 PIVOT_RULES = ("ignore", "regrasp")
 HOLD_REPUSH_RULES = ("classified", "fast")
+TOO_HEAVY_RULES = ("ignore", "set_down")
+TURNING_RULES = ("ignore", "regrasp_higher")
+GRIP_LOST_RULES = ("ignore", "stop")
+RELEASE_FINGERS = ("either", "both")
+FORCE_GUARD_RULES = ("ignore", "halt")
 
 
-def slip_direction_release(slip_AG, threshold):
+def slip_direction_release(slip_AG, threshold, fingers="either"):
     """Release when either finger's selected slip in AG, slip_AG (2, 3) m, has an x_AG
-    component below -threshold (m)."""
-    return bool(np.any(slip_AG[:, 0] < -threshold))
+    component below -threshold (m) (the papers'), or, fingers `both`, both fingers'."""
+    down = slip_AG[:, 0] < -threshold
+    return bool(np.all(down) if fingers == "both" else np.any(down))
 
 
 def grip_load(forces, shear_S, reference_shear_S):
@@ -122,11 +182,15 @@ def known_height_release(x_AG_hand, x_AG_at_grasp, believed_height):
     return bool(x_AG_hand >= x_AG_at_grasp - believed_height)
 
 
-def grip_setpoint(grip, stiffness_class_force, fixed_force, velocity_ratio):
+def grip_setpoint(grip, stiffness_class_force, fixed_force, velocity_ratio,
+                  adaptive_force=None):
     """(grasp force N, re-push velocity ratio) of a grip rule: `classified` takes the
-    class's force and the classifier's ratio, `fixed` the fixed force and ratio 1."""
+    class's force and the classifier's ratio, `fixed` the fixed force and ratio 1,
+    `adaptive` its one grasp force and the classifier's ratio."""
     if grip == "fixed":
         return fixed_force, 1.0
+    if grip == "adaptive":
+        return adaptive_force, velocity_ratio
     return stiffness_class_force, velocity_ratio
 
 
@@ -137,7 +201,40 @@ def hold_repush_ratio(rule, velocity_ratio):
 
 def repushes_on_slip(grip):
     """Whether the grip re-pushes on slip or a short shear margin while holding."""
-    return grip == "classified"
+    return grip in ("classified", "adaptive")
+
+
+def contact_slides(force, load, probe_force, probe_load, min_rise, ratio):
+    """What hold re-push steps showed, from the fingers' summed normal force and the
+    load their shear carries (N) now and before the steps (probe_*): True if the contact
+    slides (the load rose by at least `ratio` x its share load / force of the force's
+    rise: friction-limited, load = mu force), False if it holds (the load stayed: the
+    weight, not mu force), None while the force has risen by less than `min_rise` (N)."""
+    rise = force - probe_force
+    if not rise >= min_rise:
+        return None
+    share = probe_load / max(probe_force, 1e-12)
+    # A load that did not rise at all holds: with none carried (share 0) the test below
+    # would call an unchanged zero load sliding.
+    return bool(load > probe_load and load - probe_load >= ratio * share * rise)
+
+
+def step_scale(predicted, cap, band):
+    """The factor in [0, 1] on an adaptive hold re-push step's distance: 1 while the
+    largest predicted force (2,) N is at least `band` below the cap, 0 at it."""
+    return float(np.clip((cap - np.max(predicted)) / band, 0.0, 1.0))
+
+
+def too_heavy(sliding, forces, cap, band, carrying):
+    """No grip within the cap holds the carried object: the last re-push step showed it
+    sliding and the largest measured F_k (2,) N is within `band` of the cap."""
+    return bool(carrying and sliding and np.max(forces) >= cap - band)
+
+
+def grip_vanished(forces, contact_force):
+    """The object has left the grip: either finger's measured F_k (2,) N below the
+    contact force."""
+    return bool(np.min(forces) < contact_force)
 
 
 def predicted_force(sample_forces, previous_sample_forces, lookahead):
@@ -152,6 +249,11 @@ def closing_scale(predicted, limit, band):
     """Per finger, the factor in [0, 1] on its closing speed: 1 while the predicted force
     (2,) N is at least `band` below `limit`, falling linearly to 0 at the limit."""
     return np.clip((limit - np.asarray(predicted, dtype=float)) / band, 0.0, 1.0)
+
+
+def guard_reached(forces, limit):
+    """force_guard halt: whether either finger's force (2,) N reached `limit` (N)."""
+    return bool(np.max(forces) >= limit)
 
 
 def passes_limit(predicted, limit):
@@ -200,6 +302,15 @@ def pivoting(offset, offset_before, threshold):
     the one before (m) lie beyond `threshold` (m) with one sign (NaN: not read)."""
     return bool(abs(offset) > threshold and abs(offset_before) > threshold
                 and np.sign(offset) == np.sign(offset_before))
+
+
+def turning_over(moment, reference, threshold):
+    """The object turns over the pinch (its centre of mass above it): the weight's torque
+    about the pinch axis read now, `moment` (the shear's moment, m g d with d the centre
+    of mass's offset along z_AG), lies farther from zero than the grasp's first reading,
+    `reference`, by at least `threshold` (all N m; a hanging object's swings back toward
+    zero). NaN (not read): False."""
+    return bool(abs(moment) - abs(reference) >= threshold)
 
 
 def floor_felt(slip_AG, threshold, still, forces, previous_forces, max_rise):

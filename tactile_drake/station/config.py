@@ -10,8 +10,8 @@ from pydrake.multibody.parsing import AddDirectives, ModelDirective
 from pydrake.multibody.plant import MultibodyPlantConfig
 
 from tactile_drake.errors import require
-from tactile_drake.ranges import Choice, ListOf, Range, check_paths
-from tactile_drake.station.objects import OBJECTS
+from tactile_drake.ranges import Choice, ListOf, Range, Text, check_paths
+from tactile_drake.station.objects import object_spec
 
 ARM_SCENE = "package://tactile_drake/scenes/arm_on_floor.dmd.yaml"
 PRESS_RIG_SCENE = "package://tactile_drake/scenes/press_rig.dmd.yaml"
@@ -31,6 +31,9 @@ class FingertipConfig:
 class SceneConfig:
     """What stands in front of the arm (or under the press rig). Positions are in the arm
     frame AG, in millimetres; no controller reads any of these."""
+    # A catalogue name, box or cylinder (built from the object_* fields below), a path
+    # to an .sdf or .urdf file (one free body, hydroelastic collision geometry), a
+    # package:// URL, or '' for none (station/objects.py).
     object: str = "paper_box"
     # (y_AG, z_AG) of the object's centre; it rests on the floor.
     object_position_mm: list[float] = dc.field(default_factory=lambda: [250.0, -200.0])
@@ -38,6 +41,19 @@ class SceneConfig:
     # The object's mass (and rotational inertia) times this: a lighter or heavier object
     # of the same shape and material; free objects only.
     object_mass_scale: float = 1.0
+    # The parametric box's (width x width x height) or upright cylinder's (diameter
+    # width): its size, mass and material; not read for other objects. The default
+    # is the wood block's.
+    object_width_mm: float = 40.0  # across the fingers' closing direction at yaw 0
+    object_height_mm: float = 40.0
+    object_mass_kg: float = 0.038
+    object_hydroelastic_modulus: float = 1.0e7  # Pa
+    object_friction: float = 0.6  # static = dynamic Coulomb coefficient
+    object_hunt_crossley_dissipation: float = 20.0  # s/m
+    # The stiffness class that counts as correct: 'soft', 'medium' or 'hard'; '' takes
+    # the catalogue's, or for any other object the one its pressure gradient calls for
+    # (objects.derived_stiffness).
+    object_stiffness: str = ""
     # Top of the place table above the floor; 0 means no table (release on the floor).
     place_surface_height_mm: float = 20.0
     # (y_AG, z_AG) of the place table's centre.
@@ -98,10 +114,21 @@ STATION_RANGES = {
     "plant_config.contact_surface_representation": Choice(("polygon", "triangle")),
     "plant_config.adjacent_bodies_collision_filters": Choice((True, False)),
     # The scene: positions in the arm frame AG (mm), within the floor around the arm.
-    "scene.object": Choice(tuple(sorted(OBJECTS)) + ("",), "'' for none"),
+    # A name, a path or a URL, checked by reading the model (station/objects.py).
+    "scene.object": Text(),
     "scene.object_position_mm": ListOf(Range(-1000, 1000, "mm"), 2, 2, "[y_AG, z_AG]"),
     "scene.object_yaw_deg": Range(-180, 180, "deg"),
     "scene.object_mass_scale": Range(0.1, 10),
+    # The parametric object: from a thin card the fingers still span to a tall bottle;
+    # from a feather to what no grip of F2 holds; moduli from foam to well past metal
+    # (Drake's compliant-hydroelastic range; rigid is a model file's choice).
+    "scene.object_width_mm": Range(5, 150, "mm"),
+    "scene.object_height_mm": Range(5, 300, "mm"),
+    "scene.object_mass_kg": Range(0, 5, "kg", low_open=True),
+    "scene.object_hydroelastic_modulus": Range(1e3, 1e10, "Pa"),
+    "scene.object_friction": Range(0, 3, low_open=True),
+    "scene.object_hunt_crossley_dissipation": Range(0, 100, "s/m"),
+    "scene.object_stiffness": Choice(("", "soft", "medium", "hard"), "'' for the model's"),
     "scene.object_hydroelastic_margin_mm": Range(0, 10, "mm"),
     "scene.place_surface_height_mm": Range(0, 100, "mm"),
     "scene.place_table_position_mm": ListOf(Range(-1000, 1000, "mm"), 2, 2,
@@ -130,8 +157,9 @@ class StationConfig:
         checked by Drake when the station is built)."""
         check_paths(self, STATION_RANGES)
         scene = self.scene
-        require(scene.object_mass_scale == 1.0 or not scene.object
-                or not OBJECTS[scene.object].welded, "scene.object_mass_scale",
+        spec = object_spec(scene)  # reads and checks the model, naming the field
+        require(scene.object_mass_scale == 1.0 or spec is None or not spec.welded,
+                "scene.object_mass_scale",
                 f"must be 1 for '{scene.object}', which is welded to the world")
 
 
