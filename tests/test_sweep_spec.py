@@ -5,8 +5,8 @@ import re
 import pytest
 
 from tactile_drake.sweep import experiments_api as api
-from tactile_drake.sweep.spec import (SweepSpecError, check_spec, draw_trial, load_spec,
-                                      spec_inputs, trial_overrides)
+from tactile_drake.sweep.spec import (SPECS_DIR, SweepSpecError, check_spec, draw_trial,
+                                      load_spec, spec_inputs, trial_overrides)
 
 
 def write(tmp_path, text, name="spec.yaml"):
@@ -190,6 +190,7 @@ def test_a_bad_variant_is_refused_naming_it(tmp_path):
 
 
 def test_shipped_specs_load_and_check():
-    for name in ("transfer-robustness", "robust-transfer", "weight-change-pours",
-                 "exploration-profiles", "offset-limits"):
+    names = sorted(path.stem for path in SPECS_DIR.glob("*.yaml"))
+    assert {"robust-transfer", "object-generalization", "catalogue-transfer"} <= set(names)
+    for name in names:
         check(load_spec(name))
