@@ -234,3 +234,10 @@ def test_a_cup_standing_5_mm_off_the_grasping_point_is_still_held(y_mm):
     metrics = run_experiment("weight-change", scenario, progress=False).metrics
     assert metrics["lifted_before_first_pour"] and not metrics["dropped"]
     assert min(metrics["pours"][0]["measured_total_normal_force_before_N"]) >= 0.5
+
+
+def test_the_weight_change_runs_seed_001s_grasp_synthesis_not_the_unknown_object_rules():
+    config = weight_change.default_scenario().finger_controller
+    assert (config.grip, config.force_limit_margin, config.force_guard, config.grip_lost,
+            config.turning, config.release_fingers) == (
+        "classified", 0.0, "ignore", "ignore", "ignore", "either")

@@ -10,6 +10,8 @@ release), so it is held well before the first pour (the Table 1 approach and slo
 would still be running then).
 """
 
+import dataclasses as dc
+
 from tactile_drake.errors import ScenarioError
 from tactile_drake.experiments.grasp_loop import run_grasp_diagram
 from tactile_drake.experiments.scenario import carry_scenario, check_grasped_object
@@ -41,10 +43,18 @@ def default_scenario():
     """The cup on creep_free_plant_config, so that a held cup stays put and a pour is a
     real test of the grip; no hydroelastic margin on the cup (at 4 ms nothing chatters on
     the floor, and with the margin the cup fell at the 60 ml pour)."""
-    return carry_scenario(CUP_GRASP_POINT_AG, duration_s=85.0,
-                          plant_config=creep_free_plant_config(),
-                          scene=SceneConfig(object="paper_cup",
-                                            object_hydroelastic_margin_mm=0.0))
+    scenario = carry_scenario(CUP_GRASP_POINT_AG, duration_s=85.0,
+                              plant_config=creep_free_plant_config(),
+                              scene=SceneConfig(object="paper_cup",
+                                                object_hydroelastic_margin_mm=0.0))
+    # Seed 001's grasp synthesis as Fig. 6 shows it: the classified grasp force and its
+    # re-push on slip up to F2 on the measured force; the unknown-object rules (adaptive
+    # grip, F2 margin and guard, grip lost, turning) would change what the pours test.
+    scenario.finger_controller = dc.replace(
+        scenario.finger_controller, grip="classified", force_limit_margin=0.0,
+        force_guard="ignore", grip_lost="ignore", turning="ignore",
+        release_fingers="either")
+    return scenario
 
 
 def check_scenario(scenario):

@@ -1,0 +1,47 @@
+experiment: transfer
+scenario_file: ''
+overrides: [duration_s=200, 'finger_controller.initial_fingertip_x_FG=[0.055, -0.055]', 'arm_trajectory.p_AG_initial=[0.15,
+    0.25, -0.1]']
+trials: 200
+seed: 28
+trial_timeout_s: 1200.0
+parameters:
+  random_seed: !IntegerRange
+    min: 0
+    max: 1000000
+  scene.object: !Choice
+    values: [box, cylinder]
+  scene.object_friction: !Uniform
+    min: 0.4
+    max: 1.0
+  scene.object_height_mm: !Uniform
+    min: 30.0
+    max: 80.0
+  scene.object_hydroelastic_modulus: !LogUniform
+    min: 150000.0
+    max: 20000000.0
+  scene.object_mass_kg: !Uniform
+    min: 0.005
+    max: 0.25
+  scene.object_position_mm[0]: !Uniform
+    min: 240.0
+    max: 260.0
+  scene.object_position_mm[1]: !Uniform
+    min: -210.0
+    max: -190.0
+  scene.object_width_mm: !Uniform
+    min: 20.0
+    max: 55.0
+  scene.object_yaw_deg: !Uniform
+    min: -15.0
+    max: 15.0
+  scene.place_surface_height_mm: !Uniform
+    min: 0.0
+    max: 60.0
+variants:
+  default: []
+  paper: [finger_controller.grip=classified, finger_controller.force_limit=measured, finger_controller.carry_contact=ignore,
+    finger_controller.pivot=ignore, finger_controller.hold_repush=classified, finger_controller.release_settle_samples=0,
+    finger_controller.too_heavy=ignore, finger_controller.grip_lost=ignore, finger_controller.force_guard=ignore,
+    finger_controller.turning=ignore, finger_controller.release_fingers=either]
+plugins: []
