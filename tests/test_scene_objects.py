@@ -11,7 +11,7 @@ import pytest
 from tactile_drake.analysis.run_data import load_run
 from tactile_drake.app.cli import main
 from tactile_drake.errors import ScenarioError
-from tactile_drake.experiments import transfer
+from tactile_drake.experiments import transfer, weight_change
 from tactile_drake.experiments.scenario import dump_scenario, load_scenario
 from tactile_drake.station.builder import MakeStation
 
@@ -67,6 +67,14 @@ def test_the_transfer_checks_the_object_the_fingers_grasp(overrides, message):
                              defaults=transfer.default_scenario())
     with pytest.raises(ScenarioError, match=message):
         transfer.check_scenario(scenario)
+
+
+def test_an_object_touching_an_open_dome_passes():
+    # The weight change's cup, 40 mm wide, 5 mm off the grasping point: its face at
+    # -25 mm, exactly where the open dome (35 mm, radius 10 mm) stands.
+    scenario = load_scenario(overrides=["scene.object_position_mm=[245, -200]"],
+                             defaults=weight_change.default_scenario())
+    weight_change.check_scenario(scenario)
 
 
 def test_wide_objects_pass_when_the_fingers_open_wider():

@@ -294,7 +294,10 @@ def check_grasped_object(scenario, experiment):
     near1, near2 = offset + corners_y.max(), offset + corners_y.min()  # fingers 1, 2
     x1, x2 = scenario.finger_controller.initial_fingertip_x_FG
     face1, face2 = x1 - geo.DOME_RADIUS, x2 + geo.DOME_RADIUS
-    if not (near1 <= face1 and near2 >= face2):
+    # Touching an open dome is clear enough (the closing fingers push it between them);
+    # the tolerance keeps the round-off of an object face exactly there on this side.
+    touch = 1e-9  # m
+    if not (near1 <= face1 + touch and near2 >= face2 - touch):
         field = ("scene.object_width_mm" if object_kind(scene.object) == "parametric"
                  else "scene.object")
         raise ScenarioError(
