@@ -21,12 +21,12 @@ from pydrake.multibody.tree import WeldJoint
 from pydrake.systems.framework import DiagramBuilder
 
 from tactile_drake.arm import geometry as geo
+from tactile_drake.sensor.mounting import find_dome_geometry
 from tactile_drake.station.model_package import make_parser
 from tactile_drake.station.objects import add_object_model, object_spec
 from tactile_drake.errors import ScenarioError
 from tactile_drake.station.config import StationConfig
 
-DOME_GEOMETRY_NAME = "dome"
 
 
 @dc.dataclass
@@ -68,14 +68,15 @@ def AddStation(builder, station_config, meshcat=None):
         for finger in geo.FINGER_NAMES:
             name = geo.sensor_frame_name(finger)
             handles.sensor_frames[name] = plant.GetFrameByName(name)
-            handles.dome_geometry_ids[name] = _dome_geometry(
-                plant, scene_graph, plant.GetBodyByName(f"finger{finger}_link3"))
+            handles.dome_geometry_ids[name] = find_dome_geometry(
+                plant, scene_graph.model_inspector(),
+                plant.GetBodyByName(f"finger{finger}_link3"))
     elif plant.HasModelInstanceNamed("press_rig"):
         handles.press_rig = plant.GetModelInstanceByName("press_rig")
         _add_press_rig_scene(parser, plant, station_config.scene, handles)
         handles.sensor_frames["rig_sensor"] = plant.GetFrameByName("rig_sensor")
-        handles.dome_geometry_ids["rig_sensor"] = _dome_geometry(
-            plant, scene_graph, plant.GetBodyByName("rig_dome"))
+        handles.dome_geometry_ids["rig_sensor"] = find_dome_geometry(
+            plant, scene_graph.model_inspector(), plant.GetBodyByName("rig_dome"))
     else:
         raise ScenarioError("directives: add a model named 'arm' (scenes/arm_on_floor."
                             "dmd.yaml) or 'press_rig' (scenes/press_rig.dmd.yaml)")
@@ -197,14 +198,6 @@ def _add_press_rig_scene(parser, plant, scene, handles):
     plant.WeldFrames(plant.world_frame(), handles.object_body.body_frame(),
                      RigidTransform(R, p_W_body))
 
-
-def _dome_geometry(plant, scene_graph, body):
-    inspector = scene_graph.model_inspector()
-    for gid in plant.GetCollisionGeometriesForBody(body):
-        if inspector.GetName(gid).split("::")[-1] == DOME_GEOMETRY_NAME:
-            return gid
-    raise ScenarioError(f"model: body '{body.name()}' has no '{DOME_GEOMETRY_NAME}' "
-                        "collision geometry")
 
 
 def _apply_fingertip_properties(plant, scene_graph, geometry_ids, fingertip):
