@@ -345,6 +345,18 @@ def test_an_emptied_row_log_does_not_replace_a_good_table(tmp_path, capsys):
     assert snapshot(out) == before
 
 
+def test_a_table_without_its_cause_column_and_no_row_log_is_refused(tmp_path, capsys):
+    # Found by the damaged-sweep property test: analyze failed with KeyError 'cause'.
+    _, out = make_sweep(tmp_path)
+    (out / ROWS_FILE).unlink()
+    pd.read_parquet(out / TABLE_FILE).drop(columns=["cause"]).to_parquet(
+        out / TABLE_FILE, index=False)
+    before = snapshot(out)
+    assert main(["analyze", str(out)]) == 2
+    one_line_error(capsys, "is not a trial table: no column cause")
+    assert snapshot(out) == before
+
+
 @pytest.mark.parametrize("line, message", [
     ("12345", "line 3 is 12345, not a row"),
     ('{"foo": 1}', "line 3 has trial None"),

@@ -190,7 +190,7 @@ def read_table(out_dir, spec):
     """trials.parquet, checked to hold rows of this sweep, each pair once."""
     path = Path(out_dir) / TABLE_FILE
     table = _read_parquet(path)
-    missing = [c for c in ("trial", "variant", "success") if c not in table]
+    missing = [c for c in ("trial", "variant", "success", "cause") if c not in table]
     if missing:
         raise SweepDirectoryError(f"'{path}' is not a trial table: no column "
                                   f"{', '.join(missing)}")
