@@ -14,11 +14,12 @@
 # Run: tactile-drake sweep object-generalization --out runs/sweep-objects
 experiment: transfer
 trials: 200
-seed: 28
+# 2812: seed 28's draws were used while the rules were tuned (docs/sweeps/object-generalization).
+seed: 2812
 overrides:
-  # 200 s: the fingers open 55 mm, each raise of the carry over a table costs ~20 s,
-  # a re-grasp ~10 s.
-  - "duration_s=200"
+  # 280 s: the fingers open 55 mm, each raise of the carry over a table costs ~20 s,
+  # a re-grasp ~15 s (three at most).
+  - "duration_s=280"
   # Open wide enough for a 55 mm object turned 15 deg and 10 mm off the grasping point
   # (its faces within 44 mm of it), the domes' surfaces at 45 mm.
   - "finger_controller.initial_fingertip_x_FG=[0.055, -0.055]"
@@ -46,5 +47,6 @@ variants:
           "finger_controller.hold_repush=classified",
           "finger_controller.release_settle_samples=0",
           "finger_controller.too_heavy=ignore", "finger_controller.grip_lost=ignore",
-          "finger_controller.force_guard=ignore",
+          "finger_controller.force_guard=ignore", "finger_controller.centring=ignore",
+          "arm_trajectory.carry_lift=0",
           "finger_controller.turning=ignore", "finger_controller.release_fingers=either"]

@@ -5,8 +5,8 @@
 experiment: transfer
 trials: 100
 seed: 1
-# A run ends once the object is released and still; the transfer's duration_s (180 s) only
-# caps it: after two re-grasps (~10 s each) a transfer onto the floor releases at ~120 s.
+# A run ends once the object is released and still; the transfer's duration_s (240 s) only
+# caps it: after two re-grasps (~15 s each) a transfer onto the floor releases at ~165 s.
 trial_timeout_s: 900
 parameters:
   scene.object: !Choice {values: [paper_box, wood_block]}
@@ -24,5 +24,6 @@ variants:
           "finger_controller.release_settle_samples=0",
           "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
           "finger_controller.grip_lost=ignore",
-          "finger_controller.force_guard=ignore",
+          "finger_controller.force_guard=ignore", "finger_controller.centring=ignore",
+          "arm_trajectory.carry_lift=0",
           "finger_controller.turning=ignore", "finger_controller.release_fingers=either"]

@@ -24,7 +24,8 @@ variants:
           "finger_controller.release_settle_samples=0",
           "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
           "finger_controller.grip_lost=ignore",
-          "finger_controller.force_guard=ignore",
+          "finger_controller.force_guard=ignore", "finger_controller.centring=ignore",
+          "arm_trajectory.carry_lift=0",
           "finger_controller.turning=ignore", "finger_controller.release_fingers=either"]
   robust: []
   force_drop: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
@@ -32,19 +33,22 @@ variants:
                "finger_controller.release_settle_samples=0",
                "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
                "finger_controller.grip_lost=ignore",
-               "finger_controller.force_guard=ignore",
+               "finger_controller.force_guard=ignore", "finger_controller.centring=ignore",
+               "arm_trajectory.carry_lift=0",
                "finger_controller.release=force_drop"]
   known_height: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
                  "finger_controller.pivot=ignore", "finger_controller.hold_repush=classified",
                  "finger_controller.release_settle_samples=0",
                  "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
                  "finger_controller.grip_lost=ignore",
-                 "finger_controller.force_guard=ignore",
+                 "finger_controller.force_guard=ignore", "finger_controller.centring=ignore",
+                 "arm_trajectory.carry_lift=0",
                  "finger_controller.release=known_height"]
   fixed_grip: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
                "finger_controller.pivot=ignore", "finger_controller.hold_repush=classified",
                "finger_controller.release_settle_samples=0",
                "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
                "finger_controller.grip_lost=ignore",
-               "finger_controller.force_guard=ignore",
+               "finger_controller.force_guard=ignore", "finger_controller.centring=ignore",
+               "arm_trajectory.carry_lift=0",
                "finger_controller.grip=fixed"]

@@ -5,11 +5,11 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from tactile_drake.control.arm_trajectory import (
-    PHASE_COMMAND, ArmPhase, ArmTrajectory, ArmTrajectoryConfig, ArmTrajectoryState,
-    arm_step, move_toward)
+    PAPER_CARRY, PHASE_COMMAND, ArmPhase, ArmTrajectory, ArmTrajectoryConfig,
+    ArmTrajectoryState, arm_step, move_toward)
 from tactile_drake.control.handshake import ArmCommand, FingerStatus
 
-CONFIG = ArmTrajectoryConfig()
+CONFIG = ArmTrajectoryConfig(**PAPER_CARRY)  # Table 1 as the papers carry
 DT = CONFIG.period
 MM = 1e-3
 # The paper's sequence (seed 000 §IV): the phase that follows each move on arrival.
@@ -172,7 +172,7 @@ def test_system_runs_move1_and_move2_then_commands_start_grasp():
 
 
 def test_without_release_the_arm_carries_the_object_at_B():
-    config = ArmTrajectoryConfig(release=False)
+    config = ArmTrajectoryConfig(release=False, **PAPER_CARRY)
     phase, p = ArmPhase.MOVE4, np.asarray(config.p_AG_A, float)
     for _ in range(10000):
         phase, p, _ = arm_step(phase, p, FingerStatus.GRASPING_ENDED, config)

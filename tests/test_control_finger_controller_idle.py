@@ -27,7 +27,7 @@ def _ports(tick):
     """Inputs at a tick: standby, a grasp from tick 4 with a new sample every 4 ticks
     (contact from tick 8, hard, held from tick 16), the hand moving all along."""
     sample = np.float64(tick // 4)  # scalars as the ports give them
-    force = 0.0 if tick < 8 else min(0.2 * (tick - 6), 1.5)
+    force = 0.0 if tick < 8 else min(0.2 * (tick - 6), 1.4)  # under the guard (1.5 N)
     forces = np.zeros((2, N, 3))
     forces[:, 0, 2] = force
     return dict(element_forces=forces, displacements=np.zeros((2, N, 2)), sample=sample,

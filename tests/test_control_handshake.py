@@ -133,7 +133,10 @@ def test_grasp_lift_move_release_handshake():
     assert STIFFNESS_CLASSES[index] == "hard"  # 0.2 N per 100 ms sample > 0.08 N
     assert 1.2 <= max_force < 1.8
     p_AG = arm.GetOutputPort("p_AG_FG_desired").Eval(arm.GetMyContextFromRoot(context))
-    np.testing.assert_allclose(p_AG, ArmTrajectoryConfig().p_AG_B, atol=1e-12)
+    arm_config = ArmTrajectoryConfig()  # back at B, carry_lift above Table 1's
+    np.testing.assert_allclose(p_AG, np.subtract(arm_config.p_AG_B,
+                                                 [arm_config.carry_lift, 0.0, 0.0]),
+                               atol=1e-12)
     status = fingers.GetOutputPort("status").Eval(fingers.GetMyContextFromRoot(context))
     assert status[0] == FingerStatus.STANDBY
 

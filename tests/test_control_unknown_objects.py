@@ -8,21 +8,25 @@ import dataclasses as dc
 import numpy as np
 import pytest
 
+from tactile_drake.arm import frames
+from tactile_drake.arm import geometry as geo
 from tactile_drake.control import finger_rules as rules
-from tactile_drake.control.arm_trajectory import (PHASE_COMMAND, ArmPhase,
+from tactile_drake.control.arm_trajectory import (PAPER_CARRY, PHASE_COMMAND, ArmPhase,
                                                   ArmTrajectoryConfig, CarryRaise, arm_step)
 from tactile_drake.control.finger_controller import (FingerControllerConfig, FingerMode,
-                                                     MIN_STEP_SHARE, PAPER_RULES, step)
+                                                     MIN_STEP_SHARE, PAPER_RULES,
+                                                     contact_offsets_z_AG,
+                                                     element_positions_S, step)
 from tactile_drake.control.handshake import ArmCommand, FingerStatus
 
-from test_control_finger_controller import (CONFIG, HARD, PHI, R_AG_FG_PINCH_Y, SLIP, SOFT,
-                                            THETA, _both_slip, _forces, _hanging_forces,
+from test_control_finger_controller import (CONFIG, GRASP_Q, HARD, N, PHI, R_AG_FG_PINCH_Y,
+                                            SLIP, SOFT, THETA, _both_slip, _forces, _hanging_forces,
                                             _inputs, _slip, _state)
 
 DEFAULT = FingerControllerConfig()
 ADAPTIVE = dc.replace(CONFIG, grip="adaptive", too_heavy="set_down", grip_lost="stop")
 LIFTED_6MM = dict(x_AG_at_grasp=0.226)  # the commanded hand (x_AG 0.22) has risen 6 mm
-ARM = ArmTrajectoryConfig()
+ARM = ArmTrajectoryConfig(**PAPER_CARRY)  # Table 1's carry: the raises alone
 
 
 def _pinch(state, config=ADAPTIVE, **kwargs):
@@ -42,16 +46,18 @@ def test_the_adaptive_setpoint_is_one_force_for_every_class():
     (2.2, 0.82, False),   # less than half of mu's share of the rise: held
     (2.2, 0.88, True),    # the load rose as mu x the force: sliding
     (2.2, 0.85, True),    # half of mu's share of the rise is enough
-    (2.04, 0.85, None)])  # the force rose 0.04 N: too little to tell
+    (2.04, 0.85, None),   # the force rose 0.04 N: too little to tell
+    (2.1, 0.82, False)])  # mu's share, but within the load reading's noise: held
 def test_contact_slides_when_the_load_follows_the_force(force, load, expected):
     # Before: 2.0 N carrying 0.8 N (share 0.4); after: the force 0.2 N higher.
-    assert rules.contact_slides(force, load, 2.0, 0.8, 0.05, 0.5) is expected
+    assert rules.contact_slides(force, load, 2.0, 0.8, 0.05, 0.5, 0.03) is expected
 
 
 def test_a_grip_carrying_no_load_does_not_slide():
     # Nothing carried before or after the step (a scripted world without shear): held.
-    assert rules.contact_slides(2.2, 0.0, 2.0, 0.0, 0.05, 0.5) is False
-    assert rules.contact_slides(2.2, 0.05, 2.0, 0.0, 0.05, 0.5) is True
+    assert rules.contact_slides(2.2, 0.0, 2.0, 0.0, 0.05, 0.5, 0.03) is False
+    assert rules.contact_slides(2.2, 0.05, 2.0, 0.0, 0.05, 0.5, 0.03) is True
+    assert rules.contact_slides(2.2, 0.02, 2.0, 0.0, 0.05, 0.5, 0.03) is False
 
 
 def test_the_step_scale_and_too_heavy_at_the_cap():
@@ -304,7 +310,7 @@ def test_an_object_turning_over_the_pinch_is_set_down_and_grasped_higher():
     dict(offsets=[0.0005, 0.0008, 0.0008]),               # grown 1.1e-4 N m, < 1.5e-4
     dict(offsets=[0.0005, 0.001, 0.0005, 0.001]),         # not on two samples in a row
     dict(state=dict(grasp_offset_x_AG=-0.02)),            # already grasped higher
-    dict(state=dict(regrasps=2)),                         # no re-grasps left
+    dict(state=dict(regrasps=DEFAULT.max_regrasps)),      # no re-grasps left
     dict(state=dict(x_AG_at_grasp=0.221)),                # risen 1 mm: on its floor
     dict(state=dict(x_AG_at_grasp=0.255)),                # risen 35 mm: carried to B
     dict(arm_command=ArmCommand.START_RELEASE)])          # descending: not carried
@@ -328,6 +334,23 @@ def test_a_set_down_from_high_up_waits_to_be_near_the_floor_before_it_feels_it()
     assert _pinch(near, TURNING, **jolt).mode == FingerMode.REGRASP_OPEN
     # Without the turning rule, as before it: a pivot's set-down starts within the rise.
     assert _pinch(high, ADAPTIVE, **jolt).mode == FingerMode.REGRASP_OPEN
+
+
+def test_the_watch_re_pushes_a_grip_creeping_open_while_it_carries_the_weight():
+    # 1.0 N per finger carrying 1.0 N: short of 2.5 x 0.5 N; the sliding shows no slip.
+    state = _state(FingerMode.RELEASE_WATCH, last_sample=0.0)
+    watch = dict(sample=1.0, arm_command=ArmCommand.START_RELEASE, stiffness_class=HARD,
+                 velocity_ratio=1.25)
+    out = _pinch(state, element_forces=_hanging_forces(0.0, weight=1.0, F=1.0), **watch)
+    assert out.mode == FingerMode.RELEASE_WATCH and out.repush_remaining > 0.0
+    # The ground taking the weight lowers the load: no re-push, the release may come.
+    out = _pinch(state, element_forces=_hanging_forces(0.0, weight=0.2, F=1.0), **watch)
+    assert out.repush_remaining == 0.0
+    # The papers' grip re-pushes in the watch on slip out of the grip only.
+    papers = dc.replace(ADAPTIVE, grip="classified")
+    out = _pinch(state, papers, element_forces=_hanging_forces(0.0, weight=1.0, F=1.4),
+                 **watch)
+    assert out.repush_remaining == 0.0
 
 
 def test_the_watch_releases_on_both_fingers_slip_toward_minus_x_AG():
@@ -357,6 +380,21 @@ def test_a_grasp_moved_up_raises_the_carry_with_it():
     # Along the faces (a pivot's z_AG offset) the carry is not moved.
     np.testing.assert_allclose(ARM.motion(ArmPhase.MOVE4, (0.0, 0.0, 0.007))[0],
                                ARM.p_AG_B)
+
+
+def test_the_default_carry_goes_carry_lift_above_table_1s():
+    lifted = ArmTrajectoryConfig()
+    assert lifted.carry_lift == pytest.approx(0.030)
+    for phase, waypoint in ((ArmPhase.MOVE3, lifted.p_AG_A), (ArmPhase.MOVE4, lifted.p_AG_B),
+                            (ArmPhase.MOVE6, lifted.p_AG_B)):
+        np.testing.assert_allclose(lifted.motion(phase)[0], np.add(waypoint, [-0.03, 0, 0]))
+        np.testing.assert_allclose(lifted.motion(phase, carry=CarryRaise(raised=0.015))[0],
+                                   np.add(waypoint, [-0.045, 0.0, 0.0]))
+    # The grasp, the set-down and the descent's end are where Table 1 has them.
+    for phase, waypoint in ((ArmPhase.MOVE2, lifted.p_AG_grasp),
+                            (ArmPhase.SET_DOWN, lifted.p_AG_grasp),
+                            (ArmPhase.MOVE5, lifted.p_AG_C)):
+        np.testing.assert_allclose(lifted.motion(phase)[0], waypoint)
 
 
 # --- F2 with a margin for the reading ---------------------------------------------------
@@ -389,6 +427,7 @@ def test_the_paper_preset_is_every_rule_beyond_the_papers_off():
 # --- the force guard: F2 after the grasp halts the arm ---------------------------------
 
 GUARD_MEASURED = dc.replace(DEFAULT, force_limit="measured")  # the guard on the reading
+GUARD_HALT = dc.replace(GUARD_MEASURED, force_guard="halt")  # halting in every mode
 
 
 def test_the_guard_is_reached_at_the_limit():
@@ -400,11 +439,11 @@ def test_the_guard_is_reached_at_the_limit():
                                   FingerMode.PIVOT_HOLD, FingerMode.CARRY_RAISE,
                                   FingerMode.RELEASE_ENDED, FingerMode.REGRASP_OPENED])
 def test_a_force_at_F2_less_the_margin_after_the_grasp_halts_fingers_and_arm(mode):
-    # 1.62 N on finger 2 (F2 1.8 N - margin 0.2 N = 1.6 N), a hold re-push step under way.
+    # 1.62 N on finger 2 (F2 1.8 N - margin 0.3 N = 1.5 N), a hold re-push step under way.
     state = _state(mode, repush_remaining=1e-4, last_sample=0.0)
     out = step(state, _inputs(element_forces=_forces(0.9, 1.62), sample=0.0,
                               stiffness_class=HARD, velocity_ratio=1.25),
-               GUARD_MEASURED, THETA, PHI)
+               GUARD_HALT, THETA, PHI)
     assert out.mode == FingerMode.FORCE_HALT and out.status == FingerStatus.EMERGENCY_STOP
     assert out.repush_remaining == 0.0
     np.testing.assert_array_equal(out.fingertip_x_FG, state.fingertip_x_FG)  # no closing
@@ -419,7 +458,8 @@ def test_a_force_at_F2_less_the_margin_after_the_grasp_halts_fingers_and_arm(mod
 
 def test_below_the_guard_the_hold_goes_on():
     state = _state(FingerMode.HOLD, last_sample=0.0)
-    out = step(state, _inputs(element_forces=_forces(1.55, 1.58), sample=0.0,
+    # 1.45 and 1.48 N: below F2 1.8 N - margin 0.3 N.
+    out = step(state, _inputs(element_forces=_forces(1.45, 1.48), sample=0.0,
                               stiffness_class=HARD, velocity_ratio=1.25),
                GUARD_MEASURED, THETA, PHI)
     assert out.mode == FingerMode.HOLD
@@ -437,9 +477,9 @@ def test_the_guard_leaves_the_grasp_and_the_opening_to_their_own_rules(mode):
 
 def test_predicted_the_guard_acts_on_a_still_sample_rising_toward_F2():
     # Still fingers, the force rising 0.15 N a sample (an outside load: a table the held
-    # object is pressed on): 1.5 N now, 1.65 N predicted a sample ahead.
-    state = _state(FingerMode.HOLD, last_sample=0.0, sample_forces=np.array([1.35, 1.3]))
-    inputs = dict(element_forces=_forces(1.5, 1.4), sample=1.0, stiffness_class=HARD,
+    # object is pressed on): 1.4 N now, 1.55 N predicted a sample ahead (the guard 1.5 N).
+    state = _state(FingerMode.HOLD, last_sample=0.0, sample_forces=np.array([1.25, 1.2]))
+    inputs = dict(element_forces=_forces(1.4, 1.3), sample=1.0, stiffness_class=HARD,
                   velocity_ratio=1.25)
     out = step(state, _inputs(**inputs), DEFAULT, THETA, PHI)
     assert out.mode == FingerMode.FORCE_HALT
@@ -465,11 +505,129 @@ def test_halted_a_finger_whose_force_still_rises_opens_slightly():
     np.testing.assert_array_equal(still.fingertip_x_FG, again.fingertip_x_FG)
 
 
+@pytest.mark.parametrize("mode, opened", [
+    (FingerMode.RELEASE_WATCH, FingerMode.LOOSEN),
+    (FingerMode.PIVOT_HOLD, FingerMode.REGRASP_OPEN),
+    (FingerMode.TOO_HEAVY, FingerMode.LET_GO)])
+def test_let_go_lowering_onto_a_support_the_guard_opens_the_fingers(mode, opened):
+    # The descent (settled) or a set-down presses the object into the grip at 1.62 N.
+    state = _state(mode, last_sample=0.0, watch_samples=DEFAULT.release_settle_samples)
+    out = step(state, _inputs(element_forces=_forces(0.9, 1.62), sample=0.0,
+                              stiffness_class=HARD, velocity_ratio=1.25),
+               GUARD_MEASURED, THETA, PHI)
+    assert out.mode == opened
+    step_m = DEFAULT.loosen_speed * DEFAULT.period
+    np.testing.assert_allclose(out.fingertip_x_FG, state.fingertip_x_FG + [step_m, -step_m])
+
+
+@pytest.mark.parametrize("mode, watch_samples", [
+    (FingerMode.HOLD, 0), (FingerMode.CARRY_RAISE, 0),
+    (FingerMode.RELEASE_WATCH, DEFAULT.release_settle_samples - 1)])
+def test_let_go_elsewhere_the_guard_halts(mode, watch_samples):
+    # Carrying, or at the stop at B before the watch settles: the object is in the air.
+    state = _state(mode, last_sample=0.0, watch_samples=watch_samples)
+    out = step(state, _inputs(element_forces=_forces(0.9, 1.62), sample=0.0,
+                              stiffness_class=HARD, velocity_ratio=1.25),
+               GUARD_MEASURED, THETA, PHI)
+    assert out.mode == FingerMode.FORCE_HALT
+
+
 def test_the_papers_rules_have_no_guard():
     paper = FingerControllerConfig(**PAPER_RULES)
-    assert paper.force_guard == "ignore" and DEFAULT.force_guard == "halt"
+    assert paper.force_guard == "ignore" and DEFAULT.force_guard == "let_go"
     state = _state(FingerMode.HOLD, last_sample=0.0)
     out = step(state, _inputs(element_forces=_forces(1.7, 1.7), sample=0.0,
                               stiffness_class=HARD, velocity_ratio=1.25),
                paper, THETA, PHI)
     assert out.mode == FingerMode.HOLD
+
+
+# --- centring: a grasp off the object's middle ------------------------------------------
+
+def _off_pinch_forces(z_AG_sign1, z_AG_sign2, F=0.85):
+    """Element forces (2, N, 3): each finger's force F on the element of its outer ring
+    lying farthest along z_AG * sign (the contact on a flank off the pinch), with the
+    contacts' offsets along z_AG (2,) m."""
+    forces, offsets = np.zeros((2, N, 3)), np.zeros(2)
+    p_S = element_positions_S(THETA, PHI)
+    for k, (finger, sign) in enumerate(zip(geo.FINGER_NAMES, (z_AG_sign1, z_AG_sign2))):
+        R_AG_S = frames.R_AG_S(R_AG_FG_PINCH_Y, geo.FINGER_MOUNT_ANGLES[finger], GRASP_Q[k])
+        z = (p_S @ R_AG_S.T)[:, 2] * sign
+        i = int(np.argmax(np.where(THETA == 0.35, z, -np.inf)))
+        forces[k, i, 2] = F
+        offsets[k] = z[i] * sign
+    return forces, offsets
+
+
+def test_the_contact_offset_is_the_force_weighted_contact_point_along_z_AG():
+    forces, offsets = _off_pinch_forces(1, -1)
+    assert offsets[0] > 0.002 and offsets[1] < -0.002
+    np.testing.assert_allclose(contact_offsets_z_AG(forces, element_positions_S(THETA, PHI),
+                                                    GRASP_Q, R_AG_FG_PINCH_Y), offsets)
+    # On the poles (a flat face across the middle): on the pinch.
+    np.testing.assert_allclose(contact_offsets_z_AG(
+        _forces(0.8, 0.8), element_positions_S(THETA, PHI), GRASP_Q, R_AG_FG_PINCH_Y),
+        0.0, atol=1e-12)
+    assert rules.off_the_pinch([0.003, 0.0025], 0.002)
+    assert not rules.off_the_pinch([0.003, -0.003], 0.002)  # a turned face: both sides
+    assert not rules.off_the_pinch([0.003, 0.001], 0.002)
+    assert not rules.off_the_pinch([0.003, np.nan], 0.002)
+
+
+def test_a_grasp_ending_off_the_middle_opens_and_moves_toward_its_contacts():
+    forces, offsets = _off_pinch_forces(-1, -1)
+    state = _state(FingerMode.REPUSH, last_sample=0.0, sample_forces=np.array([0.8, 0.8]))
+    out = _pinch(state, element_forces=forces, sample=1.0, stiffness_class=HARD,
+                 velocity_ratio=1.25)
+    assert out.mode == FingerMode.PIVOT_HOLD and out.status == FingerStatus.PIVOTING
+    assert out.pending_shift == pytest.approx(ADAPTIVE.centring_gain * offsets.mean())
+    # The arm, still at the grasping point, goes straight to the opening.
+    phase, p, _ = arm_step(ArmPhase.WAIT_GRASP, np.array(ARM.p_AG_grasp), out.status, ARM)
+    assert phase == ArmPhase.REGRASP_OPEN and PHASE_COMMAND[phase] == ArmCommand.REGRASP
+    np.testing.assert_array_equal(p, ARM.p_AG_grasp)
+    out = _pinch(out, sample=1.0, element_forces=forces, arm_command=ArmCommand.REGRASP)
+    assert out.mode == FingerMode.REGRASP_OPEN
+
+
+@pytest.mark.parametrize("change", [
+    dict(signs=(1, -1)),                             # a turned face: across the middle
+    dict(config=dict(centring="ignore")),            # the papers'
+    dict(state=dict(regrasps=DEFAULT.max_regrasps))])  # no re-grasps left
+def test_centring_needs_its_rule_both_contacts_on_one_side_and_a_regrasp_left(change):
+    forces, _ = _off_pinch_forces(*change.get("signs", (1, 1)))
+    config = dc.replace(ADAPTIVE, **change.get("config", {}))
+    state = _state(FingerMode.REPUSH, last_sample=0.0, sample_forces=np.array([0.8, 0.8]),
+                   **change.get("state", {}))
+    out = _pinch(state, config, element_forces=forces, sample=1.0, stiffness_class=HARD,
+                 velocity_ratio=1.25)
+    assert out.mode == FingerMode.HOLD
+
+
+# --- too heavy: slid out of a grip at its cap before leaving the floor -------------------
+
+@pytest.mark.parametrize("peak, x_AG_at_grasp, mode", [
+    (1.45, 0.221, FingerMode.TOO_HEAVY),  # at the cap, risen 1 mm: leaving its floor
+    (1.45, 0.2315, FingerMode.TOO_HEAVY),  # risen 11.5 mm, within pivot_max_rise
+    (1.0, 0.221, FingerMode.GRIP_LOST),   # the grip was not at its limit
+    (1.45, 0.236, FingerMode.GRIP_LOST)])  # risen 16 mm: lifted, then lost
+def test_a_grip_vanishing_at_the_cap_as_the_lift_starts_is_too_heavy(peak, x_AG_at_grasp,
+                                                                    mode):
+    state = _state(FingerMode.HOLD, last_sample=0.0, peak_force=peak,
+                   x_AG_at_grasp=x_AG_at_grasp)
+    out = _pinch(state, element_forces=_forces(0.01, 0.02), sample=1.0,
+                 stiffness_class=HARD, velocity_ratio=1.25)
+    assert out.mode == mode
+
+
+def test_the_peak_force_is_the_grasps_largest_sample():
+    state = _state(FingerMode.HOLD, last_sample=0.0, peak_force=1.2)
+    out = _pinch(state, element_forces=_forces(1.3, 0.9), sample=1.0,
+                 stiffness_class=HARD, velocity_ratio=1.25)
+    assert out.peak_force == pytest.approx(1.3)
+    out = _pinch(out, element_forces=_forces(1.0, 0.9), sample=2.0,
+                 stiffness_class=HARD, velocity_ratio=1.25)
+    assert out.peak_force == pytest.approx(1.3)
+    # A new grasp starts from nothing.
+    start = _pinch(_state(FingerMode.STANDBY, peak_force=1.3), sample=3.0,
+                   arm_command=ArmCommand.START_GRASP)
+    assert start.peak_force == 0.0

@@ -12,7 +12,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 
 from tactile_drake.app.cli import main
-from tactile_drake.control.arm_trajectory import ArmPhase, ArmTrajectoryState
+from tactile_drake.control.arm_trajectory import PAPER_CARRY, ArmPhase, ArmTrajectoryState
 from tactile_drake.control.finger_controller import PAPER_RULES
 from tactile_drake.experiments import transfer
 from tactile_drake.experiments.grasp_loop import add_grasp_systems, initial_arm_positions
@@ -62,8 +62,8 @@ def test_run_directory_is_complete(transfer_run):
     signals = np.load(out / "signals.npz")
     for name in ("finger1_sensor.measured_forces", "finger1_sensor.true_loads", "truth"):
         assert signals[name].shape[0] == signals[name + ".t"].shape[0] > 0
-    # Done before the papers' 120 s, by itself: the cap is only a cap.
-    assert metrics["ended_by"] == "done" and metrics["sim_time_s"] < 120.0
+    # Done by itself well before the cap (240 s; carry_lift adds ~40 s to the papers' run).
+    assert metrics["ended_by"] == "done" and metrics["sim_time_s"] < 170.0
     assert metrics["real_time_factor"] > 0
 
 
@@ -161,7 +161,8 @@ def test_the_run_goes_on_while_the_object_moves_or_the_arm_is_not_done(speed, ph
         EventStatus.Severity.kDidNothing}
 
 
-PAPER = tuple(f"finger_controller.{key}={value}" for key, value in PAPER_RULES.items())
+PAPER = tuple(f"finger_controller.{key}={value}" for key, value in PAPER_RULES.items()) + tuple(
+    f"arm_trajectory.{key}={value}" for key, value in PAPER_CARRY.items())
 
 
 @pytest.mark.slow
@@ -195,11 +196,11 @@ def test_a_grasp_off_the_centre_of_mass_is_felt_and_grasped_again_nearer_it(
 
 @pytest.mark.slow
 def test_a_carry_that_meets_a_high_table_is_blocked_not_dragged(tmp_path_factory):
-    """A 45 mm table is higher than the carry clears: the carry_contact stop rule (the
-    default raise goes over it) halts the arm with the box held. On one sample of
+    """A 45 mm table is higher than Table 1's carry clears: the carry_contact stop rule
+    (the default raise goes over it) halts the arm with the box held. On one sample of
     contact: the default's two (carry_contact_samples, b92ec2c) miss it, below."""
     metrics, out = _run(tmp_path_factory, "scene.object=paper_box",
-                        "scene.place_surface_height_mm=45",
+                        "scene.place_surface_height_mm=45", "arm_trajectory.carry_lift=0",
                         "finger_controller.carry_contact=stop",
                         "finger_controller.carry_contact_samples=1")
     assert metrics["carry_contact_time_s"] is not None
@@ -209,14 +210,23 @@ def test_a_carry_that_meets_a_high_table_is_blocked_not_dragged(tmp_path_factory
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason=(
-    "a regression: the paper box meets the 45 mm table's edge on one relaxed sample, the "
-    "default's carry_contact_samples=2 misses it and the box is dragged 7 mm up the edge "
-    "through the grip (released on the table: a success by the metrics); with 1 sample "
-    "the carry is raised once, slip 0.35 mm"))
-def test_the_default_carry_over_a_high_table_is_raised_not_dragged(tmp_path_factory):
+def test_the_default_carry_goes_over_a_45_mm_table_untouched(tmp_path_factory):
+    """carry_lift: the box's foot passes 70 mm above its floor, over the 45 mm table."""
     metrics, _ = _run(tmp_path_factory, "scene.object=paper_box",
                       "scene.place_surface_height_mm=45")
+    assert metrics["success"] and metrics["carry_raises"] == 0
+    assert metrics["max_slip_while_held_mm"] < 1.0  # not dragged through the grip
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=(
+    "a regression: the paper box meets a table's edge on one relaxed sample, the "
+    "default's carry_contact_samples=2 misses it and the box is dragged up the edge "
+    "through the grip (at 45 mm on Table 1's carry: 7 mm, released on the table: a "
+    "success by the metrics); with 1 sample the carry is raised once, slip 0.35 mm"))
+def test_the_default_carry_over_a_higher_table_is_raised_not_dragged(tmp_path_factory):
+    metrics, _ = _run(tmp_path_factory, "scene.object=paper_box",
+                      "scene.place_surface_height_mm=80")
     assert metrics["carry_raises"] >= 1
     assert metrics["max_slip_while_held_mm"] < 1.0  # not dragged through the grip
 

@@ -174,7 +174,8 @@ def test_feasibility_is_the_weight_two_fingers_hold_at_the_pairs_friction(overri
     mu = 2 * 0.8 * scenario.scene.object_friction / (0.8 + scenario.scene.object_friction)
     assert facts["combined_friction"] == pytest.approx(mu)
     assert facts["holdable"] is holdable and facts["feasible"] is holdable
-    # The arm carries the object (20 mm below the hand) up to B raised 90 mm: 130 mm.
-    assert facts["highest_carry_mm"] == pytest.approx(130.0)
+    # The arm carries the object (20 mm below the hand) up to B raised by carry_lift
+    # 30 mm and 90 mm: 160 mm.
+    assert facts["highest_carry_mm"] == pytest.approx(160.0)
     high = load_scenario(overrides=["scene.place_surface_height_mm=100"])
     assert feasibility(high, object_spec(high.scene))["surface_reachable"]

@@ -30,13 +30,13 @@ def feasibility(scenario, spec):
     controller): the weight within two fingers' FEASIBLE_FORCE_SHARE x F2 x mu at
     Drake's combined friction of the object and the fingertips (m g <= 1.6 mu F2), and
     the place surface under what the arm carries over: its highest carry (B raised by
-    max_carry_raise) with the object hanging below the hand as it was grasped (the
-    grasping point's height above the floor it stood on)."""
+    carry_lift and max_carry_raise) with the object hanging below the hand as it was
+    grasped (the grasping point's height above the floor it stood on)."""
     mu = combined_friction(spec.friction, scenario.fingertip.friction)
     weight = GRAVITY * spec.mass_kg * scenario.scene.object_mass_scale
     F2 = scenario.finger_controller.max_force
     arm = scenario.arm_trajectory
-    carry_height = arm.p_AG_grasp[0] - arm.p_AG_B[0] + arm.max_carry_raise
+    carry_height = arm.p_AG_grasp[0] - arm.p_AG_B[0] + arm.carry_lift + arm.max_carry_raise
     holdable = bool(weight <= 2 * FEASIBLE_FORCE_SHARE * mu * F2)
     reachable = bool(scenario.scene.place_surface_height_mm * 1e-3
                      <= carry_height - FEASIBLE_SURFACE_MARGIN)

@@ -18,6 +18,8 @@ Phases (ArmPhase) and their motion, speed and command to the fingers:
                   experiments)                 NONE
     SET_DOWN      -> grasping point     slow   NONE, after the finger's PIVOTING (re-grasp)
     REGRASP_OPEN  hold                         REGRASP, until REGRASP_OPENED
+                  (also from WAIT_GRASP on PIVOTING: the grasp ended off the object's
+                  middle, the fingers' centring)
     SHIFT         -> grasping point + the finger's grasp offset   fast   NONE
                   (the hand is open and moves along the faces it grasped)
                   (then WAIT_GRASP: the grasp starts again)
@@ -90,6 +92,10 @@ HALTING_STATUSES = (FingerStatus.EMERGENCY_STOP, FingerStatus.CARRY_CONTACT,
 SET_DOWN_STATUSES = (FingerStatus.PIVOTING, FingerStatus.TOO_HEAVY)
 
 
+# The papers' carry (Table 1's A and B; with the finger controller's PAPER_RULES the
+# `paper` preset).
+PAPER_CARRY = {"carry_lift": 0.0}
+
 _POSITION = Range(-1.0, 1.0, "m")  # a waypoint coordinate in AG
 _XYZ = "[x, y, z]"
 
@@ -114,6 +120,11 @@ class ArmTrajectoryConfig:
     carry_back_off: float = positive(0.010, 0.05, "m")
     carry_raise_step: float = positive(0.015, 0.05, "m")
     max_carry_raise: float = ranged(0.090, 0.0, 0.2, "m")
+    # A and B raised this far above Table 1's (0: the papers'): Table 1 lifts the object
+    # 40 mm, so anything higher on the way (a place table above 40 mm) is met edge on by
+    # the carried object's side, where slip does not show it; 30 mm more carries the
+    # object's foot 70 mm above its floor. The descent to C starts that much higher.
+    carry_lift: float = ranged(0.030, 0.0, 0.1, "m")
 
     def __post_init__(self):
         self.validate()
@@ -125,16 +136,17 @@ class ArmTrajectoryConfig:
 
     def motion(self, phase, grasp_offset_AG=(0.0, 0.0, 0.0), carry=None):
         """(waypoint (3,) m, speed m/s) of a moving phase; the grasping point is moved by
-        grasp_offset_AG (3,) m, A and B raised by carry.raised (m; RAISED_MOVES) and by
-        the grasp point's move up, and BACK_OFF / RAISE go to carry.target."""
+        grasp_offset_AG (3,) m, A and B raised by carry_lift, carry.raised (m;
+        RAISED_MOVES) and the grasp point's move up, and BACK_OFF / RAISE go to
+        carry.target."""
         waypoint, speed = MOTION[phase]
         if waypoint == "carry.target":
             waypoint = carry.target
         elif waypoint == "p_AG_grasp":
             waypoint = np.asarray(self.p_AG_grasp, dtype=float) + np.asarray(grasp_offset_AG)
-        elif phase in RAISED_MOVES and _raised(carry, grasp_offset_AG):
+        elif phase in RAISED_MOVES and self.carry_lift + _raised(carry, grasp_offset_AG):
             waypoint = np.asarray(getattr(self, waypoint), dtype=float) - np.array(
-                [_raised(carry, grasp_offset_AG), 0.0, 0.0])  # up is -x_AG
+                [self.carry_lift + _raised(carry, grasp_offset_AG), 0.0, 0.0])  # up: -x_AG
         else:
             waypoint = getattr(self, waypoint)
         return np.asarray(waypoint, dtype=float), getattr(self, speed)
@@ -219,6 +231,8 @@ def arm_step(phase, p_AG_FG, finger_status, config, grasp_offset_AG=(0.0, 0.0, 0
     carrying = phase in (ArmPhase.MOVE3, ArmPhase.MOVE4)
     if phase == ArmPhase.WAIT_GRASP and finger_status == FingerStatus.GRASPING_ENDED:
         phase = ArmPhase.MOVE3
+    elif phase == ArmPhase.WAIT_GRASP and finger_status == FingerStatus.PIVOTING:
+        phase = ArmPhase.REGRASP_OPEN  # the grasp ended off the middle; at the point already
     elif carrying and finger_status in SET_DOWN_STATUSES:
         phase = ArmPhase.SET_DOWN
     elif carrying and finger_status == FingerStatus.CARRY_RAISE:

@@ -12,6 +12,9 @@ Modes (FingerMode) and the transitions `step` makes:
                   (grip fixed: no classification, straight to           REPUSH)
     CLASSIFY      --stiffness class latched-->                          REPUSH
     REPUSH        --every finger at its grasp force (early ones wait)-->  HOLD
+                  (centring regrasp: both contacts off the pinch along z_AG
+                  on one side-->                                        PIVOT_HOLD, the
+                  arm opens there and moves the grasp point toward them)
     HOLD          --slip (new sample)--> re-push one step, stays        HOLD
     HOLD          --arm START_RELEASE-->                                RELEASE_WATCH
     RELEASE_WATCH --the release rule fires (from the release_settle_samples-th new
@@ -43,10 +46,14 @@ Modes (FingerMode) and the transitions `step` makes:
     LET_GO        --opened by loosen_distance-->                        GAVE_UP
     HOLD, RELEASE_WATCH --either F_k below the contact force on a new sample
                   (grip_lost stop)-->                                   GRIP_LOST
+                  (too_heavy set_down, HOLD lifting it off its floor after the grip
+                  reached the cap: slid out through it-->               TOO_HEAVY)
     GRASP, CLASSIFY, REPUSH --closing with any F_k >= F2-->             EMERGENCY_STOP
     HOLD, RELEASE_WATCH, RELEASE_ENDED, PIVOT_HOLD, REGRASP_OPENED, TOO_HEAVY,
     CARRY_RAISE --any F_k >= F2 - force_limit_margin, or, predicted, its one-sample
                   prediction on a still sample (force_guard halt)-->    FORCE_HALT
+                  (force_guard let_go, lowering onto a support: RELEASE_WATCH settled
+                  --> LOOSEN, PIVOT_HOLD --> REGRASP_OPEN, TOO_HEAVY --> LET_GO)
     FORCE_HALT    --a finger whose force rose past it on the last sample opens at
                   loosen_speed until the next one (final otherwise)-->  FORCE_HALT
 EMERGENCY_STOP is final: the targets freeze and the arm is told to hold; so is
@@ -196,8 +203,9 @@ class FingerControllerConfig:
                             for every object (N); the hold then follows the load
         grip_force_cap      grip adaptive: no hold re-push step starts at or above it
                             (predicted force, N), and each shrinks over
-                            force_slowdown_band below it: the measured force reads up to
-                            ~8 % under the true one, so it stays well under F2
+                            force_slowdown_band below it: the measured force's peaks read
+                            up to ~20 % under the true ones (median 6 %, over 200 drawn
+                            objects), so it stays at 1.4 N, 0.4 N under F2
         adaptive_load_rise  grip adaptive: the commanded hand's rise since the grasp (m)
                             from which the shear is read as the load the grip carries
                             (margin, sliding): before it the fingers, closing along their
@@ -207,6 +215,8 @@ class FingerControllerConfig:
         sliding_shear_ratio grip adaptive: the contact slides when the summed shear rose
                             by at least this x T / F x that rise (T = mu F follows F;
                             a held object's shear stays at its weight)
+        sliding_min_load_rise  grip adaptive: and by at least this (N): a held object's
+                            load reads within ~0.01 N of its weight sample to sample
         too_heavy           ignore (the papers') or set_down: sliding within
                             too_heavy_band of the cap while carried sets the object back
                             down and lets go (GAVE_UP, a safe end)
@@ -220,15 +230,17 @@ class FingerControllerConfig:
         force_slowdown_band force_limit predicted: the closing slows linearly over this
                             much below F2 (N)
         force_limit_margin  force_limit predicted: F2 acts on the measured force at
-                            max_force minus this (N): the reading is up to ~8 % below
-                            the true force, which F2 bounds
+                            max_force minus this (N): the reading's peaks are up to
+                            ~20 % below the true force, which F2 bounds
         force_guard         ignore (the papers') or halt: after the grasp, in the modes
                             the arm moves in (GUARDED_MODES), any F_k at or above
                             max_force - force_limit_margin (with force_limit predicted
                             also the one-sample prediction on a still sample: the rise
                             is an outside load's) stops the fingers closing and halts the
                             arm (FORCE_HALT, the arm told EMERGENCY_STOP); halted, a
-                            finger whose force still rises past it opens at loosen_speed
+                            finger whose force still rises past it opens at loosen_speed;
+                            let_go: as halt, but lowering the object onto a support (the
+                            descent, a set-down) the fingers open instead
         carry_contact       ignore (the papers'), stop or raise: -x_AG slip while
                             carrying stops the arm, the fingers keep holding (blocked
                             transfer); raise: the arm backs off, raises the carry and
@@ -239,6 +251,13 @@ class FingerControllerConfig:
                             grasp (m) before -x_AG slip counts as contact: the grip still
                             settles as the object leaves its floor, and a surface the carry
                             meets is met after the whole lift
+        centring            ignore (the papers') or regrasp: a grasp whose two contacts
+                            both lie off the pinch along z_AG (the domes on a curved
+                            flank or an edge, which squeezing pushes out of the grip)
+                            opens before the lift and grasps again moved toward them
+        centring_offset     centring regrasp: the contacts' mean offset (m) along z_AG
+                            from the domes' centres beyond which it regrasps
+        centring_gain       centring regrasp: the grasp point moves by this times it
         pivot               ignore (the papers') or regrasp: a grasp read to be off the
                             centre of mass is set down and grasped again nearer it
         pivot_offset        pivot regrasp: the offset (m) beyond which the object turns
@@ -247,7 +266,7 @@ class FingerControllerConfig:
                             left its floor; set down before it is carried far)
         pivot_min_load      pivot regrasp: the weight the shear must carry (N) before
                             the offset is read
-        max_regrasps        pivot regrasp: re-grasps per transfer at most
+        max_regrasps        pivot, centring, turning: re-grasps per transfer at most
         max_regrasp_shift   pivot regrasp: the grasp point moves at most this far per
                             re-grasp (m)
         regrasp_shift_gain  pivot regrasp: the grasp point moves by this times the offset
@@ -280,11 +299,11 @@ class FingerControllerConfig:
     The defaults are the robust rules (grip=adaptive, force_limit=predicted,
     carry_contact=raise, pivot=regrasp, hold_repush=fast, release_settle_samples=5,
     too_heavy=set_down, grip_lost=stop, turning=regrasp_higher, release_fingers=both,
-    force_guard=halt); the
+    force_guard=let_go, centring=regrasp); the
     papers' rules exactly (`paper`) are grip=classified, force_limit=measured,
     carry_contact=ignore, pivot=ignore, hold_repush=classified, release_settle_samples=0,
     too_heavy=ignore, grip_lost=ignore, turning=ignore, release_fingers=either,
-    force_guard=ignore.
+    force_guard=ignore, centring=ignore.
     """
     period: float = ranged(0.025, 0.001, 1.0, "s")
     grasp_speed: float = positive(0.002, 0.05, "m/s")
@@ -313,29 +332,36 @@ class FingerControllerConfig:
     grip: str = chosen("adaptive", rules.GRIP_RULES)
     fixed_grip_force: float = positive(1.2, 10.0, "N")
     adaptive_grasp_force: float = positive(0.8, 10.0, "N")
-    grip_force_cap: float = positive(1.5, 10.0, "N")
+    grip_force_cap: float = positive(1.4, 10.0, "N")
     adaptive_load_rise: float = positive(0.003, 0.05, "m")
     sliding_min_rise: float = positive(0.05, 10.0, "N")
     sliding_shear_ratio: float = ranged(0.5, 0, 1, low_open=True)
+    sliding_min_load_rise: float = positive(0.03, 10.0, "N")
     too_heavy: str = chosen("set_down", rules.TOO_HEAVY_RULES)
     too_heavy_band: float = positive(0.1, 10.0, "N")
     grip_lost: str = chosen("stop", rules.GRIP_LOST_RULES)
     force_limit: str = chosen("predicted", rules.FORCE_LIMITS)
     force_lookahead_samples: float = positive(2.0, 10, "samples")
     force_slowdown_band: float = positive(0.6, 10.0, "N")
-    force_limit_margin: float = ranged(0.2, 0, 1, "N")
-    force_guard: str = chosen("halt", rules.FORCE_GUARD_RULES)
+    force_limit_margin: float = ranged(0.3, 0, 1, "N")
+    force_guard: str = chosen("let_go", rules.FORCE_GUARD_RULES)
     carry_contact: str = chosen("raise", rules.CARRY_CONTACT_RULES)
     carry_clearance: float = positive(0.020, 0.1, "m")
     # Two: a heavy object's grip shows one sample of -x_AG slip where the carry starts
     # or turns; a surface the carry meets pushes on sample after sample.
     carry_contact_samples: int = ranged(2, 1, 10, "samples", integer=True)
+    centring: str = chosen("regrasp", rules.CENTRING_RULES)
+    centring_offset: float = positive(0.002, 0.02, "m")
+    # A dome of radius r on a cylinder of radius R off its axis by d touches it
+    # d r / (r + R) off the pinch: 2 undoes that for R = r (a 20 mm cylinder), less than
+    # enough for a wider one (the next grasp reads what is left).
+    centring_gain: float = positive(2.0, 5)
     pivot: str = chosen("regrasp", rules.PIVOT_RULES)
     pivot_offset: float = positive(0.003, 0.05, "m")
     pivot_min_rise: float = positive(0.003, 0.05, "m")
     pivot_max_rise: float = positive(0.012, 0.1, "m")
     pivot_min_load: float = positive(0.02, 10.0, "N")
-    max_regrasps: int = ranged(2, 0, 10, integer=True)
+    max_regrasps: int = ranged(3, 0, 10, integer=True)
     max_regrasp_shift: float = positive(0.015, 0.05, "m")
     regrasp_open_distance: float = positive(0.004, 0.02, "m")
     regrasp_shift_gain: float = positive(0.85, 2)
@@ -398,7 +424,7 @@ class FingerControllerConfig:
 PAPER_RULES = {"grip": "classified", "force_limit": "measured", "carry_contact": "ignore",
                "pivot": "ignore", "hold_repush": "classified", "release_settle_samples": 0,
                "too_heavy": "ignore", "grip_lost": "ignore", "turning": "ignore",
-               "release_fingers": "either", "force_guard": "ignore"}
+               "release_fingers": "either", "force_guard": "ignore", "centring": "ignore"}
 
 
 @dc.dataclass(frozen=True)
@@ -426,7 +452,8 @@ class FingerControllerState:
     showed a carry contact; turning_reference: the shear's moment about y_AG read first in
     this grasp while carried (N m, NaN before; turning), turning_count: still
     samples in a row since that showed it turning; grasp_offset_x_AG, pending_rise: as
-    grasp_offset_z_AG and pending_shift, along x_AG (a re-grasp higher up is negative)."""
+    grasp_offset_z_AG and pending_shift, along x_AG (a re-grasp higher up is negative);
+    peak_force: the largest sampled F_k since this grasp started (N; too_heavy)."""
     mode: FingerMode
     fingertip_x_FG: np.ndarray
     last_sample: float = -np.inf
@@ -453,6 +480,7 @@ class FingerControllerState:
     turning_count: int = 0
     grasp_offset_x_AG: float = 0.0
     pending_rise: float = 0.0
+    peak_force: float = 0.0
 
     @classmethod
     def initial(cls, config):
@@ -530,6 +558,23 @@ def grip_shear_wrench_AG(element_forces, theta, phi, p_S, finger_joint_angles, R
         force = force + R_AG_S @ f_S.sum(axis=0)
         moment = moment + R_AG_S @ np.cross(p_S, f_S).sum(axis=0)
     return moment, force
+
+
+def contact_offsets_z_AG(element_forces, p_S, finger_joint_angles, R_AG_FG):
+    """(2,): each finger's contact point, the elements' positions on the dome p_S (N, 3)
+    weighted by their measured normal force, as an offset along z_AG from the dome's
+    centre (m; NaN without a contact force). A flat face meets a dome where its normal
+    does, on the pinch; a curved flank or an edge off the pinch meets it off it."""
+    offsets = np.full(2, np.nan)
+    for k, finger in enumerate(geo.FINGER_NAMES):
+        weights = np.maximum(element_forces[k, :, 2], 0.0)
+        if not weights.sum() > 0.0:
+            continue
+        p_contact_S = weights @ p_S / weights.sum()
+        R_AG_S = frames.R_AG_S(R_AG_FG, geo.FINGER_MOUNT_ANGLES[finger],
+                               finger_joint_angles[k])
+        offsets[k] = (R_AG_S @ p_contact_S)[2]
+    return offsets
 
 
 def _remaining(distance):
@@ -666,7 +711,7 @@ def _standby(r):
                                   "offset_before": np.nan, "watch_samples": 0,
                                   "sliding": False, "probe_force": np.nan,
                                   "probe_load": np.nan, "turning_reference": np.nan,
-                                  "turning_count": 0})
+                                  "turning_count": 0, "peak_force": 0.0})
     return r.state.mode, _HELD, {}
 
 
@@ -697,8 +742,27 @@ def _repush(r):
     """REPUSH: close at v_p x the velocity ratio, each finger until its force a sample
     ahead reaches the grasp force; then hold (the hold's re-push acts on that tick)."""
     if np.all(r.forces_ahead >= r.grasp_force):
+        shift = _centring_shift(r)
+        if shift != 0.0:
+            return FingerMode.PIVOT_HOLD, _HELD, {"repush_remaining": 0.0,
+                                                  "pending_shift": shift}
         return _hold_repush(r, FingerMode.HOLD, _hold_repushing(r), {})
     return _repush_closing(r)
+
+
+def _centring_shift(r):
+    """centring regrasp, as the grasp ends: the move of the grasp point along z_AG (m)
+    toward both contacts lying off the pinch on one side, 0 if they do not (or no
+    re-grasp is left)."""
+    config, inputs = r.config, r.inputs
+    if config.centring != "regrasp" or r.state.regrasps >= config.max_regrasps:
+        return 0.0
+    offsets = contact_offsets_z_AG(inputs.element_forces, r.p_S,
+                                   inputs.finger_joint_angles, inputs.R_AG_FG)
+    if not rules.off_the_pinch(offsets, config.centring_offset):
+        return 0.0
+    return float(np.clip(config.centring_gain * np.mean(offsets),
+                         -config.max_regrasp_shift, config.max_regrasp_shift))
 
 
 def _repush_closing(r):
@@ -717,7 +781,8 @@ def _hold(r):
     changes = {"offset_before": offset} if r.still else {}
     changes.update(_probe_verdict(r))
     if _grip_lost(r):
-        return FingerMode.GRIP_LOST, _HELD, {**changes, "repush_remaining": 0.0}
+        mode = FingerMode.TOO_HEAVY if _slid_out_at_the_cap(r) else FingerMode.GRIP_LOST
+        return mode, _HELD, {**changes, "repush_remaining": 0.0}
     if inputs.arm_command == ArmCommand.START_RELEASE:
         if config.release == "force_drop":
             changes["watch_shear_S"] = r.shear_S
@@ -792,10 +857,21 @@ def _probe_verdict(r):
         return {"probe_force": np.nan, "probe_load": np.nan}
     slides = rules.contact_slides(float(np.sum(r.forces)), r.load, state.probe_force,
                                   state.probe_load, config.sliding_min_rise,
-                                  config.sliding_shear_ratio)
+                                  config.sliding_shear_ratio, config.sliding_min_load_rise)
     if slides is None:
         return {}
     return {"sliding": slides, "probe_force": np.nan, "probe_load": np.nan}
+
+
+def _slid_out_at_the_cap(r):
+    """too_heavy set_down: the grip vanished as the hand lifted the object off its floor
+    (the commanded hand risen at most pivot_max_rise; the arm's tracking lags it) after
+    it reached the cap: the object slid down through a grip at its limit; too heavy, it
+    is left where it stands."""
+    config = r.config
+    return bool(config.too_heavy == "set_down" and r.carrying
+                and r.rise <= config.pivot_max_rise
+                and r.state.peak_force >= config.grip_force_cap - config.too_heavy_band)
 
 
 def _grip_lost(r):
@@ -821,17 +897,28 @@ def _hold_repushing(r):
                    r.carrying, r.rise, config.carry_clearance, r.slip_AG,
                    config.slip_threshold_release)))
     if config.grip == "adaptive":  # the margin on the weight carried, once it is
-        return slipped or (r.loaded and np.any(r.forces < config.grip_margin * r.load / 2))
+        return slipped or (r.loaded and _short_of_margin(r))
     return slipped or np.any(r.forces < config.grip_margin * carried_shear(
         r.inputs.element_forces, r.theta, r.phi))
 
 
+def _short_of_margin(r):
+    """Grip adaptive: either F_k below grip_margin x half the weight the shear carries
+    along gravity (steady sliding moves no centroid: slip alone misses a load that
+    outgrows the grip)."""
+    return bool(np.any(r.forces < r.config.grip_margin * r.load / 2))
+
+
 def _watch_repushing(r):
-    """Whether a re-push step starts while watching for the ground: only on slip toward
-    +x_AG (the object sliding out of the grip); other slip would move the fingers and so
-    blind the next samples, where the ground contact shows."""
-    return bool(rules.repushes_on_slip(r.config.grip) and r.still
-                and np.any(r.slip_AG[:, 0] > r.config.slip_threshold_release))
+    """Whether a re-push step starts while watching for the ground: on slip toward +x_AG
+    (the object sliding out of the grip), or, grip adaptive, a grip short of its margin
+    (a grip creeping open as the object slides steadily, which no centroid shows; the
+    ground taking the weight lowers the load instead). Other slip would move the fingers
+    and so blind the next samples, where the ground contact shows."""
+    if not (rules.repushes_on_slip(r.config.grip) and r.new_sample):
+        return False
+    return bool((r.still and np.any(r.slip_AG[:, 0] > r.config.slip_threshold_release))
+                or (r.config.grip == "adaptive" and _short_of_margin(r)))
 
 
 def _hold_repush(r, mode, repushing, changes):
@@ -1041,12 +1128,13 @@ def _force_limit(r, mode, close, changes):
 
 
 def _force_guard(r, mode, close, changes):
-    """force_guard halt, on the mode the tick ends in (mode, close, changes): in a guarded
-    mode, any F_k at or above max_force - force_limit_margin (predicted: or its
+    """force_guard halt, let_go, on the mode the tick ends in (mode, close, changes): in a
+    guarded mode, any F_k at or above max_force - force_limit_margin (predicted: or its
     one-sample prediction, on a still sample, where the rise is not the fingers' own
-    closing) stops the closing and halts the arm (FORCE_HALT); an opening stays."""
+    closing) stops the closing and halts the arm (FORCE_HALT); an opening stays. let_go:
+    lowering the object onto a support, the fingers open instead (the support has it)."""
     config = r.config
-    if config.force_guard != "halt" or mode not in GUARDED_MODES:
+    if config.force_guard == "ignore" or mode not in GUARDED_MODES:
         return mode, close, changes
     limit = config.max_force - config.force_limit_margin
     forces = r.forces
@@ -1055,8 +1143,26 @@ def _force_guard(r, mode, close, changes):
             r.sample_forces, r.previous_sample_forces, 1.0))
     if not rules.guard_reached(forces, limit):
         return mode, close, changes
-    return FingerMode.FORCE_HALT, np.minimum(close, 0.0), {**changes,
-                                                           "repush_remaining": 0.0}
+    changes = {**changes, "repush_remaining": 0.0}
+    if config.force_guard == "let_go" and _lowering_onto_support(r, mode, changes):
+        opened, distance = _LET_GO_OPENING[mode]
+        return _opening(r, opened, getattr(config, distance), changes)
+    return FingerMode.FORCE_HALT, np.minimum(close, 0.0), changes
+
+
+# force_guard let_go: the mode the fingers open in, and the config field of how far.
+_LET_GO_OPENING = {FingerMode.RELEASE_WATCH: (FingerMode.LOOSEN, "loosen_distance"),
+                   FingerMode.PIVOT_HOLD: (FingerMode.REGRASP_OPEN, "regrasp_open_distance"),
+                   FingerMode.TOO_HEAVY: (FingerMode.LET_GO, "loosen_distance")}
+
+
+def _lowering_onto_support(r, mode, changes):
+    """Whether the arm lowers the held object onto a support in `mode`: a set-down, or
+    the descent once the watch has settled (the stop at B jolts the grip in the air)."""
+    if mode == FingerMode.RELEASE_WATCH:
+        return (changes.get("watch_samples", r.state.watch_samples)
+                >= r.config.release_settle_samples)
+    return mode in _LET_GO_OPENING
 
 
 def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
@@ -1073,8 +1179,10 @@ def step(state, inputs, config, element_theta, element_phi, element_p_S=None):
     x = state.fingertip_x_FG + CLOSING_DIRECTION_FG * close
     x = np.array([max(x[0], half_gap), min(x[1], -half_gap)])
     new_sample = r.new_sample
+    peak_force = max(changes.pop("peak_force", state.peak_force),
+                     float(np.max(r.sample_forces)))
     return dc.replace(
-        state, mode=mode, fingertip_x_FG=x, last_sample=inputs.sample,
+        state, mode=mode, fingertip_x_FG=x, last_sample=inputs.sample, peak_force=peak_force,
         moved=bool(close[0] != 0.0 or close[1] != 0.0) or (state.moved and not new_sample),
         moved_before=state.moved if new_sample else state.moved_before,
         sample_forces=r.sample_forces, previous_sample_forces=r.previous_sample_forces,

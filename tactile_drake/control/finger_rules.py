@@ -63,6 +63,12 @@ The force guard (after the grasp, the modes the arm moves in; GUARDED_MODES):
                     EMERGENCY_STOP): an outside load (a table the held object is dragged
                     along, the empty fingers lowered onto it) raises the force with the
                     fingers still, and only the arm's stop ends it
+    let_go          as halt, except where the arm lowers the held object onto a support
+                    (the descent to the place, once the watch has settled; a set-down
+                    for a re-grasp or of a too heavy object): the support pushes the
+                    object into the grip, so the fingers open as they would on feeling
+                    it (the release, the set-down's opening) instead of the arm halting
+                    with the object pressed into it
 Contact while carrying (HOLD, the arm lifting or moving to B, before the descent):
     ignore          the papers': only the descent watches for the ground
     raise           as stop, but the arm backs off, raises the carry and goes on
@@ -85,6 +91,17 @@ Hold re-push speed (a step started by slip, a short shear margin or a relaxed gr
                     not at a quarter of it (medium and hard unchanged). A sudden load can
                     pull an object out of a grip that static friction alone does not
                     hold faster than the soft class's slow re-push closes
+A grasp off the object's middle (REPUSH, as the grasp ends, before the lift):
+    ignore          the papers': the domes squeeze whatever they met
+    regrasp         both contacts (the elements' positions weighted by their normal force)
+                    lie off the domes' centres along z_AG, beyond `centring_offset`, on one
+                    side: the domes met a curved flank or an edge, not the faces across
+                    the middle, and squeezing pushes the object out of the grip sideways
+                    (a cylinder off its axis squirts out). The fingers open and the arm
+                    moves the grasp point toward them by `centring_gain` x the mean
+                    offset (a dome of radius r on a cylinder of radius R, its axis d off
+                    the pinch, touches it d r / (r + R) off it) and grasps again, sharing
+                    max_regrasps with the pivot and the turning
 A grasp off the centre of mass (HOLD, while the hand lifts the object off its floor):
     ignore          the papers': the object pinched off its centre of mass turns about
                     the pinch axis (seed 001 Fig. 8: the elements' shear turns with one
@@ -129,7 +146,10 @@ Too heavy (HOLD while carrying, grip adaptive):
                     the normal force) and the force is within `too_heavy_band` of the
                     cap: no grip within F2 holds it, so the arm sets it back down where it
                     was grasped and the fingers let go (open by loosen_distance as soon as
-                    the floor is felt or the arm is there), a safe end (GAVE_UP)
+                    the floor is felt or the arm is there), a safe end (GAVE_UP). Also
+                    when the grip vanishes as the hand lifts the object off its floor
+                    (risen at most pivot_max_rise) after it reached the cap: the object
+                    slid down through a grip at its limit
 A vanishing grip (HOLD, RELEASE_WATCH):
     ignore          the papers': the arm goes on with empty fingers
     stop            either finger's measured force below the contact force on a new
@@ -144,12 +164,13 @@ GRIP_RULES = ("classified", "fixed", "adaptive")
 FORCE_LIMITS = ("measured", "predicted")
 CARRY_CONTACT_RULES = ("ignore", "stop", "raise")
 PIVOT_RULES = ("ignore", "regrasp")
+CENTRING_RULES = ("ignore", "regrasp")
 HOLD_REPUSH_RULES = ("classified", "fast")
 TOO_HEAVY_RULES = ("ignore", "set_down")
 TURNING_RULES = ("ignore", "regrasp_higher")
 GRIP_LOST_RULES = ("ignore", "stop")
 RELEASE_FINGERS = ("either", "both")
-FORCE_GUARD_RULES = ("ignore", "halt")
+FORCE_GUARD_RULES = ("ignore", "halt", "let_go")
 
 
 def slip_direction_release(slip_AG, threshold, fingers="either"):
@@ -204,19 +225,20 @@ def repushes_on_slip(grip):
     return grip in ("classified", "adaptive")
 
 
-def contact_slides(force, load, probe_force, probe_load, min_rise, ratio):
+def contact_slides(force, load, probe_force, probe_load, min_rise, ratio, min_load_rise):
     """What hold re-push steps showed, from the fingers' summed normal force and the
     load their shear carries (N) now and before the steps (probe_*): True if the contact
     slides (the load rose by at least `ratio` x its share load / force of the force's
-    rise: friction-limited, load = mu force), False if it holds (the load stayed: the
-    weight, not mu force), None while the force has risen by less than `min_rise` (N)."""
+    rise, friction-limited: load = mu force, and by at least `min_load_rise` N, above the
+    reading's noise), False if it holds (the load stayed: the weight, not mu force),
+    None while the force has risen by less than `min_rise` (N)."""
     rise = force - probe_force
     if not rise >= min_rise:
         return None
     share = probe_load / max(probe_force, 1e-12)
-    # A load that did not rise at all holds: with none carried (share 0) the test below
-    # would call an unchanged zero load sliding.
-    return bool(load > probe_load and load - probe_load >= ratio * share * rise)
+    # A held object's load reads within ~0.01 N of its weight from sample to sample; a
+    # short step's share of that rise is smaller than the noise.
+    return bool(load - probe_load >= max(ratio * share * rise, min_load_rise))
 
 
 def step_scale(predicted, cap, band):
@@ -295,6 +317,14 @@ def centre_of_mass_offset(moment_AG, force_AG, min_load):
     if not weight >= min_load:
         return float("nan")
     return float(moment_AG[1]) / weight
+
+
+def off_the_pinch(offsets, threshold):
+    """The grasp holds the object off its middle: both fingers' contact offsets along
+    z_AG (2,) m lie beyond `threshold` (m) on one side (NaN: no contact)."""
+    offsets = np.asarray(offsets, dtype=float)
+    return bool(np.all(np.abs(offsets) > threshold)
+                and np.sign(offsets[0]) == np.sign(offsets[1]))
 
 
 def pivoting(offset, offset_before, threshold):

@@ -88,11 +88,12 @@ def carry_trajectory(lift_m=0.030, grasp_point_AG=GRASP_POINT_AG):
     """Arm waypoints of the grasp-and-hold experiments: the hand starts at the grasping
     point with the fingers open around the object (initial = A = grasping point, so
     MOVE1-2 are empty, as on seed 001's test jig), grasps there, lifts by `lift_m`
-    (MOVE4, fast speed, to B) and carries the object at B (release=False)."""
+    (MOVE4, fast speed, to B) and carries the object at B (release=False), no higher
+    (carry_lift 0: nothing to carry over)."""
     grasp = list(grasp_point_AG)
     lifted = [grasp[0] - lift_m, grasp[1], grasp[2]]  # up is -x_AG
     return ArmTrajectoryConfig(p_AG_initial=grasp, p_AG_A=grasp, p_AG_grasp=grasp,
-                               p_AG_B=lifted, release=False)
+                               p_AG_B=lifted, release=False, carry_lift=0.0)
 
 
 def carry_scenario(grasp_point_AG=GRASP_POINT_AG, **scenario_fields):

@@ -19,7 +19,7 @@ from tactile_drake.experiments.grasp_loop import run_grasp_diagram
 from tactile_drake.experiments.scenario import Scenario, check_grasped_object
 
 NAME = "transfer"
-DURATION_CAP_S = 180.0
+DURATION_CAP_S = 240.0
 STILL_SPEED = 0.5e-3  # m/s: the object counts as still below this speed
 # How long it must stay still: the last second of the run, which the metrics read to
 # judge it released on the ground (still, free of the fingers, carried by the surface).

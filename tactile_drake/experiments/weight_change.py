@@ -49,11 +49,12 @@ def default_scenario():
                                                 object_hydroelastic_margin_mm=0.0))
     # Seed 001's grasp synthesis as Fig. 6 shows it: the classified grasp force and its
     # re-push on slip up to F2 on the measured force; the unknown-object rules (adaptive
-    # grip, F2 margin and guard, grip lost, turning) would change what the pours test.
+    # grip, F2 margin and guard, grip lost, turning, centring) would change what the
+    # pours test.
     scenario.finger_controller = dc.replace(
         scenario.finger_controller, grip="classified", force_limit_margin=0.0,
         force_guard="ignore", grip_lost="ignore", turning="ignore",
-        release_fingers="either")
+        release_fingers="either", centring="ignore")
     return scenario
 
 
