@@ -23,5 +23,6 @@ variants:
           "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
           "finger_controller.grip_lost=ignore",
           "finger_controller.force_guard=ignore", "finger_controller.centring=ignore",
+          "finger_controller.release_load_drop=0",
           "arm_trajectory.carry_lift=0",
           "finger_controller.turning=ignore", "finger_controller.release_fingers=either"]

@@ -25,6 +25,7 @@ variants:
           "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
           "finger_controller.grip_lost=ignore",
           "finger_controller.force_guard=ignore", "finger_controller.centring=ignore",
+          "finger_controller.release_load_drop=0",
           "arm_trajectory.carry_lift=0",
           "finger_controller.turning=ignore", "finger_controller.release_fingers=either"]
   robust: []
@@ -34,6 +35,7 @@ variants:
                "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
                "finger_controller.grip_lost=ignore",
                "finger_controller.force_guard=ignore", "finger_controller.centring=ignore",
+               "finger_controller.release_load_drop=0",
                "arm_trajectory.carry_lift=0",
                "finger_controller.release=force_drop"]
   known_height: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
@@ -42,6 +44,7 @@ variants:
                  "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
                  "finger_controller.grip_lost=ignore",
                  "finger_controller.force_guard=ignore", "finger_controller.centring=ignore",
+                 "finger_controller.release_load_drop=0",
                  "arm_trajectory.carry_lift=0",
                  "finger_controller.release=known_height"]
   fixed_grip: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
@@ -50,5 +53,6 @@ variants:
                "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
                "finger_controller.grip_lost=ignore",
                "finger_controller.force_guard=ignore", "finger_controller.centring=ignore",
+               "finger_controller.release_load_drop=0",
                "arm_trajectory.carry_lift=0",
                "finger_controller.grip=fixed"]

@@ -631,3 +631,48 @@ def test_the_peak_force_is_the_grasps_largest_sample():
     start = _pinch(_state(FingerMode.STANDBY, peak_force=1.3), sample=3.0,
                    arm_command=ArmCommand.START_GRASP)
     assert start.peak_force == 0.0
+
+
+@pytest.mark.parametrize("mode", [FingerMode.GRASP, FingerMode.REPUSH])
+def test_a_grasp_closed_to_its_limit_on_nothing_is_a_lost_grip(mode):
+    gap = DEFAULT.min_fingertip_separation / 2
+    closed = _state(mode, x=(gap, -gap), last_sample=0.0)
+    out = _pinch(closed, element_forces=_forces(0.01, 0.0), sample=1.0,
+                 stiffness_class=HARD, velocity_ratio=1.25,
+                 arm_command=ArmCommand.START_GRASP)
+    assert out.mode == FingerMode.GRIP_LOST and out.status == FingerStatus.GRIP_LOST
+    # Not closed yet, or a force felt, or the papers' rules: the grasp goes on.
+    for state, forces, config in ((_state(mode, x=(gap + 1e-3, -gap), last_sample=0.0),
+                                   _forces(0.01, 0.0), DEFAULT),
+                                  (closed, _forces(0.3, 0.0), DEFAULT),
+                                  (closed, _forces(0.01, 0.0),
+                                   dc.replace(DEFAULT, grip_lost="ignore"))):
+        out = _pinch(state, config, element_forces=forces, sample=1.0,
+                     stiffness_class=HARD, velocity_ratio=1.25,
+                     arm_command=ArmCommand.START_GRASP)
+        assert out.mode != FingerMode.GRIP_LOST
+
+
+# --- the release on the ground's push -------------------------------------------------
+
+@pytest.mark.parametrize("load, config, released", [
+    (-0.1, DEFAULT, True),     # 0.04 N carried, then pushed up 0.1 N: the ground has it
+    (0.0, DEFAULT, False),     # fallen 0.04 N: under the 0.1 N of release_load_drop
+    (-0.1, dc.replace(DEFAULT, release_load_drop=0.0), False)])  # the papers': slip only
+def test_the_watch_releases_once_the_ground_pushes_the_object_up_into_the_grip(
+        load, config, released):
+    state = _state(FingerMode.RELEASE_WATCH, last_sample=0.0, watch_load=0.04,
+                   watch_samples=DEFAULT.release_settle_samples)
+    out = _pinch(state, config, element_forces=_hanging_forces(0.0, weight=load, F=0.6),
+                 sample=1.0, arm_command=ArmCommand.START_RELEASE, stiffness_class=SOFT,
+                 velocity_ratio=0.25)
+    assert (out.mode == FingerMode.LOOSEN) is released
+
+
+def test_the_watch_starts_from_the_weight_the_shear_carries():
+    state = _state(FingerMode.HOLD, last_sample=0.0)
+    out = _pinch(state, element_forces=_hanging_forces(0.0, weight=0.04, F=0.6),
+                 sample=1.0, arm_command=ArmCommand.START_RELEASE, stiffness_class=SOFT,
+                 velocity_ratio=0.25)
+    assert out.mode == FingerMode.RELEASE_WATCH
+    assert out.watch_load == pytest.approx(0.04)

@@ -46,6 +46,8 @@ Modes (FingerMode) and the transitions `step` makes:
     LET_GO        --opened by loosen_distance-->                        GAVE_UP
     HOLD, RELEASE_WATCH --either F_k below the contact force on a new sample
                   (grip_lost stop)-->                                   GRIP_LOST
+    GRASP, REPUSH --both fingertips closed to their limit, no contact force on a new
+                  sample (grip_lost stop: nothing between them)-->      GRIP_LOST
                   (too_heavy set_down, HOLD lifting it off its floor after the grip
                   reached the cap: slid out through it-->               TOO_HEAVY)
     GRASP, CLASSIFY, REPUSH --closing with any F_k >= F2-->             EMERGENCY_STOP
@@ -293,17 +295,22 @@ class FingerControllerConfig:
         turning_shift       turning regrasp_higher: how far up (m) the grasp point moves
         release_fingers     release slip_direction: either (the papers') or both fingers'
                             slip toward -x_AG releases (finger_rules.py)
+        release_load_drop   release slip_direction: also release once the weight the
+                            shear carries along gravity has fallen this much (N) below
+                            its value when the watch started: the ground pushes the
+                            object up into the grip, which a pivoting object shows
+                            without slip (0: off, the papers')
         release_settle_samples  the release rule acts from this new sample of the watch
                             for the ground on (the arm's stop at B shakes the grip; 0:
                             from the first, the papers')
     The defaults are the robust rules (grip=adaptive, force_limit=predicted,
     carry_contact=raise, pivot=regrasp, hold_repush=fast, release_settle_samples=5,
     too_heavy=set_down, grip_lost=stop, turning=regrasp_higher, release_fingers=both,
-    force_guard=let_go, centring=regrasp); the
+    force_guard=let_go, centring=regrasp, release_load_drop=0.1); the
     papers' rules exactly (`paper`) are grip=classified, force_limit=measured,
     carry_contact=ignore, pivot=ignore, hold_repush=classified, release_settle_samples=0,
     too_heavy=ignore, grip_lost=ignore, turning=ignore, release_fingers=either,
-    force_guard=ignore, centring=ignore.
+    force_guard=ignore, centring=ignore, release_load_drop=0.
     """
     period: float = ranged(0.025, 0.001, 1.0, "s")
     grasp_speed: float = positive(0.002, 0.05, "m/s")
@@ -370,6 +377,9 @@ class FingerControllerConfig:
     # The carry's stop at B rings the grip for a few samples; 0 is the papers'.
     release_settle_samples: int = ranged(5, 0, 50, "samples", integer=True)
     release_fingers: str = chosen("both", rules.RELEASE_FINGERS)
+    # The ground's push on a light object is many times its weight (a 4 g cup pressed
+    # with 0.3 N); a held heavy one's load reads within ~0.01 N sample to sample.
+    release_load_drop: float = ranged(0.1, 0.0, 10.0, "N")
     turning: str = chosen("regrasp_higher", rules.TURNING_RULES)
     # Seven times the reading's noise on a still hand (~2e-5 N m): 0.25 mm of a 60 g
     # object's offset.
@@ -424,7 +434,8 @@ class FingerControllerConfig:
 PAPER_RULES = {"grip": "classified", "force_limit": "measured", "carry_contact": "ignore",
                "pivot": "ignore", "hold_repush": "classified", "release_settle_samples": 0,
                "too_heavy": "ignore", "grip_lost": "ignore", "turning": "ignore",
-               "release_fingers": "either", "force_guard": "ignore", "centring": "ignore"}
+               "release_fingers": "either", "force_guard": "ignore", "centring": "ignore",
+               "release_load_drop": 0.0}
 
 
 @dc.dataclass(frozen=True)
@@ -453,7 +464,8 @@ class FingerControllerState:
     this grasp while carried (N m, NaN before; turning), turning_count: still
     samples in a row since that showed it turning; grasp_offset_x_AG, pending_rise: as
     grasp_offset_z_AG and pending_shift, along x_AG (a re-grasp higher up is negative);
-    peak_force: the largest sampled F_k since this grasp started (N; too_heavy)."""
+    peak_force: the largest sampled F_k since this grasp started (N; too_heavy);
+    watch_load: the weight the shear carried when the watch started (N; release_load_drop)."""
     mode: FingerMode
     fingertip_x_FG: np.ndarray
     last_sample: float = -np.inf
@@ -481,6 +493,7 @@ class FingerControllerState:
     grasp_offset_x_AG: float = 0.0
     pending_rise: float = 0.0
     peak_force: float = 0.0
+    watch_load: float = np.nan
 
     @classmethod
     def initial(cls, config):
@@ -718,6 +731,8 @@ def _standby(r):
 def _grasp(r):
     """GRASP: close at v0 until contact, read by force or displacement on a new sample."""
     config = r.config
+    if _closed_on_nothing(r):
+        return FingerMode.GRIP_LOST, _HELD, {}
     if r.new_sample and (r.forces.max() > config.contact_force
                          or r.magnitudes.max() > config.contact_displacement):
         if config.grip != "fixed":
@@ -741,6 +756,8 @@ def _classify(r):
 def _repush(r):
     """REPUSH: close at v_p x the velocity ratio, each finger until its force a sample
     ahead reaches the grasp force; then hold (the hold's re-push acts on that tick)."""
+    if _closed_on_nothing(r):
+        return FingerMode.GRIP_LOST, _HELD, {}
     if np.all(r.forces_ahead >= r.grasp_force):
         shift = _centring_shift(r)
         if shift != 0.0:
@@ -784,6 +801,8 @@ def _hold(r):
         mode = FingerMode.TOO_HEAVY if _slid_out_at_the_cap(r) else FingerMode.GRIP_LOST
         return mode, _HELD, {**changes, "repush_remaining": 0.0}
     if inputs.arm_command == ArmCommand.START_RELEASE:
+        if config.release == "slip_direction" and config.release_load_drop > 0.0:
+            changes["watch_load"] = r.load
         if config.release == "force_drop":
             changes["watch_shear_S"] = r.shear_S
             changes["release_reference"] = rules.grip_load(r.forces, r.shear_S, r.shear_S)
@@ -872,6 +891,18 @@ def _slid_out_at_the_cap(r):
     return bool(config.too_heavy == "set_down" and r.carrying
                 and r.rise <= config.pivot_max_rise
                 and r.state.peak_force >= config.grip_force_cap - config.too_heavy_band)
+
+
+def _closed_on_nothing(r):
+    """grip_lost stop, grasping: both fingertips have closed to their limit
+    (min_fingertip_separation) and neither feels the contact force on a new sample: the
+    object is not between them (pushed away by the first finger to touch it), and the
+    grasp would wait for a force that never comes."""
+    config, x = r.config, r.state.fingertip_x_FG
+    half_gap = config.min_fingertip_separation / 2
+    return bool(config.grip_lost == "stop" and r.new_sample
+                and x[0] <= half_gap + 1e-9 and x[1] >= -half_gap - 1e-9
+                and r.forces.max() < config.contact_force)
 
 
 def _grip_lost(r):
@@ -974,9 +1005,12 @@ def _release(r):
     if config.release == "known_height":
         return rules.known_height_release(r.inputs.p_AG_FG[0], state.x_AG_at_grasp,
                                           config.believed_place_surface_height_mm * 1e-3)
-    return r.still and rules.slip_direction_release(r.slip_AG,
-                                                    config.slip_threshold_release,
-                                                    config.release_fingers)
+    slipped = r.still and rules.slip_direction_release(r.slip_AG,
+                                                       config.slip_threshold_release,
+                                                       config.release_fingers)
+    return slipped or bool(config.release_load_drop > 0.0 and r.new_sample
+                           and rules.load_dropped(r.load, r.state.watch_load,
+                                                  config.release_load_drop))
 
 
 def _loosen(r):

@@ -22,6 +22,10 @@ Release rules, asked while watching for the ground (RELEASE_WATCH):
     known_height    no touch: the hand has descended to where the ground is believed to be,
                     the hand's x_AG at grasp (the object stood on the floor there) minus
                     the believed table height
+    The slip direction's load (`release_load_drop`, 0 the papers'): also when the
+                    weight the shear carries along gravity has fallen by it since the
+                    watch started: the ground pushes the object up into the grip, and a
+                    light object pressed on it, pivoting about the pinch, shows no slip
     The slip direction's fingers (`release_fingers`):
     either          the papers': one finger's slip toward -x_AG releases
     both            both fingers' on the same sample: the ground pushes the object up
@@ -154,7 +158,9 @@ A vanishing grip (HOLD, RELEASE_WATCH):
     ignore          the papers': the arm goes on with empty fingers
     stop            either finger's measured force below the contact force on a new
                     sample: the object is gone, the fingers stop and the arm halts
-                    (GRIP_LOST), so the hand never descends onto a dropped object
+                    (GRIP_LOST), so the hand never descends onto a dropped object; also
+                    a grasp whose fingertips closed to their limit with no contact
+                    force (the object pushed away before the other finger met it)
 """
 
 import numpy as np
@@ -189,6 +195,13 @@ def grip_load(forces, shear_S, reference_shear_S):
     directions = np.divide(reference_shear_S, norms, out=np.zeros((2, 3)),
                            where=norms > 0)
     return np.array([np.sum(forces), np.sum(shear_S * directions)])
+
+
+def load_dropped(load, reference, drop):
+    """Release too when the weight the shear carries along gravity, `load` (N), has
+    fallen at least `drop` (N) below `reference`, its value when the watch started (the
+    ground pushes the object up into the grip). NaN reference: False."""
+    return bool(reference - load >= drop)
 
 
 def force_drop_release(load, reference, fraction):
