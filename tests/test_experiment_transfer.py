@@ -219,12 +219,10 @@ def test_the_default_carry_goes_over_a_45_mm_table_untouched(tmp_path_factory):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason=(
-    "a regression: the paper box meets a table's edge on one relaxed sample, the "
-    "default's carry_contact_samples=2 misses it and the box is dragged up the edge "
-    "through the grip (at 45 mm on Table 1's carry: 7 mm, released on the table: a "
-    "success by the metrics); with 1 sample the carry is raised once, slip 0.35 mm"))
 def test_the_default_carry_over_a_higher_table_is_raised_not_dragged(tmp_path_factory):
+    """An 80 mm table, above the lifted carry: met, backed off from, carried over. (On
+    Table 1's carry a 45 mm table's edge showed on one relaxed sample only, which
+    carry_contact_samples=2 missed: the box was dragged 7 mm up it.)"""
     metrics, _ = _run(tmp_path_factory, "scene.object=paper_box",
                       "scene.place_surface_height_mm=80")
     assert metrics["carry_raises"] >= 1
