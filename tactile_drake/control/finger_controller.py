@@ -46,10 +46,10 @@ Modes (FingerMode) and the transitions `step` makes:
     LET_GO        --opened by loosen_distance-->                        GAVE_UP
     HOLD, RELEASE_WATCH --either F_k below the contact force on a new sample
                   (grip_lost stop)-->                                   GRIP_LOST
-    GRASP, REPUSH --both fingertips closed to their limit, no contact force on a new
-                  sample (grip_lost stop: nothing between them)-->      GRIP_LOST
                   (too_heavy set_down, HOLD lifting it off its floor after the grip
                   reached the cap: slid out through it-->               TOO_HEAVY)
+    GRASP, REPUSH --both fingertips closed to their limit, no contact force on a new
+                  sample (grip_lost stop: nothing between them)-->      GRIP_LOST
     GRASP, CLASSIFY, REPUSH --closing with any F_k >= F2-->             EMERGENCY_STOP
     HOLD, RELEASE_WATCH, RELEASE_ENDED, PIVOT_HOLD, REGRASP_OPENED, TOO_HEAVY,
     CARRY_RAISE --any F_k >= F2 - force_limit_margin, or, predicted, its one-sample
@@ -564,10 +564,8 @@ def grip_shear_wrench_AG(element_forces, theta, phi, p_S, finger_joint_angles, R
     dome, m). A sphere's normal forces pass through its centre, so the shear alone
     carries the moment."""
     moment, force = np.zeros(3), np.zeros(3)
-    for k, finger in enumerate(geo.FINGER_NAMES):
+    for k, R_AG_S in enumerate(dome_rotations_AG_S(finger_joint_angles, R_AG_FG)):
         f_S = frames.element_vectors_to_S(element_forces[k, :, :2], theta, phi)
-        R_AG_S = frames.R_AG_S(R_AG_FG, geo.FINGER_MOUNT_ANGLES[finger],
-                               finger_joint_angles[k])
         force = force + R_AG_S @ f_S.sum(axis=0)
         moment = moment + R_AG_S @ np.cross(p_S, f_S).sum(axis=0)
     return moment, force
@@ -579,15 +577,18 @@ def contact_offsets_z_AG(element_forces, p_S, finger_joint_angles, R_AG_FG):
     centre (m; NaN without a contact force). A flat face meets a dome where its normal
     does, on the pinch; a curved flank or an edge off the pinch meets it off it."""
     offsets = np.full(2, np.nan)
-    for k, finger in enumerate(geo.FINGER_NAMES):
+    for k, R_AG_S in enumerate(dome_rotations_AG_S(finger_joint_angles, R_AG_FG)):
         weights = np.maximum(element_forces[k, :, 2], 0.0)
-        if not weights.sum() > 0.0:
-            continue
-        p_contact_S = weights @ p_S / weights.sum()
-        R_AG_S = frames.R_AG_S(R_AG_FG, geo.FINGER_MOUNT_ANGLES[finger],
-                               finger_joint_angles[k])
-        offsets[k] = (R_AG_S @ p_contact_S)[2]
+        if weights.sum() > 0.0:
+            offsets[k] = (R_AG_S @ (weights @ p_S / weights.sum()))[2]
     return offsets
+
+
+def dome_rotations_AG_S(finger_joint_angles, R_AG_FG):
+    """Each finger's dome frame S in AG, R_AG_S (3, 3), in FINGER_NAMES order, from its
+    joint angles (2, 3) rad and the hand's R_AG_FG."""
+    return [frames.R_AG_S(R_AG_FG, geo.FINGER_MOUNT_ANGLES[finger], finger_joint_angles[k])
+            for k, finger in enumerate(geo.FINGER_NAMES)]
 
 
 def _remaining(distance):
