@@ -17,12 +17,4 @@ parameters:
 # The default first: the paired comparison reads "paper vs robust".
 variants:
   robust: []
-  paper: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
-          "finger_controller.pivot=ignore", "finger_controller.hold_repush=classified",
-          "finger_controller.release_settle_samples=0",
-          "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
-          "finger_controller.grip_lost=ignore",
-          "finger_controller.force_guard=ignore", "finger_controller.centring=ignore",
-          "finger_controller.release_load_drop=0",
-          "arm_trajectory.carry_lift=0",
-          "finger_controller.turning=ignore", "finger_controller.release_fingers=either"]
+  paper: ["preset=paper"]

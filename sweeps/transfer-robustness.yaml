@@ -19,40 +19,8 @@ parameters:
 # goes over what it meets, too heavy set down, a lost grip stops the arm)
 # next; the baselines change one of the papers' rules.
 variants:
-  paper: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
-          "finger_controller.pivot=ignore", "finger_controller.hold_repush=classified",
-          "finger_controller.release_settle_samples=0",
-          "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
-          "finger_controller.grip_lost=ignore",
-          "finger_controller.force_guard=ignore", "finger_controller.centring=ignore",
-          "finger_controller.release_load_drop=0",
-          "arm_trajectory.carry_lift=0",
-          "finger_controller.turning=ignore", "finger_controller.release_fingers=either"]
+  paper: ["preset=paper"]
   robust: []
-  force_drop: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
-               "finger_controller.pivot=ignore", "finger_controller.hold_repush=classified",
-               "finger_controller.release_settle_samples=0",
-               "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
-               "finger_controller.grip_lost=ignore",
-               "finger_controller.force_guard=ignore", "finger_controller.centring=ignore",
-               "finger_controller.release_load_drop=0",
-               "arm_trajectory.carry_lift=0",
-               "finger_controller.release=force_drop"]
-  known_height: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
-                 "finger_controller.pivot=ignore", "finger_controller.hold_repush=classified",
-                 "finger_controller.release_settle_samples=0",
-                 "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
-                 "finger_controller.grip_lost=ignore",
-                 "finger_controller.force_guard=ignore", "finger_controller.centring=ignore",
-                 "finger_controller.release_load_drop=0",
-                 "arm_trajectory.carry_lift=0",
-                 "finger_controller.release=known_height"]
-  fixed_grip: ["finger_controller.force_limit=measured", "finger_controller.carry_contact=ignore",
-               "finger_controller.pivot=ignore", "finger_controller.hold_repush=classified",
-               "finger_controller.release_settle_samples=0",
-               "finger_controller.grip=classified", "finger_controller.too_heavy=ignore",
-               "finger_controller.grip_lost=ignore",
-               "finger_controller.force_guard=ignore", "finger_controller.centring=ignore",
-               "finger_controller.release_load_drop=0",
-               "arm_trajectory.carry_lift=0",
-               "finger_controller.grip=fixed"]
+  force_drop: ["preset=paper", "finger_controller.release=force_drop"]
+  known_height: ["preset=paper", "finger_controller.release=known_height"]
+  fixed_grip: ["preset=paper", "finger_controller.grip=fixed"]

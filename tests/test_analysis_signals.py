@@ -22,7 +22,7 @@ def test_truth_view_names_every_field_without_copying():
 
 
 def test_truth_view_rejects_a_vector_of_another_size():
-    with pytest.raises(ValueError, match="expected 21 values"):
+    with pytest.raises(ValueError, match="expected 27 values"):
         truth_view(np.zeros((3, 20)))
 
 

@@ -676,3 +676,57 @@ def test_the_watch_starts_from_the_weight_the_shear_carries():
                  velocity_ratio=0.25)
     assert out.mode == FingerMode.RELEASE_WATCH
     assert out.watch_load == pytest.approx(0.04)
+
+
+# --- one finger in contact: it waits for the other ---------------------------------------
+
+@pytest.mark.parametrize("forces", [(0.3, 0.0), (0.0, 0.3)])
+def test_a_finger_alone_in_contact_waits_while_the_other_closes_at_v0(forces):
+    config = dc.replace(ADAPTIVE, first_contact="wait")
+    state = _state(FingerMode.REPUSH, last_sample=0.0)
+    out = _pinch(state, config, element_forces=_forces(*forces), sample=1.0,
+                 stiffness_class=HARD, velocity_ratio=1.25)
+    closed = np.abs(state.fingertip_x_FG) - np.abs(out.fingertip_x_FG)
+    touching = np.array(forces) >= config.contact_force
+    assert out.mode == FingerMode.REPUSH
+    np.testing.assert_allclose(closed[touching], 0.0)
+    np.testing.assert_allclose(closed[~touching], config.grasp_speed * config.period)
+
+
+@pytest.mark.parametrize("forces, config", [
+    ((0.3, 0.3), dict(first_contact="wait")),   # both touch: both re-push
+    ((0.3, 0.0), dict(first_contact="push"))])  # the papers': the first one pushes
+def test_both_in_contact_or_the_papers_rule_both_re_push_at_v_p(forces, config):
+    config = dc.replace(ADAPTIVE, **config)
+    state = _state(FingerMode.REPUSH, last_sample=0.0)
+    out = _pinch(state, config, element_forces=_forces(*forces), sample=1.0,
+                 stiffness_class=HARD, velocity_ratio=1.25)
+    closed = np.abs(state.fingertip_x_FG) - np.abs(out.fingertip_x_FG)
+    np.testing.assert_allclose(closed, config.repush_speed * 1.25 * config.period)
+
+
+def test_a_waiting_finger_pushes_once_the_other_closed_to_its_limit_short_of_the_object():
+    config = dc.replace(ADAPTIVE, first_contact="wait")
+    gap = config.min_fingertip_separation / 2
+    state = _state(FingerMode.REPUSH, x=(0.03, -gap), last_sample=0.0)
+    out = _pinch(state, config, element_forces=_forces(0.3, 0.0), sample=1.0,
+                 stiffness_class=HARD, velocity_ratio=1.25)
+    assert out.fingertip_x_FG[0] == pytest.approx(0.03 - config.repush_speed * 1.25
+                                                  * config.period)
+    assert out.fingertip_x_FG[1] == -gap
+
+
+@pytest.mark.parametrize("set_down_open, mode", [("floor", FingerMode.REGRASP_OPEN),
+                                                 ("arrived", FingerMode.PIVOT_HOLD)])
+def test_a_pivots_set_down_opens_on_the_floor_or_once_the_arm_is_back(set_down_open, mode):
+    # The floor felt: the grip force rose 0.3 N with the fingers still, 1 mm above the
+    # grasp point (x_AG at the grasp 0.221, the hand at 0.22).
+    config = dc.replace(ADAPTIVE, pivot="regrasp", set_down_open=set_down_open)
+    state = _state(FingerMode.PIVOT_HOLD, last_sample=0.0, x_AG_at_grasp=0.221,
+                   sample_forces=np.array([1.0, 1.0]))
+    out = _pinch(state, config, element_forces=_forces(1.3, 1.3), sample=1.0,
+                 stiffness_class=HARD, velocity_ratio=1.25)
+    assert out.mode == mode
+    back = _pinch(state, config, element_forces=_forces(1.0, 1.0), sample=1.0,
+                  stiffness_class=HARD, velocity_ratio=1.25, arm_command=ArmCommand.REGRASP)
+    assert back.mode == FingerMode.REGRASP_OPEN

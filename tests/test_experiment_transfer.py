@@ -12,8 +12,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 
 from tactile_drake.app.cli import main
-from tactile_drake.control.arm_trajectory import PAPER_CARRY, ArmPhase, ArmTrajectoryState
-from tactile_drake.control.finger_controller import PAPER_RULES
+from tactile_drake.control.arm_trajectory import ArmPhase, ArmTrajectoryState
 from tactile_drake.experiments import transfer
 from tactile_drake.experiments.grasp_loop import add_grasp_systems, initial_arm_positions
 from tactile_drake.experiments.runner import collect_signals
@@ -161,8 +160,7 @@ def test_the_run_goes_on_while_the_object_moves_or_the_arm_is_not_done(speed, ph
         EventStatus.Severity.kDidNothing}
 
 
-PAPER = tuple(f"finger_controller.{key}={value}" for key, value in PAPER_RULES.items()) + tuple(
-    f"arm_trajectory.{key}={value}" for key, value in PAPER_CARRY.items())
+PAPER = ("preset=paper",)
 
 
 @pytest.mark.slow

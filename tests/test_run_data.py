@@ -58,7 +58,7 @@ def test_signals_are_shaped_as_they_mean(run_dir):
     assert F[2, 5, 1] == raw["finger1_sensor.measured_forces"][2, 5 * 3 + 1]
     assert run.signal("finger1_sensor.displacements")[1].shape == (T, 41, 2)
     assert run.signal("plant.arm_state")[1].shape == (T, 2, 11)
-    assert run.signal("truth")[1].shape == (T, 7, 3)
+    assert run.signal("truth")[1].shape == (T, 9, 3)
     assert run.signal("finger_controller.mode")[1].shape == (T,)
     assert run.signal("push.f_AG")[1].shape == (T, 3)
     _, q, v = run.joint("finger2_theta1")

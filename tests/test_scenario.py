@@ -154,3 +154,19 @@ def test_a_unit_suffix_names_the_fields_unit_and_a_non_si_unit_has_one():
             assert spec.unit == SUFFIX_UNITS[suffix], name
         elif spec.unit in ("mm", "deg", "ml", "px"):
             raise AssertionError(f"{name} is in {spec.unit} without saying so")
+
+
+def test_the_paper_preset_sets_the_papers_rules_and_carry_where_it_stands():
+    from tactile_drake.control.arm_trajectory import PAPER_CARRY
+    from tactile_drake.control.finger_controller import PAPER_RULES
+    paper = load_scenario(None, ["finger_controller.grip=fixed", "preset=paper"])
+    for key, value in PAPER_RULES.items():
+        assert getattr(paper.finger_controller, key) == value, key
+    for key, value in PAPER_CARRY.items():
+        assert getattr(paper.arm_trajectory, key) == value, key
+    # Later overrides win over the preset's.
+    fixed = load_scenario(None, ["preset=paper", "finger_controller.grip=fixed"])
+    assert fixed.finger_controller.grip == "fixed"
+    with pytest.raises(ScenarioError, match=r"preset=papers: no preset 'papers'; the "
+                                            r"presets are 'paper'"):
+        load_scenario(None, ["preset=papers"])

@@ -60,6 +60,16 @@ def truth(signals):
     return signals["truth.t"], truth_view(signals["truth"])
 
 
+def dome_force_peaks(true):
+    """(the peak normal force per finger, the peak contact force |f| per finger) in N, of
+    the plant's force on each dome (FINGER_NAMES order). F1 and F2 bound the normal
+    part; |f| adds the friction carrying the weight (a pinch at the friction's limit
+    holds m g / 2 per finger along its surface)."""
+    peaks = [[float(np.linalg.norm(getattr(true, f"{field}{k}"), axis=1).max())
+              for k in geo.FINGER_NAMES] for field in ("fn_W_dome", "f_W_dome")]
+    return peaks[0], peaks[1]
+
+
 def finger_joint_angles(arm_state, finger):
     """(..., 3) joint angles theta1..3 of finger 1 or 2 from logged arm states (rad)."""
     return arm_state[..., FINGER_Q[finger]]

@@ -16,7 +16,8 @@ t_latch the next one.
 import numpy as np
 
 from tactile_drake.arm import geometry as geo
-from tactile_drake.analysis.signals import LIFTED_MM, SENSORS, first_time, read_at_update, truth
+from tactile_drake.analysis.signals import (LIFTED_MM, SENSORS, dome_force_peaks, first_time,
+                                            read_at_update, truth)
 from tactile_drake.control.finger_controller import FingerMode
 from tactile_drake.control.handshake import FingerStatus
 from tactile_drake.control.stiffness import (STIFFNESS_CLASSES, UNCLASSIFIED,
@@ -73,8 +74,7 @@ def object_metrics(signals, scenario, name):
     status = signals["finger_controller.status"][:, 0]
     _, true = truth(signals)
     rise_mm = (true.p_AG_O[0, 0] - true.p_AG_O[:, 0]) * 1e3  # up is -x_AG
-    peak_true = [float(np.linalg.norm(getattr(true, f"f_W_dome{k}"), axis=1).max())
-                 for k in geo.FINGER_NAMES]
+    peak_true, peak_contact = dome_force_peaks(true)
     peak_measured = [float(finger_total_normal_forces(signals, k)[1].max())
                      for k in geo.FINGER_NAMES]
     expected = OBJECTS[name].stiffness
@@ -92,6 +92,7 @@ def object_metrics(signals, scenario, name):
         "lifted": bool(rise_mm.max() > LIFTED_MM),
         "max_lift_mm": float(rise_mm.max()),
         "peak_total_normal_force_N": peak_true,
+        "peak_contact_force_N": peak_contact,
         "peak_measured_total_normal_force_N": peak_measured,
     }
 

@@ -74,8 +74,10 @@ def plot(signals, scenario, figures_dir):
         ax.plot(t, F[:, :, 2].sum(axis=1), label="measured ΣF_z")
         _, true_loads = element_signal(signals, name, "true_loads")
         ax.plot(t, true_loads[:, :, 2].sum(axis=1), "--", label="true Σ element normal")
+        ax.plot(t_truth, np.linalg.norm(getattr(true, f"fn_W_dome{k}"), axis=1), ":",
+                label="plant normal force on dome")
         ax.plot(t_truth, np.linalg.norm(getattr(true, f"f_W_dome{k}"), axis=1), ":",
-                label="plant |f| on dome")
+                lw=0.6, label="plant |f| on dome (with friction)")
         ax.axhline(scenario.finger_controller.max_force, color="r", lw=0.6, label="F2")
         ax.set_ylabel(f"finger {k} normal force [N]")
         ax.legend(fontsize=7, loc="upper right")

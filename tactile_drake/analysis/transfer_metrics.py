@@ -9,9 +9,10 @@ import numpy as np
 
 from tactile_drake.arm import geometry as geo
 from tactile_drake.analysis.signals import (CLEAR_OF_FLOOR_MM, DROPPED_SLIP_MM, LIFTED_MM,
-                                            SENSORS, element_signal, finger_joint_angles,
-                                            first_time, read_at_update, relative_slip_mm,
-                                            rising_edges, sample_at, truth)
+                                            SENSORS, dome_force_peaks, element_signal,
+                                            finger_joint_angles, first_time, read_at_update,
+                                            relative_slip_mm, rising_edges, sample_at,
+                                            truth)
 from tactile_drake.control.arm_trajectory import ArmPhase
 from tactile_drake.control.finger_controller import FingerMode, select_slip_AG
 from tactile_drake.control.handshake import FingerStatus
@@ -168,7 +169,7 @@ def compute(signals, scenario):
 
     release_delay = (release - ground_contact
                      if release is not None and ground_contact is not None else None)
-    peak_true = [float(d.max()) for d in dome]
+    peak_true, peak_contact = dome_force_peaks(true)
     F2 = scenario.finger_controller.max_force
     measured_totals, peak_element, at_stop = [], [], None
     for name in SENSORS:
@@ -218,6 +219,7 @@ def compute(signals, scenario):
         "release_time_s": release,
         "release_delay_s": release_delay,
         "peak_total_normal_force_N": peak_true,
+        "peak_contact_force_N": peak_contact,
         "peak_measured_total_normal_force_N": measured_totals,
         "peak_element_normal_force_N": max(peak_element),
         "max_lift_mm": float(rise_mm.max()),

@@ -29,7 +29,7 @@ import numpy as np
 from tactile_drake.arm import geometry as geo
 from tactile_drake.arm import frames
 from tactile_drake.analysis.signals import (DROPPED_SLIP_MM, LIFTED_MM, SENSORS,
-                                            element_signal, finger_joint_angles,
+                                            dome_force_peaks, element_signal, finger_joint_angles,
                                             first_time, offset_from_fingertips,
                                             relative_slip_mm, rising_edges, sample_at,
                                             truth)
@@ -215,8 +215,7 @@ def compute(signals, scenario):
                        end, base)
     dropped = bool(max_slip is None or max_slip > DROPPED_SLIP_MM
                    or (lifted_at_first_pour and rise_mm[-1] < LIFTED_MM))
-    peak_true = [float(np.linalg.norm(getattr(true, f"f_W_dome{k}"), axis=1).max())
-                 for k in geo.FINGER_NAMES]
+    peak_true, peak_contact = dome_force_peaks(true)
     peak_measured = [float(element_signal(signals, name, "measured_forces")[1][:, :, 2]
                            .sum(axis=1).max()) for name in SENSORS]
     F2 = scenario.finger_controller.max_force
@@ -237,6 +236,7 @@ def compute(signals, scenario):
         "holds": holds,
         "creep_over_45_s_at_heaviest_load_mm": creep_over_horizon_mm(holds),
         "peak_total_normal_force_N": peak_true,
+        "peak_contact_force_N": peak_contact,
         "peak_measured_total_normal_force_N": peak_measured,
         "max_force_F2_N": F2,
         "object_empty_mass_kg": base,

@@ -12,6 +12,8 @@ Modes (FingerMode) and the transitions `step` makes:
                   (grip fixed: no classification, straight to           REPUSH)
     CLASSIFY      --stiffness class latched-->                          REPUSH
     REPUSH        --every finger at its grasp force (early ones wait)-->  HOLD
+                  (first_contact wait: a finger in contact waits until the
+                  other touches, which closes at v0)
                   (centring regrasp: both contacts off the pinch along z_AG
                   on one side-->                                        PIVOT_HOLD, the
                   arm opens there and moves the grasp point toward them)
@@ -33,7 +35,8 @@ Modes (FingerMode) and the transitions `step` makes:
                   still samples while lifting (turning regrasp_higher)--> PIVOT_HOLD
                   (then as a pivot, the grasp point moved up, not along the faces)
     PIVOT_HOLD    --arm REGRASP (set down at the grasp point), or the floor felt
-                  first (new sample; finger_rules.floor_felt)-->        REGRASP_OPEN
+                  first (new sample; finger_rules.floor_felt; set_down_open
+                  floor)-->                                             REGRASP_OPEN
     REGRASP_OPEN  --opened by regrasp_open_distance-->                  REGRASP_OPENED
                   (the grasp offset output moves by the offset read, toward it)
     REGRASP_OPENED --arm START_GRASP (moved by the offset)-->           GRASP
@@ -253,6 +256,11 @@ class FingerControllerConfig:
                             grasp (m) before -x_AG slip counts as contact: the grip still
                             settles as the object leaves its floor, and a surface the carry
                             meets is met after the whole lift
+        first_contact       push (the papers') or wait: while one finger alone is in
+                            contact, it waits and the other closes at the grasp speed
+                            (pushing with one finger slides a light object away or tips
+                            a tall one over), until that one touches or reaches its
+                            closing limit
         centring            ignore (the papers') or regrasp: a grasp whose two contacts
                             both lie off the pinch along z_AG (the domes on a curved
                             flank or an edge, which squeezing pushes out of the grip)
@@ -277,6 +285,12 @@ class FingerControllerConfig:
         regrasp_open_distance  pivot regrasp: each finger opens this far (m) before the
                             grasp point moves: clear of a yawed face over the move, and
                             back in contact soon
+        set_down_open       pivot regrasp: a set-down opens the fingers once the floor is
+                            felt (floor), or only once the arm is back at the grasp point
+                            (arrived): a tall object that turned in the grip stands on an
+                            edge when the floor is first felt and falls over if let go
+                            there; lowered on, the floor turns it back upright in the
+                            grip (a hand pressing it into the floor meets the force guard)
         set_down_force_rise pivot regrasp: a rise of F_k per sample (N) with the fingers
                             still that means the floor takes the object being set down
         hold_repush         classified (the papers') or fast: the speed of a hold
@@ -306,11 +320,11 @@ class FingerControllerConfig:
     The defaults are the robust rules (grip=adaptive, force_limit=predicted,
     carry_contact=raise, pivot=regrasp, hold_repush=fast, release_settle_samples=5,
     too_heavy=set_down, grip_lost=stop, turning=regrasp_higher, release_fingers=both,
-    force_guard=let_go, centring=regrasp, release_load_drop=0.1); the
-    papers' rules exactly (`paper`) are grip=classified, force_limit=measured,
+    force_guard=let_go, centring=regrasp, release_load_drop=0.1, first_contact=wait);
+    the papers' rules exactly (`paper`) are grip=classified, force_limit=measured,
     carry_contact=ignore, pivot=ignore, hold_repush=classified, release_settle_samples=0,
     too_heavy=ignore, grip_lost=ignore, turning=ignore, release_fingers=either,
-    force_guard=ignore, centring=ignore, release_load_drop=0.
+    force_guard=ignore, centring=ignore, release_load_drop=0, first_contact=push.
     """
     period: float = ranged(0.025, 0.001, 1.0, "s")
     grasp_speed: float = positive(0.002, 0.05, "m/s")
@@ -357,6 +371,8 @@ class FingerControllerConfig:
     # Two: a heavy object's grip shows one sample of -x_AG slip where the carry starts
     # or turns; a surface the carry meets pushes on sample after sample.
     carry_contact_samples: int = ranged(2, 1, 10, "samples", integer=True)
+    first_contact: str = chosen("wait", rules.FIRST_CONTACT_RULES)
+    set_down_open: str = chosen("floor", ("floor", "arrived"))
     centring: str = chosen("regrasp", rules.CENTRING_RULES)
     centring_offset: float = positive(0.002, 0.02, "m")
     # A dome of radius r on a cylinder of radius R off its axis by d touches it
@@ -435,7 +451,7 @@ PAPER_RULES = {"grip": "classified", "force_limit": "measured", "carry_contact":
                "pivot": "ignore", "hold_repush": "classified", "release_settle_samples": 0,
                "too_heavy": "ignore", "grip_lost": "ignore", "turning": "ignore",
                "release_fingers": "either", "force_guard": "ignore", "centring": "ignore",
-               "release_load_drop": 0.0}
+               "release_load_drop": 0.0, "first_contact": "push"}
 
 
 @dc.dataclass(frozen=True)
@@ -784,7 +800,14 @@ def _centring_shift(r):
 
 
 def _repush_closing(r):
-    speed = r.config.repush_speed * r.setpoint[1]
+    config = r.config
+    if config.first_contact == "wait":
+        # Until the other finger touches, or closes to its limit short of an object
+        # standing off the middle: then the first one pushes it over, as the papers'.
+        touching = r.forces >= config.contact_force
+        if touching.any() and not (touching | _at_closing_limit(r)).all():
+            return FingerMode.REPUSH, np.where(touching, 0.0, config.grasp_speed * r.dt), {}
+    speed = config.repush_speed * r.setpoint[1]
     return FingerMode.REPUSH, np.where(r.forces_ahead < r.grasp_force, speed * r.dt,
                                        0.0), {}
 
@@ -899,11 +922,15 @@ def _closed_on_nothing(r):
     (min_fingertip_separation) and neither feels the contact force on a new sample: the
     object is not between them (pushed away by the first finger to touch it), and the
     grasp would wait for a force that never comes."""
-    config, x = r.config, r.state.fingertip_x_FG
-    half_gap = config.min_fingertip_separation / 2
-    return bool(config.grip_lost == "stop" and r.new_sample
-                and x[0] <= half_gap + 1e-9 and x[1] >= -half_gap - 1e-9
-                and r.forces.max() < config.contact_force)
+    return bool(r.config.grip_lost == "stop" and r.new_sample
+                and _at_closing_limit(r).all() and r.forces.max() < r.config.contact_force)
+
+
+def _at_closing_limit(r):
+    """(2,) bool: each fingertip closed to its limit, min_fingertip_separation / 2 from
+    FG's centre."""
+    half_gap, x = r.config.min_fingertip_separation / 2, r.state.fingertip_x_FG
+    return np.array([x[0] <= half_gap + 1e-9, x[1] >= -half_gap - 1e-9])
 
 
 def _grip_lost(r):
@@ -1044,7 +1071,8 @@ def _pivot_hold(r):
     """PIVOT_HOLD: hold while the arm sets the object down; open on the arm's REGRASP or
     once the floor is felt first."""
     config = r.config
-    if r.inputs.arm_command == ArmCommand.REGRASP or _floor_felt(r):
+    if r.inputs.arm_command == ArmCommand.REGRASP or (config.set_down_open == "floor"
+                                                      and _floor_felt(r)):
         return _opening(r, FingerMode.REGRASP_OPEN, config.regrasp_open_distance, {})
     return FingerMode.PIVOT_HOLD, _HELD, {}
 

@@ -95,6 +95,14 @@ Hold re-push speed (a step started by slip, a short shear margin or a relaxed gr
                     not at a quarter of it (medium and hard unchanged). A sudden load can
                     pull an object out of a grip that static friction alone does not
                     hold faster than the soft class's slow re-push closes
+One finger in contact (REPUSH, before the other touches):
+    push            the papers': both fingers close at v_p until each reaches the grasp
+                    force, so the first to touch pushes the object toward the other: a
+                    light object slides away over its floor, a tall narrow one tips over
+    wait            a finger in contact (F_k at least the contact force) waits while the
+                    other closes at the grasp speed v0 until it touches too (or closes
+                    to its limit short of an object standing off the middle: then the
+                    first pushes it over); then both re-push as the papers'
 A grasp off the object's middle (REPUSH, as the grasp ends, before the lift):
     ignore          the papers': the domes squeeze whatever they met
     regrasp         both contacts (the elements' positions weighted by their normal force)
@@ -171,6 +179,7 @@ FORCE_LIMITS = ("measured", "predicted")
 CARRY_CONTACT_RULES = ("ignore", "stop", "raise")
 PIVOT_RULES = ("ignore", "regrasp")
 CENTRING_RULES = ("ignore", "regrasp")
+FIRST_CONTACT_RULES = ("push", "wait")
 HOLD_REPUSH_RULES = ("classified", "fast")
 TOO_HEAVY_RULES = ("ignore", "set_down")
 TURNING_RULES = ("ignore", "regrasp_higher")

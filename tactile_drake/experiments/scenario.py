@@ -31,9 +31,9 @@ from pydrake.multibody.parsing import ModelDirective
 from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
-from tactile_drake.control.arm_trajectory import ArmTrajectoryConfig
+from tactile_drake.control.arm_trajectory import PAPER_CARRY, ArmTrajectoryConfig
 from tactile_drake.experiments.exploration_config import ExplorationExperimentConfig
-from tactile_drake.control.finger_controller import FingerControllerConfig
+from tactile_drake.control.finger_controller import PAPER_RULES, FingerControllerConfig
 from tactile_drake.control.stiffness import StiffnessConfig
 from tactile_drake.errors import ScenarioError
 from tactile_drake.experiments.field_ranges import fields_of, check_field_ranges
@@ -192,9 +192,31 @@ def expand_indexed(text, scenario):
     return f"{dotted}={json.dumps(whole)}"
 
 
+# Named sets of overrides: `--set preset=NAME` applies them where it stands.
+PRESETS = {"paper": tuple(
+    [f"finger_controller.{key}={json.dumps(value)}" for key, value in PAPER_RULES.items()]
+    + [f"arm_trajectory.{key}={json.dumps(value)}" for key, value in PAPER_CARRY.items()])}
+
+
+def expand_presets(overrides):
+    """The overrides with each `preset=NAME` replaced by PRESETS[NAME], in place."""
+    expanded = []
+    for text in overrides:
+        key, _, name = text.partition("=")
+        if key.strip() != "preset":
+            expanded.append(text)
+        elif name.strip() in PRESETS:
+            expanded.extend(PRESETS[name.strip()])
+        else:
+            raise ScenarioError(f"--set {text}: no preset {name.strip()!r}; the presets "
+                                f"are {', '.join(map(repr, PRESETS))}")
+    return expanded
+
+
 def load_scenario(path=None, overrides=(), defaults=None, check_calibration=True):
     """The scenario from `defaults` (or Scenario()), then the YAML file at `path`, then each
-    `dotted.key=value` override (`key[i]=value` sets one element of a list); validated."""
+    `dotted.key=value` override (`key[i]=value` sets one element of a list; `preset=NAME`
+    sets PRESETS[NAME]); validated."""
     scenario = defaults if defaults is not None else Scenario()
     if path is not None:
         path = Path(path)
@@ -211,7 +233,7 @@ def load_scenario(path=None, overrides=(), defaults=None, check_calibration=True
             raise ScenarioError(f"scenario file '{path}' cannot be read: "
                                 f"{e.strerror}") from None
         scenario = _load_into(text, scenario, f"scenario file '{path}'")
-    for text in overrides:
+    for text in expand_presets(overrides):
         scenario = _load_into(yaml.safe_dump(parse_override(expand_indexed(text, scenario))),
                               scenario, f"--set {text}")
     _resolve_object_path(scenario)

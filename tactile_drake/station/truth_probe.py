@@ -1,6 +1,7 @@
 """Ground truth from the plant, for logging beside what the sensors measured: where the
-hand, the dome centres and the object are in AG, the true contact force on each dome,
-and whether the object touches anything other than the fingertips (the ground).
+hand, the dome centres and the object are in AG, the true contact force on each dome and
+its normal part (what F1 and F2 bound), and whether the object touches anything other
+than the fingertips (the ground).
 
 Evaluated only when a logger publishes, never at the plant's step rate. The bodies' poses
 come from the plant's geometry poses (a FramePoseVector, read by reference; the same X_WB
@@ -17,7 +18,7 @@ from pydrake.systems.framework import LeafSystem
 
 # Layout of the `truth` output.
 TRUTH_FIELDS = {"p_AG_FG": 3, "p_AG_S1": 3, "p_AG_S2": 3, "p_AG_O": 3, "f_W_dome1": 3,
-                "f_W_dome2": 3, "f_W_object_support": 3}
+                "f_W_dome2": 3, "f_W_object_support": 3, "fn_W_dome1": 3, "fn_W_dome2": 3}
 TRUTH_SIZE = sum(TRUTH_FIELDS.values())
 
 Truth = collections.namedtuple("Truth", TRUTH_FIELDS)
@@ -42,13 +43,17 @@ def truth_view(truth):
     return Truth(**{name: truth[..., s] for name, s in truth_slices().items()})
 
 
-def contact_forces(contact_results, dome_id_values, object_id_values):
-    """[f_W on each dome (3,), in the order of dome_id_values (its hydroelastic contacts,
+def contact_forces(contact_results, dome_id_values, object_id_values, p_W_domes):
+    """([f_W on each dome (3,), in the order of dome_id_values (its hydroelastic contacts,
     as contact_summary.dome_contact_summary sums them), then the total force (W) on the
-    object from everything but the domes (3,)] in N, in one pass over the contacts.
+    object from everything but the domes (3,)], [the normal part of f_W on each dome
+    (3,)]) in N, in one pass over the contacts. A contact's normal is the line from its
+    surface's centroid to the dome's centre p_W_domes[k] (3,): a sphere's pressure acts
+    along its radii, so what is left of the force is the friction along the surface.
     The geometries are named by GeometryId.get_value() (ints: each pybind access, a
     GeometryId's hash or comparison too, costs about a microsecond)."""
     f_domes = [np.zeros(3) for _ in dome_id_values]
+    fn_domes = [np.zeros(3) for _ in dome_id_values]
     f_support = np.zeros(3)
     for i in range(contact_results.num_hydroelastic_contacts()):
         info = contact_results.hydroelastic_contact_info(i)
@@ -56,11 +61,13 @@ def contact_forces(contact_results, dome_id_values, object_id_values):
         id_M, id_N = s.id_M().get_value(), s.id_N().get_value()
         if id_M in dome_id_values or id_N in dome_id_values:
             f = info.F_Ac_W().translational()  # on the body of M
-            for f_W, gid in zip(f_domes, dome_id_values):
-                if gid == id_M:
-                    f_W += f
-                elif gid == id_N:
-                    f_W -= f
+            for k, gid in enumerate(dome_id_values):
+                if gid in (id_M, id_N):
+                    f_dome = f if gid == id_M else -f
+                    f_domes[k] += f_dome
+                    n_W = p_W_domes[k] - s.centroid()
+                    n_W /= np.linalg.norm(n_W)
+                    fn_domes[k] += (f_dome @ n_W) * n_W
         elif id_M in object_id_values or id_N in object_id_values:
             f = info.F_Ac_W().translational()
             f_support += f if id_M in object_id_values else -f
@@ -73,7 +80,7 @@ def contact_forces(contact_results, dome_id_values, object_id_values):
             continue
         f = info.contact_force()  # on body B
         f_support += f if id_B in object_id_values else -f
-    return f_domes + [f_support]
+    return f_domes + [f_support], fn_domes
 
 
 class TruthProbe(LeafSystem):
@@ -88,7 +95,9 @@ class TruthProbe(LeafSystem):
         plant = station.plant
         self._plant = plant
         self._X_W_AG_inverse = station.X_W_AG.inverse()
-        frames = [plant.GetFrameByName("FG"), *station.sensor_frames.values()]
+        # The dome centres (S) for the contacts' normals, in the order of the dome ids.
+        frames = [plant.GetFrameByName("FG"),
+                  *(station.sensor_frames[name] for name in station.dome_geometry_ids)]
         self._frames = [(plant.GetBodyFrameIdOrThrow(f.body().index()),
                          f.GetFixedPoseInBodyFrame()) for f in frames]
         self._object_frame = plant.GetBodyFrameIdOrThrow(station.object_body.index())
@@ -107,6 +116,8 @@ class TruthProbe(LeafSystem):
         positions = [(X_AG_W @ poses.value(frame_id) @ X_BF).translation()
                      for frame_id, X_BF in self._frames]
         positions.append((X_AG_W @ poses.value(self._object_frame)).translation())
-        forces = contact_forces(self._contact_port.Eval(context), self._dome_ids,
-                                self._object_ids)
-        output.SetFromVector(np.concatenate(positions + forces))
+        p_W_domes = [(poses.value(frame_id) @ X_BS).translation()
+                     for frame_id, X_BS in self._frames[1:3]]
+        forces, normal_forces = contact_forces(self._contact_port.Eval(context),
+                                               self._dome_ids, self._object_ids, p_W_domes)
+        output.SetFromVector(np.concatenate(positions + forces + normal_forces))
