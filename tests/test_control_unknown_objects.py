@@ -310,6 +310,7 @@ def test_an_object_turning_over_the_pinch_is_set_down_and_grasped_higher():
     dict(offsets=[0.0005, 0.0008, 0.0008]),               # grown 1.1e-4 N m, < 1.5e-4
     dict(offsets=[0.0005, 0.001, 0.0005, 0.001]),         # not on two samples in a row
     dict(state=dict(grasp_offset_x_AG=-0.02)),            # already grasped higher
+    dict(state=dict(turning_undone=True)),                # raised once, nothing there
     dict(state=dict(regrasps=DEFAULT.max_regrasps)),      # no re-grasps left
     dict(state=dict(x_AG_at_grasp=0.221)),                # risen 1 mm: on its floor
     dict(state=dict(x_AG_at_grasp=0.255)),                # risen 35 mm: carried to B
@@ -730,3 +731,23 @@ def test_a_pivots_set_down_opens_on_the_floor_or_once_the_arm_is_back(set_down_o
     back = _pinch(state, config, element_forces=_forces(1.0, 1.0), sample=1.0,
                   stiffness_class=HARD, velocity_ratio=1.25, arm_command=ArmCommand.REGRASP)
     assert back.mode == FingerMode.REGRASP_OPEN
+
+
+def test_a_raised_grasp_closed_on_nothing_goes_back_down_opened_wide():
+    gap = DEFAULT.min_fingertip_separation / 2
+    raised = _state(FingerMode.GRASP, x=(gap, -gap), last_sample=0.0,
+                    grasp_offset_x_AG=-DEFAULT.turning_shift, regrasps=1)
+    out = _pinch(raised, DEFAULT, element_forces=_forces(0.01, 0.0), sample=1.0,
+                 arm_command=ArmCommand.START_GRASP)
+    assert out.mode == FingerMode.PIVOT_HOLD and out.status == FingerStatus.PIVOTING
+    assert out.pending_rise == DEFAULT.turning_shift and out.turning_undone
+    # The arm's REGRASP: the fingers open back to their initial opening, not 4 mm.
+    out = _pinch(out, DEFAULT, sample=1.0, arm_command=ArmCommand.REGRASP)
+    assert out.mode == FingerMode.REGRASP_OPEN
+    assert out.loosen_remaining == pytest.approx(
+        DEFAULT.initial_fingertip_x_FG[0] - gap - DEFAULT.loosen_speed * DEFAULT.period)
+    # Not raised: the grip is lost, as before.
+    out = _pinch(dc.replace(raised, grasp_offset_x_AG=0.0), DEFAULT,
+                 element_forces=_forces(0.01, 0.0), sample=1.0,
+                 arm_command=ArmCommand.START_GRASP)
+    assert out.mode == FingerMode.GRIP_LOST

@@ -53,6 +53,8 @@ Modes (FingerMode) and the transitions `step` makes:
                   reached the cap: slid out through it-->               TOO_HEAVY)
     GRASP, REPUSH --both fingertips closed to their limit, no contact force on a new
                   sample (grip_lost stop: nothing between them)-->      GRIP_LOST
+                  (a grasp the turning rule raised: over the object's top, back
+                  down, as a re-grasp, the fingers opened wide-->       PIVOT_HOLD)
     GRASP, CLASSIFY, REPUSH --closing with any F_k >= F2-->             EMERGENCY_STOP
     HOLD, RELEASE_WATCH, RELEASE_ENDED, PIVOT_HOLD, REGRASP_OPENED, TOO_HEAVY,
     CARRY_RAISE --any F_k >= F2 - force_limit_margin, or, predicted, its one-sample
@@ -481,7 +483,9 @@ class FingerControllerState:
     samples in a row since that showed it turning; grasp_offset_x_AG, pending_rise: as
     grasp_offset_z_AG and pending_shift, along x_AG (a re-grasp higher up is negative);
     peak_force: the largest sampled F_k since this grasp started (N; too_heavy);
-    watch_load: the weight the shear carried when the watch started (N; release_load_drop)."""
+    watch_load: the weight the shear carried when the watch started (N; release_load_drop);
+    turning_undone: a grasp raised by the turning rule closed on nothing and went back
+    down (the rule does not raise it again)."""
     mode: FingerMode
     fingertip_x_FG: np.ndarray
     last_sample: float = -np.inf
@@ -510,6 +514,7 @@ class FingerControllerState:
     pending_rise: float = 0.0
     peak_force: float = 0.0
     watch_load: float = np.nan
+    turning_undone: bool = False
 
     @classmethod
     def initial(cls, config):
@@ -749,7 +754,7 @@ def _grasp(r):
     """GRASP: close at v0 until contact, read by force or displacement on a new sample."""
     config = r.config
     if _closed_on_nothing(r):
-        return FingerMode.GRIP_LOST, _HELD, {}
+        return _nothing_between(r)
     if r.new_sample and (r.forces.max() > config.contact_force
                          or r.magnitudes.max() > config.contact_displacement):
         if config.grip != "fixed":
@@ -774,7 +779,7 @@ def _repush(r):
     """REPUSH: close at v_p x the velocity ratio, each finger until its force a sample
     ahead reaches the grasp force; then hold (the hold's re-push acts on that tick)."""
     if _closed_on_nothing(r):
-        return FingerMode.GRIP_LOST, _HELD, {}
+        return _nothing_between(r)
     if np.all(r.forces_ahead >= r.grasp_force):
         shift = _centring_shift(r)
         if shift != 0.0:
@@ -873,7 +878,7 @@ def _turning(r):
     # Only while lifting (the set-down retraces the lift; from the carry to B its
     # straight line to the grasp point could sweep the object through a table).
     if not (r.carrying and state.regrasps < config.max_regrasps
-            and state.grasp_offset_x_AG == 0.0
+            and state.grasp_offset_x_AG == 0.0 and not state.turning_undone
             and config.pivot_min_rise <= r.rise <= config.turning_max_rise):
         return {"turning_count": 0}
     moment, force = grip_shear_wrench_AG(inputs.element_forces, r.theta, r.phi, r.p_S,
@@ -924,6 +929,17 @@ def _closed_on_nothing(r):
     grasp would wait for a force that never comes."""
     return bool(r.config.grip_lost == "stop" and r.new_sample
                 and _at_closing_limit(r).all() and r.forces.max() < r.config.contact_force)
+
+
+def _nothing_between(r):
+    """Closed on nothing: a grasp the turning rule raised went over the object's top (it
+    stands where it was set down), so it goes back down to where it grasped before, as a
+    re-grasp; otherwise the grip is lost (the object was pushed away)."""
+    state = r.state
+    if state.grasp_offset_x_AG < 0.0 and state.regrasps < r.config.max_regrasps:
+        return FingerMode.PIVOT_HOLD, _HELD, {"pending_rise": -state.grasp_offset_x_AG,
+                                              "turning_undone": True}
+    return FingerMode.GRIP_LOST, _HELD, {}
 
 
 def _at_closing_limit(r):
@@ -1073,8 +1089,19 @@ def _pivot_hold(r):
     config = r.config
     if r.inputs.arm_command == ArmCommand.REGRASP or (config.set_down_open == "floor"
                                                       and _floor_felt(r)):
-        return _opening(r, FingerMode.REGRASP_OPEN, config.regrasp_open_distance, {})
+        return _opening(r, FingerMode.REGRASP_OPEN, _regrasp_opening(r), {})
     return FingerMode.PIVOT_HOLD, _HELD, {}
+
+
+def _regrasp_opening(r):
+    """How far the fingers open before the grasp point moves (m): regrasp_open_distance,
+    or, before a move down, back to their initial opening (closed on nothing, the domes
+    would come down on the object's top)."""
+    config, x = r.config, r.state.fingertip_x_FG
+    if r.state.pending_rise <= 0.0:
+        return config.regrasp_open_distance
+    x1, x2 = config.initial_fingertip_x_FG
+    return float(max(x1 - x[0], x[1] - x2, config.regrasp_open_distance))
 
 
 def _too_heavy(r):
