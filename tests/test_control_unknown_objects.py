@@ -607,10 +607,10 @@ def test_centring_needs_its_rule_both_contacts_on_one_side_and_a_regrasp_left(ch
 # --- too heavy: slid out of a grip at its cap before leaving the floor -------------------
 
 @pytest.mark.parametrize("peak, x_AG_at_grasp, mode", [
-    (1.45, 0.221, FingerMode.TOO_HEAVY),  # at the cap, risen 1 mm: leaving its floor
-    (1.45, 0.2315, FingerMode.TOO_HEAVY),  # risen 11.5 mm, within pivot_max_rise
+    (1.45, 0.221, FingerMode.GAVE_UP),    # at the cap, risen 1 mm: leaving its floor
+    (1.45, 0.2495, FingerMode.GAVE_UP),   # risen 29.5 mm, within too_heavy_max_rise
     (1.0, 0.221, FingerMode.GRIP_LOST),   # the grip was not at its limit
-    (1.45, 0.236, FingerMode.GRIP_LOST)])  # risen 16 mm: lifted, then lost
+    (1.45, 0.2505, FingerMode.GRIP_LOST)])  # risen 30.5 mm: lifted, then lost
 def test_a_grip_vanishing_at_the_cap_as_the_lift_starts_is_too_heavy(peak, x_AG_at_grasp,
                                                                     mode):
     state = _state(FingerMode.HOLD, last_sample=0.0, peak_force=peak,
@@ -618,6 +618,11 @@ def test_a_grip_vanishing_at_the_cap_as_the_lift_starts_is_too_heavy(peak, x_AG_
     out = _pinch(state, element_forces=_forces(0.01, 0.02), sample=1.0,
                  stiffness_class=HARD, velocity_ratio=1.25)
     assert out.mode == mode
+    # Left standing where it slid out: the arm halts, no set-down onto it.
+    if mode == FingerMode.GAVE_UP:
+        assert out.status == FingerStatus.GAVE_UP
+        phase, _, _ = arm_step(ArmPhase.MOVE3, np.array(ARM.p_AG_grasp), out.status, ARM)
+        assert phase == ArmPhase.HALTED
 
 
 def test_the_peak_force_is_the_grasps_largest_sample():

@@ -116,7 +116,8 @@ def compute(signals, scenario):
     carry_contact = first_time(tc, (mode == FingerMode.CARRY_CONTACT)
                                | ((mode == FingerMode.CARRY_RAISE) & halted))
     carry_raises = int(np.count_nonzero(rising_edges(mode == FingerMode.CARRY_RAISE)))
-    too_heavy = first_time(tc, mode == FingerMode.TOO_HEAVY)
+    # Set down and let go, or left standing where it slid out of the grip (GAVE_UP).
+    too_heavy = first_time(tc, np.isin(mode, (FingerMode.TOO_HEAVY, FingerMode.GAVE_UP)))
     grip_lost = first_time(tc, mode == FingerMode.GRIP_LOST)
     descend = first_time(tc, phase == ArmPhase.MOVE5)
     # The papers' F2 stop while grasping, or the force guard's halt after it (both the

@@ -50,7 +50,7 @@ Modes (FingerMode) and the transitions `step` makes:
     HOLD, RELEASE_WATCH --either F_k below the contact force on a new sample
                   (grip_lost stop)-->                                   GRIP_LOST
                   (too_heavy set_down, HOLD lifting it off its floor after the grip
-                  reached the cap: slid out through it-->               TOO_HEAVY)
+                  reached the cap: slid out through it, left standing-->  GAVE_UP)
     GRASP, REPUSH --both fingertips closed to their limit, no contact force on a new
                   sample (grip_lost stop: nothing between them)-->      GRIP_LOST
                   (a grasp the turning rule raised: over the object's top, back
@@ -228,6 +228,11 @@ class FingerControllerConfig:
                             too_heavy_band of the cap while carried sets the object back
                             down and lets go (GAVE_UP, a safe end)
         too_heavy_band      too_heavy set_down: N below the cap that counts as at it
+        too_heavy_max_rise  too_heavy set_down: a grip that reached the cap and vanished
+                            while the commanded hand had risen at most this since the
+                            grasp (m) let a too heavy object slide out through it as the
+                            lift began (a heavy object slides on for seconds, the hand
+                            rising on)
         grip_lost           ignore (the papers') or stop: either finger's force below
                             contact_force while holding or watching stops the fingers
                             and the arm (GRIP_LOST)
@@ -362,6 +367,7 @@ class FingerControllerConfig:
     sliding_min_load_rise: float = positive(0.03, 10.0, "N")
     too_heavy: str = chosen("set_down", rules.TOO_HEAVY_RULES)
     too_heavy_band: float = positive(0.1, 10.0, "N")
+    too_heavy_max_rise: float = positive(0.03, 0.1, "m")
     grip_lost: str = chosen("stop", rules.GRIP_LOST_RULES)
     force_limit: str = chosen("predicted", rules.FORCE_LIMITS)
     force_lookahead_samples: float = positive(2.0, 10, "samples")
@@ -827,7 +833,7 @@ def _hold(r):
     changes = {"offset_before": offset} if r.still else {}
     changes.update(_probe_verdict(r))
     if _grip_lost(r):
-        mode = FingerMode.TOO_HEAVY if _slid_out_at_the_cap(r) else FingerMode.GRIP_LOST
+        mode = FingerMode.GAVE_UP if _slid_out_at_the_cap(r) else FingerMode.GRIP_LOST
         return mode, _HELD, {**changes, "repush_remaining": 0.0}
     if inputs.arm_command == ArmCommand.START_RELEASE:
         if config.release == "slip_direction" and config.release_load_drop > 0.0:
@@ -913,12 +919,13 @@ def _probe_verdict(r):
 
 def _slid_out_at_the_cap(r):
     """too_heavy set_down: the grip vanished as the hand lifted the object off its floor
-    (the commanded hand risen at most pivot_max_rise; the arm's tracking lags it) after
+    (the commanded hand risen at most too_heavy_max_rise; the arm's tracking lags it) after
     it reached the cap: the object slid down through a grip at its limit; too heavy, it
-    is left where it stands."""
+    is left where it stands (GAVE_UP: the arm halts; a set-down would bring the fingers
+    down onto it)."""
     config = r.config
     return bool(config.too_heavy == "set_down" and r.carrying
-                and r.rise <= config.pivot_max_rise
+                and r.rise <= config.too_heavy_max_rise
                 and r.state.peak_force >= config.grip_force_cap - config.too_heavy_band)
 
 

@@ -160,8 +160,10 @@ Too heavy (HOLD while carrying, grip adaptive):
                     was grasped and the fingers let go (open by loosen_distance as soon as
                     the floor is felt or the arm is there), a safe end (GAVE_UP). Also
                     when the grip vanishes as the hand lifts the object off its floor
-                    (risen at most pivot_max_rise) after it reached the cap: the object
-                    slid down through a grip at its limit
+                    (risen at most too_heavy_max_rise) after it reached the cap: the object
+                    slid down through a grip at its limit and stands where it was; the
+                    arm halts there (GAVE_UP; a set-down would bring the fingers down
+                    onto it)
 A vanishing grip (HOLD, RELEASE_WATCH):
     ignore          the papers': the arm goes on with empty fingers
     stop            either finger's measured force below the contact force on a new
