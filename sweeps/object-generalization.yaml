@@ -14,8 +14,9 @@
 # Run: tactile-drake sweep object-generalization --out runs/sweep-objects
 experiment: transfer
 trials: 200
-# 2812: seed 28's draws were used while the rules were tuned (docs/sweeps/object-generalization).
-seed: 2812
+# 5151: the draws of seeds 28 and 2812 were looked at while the rules were tuned
+# (docs/sweeps/object-generalization), these never before the report.
+seed: 5151
 overrides:
   # 280 s: the fingers open 55 mm, each raise of the carry over a table costs ~20 s,
   # a re-grasp ~15 s (three at most).
