@@ -46,6 +46,18 @@ def test_transfer_succeeds(transfer_run):
     _assert_successful(metrics)
 
 
+def test_F2_bounds_the_normal_part_the_sensor_reads_not_the_friction_beside_it(
+        transfer_run):
+    _, metrics, _ = transfer_run
+    normal, whole = metrics["peak_total_normal_force_N"], metrics["peak_contact_force_N"]
+    measured = metrics["peak_measured_total_normal_force_N"]
+    for k in range(2):
+        # The friction carrying the weight makes the whole force larger; the sensor's
+        # sum of element normals reads the normal part within a few per cent.
+        assert normal[k] < whole[k]
+        assert measured[k] == pytest.approx(normal[k], rel=0.06)
+
+
 def test_stiffness_class_and_slip_signs(transfer_run):
     name, metrics, _ = transfer_run
     assert metrics["stiffness_class"] == {"paper_box": "soft", "wood_block": "hard"}[name]

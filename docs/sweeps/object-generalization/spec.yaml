@@ -3,7 +3,7 @@ scenario_file: ''
 overrides: [duration_s=280, 'finger_controller.initial_fingertip_x_FG=[0.055, -0.055]', 'arm_trajectory.p_AG_initial=[0.15,
     0.25, -0.1]']
 trials: 200
-seed: 2812
+seed: 5151
 trial_timeout_s: 1200.0
 parameters:
   random_seed: !IntegerRange
@@ -40,9 +40,5 @@ parameters:
     max: 60.0
 variants:
   default: []
-  paper: [finger_controller.grip=classified, finger_controller.force_limit=measured, finger_controller.carry_contact=ignore,
-    finger_controller.pivot=ignore, finger_controller.hold_repush=classified, finger_controller.release_settle_samples=0,
-    finger_controller.too_heavy=ignore, finger_controller.grip_lost=ignore, finger_controller.force_guard=ignore,
-    finger_controller.centring=ignore, finger_controller.release_load_drop=0, arm_trajectory.carry_lift=0,
-    finger_controller.turning=ignore, finger_controller.release_fingers=either]
+  paper: [preset=paper]
 plugins: []
