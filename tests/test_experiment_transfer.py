@@ -178,9 +178,22 @@ PAPER = ("preset=paper",)
 @pytest.mark.slow
 def test_the_default_keeps_the_true_force_within_F2_where_the_papers_pass_it(
         tmp_path_factory):
-    """The wood block at yaw 10 deg: the papers' rules, acting on the 100 ms-old measured
-    force, reach a true 1.88 N; the predicted force limit stays below F2 (1.53 N)."""
-    scene = ("scene.object=wood_block", "scene.object_yaw_deg=10")
+    """A drawn object (object-generalization, seed 5151, trial 126: a 130 g box, 29 mm
+    across, E 4.4e6 Pa): the papers' rules, acting on the 100 ms-old measured force,
+    reach a true normal force of 2.04 N; the default stays within F2 (1.39 N). (The
+    catalogue's wood block at yaw 10 deg passed F2 only by the whole force |f|, 1.88 N;
+    its normal part is 1.73 N.)"""
+    scene = ("duration_s=280", "finger_controller.initial_fingertip_x_FG=[0.055, -0.055]",
+             "arm_trajectory.p_AG_initial=[0.15, 0.25, -0.1]", "random_seed=913079",
+             "scene.object=box", "scene.object_friction=0.6607395665003577",
+             "scene.object_height_mm=30.986611416114176",
+             "scene.object_hydroelastic_modulus=4368604.915638171",
+             "scene.object_mass_kg=0.13046977413885102",
+             "scene.object_position_mm[0]=245.86685595457263",
+             "scene.object_position_mm[1]=-202.27707739390615",
+             "scene.object_width_mm=28.980436371506727",
+             "scene.object_yaw_deg=-1.7685250921946203",
+             "scene.place_surface_height_mm=42.967436908535355")
     paper, _ = _run(tmp_path_factory, *scene, *PAPER)
     robust, _ = _run(tmp_path_factory, *scene)
     assert max(paper["peak_total_normal_force_N"]) > F2 and not paper["success"]
