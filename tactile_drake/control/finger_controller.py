@@ -380,7 +380,7 @@ class FingerControllerConfig:
     # or turns; a surface the carry meets pushes on sample after sample.
     carry_contact_samples: int = ranged(2, 1, 10, "samples", integer=True)
     first_contact: str = chosen("wait", rules.FIRST_CONTACT_RULES)
-    set_down_open: str = chosen("floor", ("floor", "arrived"))
+    set_down_open: str = chosen("floor", rules.SET_DOWN_OPEN_RULES)
     centring: str = chosen("regrasp", rules.CENTRING_RULES)
     centring_offset: float = positive(0.002, 0.02, "m")
     # A dome of radius r on a cylinder of radius R off its axis by d touches it
