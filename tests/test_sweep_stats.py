@@ -51,3 +51,34 @@ def test_binned_success_counts_every_value_once():
     assert [b["n"] for b in bins] == [2, 2, 2]
     assert [b["successes"] for b in bins] == [2, 1, 0]
     assert bins[0]["low"] == 0.0 and bins[-1]["high"] == 5.0
+
+
+def test_the_report_splits_drawn_objects_by_feasibility():
+    import pandas as pd
+    from tactile_drake.sweep.report import report_markdown, summarize
+    nan = float("nan")
+    rows = [  # (feasible, success, cause, halted, grip lost at, dropped, drop mm, peak N)
+        (True, True, None, False, nan, False, 0.0, 1.2),
+        (True, False, "dropped", False, nan, True, 17.0, 1.4),
+        (False, False, "too_heavy", True, nan, False, 0.0, 1.4),
+        (False, False, "unholdable", True, nan, False, 0.0, 1.9),   # past F2: not safe
+        (False, False, "emergency_stop", True, nan, False, 0.0, 1.6),  # halted holding
+        (False, False, "grip_lost", True, 60.0, False, 0.0, 1.3)]   # lost: not safe
+    table = pd.DataFrame([{
+        "trial": i, "variant": "default", "success": ok, "cause": cause,
+        "metric.feasibility.feasible": feasible, "metric.halted": halted,
+        "metric.grip_lost_time_s": lost, "metric.dropped": dropped,
+        "metric.drop_height_mm": drop, "metric.peak_total_normal_force_N[0]": peak,
+        "metric.peak_total_normal_force_N[1]": 1.0,
+        "metric.feasibility.weight_N": 0.5 * (i + 1),
+        "metric.feasibility.combined_friction": 1.0}
+        for i, (feasible, ok, cause, halted, lost, dropped, drop, peak) in enumerate(rows)])
+    entry = summarize(table, ["default"])["variants"]["default"]["feasibility"]
+    assert (entry["feasible"]["successes"], entry["feasible"]["trials"]) == (1, 2)
+    assert (entry["infeasible_safe"]["successes"], entry["infeasible_safe"]["trials"]) == (2, 4)
+    assert entry["dropped_from_above_5mm"] == 1 and entry["largest_drop_mm"] == 17.0
+    assert entry["feasible_causes"] == {"dropped": 1}
+    # m g / (2 mu): 0.25 N and 0.5 N, in the first two bins.
+    assert [b["trials"] for b in entry["by_force_per_finger_N"]] == [1, 1, 0, 0, 0]
+    text = report_markdown(summarize(table, ["default"]), "", [])
+    assert "| default | 1/2 = 50.0 % [9.5, 90.5] | 2/4 = 50.0 % [15.0, 85.0] | 1 (17.0 mm)" in text

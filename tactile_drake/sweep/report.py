@@ -10,7 +10,7 @@ import pandas as pd
 
 from tactile_drake.errors import RunDirectoryError
 from tactile_drake.experiments.run_directory import save_figure, write_file
-from tactile_drake.sweep.outcomes import FAILURE_CAUSES
+from tactile_drake.sweep.outcomes import FAILURE_CAUSES, SAFE_CAUSES
 from tactile_drake.sweep.stats import (binned_success, mcnemar_exact,
                                        paired_difference_interval, wilson_interval)
 
@@ -18,6 +18,10 @@ OBJECT_COLUMN = "param.scene.object"
 HEIGHT_COLUMN = "param.scene.place_surface_height_mm"
 TRUE_FORCE_COLUMNS = ("metric.peak_total_normal_force_N[0]",
                       "metric.peak_total_normal_force_N[1]")
+FEASIBLE_COLUMN = "metric.feasibility.feasible"
+DROPPED_FROM_MM = 5.0  # a drop from higher than this counts (issue 28)
+# The normal force per finger the weight alone asks at the pair's friction, m g / (2 mu).
+NEED_BINS_N = (0.0, 0.3, 0.6, 0.9, 1.2, 1.45)
 
 
 def _rate(group):
@@ -38,6 +42,43 @@ def _true_force_within(table, max_force_N):
             "max_N": float(peak.max()) if known.any() else None}
 
 
+def _true_peak(table):
+    cols = [c for c in TRUE_FORCE_COLUMNS if c in table]
+    return table[cols].max(axis=1) if cols else pd.Series(np.nan, index=table.index)
+
+
+def _feasibility(rows, max_force_N):
+    """Transfer sweeps of drawn objects: success of the feasible trials (the object
+    holdable within 0.8 F2 and its surface within the carry), the infeasible ones ending
+    safely (a safe cause, or halted holding the object: never lost nor dropped; the true
+    force within F2 either way), drops from above DROPPED_FROM_MM, and the feasible
+    trials' success by the normal force per finger the weight asks, m g / (2 mu)."""
+    if FEASIBLE_COLUMN not in rows:
+        return None
+    feasible = rows[rows[FEASIBLE_COLUMN] == True]  # noqa: E712 (a column of objects)
+    infeasible = rows[rows[FEASIBLE_COLUMN] == False]  # noqa: E712
+    lost = infeasible.get("metric.grip_lost_time_s", pd.Series(np.nan, infeasible.index))
+    dropped = infeasible.get("metric.dropped", pd.Series(False, infeasible.index))
+    halted = infeasible.get("metric.halted", pd.Series(False, infeasible.index))
+    held = (halted == True) & lost.isna() & (dropped != True)  # noqa: E712
+    safe = ((infeasible["cause"].isin(SAFE_CAUSES) | held)
+            & (_true_peak(infeasible) <= max_force_N))
+    drop = rows.get("metric.drop_height_mm", pd.Series(np.nan, rows.index))
+    entry = {"feasible": _rate(feasible),
+             "infeasible_safe": _rate(infeasible.assign(success=safe)),
+             "feasible_causes": {c: int((feasible["cause"] == c).sum())
+                                 for c in FAILURE_CAUSES if (feasible["cause"] == c).any()},
+             "dropped_from_above_5mm": int((drop > DROPPED_FROM_MM).sum()),
+             "largest_drop_mm": float(drop.max()) if drop.notna().any() else None,
+             "by_force_per_finger_N": []}
+    need = (feasible["metric.feasibility.weight_N"]
+            / (2 * feasible["metric.feasibility.combined_friction"]))
+    for low, high in zip(NEED_BINS_N[:-1], NEED_BINS_N[1:]):
+        entry["by_force_per_finger_N"].append(
+            {"low": low, "high": high, **_rate(feasible[(need > low) & (need <= high)])})
+    return entry
+
+
 def summarize(table, variants, max_force_N=1.8):
     """The numbers of the report: per variant (and object) success with Wilson 95 %
     intervals, causes, paired comparisons against the first variant, true-force bound."""
@@ -51,6 +92,9 @@ def summarize(table, variants, max_force_N=1.8):
         if OBJECT_COLUMN in rows:
             entry["objects"] = {str(o): _rate(g) for o, g in rows.groupby(OBJECT_COLUMN)}
         entry["true_force_within_F2"] = _true_force_within(rows, max_force_N)
+        feasibility = _feasibility(rows, max_force_N)
+        if feasibility is not None:
+            entry["feasibility"] = feasibility
         summary["variants"][variant] = entry
     reference = variants[0]
     ref = table[table["variant"] == reference].set_index("trial")["success"]
@@ -133,6 +177,34 @@ def _pct(entry):
             f"[{100 * low:.1f}, {100 * high:.1f}]")
 
 
+def _feasibility_markdown(summary):
+    entries = {n: e["feasibility"] for n, e in summary["variants"].items()
+               if "feasibility" in e}
+    if not entries:
+        return []
+    bins = next(iter(entries.values()))["by_force_per_finger_N"]
+    lines = ["", "## Feasible and infeasible objects", "",
+             "Feasible: m g <= 1.6 mu F2 (mu the pair's combined friction) and the place "
+             "surface within the carry. Infeasible ending safely: "
+             + ", ".join(SAFE_CAUSES) + ", or halted holding the object, with the true "
+             "force within F2.", "",
+             "| variant | feasible: success | infeasible: safe end | dropped from above "
+             f"{DROPPED_FROM_MM:g} mm (largest) | feasible failures |", "|---|---|---|---|---|"]
+    for name, e in entries.items():
+        largest = f"{e['largest_drop_mm']:.1f} mm" if e["largest_drop_mm"] is not None else "—"
+        causes = ", ".join(f"{c} {k}" for c, k in e["feasible_causes"].items()) or "none"
+        lines.append(f"| {name} | {_pct(e['feasible'])} | {_pct(e['infeasible_safe'])} | "
+                     f"{e['dropped_from_above_5mm']} ({largest}) | {causes} |")
+    lines += ["", "Feasible trials by the normal force per finger the weight asks, "
+              "m g / (2 mu):", "",
+              "| variant | " + " | ".join(f"{b['low']:g}-{b['high']:g} N" for b in bins)
+              + " |", "|---|" + "---|" * len(bins)]
+    for name, e in entries.items():
+        lines.append(f"| {name} | " + " | ".join(_pct(b) for b in
+                                                 e["by_force_per_finger_N"]) + " |")
+    return lines
+
+
 def report_markdown(summary, spec_text, figures, command=""):
     lines = ["# Sweep report", ""]
     if command:
@@ -163,6 +235,7 @@ def report_markdown(summary, spec_text, figures, command=""):
         if tf:
             peak = f"{tf['max_N']:.2f}" if tf["max_N"] is not None else "—"
             lines.append(f"| {name} | {tf['within']}/{tf['trials']} | {peak} |")
+    lines += _feasibility_markdown(summary)
     if summary["paired"]:
         lines += ["", "## Paired comparisons (same trials)", "",
                   "| comparison | pairs | success difference [95 % bootstrap] | "
