@@ -31,7 +31,8 @@ CONFIG = FingerControllerConfig(force_limit="measured", carry_contact="ignore",
                                 hold_repush="classified", release_settle_samples=0,
                                 grip="classified", too_heavy="ignore", grip_lost="ignore",
                                 turning="ignore", release_fingers="either",
-                                force_guard="ignore", force_limit_margin=0.0)
+                                force_guard="ignore", force_limit_margin=0.0,
+                                out_of_regrasps="carry_on")
 DT = CONFIG.period
 SOFT, HARD = STIFFNESS_CLASSES.index("soft"), STIFFNESS_CLASSES.index("hard")
 SLIP = 0.01e-3  # m, a per-sample displacement well above dr_G = dr_L = 0.004 mm
@@ -778,8 +779,10 @@ def test_the_offset_is_read_while_the_hold_re_pushes_on_every_other_sample():
 
 
 def test_a_set_down_opens_as_soon_as_the_floor_takes_the_object():
+    # Once the arm's turn to lowering has settled (set_down_settle_samples).
     state = _state(FingerMode.PIVOT_HOLD, last_sample=0.0, pending_shift=0.007,
-                   sample_forces=np.array([1.4, 1.4]))
+                   sample_forces=np.array([1.4, 1.4]),
+                   watch_samples=CONFIG.set_down_settle_samples - 1)
     out = _pinch_step(state, element_forces=_forces(1.5, 1.4), sample=1.0)
     assert out.mode == FingerMode.REGRASP_OPEN
 

@@ -324,12 +324,42 @@ def test_turning_needs_its_rule_a_carry_and_an_offset_growing_on_two_samples(cha
     assert out.mode in (FingerMode.HOLD, FingerMode.RELEASE_WATCH)
 
 
+@pytest.mark.parametrize("offsets, rule", [
+    ([0.0005, 0.001, 0.0011], "turning"),  # the weight's torque grows over the pinch
+    ([0.008, 0.008, 0.008], "pivot")])     # beyond pivot_offset on two samples
+def test_out_of_regrasps_an_object_still_turning_is_set_down_and_let_go(offsets, rule):
+    config = dc.replace(TURNING, out_of_regrasps="set_down")
+    state = _state(FingerMode.HOLD, last_sample=0.0, regrasps=config.max_regrasps,
+                   **LIFTED_6MM)
+    out = _carry(state, offsets, config)
+    assert out.mode == FingerMode.UNHOLDABLE and out.status == FingerStatus.TOO_HEAVY
+    held = out.fingertip_x_FG
+    out = _pinch(out, config, element_forces=_hanging_forces(0.0011), sample=4.0)
+    np.testing.assert_array_equal(out.fingertip_x_FG, held)  # held while set down
+    out = _pinch(out, config, sample=4.0, arm_command=ArmCommand.REGRASP)
+    assert out.mode == FingerMode.LET_GO and out.regrasps == config.max_regrasps
+    while out.mode == FingerMode.LET_GO:
+        out = _pinch(out, config, sample=4.0, arm_command=ArmCommand.REGRASP)
+    assert out.mode == FingerMode.GAVE_UP and out.status == FingerStatus.GAVE_UP
+    # carry_on (the papers' and the earlier default): nothing is read, the lift goes on.
+    out = _carry(state, offsets, dc.replace(config, out_of_regrasps="carry_on"))
+    assert out.mode == FingerMode.HOLD
+
+
+def test_with_a_regrasp_left_out_of_regrasps_changes_nothing():
+    config = dc.replace(TURNING, out_of_regrasps="set_down")
+    state = _state(FingerMode.HOLD, last_sample=0.0, regrasps=config.max_regrasps - 1,
+                   **LIFTED_6MM)
+    assert _carry(state, [0.0005, 0.001, 0.0011], config).mode == FingerMode.PIVOT_HOLD
+
+
 def test_a_set_down_from_high_up_waits_to_be_near_the_floor_before_it_feels_it():
     # The arm's turn from lifting to lowering jolts the grip: a force step on a still
     # sample, 20 mm above the floor. Within pivot_max_rise of the grasp it is the floor.
     jolt = dict(element_forces=_forces(1.5, 1.4), sample=1.0)
     high = _state(FingerMode.PIVOT_HOLD, last_sample=0.0, pending_rise=-0.02,
-                  sample_forces=np.array([1.4, 1.4]), x_AG_at_grasp=0.24)
+                  sample_forces=np.array([1.4, 1.4]), x_AG_at_grasp=0.24,
+                  watch_samples=DEFAULT.set_down_settle_samples - 1)  # settled
     assert _pinch(high, TURNING, **jolt).mode == FingerMode.PIVOT_HOLD
     near = dc.replace(high, x_AG_at_grasp=0.226)
     assert _pinch(near, TURNING, **jolt).mode == FingerMode.REGRASP_OPEN
@@ -729,13 +759,38 @@ def test_a_pivots_set_down_opens_on_the_floor_or_once_the_arm_is_back(set_down_o
     # grasp point (x_AG at the grasp 0.221, the hand at 0.22).
     config = dc.replace(ADAPTIVE, pivot="regrasp", set_down_open=set_down_open)
     state = _state(FingerMode.PIVOT_HOLD, last_sample=0.0, x_AG_at_grasp=0.221,
-                   sample_forces=np.array([1.0, 1.0]))
+                   sample_forces=np.array([1.0, 1.0]),
+                   watch_samples=config.set_down_settle_samples - 1)  # settled
     out = _pinch(state, config, element_forces=_forces(1.3, 1.3), sample=1.0,
                  stiffness_class=HARD, velocity_ratio=1.25)
     assert out.mode == mode
     back = _pinch(state, config, element_forces=_forces(1.0, 1.0), sample=1.0,
                   stiffness_class=HARD, velocity_ratio=1.25, arm_command=ArmCommand.REGRASP)
     assert back.mode == FingerMode.REGRASP_OPEN
+
+
+@pytest.mark.parametrize("mode, opened", [(FingerMode.PIVOT_HOLD, FingerMode.REGRASP_OPEN),
+                                          (FingerMode.TOO_HEAVY, FingerMode.LET_GO),
+                                          (FingerMode.UNHOLDABLE, FingerMode.LET_GO)])
+def test_a_set_down_feels_the_floor_only_once_the_arms_turn_has_settled(mode, opened):
+    # The force steps 0.3 N on every sample with the fingers still: the jolt of the arm's
+    # turn from lifting to lowering on the first two, the floor from the third on.
+    config = dc.replace(ADAPTIVE, pivot="regrasp")
+    assert config.set_down_settle_samples == 3
+    state = _state(mode, last_sample=0.0, x_AG_at_grasp=0.221)
+    for sample in (1.0, 2.0, 3.0):
+        state = _pinch(dc.replace(state, sample_forces=np.array([1.0, 1.0])), config,
+                       element_forces=_forces(1.3, 1.3), sample=sample,
+                       stiffness_class=HARD, velocity_ratio=1.25)
+        assert state.watch_samples == sample
+        assert state.mode == (opened if sample == 3.0 else mode)
+    # 1: the earlier rule, the floor felt on the set-down's first sample.
+    first = _pinch(_state(mode, last_sample=0.0, x_AG_at_grasp=0.221,
+                          sample_forces=np.array([1.0, 1.0])),
+                   dc.replace(config, set_down_settle_samples=1),
+                   element_forces=_forces(1.3, 1.3), sample=1.0, stiffness_class=HARD,
+                   velocity_ratio=1.25)
+    assert first.mode == opened
 
 
 def test_a_raised_grasp_closed_on_nothing_goes_back_down_opened_wide():

@@ -1,7 +1,10 @@
 """The failure taxonomy: each cause from the metrics that define it."""
 
+import numpy as np
 import pytest
 
+from tactile_drake.analysis.transfer_metrics import safe_end_times
+from tactile_drake.control.finger_controller import FingerMode
 from tactile_drake.sweep.outcomes import FAILURE_CAUSES, SAFE_CAUSES, transfer_outcome
 
 F2 = 1.8
@@ -57,7 +60,22 @@ def test_the_causes_are_unique():
     assert len(set(FAILURE_CAUSES)) == len(FAILURE_CAUSES)
 
 
-def test_too_heavy_is_the_one_safe_end_and_f2_still_comes_first():
-    assert SAFE_CAUSES == ("too_heavy",) and set(SAFE_CAUSES) <= set(FAILURE_CAUSES)
+def test_too_heavy_and_unholdable_are_the_safe_ends_and_f2_still_comes_first():
+    assert SAFE_CAUSES == ("too_heavy", "unholdable")
+    assert set(SAFE_CAUSES) <= set(FAILURE_CAUSES)
+    metrics = good_metrics(unholdable_time_s=61.0)
+    assert transfer_outcome(metrics, F2, "soft") == (False, "unholdable")
+    metrics = good_metrics(unholdable_time_s=61.0, peak_total_normal_force_N=[1.9, 1.0])
+    assert transfer_outcome(metrics, F2, "soft") == (False, "crushed")
     metrics = good_metrics(too_heavy_time_s=45.3, peak_total_normal_force_N=[1.9, 1.0])
     assert transfer_outcome(metrics, F2, "soft") == (False, "crushed")
+
+
+@pytest.mark.parametrize("modes, expected", [
+    (["HOLD", "TOO_HEAVY", "LET_GO", "GAVE_UP"], (1.0, None)),
+    (["HOLD", "HOLD", "HOLD", "GAVE_UP"], (3.0, None)),   # slid out, left standing
+    (["HOLD", "UNHOLDABLE", "LET_GO", "GAVE_UP"], (None, 1.0)),
+    (["HOLD", "PIVOT_HOLD", "REGRASP_OPEN", "HOLD"], (None, None))])
+def test_a_safe_end_is_too_heavy_or_unholdable_never_both(modes, expected):
+    mode = np.array([FingerMode[m] for m in modes])
+    assert safe_end_times(np.arange(4.0), mode) == expected

@@ -46,6 +46,17 @@ def feasibility(scenario, spec):
             "weight_N": weight, "highest_carry_mm": carry_height * 1e3}
 
 
+def safe_end_times(t, mode):
+    """(too_heavy_time_s, unholdable_time_s) from the finger modes (t (N,) s, mode (N,)):
+    the first TOO_HEAVY, or GAVE_UP (left standing where it slid out of the grip), unless
+    the object was set down UNHOLDABLE (still turning with no re-grasp left: then
+    unholdable's, too_heavy None). None where neither came."""
+    unholdable = first_time(t, mode == FingerMode.UNHOLDABLE)
+    if unholdable is not None:
+        return None, unholdable
+    return first_time(t, np.isin(mode, (FingerMode.TOO_HEAVY, FingerMode.GAVE_UP))), None
+
+
 def slip_x_AG(signals, scenario, finger):
     """Seed 000 Figs. 9-10: per sensor sample, the x_AG component (mm) of the displacement
     of the finger's max-normal-force slipping element (0 when none slips)."""
@@ -116,8 +127,7 @@ def compute(signals, scenario):
     carry_contact = first_time(tc, (mode == FingerMode.CARRY_CONTACT)
                                | ((mode == FingerMode.CARRY_RAISE) & halted))
     carry_raises = int(np.count_nonzero(rising_edges(mode == FingerMode.CARRY_RAISE)))
-    # Set down and let go, or left standing where it slid out of the grip (GAVE_UP).
-    too_heavy = first_time(tc, np.isin(mode, (FingerMode.TOO_HEAVY, FingerMode.GAVE_UP)))
+    too_heavy, unholdable = safe_end_times(tc, mode)
     grip_lost = first_time(tc, mode == FingerMode.GRIP_LOST)
     descend = first_time(tc, phase == ArmPhase.MOVE5)
     # The papers' F2 stop while grasping, or the force guard's halt after it (both the
@@ -206,6 +216,7 @@ def compute(signals, scenario):
         "carry_contact_time_s": carry_contact,
         "carry_raises": carry_raises,
         "too_heavy_time_s": too_heavy,
+        "unholdable_time_s": unholdable,
         "let_go": bool(np.any(mode == FingerMode.GAVE_UP)),
         "grip_lost_time_s": grip_lost,
         "halted": bool(halted[-1]),

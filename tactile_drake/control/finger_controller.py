@@ -44,8 +44,10 @@ Modes (FingerMode) and the transitions `step` makes:
     CARRY_RAISE   --arm AVOID (backing off, raising the carry)-->       HOLD
     HOLD          --too heavy: sliding at the force cap while carried
                   (too_heavy set_down)-->                               TOO_HEAVY
-    TOO_HEAVY     --arm REGRASP (set down at the grasp point), or the floor felt
-                  first-->                                              LET_GO
+    HOLD          --a pivot or turning read with no re-grasp left
+                  (out_of_regrasps set_down)-->                         UNHOLDABLE
+    TOO_HEAVY, UNHOLDABLE --arm REGRASP (set down at the grasp point), or the floor
+                  felt first-->                                         LET_GO
     LET_GO        --opened by loosen_distance-->                        GAVE_UP
     HOLD, RELEASE_WATCH --either F_k below the contact force on a new sample
                   (grip_lost stop)-->                                   GRIP_LOST
@@ -130,6 +132,7 @@ class FingerMode(enum.IntEnum):
     GRIP_LOST = 16  # the object left the fingers: they stop, the arm halts
     CARRY_RAISE = 17  # holding while the arm backs off and raises the carry
     FORCE_HALT = 18  # the force guard: a force near F2 after the grasp, fingers and arm stop
+    UNHOLDABLE = 19  # holding an object that turns with no re-grasp left while it is set down
 
 
 MODE_STATUS = {
@@ -152,17 +155,19 @@ MODE_STATUS = {
     FingerMode.GRIP_LOST: FingerStatus.GRIP_LOST,
     FingerMode.CARRY_RAISE: FingerStatus.CARRY_RAISE,
     FingerMode.FORCE_HALT: FingerStatus.EMERGENCY_STOP,
+    FingerMode.UNHOLDABLE: FingerStatus.TOO_HEAVY,  # the arm sets it down alike
 }
 # Modes in which the fingers hold or close on the object: a predicted force limit acts.
 GRIPPING_MODES = (FingerMode.GRASP, FingerMode.CLASSIFY, FingerMode.REPUSH,
                   FingerMode.HOLD, FingerMode.RELEASE_WATCH, FingerMode.CARRY_CONTACT,
-                  FingerMode.PIVOT_HOLD, FingerMode.TOO_HEAVY, FingerMode.CARRY_RAISE)
+                  FingerMode.PIVOT_HOLD, FingerMode.TOO_HEAVY, FingerMode.CARRY_RAISE,
+                  FingerMode.UNHOLDABLE)
 # Modes after the grasp in which the arm moves with the fingers on or near something (the
 # lift, the carry, the descent, the return, a set-down, the move to a re-grasp): the force
 # guard acts (force_guard halt). Not the opening modes (the arm holds, the force falls).
 GUARDED_MODES = (FingerMode.HOLD, FingerMode.RELEASE_WATCH, FingerMode.RELEASE_ENDED,
                  FingerMode.PIVOT_HOLD, FingerMode.REGRASP_OPENED, FingerMode.TOO_HEAVY,
-                 FingerMode.CARRY_RAISE)
+                 FingerMode.CARRY_RAISE, FingerMode.UNHOLDABLE)
 
 
 @dc.dataclass
@@ -300,6 +305,9 @@ class FingerControllerConfig:
                             grip (a hand pressing it into the floor meets the force guard)
         set_down_force_rise pivot regrasp: a rise of F_k per sample (N) with the fingers
                             still that means the floor takes the object being set down
+        set_down_settle_samples  pivot regrasp, too heavy, unholdable: the set-down
+                            feels the floor from this new sample of it on (the arm's turn
+                            from lifting to lowering jolts the grip on the first ones)
         hold_repush         classified (the papers') or fast: the speed of a hold
                             re-push step (finger_rules.py)
         turning             ignore (the papers') or regrasp_higher: an object whose centre
@@ -314,6 +322,9 @@ class FingerControllerConfig:
                             grasp (m) up to which it is read (from pivot_min_rise): the
                             lift, which the set-down retraces
         turning_shift       turning regrasp_higher: how far up (m) the grasp point moves
+        out_of_regrasps     carry_on (the papers' and the earlier default) or set_down: a
+                            pivot or turning read once max_regrasps are used sets the
+                            object down and lets go (UNHOLDABLE; finger_rules.py)
         release_fingers     release slip_direction: either (the papers') or both fingers'
                             slip toward -x_AG releases (finger_rules.py)
         release_load_drop   release slip_direction: also release once the weight the
@@ -327,11 +338,13 @@ class FingerControllerConfig:
     The defaults are the robust rules (grip=adaptive, force_limit=predicted,
     carry_contact=raise, pivot=regrasp, hold_repush=fast, release_settle_samples=5,
     too_heavy=set_down, grip_lost=stop, turning=regrasp_higher, release_fingers=both,
-    force_guard=let_go, centring=regrasp, release_load_drop=0.1, first_contact=wait);
+    force_guard=let_go, centring=regrasp, release_load_drop=0.1, first_contact=wait,
+    out_of_regrasps=set_down);
     the papers' rules exactly (`paper`) are grip=classified, force_limit=measured,
     carry_contact=ignore, pivot=ignore, hold_repush=classified, release_settle_samples=0,
     too_heavy=ignore, grip_lost=ignore, turning=ignore, release_fingers=either,
-    force_guard=ignore, centring=ignore, release_load_drop=0, first_contact=push.
+    force_guard=ignore, centring=ignore, release_load_drop=0, first_contact=push,
+    out_of_regrasps=carry_on.
     """
     period: float = ranged(0.025, 0.001, 1.0, "s")
     grasp_speed: float = positive(0.002, 0.05, "m/s")
@@ -392,11 +405,17 @@ class FingerControllerConfig:
     pivot_min_rise: float = positive(0.003, 0.05, "m")
     pivot_max_rise: float = positive(0.012, 0.1, "m")
     pivot_min_load: float = positive(0.02, 10.0, "N")
-    max_regrasps: int = ranged(3, 0, 10, integer=True)
+    # Five: a re-grasp moves by 0.85 x an offset the shear's moment reads, which a torque
+    # at the patches' limit under-reads, so some objects need four or five.
+    max_regrasps: int = ranged(5, 0, 10, integer=True)
     max_regrasp_shift: float = positive(0.015, 0.05, "m")
     regrasp_open_distance: float = positive(0.004, 0.02, "m")
     regrasp_shift_gain: float = positive(0.85, 2)
     set_down_force_rise: float = positive(0.05, 10.0, "N")
+    # Three: the jolt of the arm's turn from lifting to lowering shows on the first one or
+    # two (a pivot's set-down opened on the first sample, often with the object in the
+    # air); 1 is the earlier rule (from the first sample on).
+    set_down_settle_samples: int = ranged(3, 1, 50, "samples", integer=True)
     hold_repush: str = chosen("fast", rules.HOLD_REPUSH_RULES)
     # The carry's stop at B rings the grip for a few samples; 0 is the papers'.
     release_settle_samples: int = ranged(5, 0, 50, "samples", integer=True)
@@ -414,6 +433,7 @@ class FingerControllerConfig:
     # Twice the offset of a 60 mm object's centre of mass above a pinch 20 mm up: it then
     # hangs below the new one (stable), as much as it stood above the old.
     turning_shift: float = positive(0.020, 0.05, "m")
+    out_of_regrasps: str = chosen("set_down", rules.OUT_OF_REGRASPS_RULES)
 
     def __post_init__(self):
         self.validate()
@@ -459,7 +479,8 @@ PAPER_RULES = {"grip": "classified", "force_limit": "measured", "carry_contact":
                "pivot": "ignore", "hold_repush": "classified", "release_settle_samples": 0,
                "too_heavy": "ignore", "grip_lost": "ignore", "turning": "ignore",
                "release_fingers": "either", "force_guard": "ignore", "centring": "ignore",
-               "release_load_drop": 0.0, "first_contact": "push"}
+               "release_load_drop": 0.0, "first_contact": "push",
+               "out_of_regrasps": "carry_on"}
 
 
 @dc.dataclass(frozen=True)
@@ -480,7 +501,7 @@ class FingerControllerState:
     pivot); regrasps: re-grasps so far; grasp_offset_z_AG: how far the arm is to move the
     grasp point along z_AG (m; the output the arm reads), pending_shift the offset read
     when the turning was seen, added to it once the fingers are open; watch_samples: new
-    samples seen while watching for the ground; probe_force, probe_load: the summed F_k
+    samples seen while watching for the ground (the descent's, or a set-down's); probe_force, probe_load: the summed F_k
     and the load the shear carried on the sample before the hold re-push steps since the
     last verdict started (N, NaN when none is pending; grip adaptive), sliding: what
     they showed last (the contact slides); contact_samples: relaxed samples in a row that
@@ -856,14 +877,14 @@ def _hold(r):
     if rules.pivoting(offset, state.offset_before, config.pivot_offset):
         shift = float(np.clip(config.regrasp_shift_gain * offset,
                               -config.max_regrasp_shift, config.max_regrasp_shift))
-        return FingerMode.PIVOT_HOLD, _HELD, {**changes, "repush_remaining": 0.0,
-                                              "pending_shift": shift}
+        return _set_down(r), _HELD, {**changes, "repush_remaining": 0.0,
+                                     "pending_shift": shift}
     if config.turning != "ignore" and r.still:
         changes.update(_turning(r))
         if changes["turning_count"] >= config.turning_samples:
-            return FingerMode.PIVOT_HOLD, _HELD, {**changes, "repush_remaining": 0.0,
-                                                  "turning_count": 0,
-                                                  "pending_rise": -config.turning_shift}
+            return _set_down(r), _HELD, {**changes, "repush_remaining": 0.0,
+                                         "turning_count": 0,
+                                         "pending_rise": -config.turning_shift}
     # Sliding is read while the hand lifts the object off its floor (below the carry's
     # clearance); beyond, a surface the carry meets can make the shear follow the force.
     sliding = (changes.get("sliding", r.state.sliding) and r.new_sample and r.carrying
@@ -883,7 +904,7 @@ def _turning(r):
     # (the carry starting or turning) moves the offset without turning it over.
     # Only while lifting (the set-down retraces the lift; from the carry to B its
     # straight line to the grasp point could sweep the object through a table).
-    if not (r.carrying and state.regrasps < config.max_regrasps
+    if not (r.carrying and _reads_turning(r)
             and state.grasp_offset_x_AG == 0.0 and not state.turning_undone
             and config.pivot_min_rise <= r.rise <= config.turning_max_rise):
         return {"turning_count": 0}
@@ -898,6 +919,21 @@ def _turning(r):
     turns = rules.turning_over(float(moment[1]), state.turning_reference,
                                config.turning_moment)
     return {"turning_count": state.turning_count + 1 if turns else 0}
+
+
+def _reads_turning(r):
+    """Whether the pivot and turning rules read this grasp: a re-grasp is left, or,
+    out_of_regrasps set_down, none is (a read then sets the object down to let go)."""
+    return (r.state.regrasps < r.config.max_regrasps
+            or r.config.out_of_regrasps == "set_down")
+
+
+def _set_down(r):
+    """The mode a pivot or turning read sets the object down in: PIVOT_HOLD to grasp it
+    again, or UNHOLDABLE with no re-grasp left (let go: no grasp point found holds it)."""
+    if r.state.regrasps < r.config.max_regrasps:
+        return FingerMode.PIVOT_HOLD
+    return FingerMode.UNHOLDABLE
 
 
 def _probe_verdict(r):
@@ -1094,10 +1130,11 @@ def _pivot_hold(r):
     """PIVOT_HOLD: hold while the arm sets the object down; open on the arm's REGRASP or
     once the floor is felt first."""
     config = r.config
+    felt, changes = _floor_felt(r)
     if r.inputs.arm_command == ArmCommand.REGRASP or (config.set_down_open == "floor"
-                                                      and _floor_felt(r)):
-        return _opening(r, FingerMode.REGRASP_OPEN, _regrasp_opening(r), {})
-    return FingerMode.PIVOT_HOLD, _HELD, {}
+                                                      and felt):
+        return _opening(r, FingerMode.REGRASP_OPEN, _regrasp_opening(r), changes)
+    return FingerMode.PIVOT_HOLD, _HELD, changes
 
 
 def _regrasp_opening(r):
@@ -1112,24 +1149,29 @@ def _regrasp_opening(r):
 
 
 def _too_heavy(r):
-    """TOO_HEAVY: hold while the arm sets the object down; let go on the arm's REGRASP
-    (it is where the object was grasped) or once the floor is felt first."""
-    config = r.config
-    if r.inputs.arm_command == ArmCommand.REGRASP or _floor_felt(r):
-        return _opening(r, FingerMode.LET_GO, config.loosen_distance, {})
-    return FingerMode.TOO_HEAVY, _HELD, {}
+    """TOO_HEAVY, UNHOLDABLE: hold while the arm sets the object down; let go on the
+    arm's REGRASP (it is where the object was grasped) or once the floor is felt first."""
+    felt, changes = _floor_felt(r)
+    if r.inputs.arm_command == ArmCommand.REGRASP or felt:
+        return _opening(r, FingerMode.LET_GO, r.config.loosen_distance, changes)
+    return r.state.mode, _HELD, changes
 
 
 def _floor_felt(r):
-    """A set-down meets the object's floor (finger_rules.floor_felt, on a new sample),
-    once the commanded hand is back within pivot_max_rise above where it grasped: higher
-    up, the arm's turn from lifting to lowering jolts the grip alike (-x_AG slip, a
-    force step) with the object in the air. (A set-down the pivot starts is within it.)"""
+    """A set-down meets the object's floor (finger_rules.floor_felt, on a new sample)
+    from the set-down's set_down_settle_samples-th new sample on, once the commanded hand
+    is back within pivot_max_rise above where it grasped: the arm's turn from lifting to
+    lowering jolts the grip alike (-x_AG slip, a force step) on the first samples, and
+    higher up with the object in the air. (A set-down the pivot starts is within it.)
+    Returns (felt, {"watch_samples": new samples of the set-down so far})."""
     config = r.config
-    return bool(r.new_sample and rules.floor_felt(
-        r.slip_AG, config.slip_threshold_release, r.still, r.sample_forces,
-        r.previous_sample_forces, config.set_down_force_rise)
-        and (config.turning == "ignore" or r.rise <= config.pivot_max_rise))
+    samples = r.state.watch_samples + int(r.new_sample)
+    felt = bool(r.new_sample and samples >= config.set_down_settle_samples
+                and rules.floor_felt(r.slip_AG, config.slip_threshold_release, r.still,
+                                     r.sample_forces, r.previous_sample_forces,
+                                     config.set_down_force_rise)
+                and (config.turning == "ignore" or r.rise <= config.pivot_max_rise))
+    return felt, {"watch_samples": samples}
 
 
 def _carry_raise(r):
@@ -1163,10 +1205,9 @@ def _final(r):
 def _offset_read(r):
     """The centre of mass's offset along z_AG read on this HOLD tick (m; NaN where the
     pivot rule does not read it: not still, not lifting within its rise window, or no
-    re-grasps left)."""
+    re-grasps left with out_of_regrasps carry_on)."""
     config, inputs = r.config, r.inputs
-    if not (config.pivot == "regrasp" and r.still
-            and r.state.regrasps < config.max_regrasps and r.carrying):
+    if not (config.pivot == "regrasp" and r.still and _reads_turning(r) and r.carrying):
         return np.nan
     if not config.pivot_min_rise <= r.rise <= config.pivot_max_rise:
         return np.nan
@@ -1197,6 +1238,7 @@ HANDLERS = {
     FingerMode.GRIP_LOST: _final,
     FingerMode.CARRY_RAISE: _carry_raise,
     FingerMode.FORCE_HALT: _force_halt,
+    FingerMode.UNHOLDABLE: _too_heavy,
 }
 
 
@@ -1250,7 +1292,8 @@ def _force_guard(r, mode, close, changes):
 # force_guard let_go: the mode the fingers open in, and the config field of how far.
 _LET_GO_OPENING = {FingerMode.RELEASE_WATCH: (FingerMode.LOOSEN, "loosen_distance"),
                    FingerMode.PIVOT_HOLD: (FingerMode.REGRASP_OPEN, "regrasp_open_distance"),
-                   FingerMode.TOO_HEAVY: (FingerMode.LET_GO, "loosen_distance")}
+                   FingerMode.TOO_HEAVY: (FingerMode.LET_GO, "loosen_distance"),
+                   FingerMode.UNHOLDABLE: (FingerMode.LET_GO, "loosen_distance")}
 
 
 def _lowering_onto_support(r, mode, changes):

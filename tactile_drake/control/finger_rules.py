@@ -164,6 +164,15 @@ Too heavy (HOLD while carrying, grip adaptive):
                     slid down through a grip at its limit and stands where it was; the
                     arm halts there (GAVE_UP; a set-down would bring the fingers down
                     onto it)
+Out of re-grasps (HOLD while lifting, pivot regrasp):
+    carry_on        the pivot and turning rules read nothing once max_regrasps are used:
+                    the lift goes on with the object turning in the grip
+    set_down        they read on: a pivot or turning read with no re-grasp left means no
+                    grasp point found holds the object (a torque its patches cannot hold,
+                    or an offset the re-grasps do not close), so it is set back down and
+                    let go as a too heavy one (UNHOLDABLE, then GAVE_UP; a safe end).
+                    Carried on, such objects turned out of the grip during the lift and
+                    struck the fingers as they fell (2.2-2.6 N, past F2)
 A vanishing grip (HOLD, RELEASE_WATCH):
     ignore          the papers': the arm goes on with empty fingers
     stop            either finger's measured force below the contact force on a new
@@ -186,6 +195,7 @@ SET_DOWN_OPEN_RULES = ("floor", "arrived")
 HOLD_REPUSH_RULES = ("classified", "fast")
 TOO_HEAVY_RULES = ("ignore", "set_down")
 TURNING_RULES = ("ignore", "regrasp_higher")
+OUT_OF_REGRASPS_RULES = ("carry_on", "set_down")
 GRIP_LOST_RULES = ("ignore", "stop")
 RELEASE_FINGERS = ("either", "both")
 FORCE_GUARD_RULES = ("ignore", "halt", "let_go")

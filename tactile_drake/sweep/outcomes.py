@@ -8,6 +8,7 @@ FAILURE_CAUSES = (
     "emergency_stop",  # the finger controller stopped at F2 (measured)
     "crushed",  # a true fingertip force passed F2
     "too_heavy",  # no grip within F2 held it: set back down and let go (a safe end)
+    "unholdable",  # it still turned with no re-grasp left: set down and let go (safe)
     "grip_lost",  # it left the fingers while held; the arm stopped (grip_lost)
     "not_lifted",  # the object never rose 20 mm
     "blocked",  # the carry met something: the arm stopped, holding it (carry_contact)
@@ -21,7 +22,7 @@ FAILURE_CAUSES = (
 )
 RELEASE_DEADLINE_S = 1.0
 # Not a success, but a safe end: counted apart from the failures.
-SAFE_CAUSES = ("too_heavy",)
+SAFE_CAUSES = ("too_heavy", "unholdable")
 
 
 def transfer_outcome(metrics, max_force_N, expected_class=""):
@@ -32,6 +33,7 @@ def transfer_outcome(metrics, max_force_N, expected_class=""):
         ("emergency_stop", lambda: metrics.get("emergency_stop_time_s") is not None),
         ("crushed", lambda: max(metrics["peak_total_normal_force_N"]) > max_force_N),
         ("too_heavy", lambda: metrics.get("too_heavy_time_s") is not None),
+        ("unholdable", lambda: metrics.get("unholdable_time_s") is not None),
         ("grip_lost", lambda: metrics.get("grip_lost_time_s") is not None),
         ("not_lifted", lambda: not metrics["lifted"]),
         ("blocked", lambda: metrics.get("carry_contact_time_s") is not None),
