@@ -82,3 +82,20 @@ def test_the_report_splits_drawn_objects_by_feasibility():
     assert [b["trials"] for b in entry["by_force_per_finger_N"]] == [1, 1, 0, 0, 0]
     text = report_markdown(summarize(table, ["default"]), "", [])
     assert "| default | 1/2 = 50.0 % [9.5, 90.5] | 2/4 = 50.0 % [15.0, 85.0] | 1 (17.0 mm)" in text
+
+
+def test_the_report_scores_the_stiffness_class_by_the_drawn_modulus():
+    import pandas as pd
+    from tactile_drake.sweep.report import report_markdown, summarize
+    rows = [(2e5, "soft", "soft"), (2e5, "soft", "hard"), (1e6, "", "hard"),
+            (3e7, "hard", "hard")]
+    table = pd.DataFrame([{"trial": i, "variant": "default", "success": True, "cause": None,
+                           "param.scene.object_hydroelastic_modulus": E,
+                           "metric.expected_stiffness_class": expected,
+                           "metric.stiffness_class": measured}
+                          for i, (E, expected, measured) in enumerate(rows)])
+    bins = summarize(table, ["default"])["variants"]["default"]["classification"]
+    assert [(b["successes"], b["trials"]) for b in bins] == [(1, 2), (1, 1), (0, 0), (1, 1)]
+    text = report_markdown(summarize(table, ["default"]), "", [])
+    assert "| default | 1/2 = 50.0 % [9.5, 90.5] | 1/1 = 100.0 % [20.7, 100.0] | 0/0 |" in text
+    assert "E > 5e+06 Pa" in text

@@ -17,7 +17,8 @@ from tactile_drake.control.arm_trajectory import ArmPhase
 from tactile_drake.control.finger_controller import FingerMode, select_slip_AG
 from tactile_drake.control.handshake import FingerStatus
 from tactile_drake.control.stiffness import STIFFNESS_CLASSES
-from tactile_drake.station.objects import combined_friction, object_spec
+from tactile_drake.station.objects import (combined_friction, expected_stiffness,
+                                           object_spec)
 
 GRAVITY = 9.81
 # Feasible: held with at most this share of F2 per finger at the pair's friction, and a
@@ -223,6 +224,8 @@ def compute(signals, scenario):
         "drop_height_mm": drop_height_mm,
         "feasibility": feasibility(scenario, spec),
         "stiffness_class": STIFFNESS_CLASSES[cls] if cls >= 0 else "unclassified",
+        # The class that counts as correct ('' where either counts).
+        "expected_stiffness_class": expected_stiffness(scenario.scene),
         "grasp_ended_time_s": grasp_ended,
         "regrasps": regrasps,
         "regrasp_times_s": [float(tc[i]) for i in np.flatnonzero(

@@ -22,6 +22,8 @@ FEASIBLE_COLUMN = "metric.feasibility.feasible"
 DROPPED_FROM_MM = 5.0  # a drop from higher than this counts (issue 28)
 # The normal force per finger the weight alone asks at the pair's friction, m g / (2 mu).
 NEED_BINS_N = (0.0, 0.3, 0.6, 0.9, 1.2, 1.45)
+MODULUS_COLUMN = "param.scene.object_hydroelastic_modulus"
+MODULUS_BINS_PA = (0.0, 5e5, 1.5e6, 5e6, math.inf)
 
 
 def _rate(group):
@@ -79,6 +81,22 @@ def _feasibility(rows, max_force_N):
     return entry
 
 
+def _classification(rows):
+    """The stiffness class measured against the one that counts as correct ('' expected:
+    either counts), by the drawn modulus where the sweep draws it (else all rows)."""
+    if "metric.expected_stiffness_class" not in rows or "metric.stiffness_class" not in rows:
+        return None
+    expected = rows["metric.expected_stiffness_class"]
+    known = expected.notna()
+    rows = rows[known].assign(success=(expected[known] == "")
+                              | (rows["metric.stiffness_class"][known] == expected[known]))
+    if MODULUS_COLUMN not in rows:
+        return [{"low": None, "high": None, **_rate(rows)}]
+    modulus = rows[MODULUS_COLUMN]
+    return [{"low": low, "high": high, **_rate(rows[(modulus > low) & (modulus <= high)])}
+            for low, high in zip(MODULUS_BINS_PA[:-1], MODULUS_BINS_PA[1:])]
+
+
 def summarize(table, variants, max_force_N=1.8):
     """The numbers of the report: per variant (and object) success with Wilson 95 %
     intervals, causes, paired comparisons against the first variant, true-force bound."""
@@ -95,6 +113,9 @@ def summarize(table, variants, max_force_N=1.8):
         feasibility = _feasibility(rows, max_force_N)
         if feasibility is not None:
             entry["feasibility"] = feasibility
+        classification = _classification(rows)
+        if classification is not None:
+            entry["classification"] = classification
         summary["variants"][variant] = entry
     reference = variants[0]
     ref = table[table["variant"] == reference].set_index("trial")["success"]
@@ -205,6 +226,29 @@ def _feasibility_markdown(summary):
     return lines
 
 
+def _classification_markdown(summary):
+    entries = {n: e["classification"] for n, e in summary["variants"].items()
+               if "classification" in e}
+    if not entries:
+        return []
+    bins = next(iter(entries.values()))
+
+    def label(b):
+        if b["low"] is None:
+            return "all"
+        return (f"E > {b['low']:.3g} Pa" if math.isinf(b["high"])
+                else f"{b['low']:.3g}-{b['high']:.3g} Pa")
+    lines = ["", "## Stiffness class against the one that counts as correct", "",
+             "The scene's `object_stiffness`, else its model's (the catalogue's, or "
+             "derived from the hydroelastic modulus; between the thresholds either "
+             "class counts). By the drawn modulus:", "",
+             "| variant | " + " | ".join(label(b) for b in bins) + " |",
+             "|---|" + "---|" * len(bins)]
+    for name, per in entries.items():
+        lines.append(f"| {name} | " + " | ".join(_pct(b) for b in per) + " |")
+    return lines
+
+
 def report_markdown(summary, spec_text, figures, command=""):
     lines = ["# Sweep report", ""]
     if command:
@@ -235,7 +279,7 @@ def report_markdown(summary, spec_text, figures, command=""):
         if tf:
             peak = f"{tf['max_N']:.2f}" if tf["max_N"] is not None else "—"
             lines.append(f"| {name} | {tf['within']}/{tf['trials']} | {peak} |")
-    lines += _feasibility_markdown(summary)
+    lines += _feasibility_markdown(summary) + _classification_markdown(summary)
     if summary["paired"]:
         lines += ["", "## Paired comparisons (same trials)", "",
                   "| comparison | pairs | success difference [95 % bootstrap] | "
