@@ -15,7 +15,7 @@ from tactile_drake.control.arm_trajectory import (PAPER_CARRY, PHASE_COMMAND, Ar
                                                   ArmTrajectoryConfig, CarryRaise, arm_step)
 from tactile_drake.control.finger_controller import (FingerControllerConfig, FingerMode,
                                                      MIN_STEP_SHARE, PAPER_RULES,
-                                                     contact_offsets_z_AG,
+                                                     contact_offsets_AG,
                                                      element_positions_S, step)
 from tactile_drake.control.handshake import ArmCommand, FingerStatus
 
@@ -575,15 +575,16 @@ def test_the_papers_rules_have_no_guard():
 
 # --- centring: a grasp off the object's middle ------------------------------------------
 
-def _off_pinch_forces(z_AG_sign1, z_AG_sign2, F=0.85):
-    """Element forces (2, N, 3): each finger's force F on the element of its outer ring
-    lying farthest along z_AG * sign (the contact on a flank off the pinch), with the
-    contacts' offsets along z_AG (2,) m."""
+def _off_pinch_forces(z_AG_sign1, z_AG_sign2, F=0.85, axis=2):
+    """Element forces (2, N, 3): each finger's force F on the element of its first ring
+    lying farthest along the AG axis (z_AG: the contact on a flank off the pinch; x_AG:
+    below the dome's centre, on an object's top edge) x sign, with the contacts' offsets
+    along it (2,) m."""
     forces, offsets = np.zeros((2, N, 3)), np.zeros(2)
     p_S = element_positions_S(THETA, PHI)
     for k, (finger, sign) in enumerate(zip(geo.FINGER_NAMES, (z_AG_sign1, z_AG_sign2))):
         R_AG_S = frames.R_AG_S(R_AG_FG_PINCH_Y, geo.FINGER_MOUNT_ANGLES[finger], GRASP_Q[k])
-        z = (p_S @ R_AG_S.T)[:, 2] * sign
+        z = (p_S @ R_AG_S.T)[:, axis] * sign
         i = int(np.argmax(np.where(THETA == 0.35, z, -np.inf)))
         forces[k, i, 2] = F
         offsets[k] = z[i] * sign
@@ -593,16 +594,21 @@ def _off_pinch_forces(z_AG_sign1, z_AG_sign2, F=0.85):
 def test_the_contact_offset_is_the_force_weighted_contact_point_along_z_AG():
     forces, offsets = _off_pinch_forces(1, -1)
     assert offsets[0] > 0.002 and offsets[1] < -0.002
-    np.testing.assert_allclose(contact_offsets_z_AG(forces, element_positions_S(THETA, PHI),
-                                                    GRASP_Q, R_AG_FG_PINCH_Y), offsets)
-    # On the poles (a flat face across the middle): on the pinch.
-    np.testing.assert_allclose(contact_offsets_z_AG(
-        _forces(0.8, 0.8), element_positions_S(THETA, PHI), GRASP_Q, R_AG_FG_PINCH_Y),
-        0.0, atol=1e-12)
+    np.testing.assert_allclose(contact_offsets_AG(forces, element_positions_S(THETA, PHI),
+                                                  GRASP_Q, R_AG_FG_PINCH_Y)[:, 2], offsets)
+    # On the poles (a flat face across the middle): on the pinch, level with the centres
+    # (x_AG, z_AG), a dome radius toward the other finger (y_AG).
+    poles = contact_offsets_AG(_forces(0.8, 0.8), element_positions_S(THETA, PHI),
+                               GRASP_Q, R_AG_FG_PINCH_Y)
+    np.testing.assert_allclose(poles[:, [0, 2]], 0.0, atol=1e-12)
+    np.testing.assert_allclose(np.abs(poles[:, 1]), geo.DOME_RADIUS)
     assert rules.off_the_pinch([0.003, 0.0025], 0.002)
     assert not rules.off_the_pinch([0.003, -0.003], 0.002)  # a turned face: both sides
     assert not rules.off_the_pinch([0.003, 0.001], 0.002)
     assert not rules.off_the_pinch([0.003, np.nan], 0.002)
+    assert rules.below_the_domes([0.0034, 0.0031], 0.003)
+    assert not rules.below_the_domes([0.0034, 0.0029], 0.003)
+    assert not rules.below_the_domes([0.0034, np.nan], 0.003)
 
 
 def test_a_grasp_ending_off_the_middle_opens_and_moves_toward_its_contacts():
@@ -630,6 +636,38 @@ def test_centring_needs_its_rule_both_contacts_on_one_side_and_a_regrasp_left(ch
     state = _state(FingerMode.REPUSH, last_sample=0.0, sample_forces=np.array([0.8, 0.8]),
                    **change.get("state", {}))
     out = _pinch(state, config, element_forces=forces, sample=1.0, stiffness_class=HARD,
+                 velocity_ratio=1.25)
+    assert out.mode == FingerMode.HOLD
+
+
+RAISED = dict(grasp_offset_x_AG=-TURNING.turning_shift, regrasps=1)
+
+
+def test_a_raised_grasp_on_the_objects_top_edges_goes_back_down():
+    # Both contacts 3.4 mm below the domes' centres: the raise went above a short object
+    # (0.5 mm would do: the patch cut off by the top edge above it).
+    forces, offsets = _off_pinch_forces(1, 1, axis=0)
+    assert np.all(offsets > TURNING.turning_top_offset)
+    state = _state(FingerMode.REPUSH, last_sample=0.0, sample_forces=np.array([0.85, 0.85]),
+                   **RAISED)
+    out = _pinch(state, TURNING, element_forces=forces, sample=1.0, stiffness_class=HARD,
+                 velocity_ratio=1.25)
+    assert out.mode == FingerMode.PIVOT_HOLD and out.status == FingerStatus.PIVOTING
+    assert out.pending_rise == TURNING.turning_shift and out.turning_undone
+
+
+@pytest.mark.parametrize("change", [
+    dict(signs=(-1, -1)),                           # above the centres: not the top edge
+    dict(signs=(1, -1)),                            # one contact only
+    dict(state=dict(grasp_offset_x_AG=0.0)),        # not raised
+    dict(state=dict(turning_undone=True)),          # undone once already
+    dict(config=dict(turning="ignore"))])           # the papers'
+def test_going_back_down_needs_a_raised_grasp_on_two_top_edges(change):
+    forces, _ = _off_pinch_forces(*change.get("signs", (1, 1)), axis=0)
+    state = _state(FingerMode.REPUSH, last_sample=0.0, sample_forces=np.array([0.85, 0.85]),
+                   **{**RAISED, **change.get("state", {})})
+    out = _pinch(state, dc.replace(TURNING, **change.get("config", {})),
+                 element_forces=forces, sample=1.0, stiffness_class=HARD,
                  velocity_ratio=1.25)
     assert out.mode == FingerMode.HOLD
 

@@ -57,6 +57,9 @@ Modes (FingerMode) and the transitions `step` makes:
                   sample (grip_lost stop: nothing between them)-->      GRIP_LOST
                   (a grasp the turning rule raised: over the object's top, back
                   down, as a re-grasp, the fingers opened wide-->       PIVOT_HOLD)
+    REPUSH        --a raised grasp ending with both contacts below the domes'
+                  centres (turning regrasp_higher: on the object's top edges): back
+                  down, as above-->                                     PIVOT_HOLD
     GRASP, CLASSIFY, REPUSH --closing with any F_k >= F2-->             EMERGENCY_STOP
     HOLD, RELEASE_WATCH, RELEASE_ENDED, PIVOT_HOLD, REGRASP_OPENED, TOO_HEAVY,
     CARRY_RAISE --any F_k >= F2 - force_limit_margin, or, predicted, its one-sample
@@ -322,6 +325,9 @@ class FingerControllerConfig:
                             grasp (m) up to which it is read (from pivot_min_rise): the
                             lift, which the set-down retraces
         turning_shift       turning regrasp_higher: how far up (m) the grasp point moves
+        turning_top_offset  turning regrasp_higher: a raised grasp whose two contacts end
+                            more than this (m) below the domes' centres (x_AG) presses on
+                            the object's top edges, and goes back down, once
         out_of_regrasps     carry_on (the papers' and the earlier default) or set_down: a
                             pivot or turning read once max_regrasps are used sets the
                             object down and lets go (UNHOLDABLE; finger_rules.py)
@@ -433,6 +439,9 @@ class FingerControllerConfig:
     # Twice the offset of a 60 mm object's centre of mass above a pinch 20 mm up: it then
     # hangs below the new one (stable), as much as it stood above the old.
     turning_shift: float = positive(0.020, 0.05, "m")
+    # Measured at the ends of grasps: flat faces 0.0-0.2 mm; raised grasps on top edges
+    # 4.6-8.6 mm; faces 2.6 mm below the top edge (the patch cut off above) 0.6-1.6 mm.
+    turning_top_offset: float = positive(0.0005, 0.01, "m")
     out_of_regrasps: str = chosen("set_down", rules.OUT_OF_REGRASPS_RULES)
 
     def __post_init__(self):
@@ -501,9 +510,10 @@ class FingerControllerState:
     pivot); regrasps: re-grasps so far; grasp_offset_z_AG: how far the arm is to move the
     grasp point along z_AG (m; the output the arm reads), pending_shift the offset read
     when the turning was seen, added to it once the fingers are open; watch_samples: new
-    samples seen while watching for the ground (the descent's, or a set-down's); probe_force, probe_load: the summed F_k
-    and the load the shear carried on the sample before the hold re-push steps since the
-    last verdict started (N, NaN when none is pending; grip adaptive), sliding: what
+    samples seen while watching for the ground (the descent's, or a set-down's);
+    probe_force, probe_load: the summed F_k and the load the shear carried on the sample
+    before the hold re-push steps since the last verdict started (N, NaN when none is
+    pending; grip adaptive), sliding: what
     they showed last (the contact slides); contact_samples: relaxed samples in a row that
     showed a carry contact; turning_reference: the shear's moment about y_AG read first in
     this grasp while carried (N m, NaN before; turning), turning_count: still
@@ -511,8 +521,8 @@ class FingerControllerState:
     grasp_offset_z_AG and pending_shift, along x_AG (a re-grasp higher up is negative);
     peak_force: the largest sampled F_k since this grasp started (N; too_heavy);
     watch_load: the weight the shear carried when the watch started (N; release_load_drop);
-    turning_undone: a grasp raised by the turning rule closed on nothing and went back
-    down (the rule does not raise it again)."""
+    turning_undone: a grasp raised by the turning rule closed on nothing, or on the
+    object's top edges, and went back down (the rule does not raise it again)."""
     mode: FingerMode
     fingertip_x_FG: np.ndarray
     last_sample: float = -np.inf
@@ -619,16 +629,17 @@ def grip_shear_wrench_AG(element_forces, theta, phi, p_S, finger_joint_angles, R
     return moment, force
 
 
-def contact_offsets_z_AG(element_forces, p_S, finger_joint_angles, R_AG_FG):
-    """(2,): each finger's contact point, the elements' positions on the dome p_S (N, 3)
-    weighted by their measured normal force, as an offset along z_AG from the dome's
-    centre (m; NaN without a contact force). A flat face meets a dome where its normal
-    does, on the pinch; a curved flank or an edge off the pinch meets it off it."""
-    offsets = np.full(2, np.nan)
+def contact_offsets_AG(element_forces, p_S, finger_joint_angles, R_AG_FG):
+    """(2, 3): each finger's contact point, the elements' positions on the dome p_S (N, 3)
+    weighted by their measured normal force, as an offset in AG from the dome's centre
+    (m; NaN without a contact force). A flat face meets a dome where its normal does, on
+    the pinch; a curved flank or an edge off the pinch meets it off it along z_AG, and an
+    object's top edge below the dome's centre meets it below it (+x_AG)."""
+    offsets = np.full((2, 3), np.nan)
     for k, R_AG_S in enumerate(dome_rotations_AG_S(finger_joint_angles, R_AG_FG)):
         weights = np.maximum(element_forces[k, :, 2], 0.0)
         if weights.sum() > 0.0:
-            offsets[k] = (R_AG_S @ (weights @ p_S / weights.sum()))[2]
+            offsets[k] = R_AG_S @ (weights @ p_S / weights.sum())
     return offsets
 
 
@@ -746,6 +757,13 @@ class Readings:
         shear is the load the grip carries."""
         return self.carrying and self.rise >= self.config.adaptive_load_rise
 
+    @functools.cached_property
+    def contact_offsets_AG(self):
+        """(2, 3) m: each finger's contact point from its dome's centre."""
+        inputs = self.inputs
+        return contact_offsets_AG(inputs.element_forces, self.p_S,
+                                  inputs.finger_joint_angles, inputs.R_AG_FG)
+
     @property
     def carrying(self):
         """The arm carries the held object (lifting it, or moving it to B)."""
@@ -808,6 +826,8 @@ def _repush(r):
     if _closed_on_nothing(r):
         return _nothing_between(r)
     if np.all(r.forces_ahead >= r.grasp_force):
+        if _over_the_top(r):
+            return _back_down(r)
         shift = _centring_shift(r)
         if shift != 0.0:
             return FingerMode.PIVOT_HOLD, _HELD, {"repush_remaining": 0.0,
@@ -823,12 +843,21 @@ def _centring_shift(r):
     config, inputs = r.config, r.inputs
     if config.centring != "regrasp" or r.state.regrasps >= config.max_regrasps:
         return 0.0
-    offsets = contact_offsets_z_AG(inputs.element_forces, r.p_S,
-                                   inputs.finger_joint_angles, inputs.R_AG_FG)
+    offsets = r.contact_offsets_AG[:, 2]
     if not rules.off_the_pinch(offsets, config.centring_offset):
         return 0.0
     return float(np.clip(config.centring_gain * np.mean(offsets),
                          -config.max_regrasp_shift, config.max_regrasp_shift))
+
+
+def _over_the_top(r):
+    """turning regrasp_higher, as a raised grasp ends: both contacts lie below the domes'
+    centres by more than turning_top_offset along x_AG: the raise took the domes above the
+    object's top (a short object), and they press on its top edges."""
+    state, config = r.state, r.config
+    return bool(config.turning != "ignore" and state.grasp_offset_x_AG < 0.0
+                and not state.turning_undone and rules.below_the_domes(
+                    r.contact_offsets_AG[:, 0], config.turning_top_offset))
 
 
 def _repush_closing(r):
@@ -976,13 +1005,18 @@ def _closed_on_nothing(r):
 
 def _nothing_between(r):
     """Closed on nothing: a grasp the turning rule raised went over the object's top (it
-    stands where it was set down), so it goes back down to where it grasped before, as a
-    re-grasp; otherwise the grip is lost (the object was pushed away)."""
-    state = r.state
-    if state.grasp_offset_x_AG < 0.0 and state.regrasps < r.config.max_regrasps:
-        return FingerMode.PIVOT_HOLD, _HELD, {"pending_rise": -state.grasp_offset_x_AG,
-                                              "turning_undone": True}
+    stands where it was set down), so it goes back down; otherwise the grip is lost (the
+    object was pushed away)."""
+    if r.state.grasp_offset_x_AG < 0.0 and r.state.regrasps < r.config.max_regrasps:
+        return _back_down(r)
     return FingerMode.GRIP_LOST, _HELD, {}
+
+
+def _back_down(r):
+    """A raised grasp that went over the object's top goes back down to where it grasped
+    before, as a re-grasp, once (turning_undone)."""
+    return FingerMode.PIVOT_HOLD, _HELD, {"pending_rise": -r.state.grasp_offset_x_AG,
+                                          "turning_undone": True}
 
 
 def _at_closing_limit(r):

@@ -362,6 +362,13 @@ def off_the_pinch(offsets, threshold):
                 and np.sign(offsets[0]) == np.sign(offsets[1]))
 
 
+def below_the_domes(offsets_x_AG, threshold):
+    """Both fingers' contact points (2,) m lie more than `threshold` (m) below their domes'
+    centres along x_AG (down): the domes press on the object's top edges, not its faces
+    (NaN: no contact)."""
+    return bool(np.all(np.asarray(offsets_x_AG, dtype=float) > threshold))
+
+
 def pivoting(offset, offset_before, threshold):
     """The object turns about the pinch axis: the offset read on this still sample and on
     the one before (m) lie beyond `threshold` (m) with one sign (NaN: not read)."""
