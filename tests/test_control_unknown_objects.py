@@ -661,7 +661,7 @@ def test_a_raised_grasp_on_the_objects_top_edges_goes_back_down():
     dict(signs=(1, -1)),                            # one contact only
     dict(state=dict(grasp_offset_x_AG=0.0)),        # not raised
     dict(state=dict(turning_undone=True)),          # undone once already
-    dict(config=dict(turning="ignore"))])           # the papers'
+    dict(state=dict(regrasps=DEFAULT.max_regrasps))])  # no re-grasp left
 def test_going_back_down_needs_a_raised_grasp_on_two_top_edges(change):
     forces, _ = _off_pinch_forces(*change.get("signs", (1, 1)), axis=0)
     state = _state(FingerMode.REPUSH, last_sample=0.0, sample_forces=np.array([0.85, 0.85]),
@@ -670,6 +670,21 @@ def test_going_back_down_needs_a_raised_grasp_on_two_top_edges(change):
                  element_forces=forces, sample=1.0, stiffness_class=HARD,
                  velocity_ratio=1.25)
     assert out.mode == FingerMode.HOLD
+
+
+def test_a_raised_grasp_closed_to_its_limit_short_of_the_grasp_force_goes_back_down():
+    # On the top edges of a 32 mm box 8 mm below the domes' centres: the edges slip away
+    # below them, the fingers close to their limit at 0.2 N, short of the grasp force.
+    gap = DEFAULT.min_fingertip_separation / 2
+    state = _state(FingerMode.REPUSH, x=(gap, -gap), last_sample=0.0, **RAISED)
+    out = _pinch(state, TURNING, element_forces=_forces(0.2, 0.15), sample=1.0,
+                 stiffness_class=HARD, velocity_ratio=1.25)
+    assert out.mode == FingerMode.PIVOT_HOLD and out.pending_rise == TURNING.turning_shift
+    # Not raised: the grasp closes on (the papers' way: it waits for the force).
+    level = dc.replace(state, grasp_offset_x_AG=0.0)
+    out = _pinch(level, TURNING, element_forces=_forces(0.2, 0.15), sample=1.0,
+                 stiffness_class=HARD, velocity_ratio=1.25)
+    assert out.mode == FingerMode.REPUSH
 
 
 # --- too heavy: slid out of a grip at its cap before leaving the floor -------------------

@@ -58,8 +58,9 @@ Modes (FingerMode) and the transitions `step` makes:
                   (a grasp the turning rule raised: over the object's top, back
                   down, as a re-grasp, the fingers opened wide-->       PIVOT_HOLD)
     REPUSH        --a raised grasp ending with both contacts below the domes'
-                  centres (turning regrasp_higher: on the object's top edges): back
-                  down, as above-->                                     PIVOT_HOLD
+                  centres, or closed to the limit short of the grasp force (turning
+                  regrasp_higher: on the object's top edges): back down,
+                  as above-->                                           PIVOT_HOLD
     GRASP, CLASSIFY, REPUSH --closing with any F_k >= F2-->             EMERGENCY_STOP
     HOLD, RELEASE_WATCH, RELEASE_ENDED, PIVOT_HOLD, REGRASP_OPENED, TOO_HEAVY,
     CARRY_RAISE --any F_k >= F2 - force_limit_margin, or, predicted, its one-sample
@@ -825,9 +826,13 @@ def _repush(r):
     ahead reaches the grasp force; then hold (the hold's re-push acts on that tick)."""
     if _closed_on_nothing(r):
         return _nothing_between(r)
-    if np.all(r.forces_ahead >= r.grasp_force):
-        if _over_the_top(r):
-            return _back_down(r)
+    ended = bool(np.all(r.forces_ahead >= r.grasp_force))
+    # A raised grasp on the object's top edges: read as it ends, or once both fingers
+    # have closed to their limit short of the grasp force (the edges slip away below).
+    at_limit = bool(r.new_sample and _at_closing_limit(r).all())
+    if (ended or at_limit) and _raised(r) and (at_limit or _on_top_edges(r)):
+        return _back_down(r)
+    if ended:
         shift = _centring_shift(r)
         if shift != 0.0:
             return FingerMode.PIVOT_HOLD, _HELD, {"repush_remaining": 0.0,
@@ -850,14 +855,17 @@ def _centring_shift(r):
                          -config.max_regrasp_shift, config.max_regrasp_shift))
 
 
-def _over_the_top(r):
-    """turning regrasp_higher, as a raised grasp ends: both contacts lie below the domes'
-    centres by more than turning_top_offset along x_AG: the raise took the domes above the
-    object's top (a short object), and they press on its top edges."""
-    state, config = r.state, r.config
-    return bool(config.turning != "ignore" and state.grasp_offset_x_AG < 0.0
-                and not state.turning_undone and rules.below_the_domes(
-                    r.contact_offsets_AG[:, 0], config.turning_top_offset))
+def _raised(r):
+    """The turning rule raised this grasp (once: not undone) and a re-grasp is left."""
+    state = r.state
+    return bool(state.grasp_offset_x_AG < 0.0 and not state.turning_undone
+                and state.regrasps < r.config.max_regrasps)
+
+
+def _on_top_edges(r):
+    """Both contacts lie below the domes' centres by more than turning_top_offset along
+    x_AG: the domes press on the object's top edges (a raise above a short object)."""
+    return rules.below_the_domes(r.contact_offsets_AG[:, 0], r.config.turning_top_offset)
 
 
 def _repush_closing(r):
@@ -1007,7 +1015,7 @@ def _nothing_between(r):
     """Closed on nothing: a grasp the turning rule raised went over the object's top (it
     stands where it was set down), so it goes back down; otherwise the grip is lost (the
     object was pushed away)."""
-    if r.state.grasp_offset_x_AG < 0.0 and r.state.regrasps < r.config.max_regrasps:
+    if _raised(r):
         return _back_down(r)
     return FingerMode.GRIP_LOST, _HELD, {}
 
