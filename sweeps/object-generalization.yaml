@@ -18,9 +18,9 @@ trials: 200
 # (docs/sweeps/object-generalization), these never before the report.
 seed: 5151
 overrides:
-  # 280 s: the fingers open 55 mm, each raise of the carry over a table costs ~20 s,
-  # a re-grasp ~15 s (three at most).
-  - "duration_s=280"
+  # 340 s: the fingers open 55 mm, each raise of the carry over a table costs ~20 s,
+  # a re-grasp ~15 s (five at most).
+  - "duration_s=340"
   # Open wide enough for a 55 mm object turned 15 deg and 10 mm off the grasping point
   # (its faces within 44 mm of it), the domes' surfaces at 45 mm.
   - "finger_controller.initial_fingertip_x_FG=[0.055, -0.055]"

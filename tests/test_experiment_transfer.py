@@ -73,7 +73,7 @@ def test_run_directory_is_complete(transfer_run):
     signals = np.load(out / "signals.npz")
     for name in ("finger1_sensor.measured_forces", "finger1_sensor.true_loads", "truth"):
         assert signals[name].shape[0] == signals[name + ".t"].shape[0] > 0
-    # Done by itself well before the cap (240 s; carry_lift adds ~40 s to the papers' run).
+    # Done by itself well before the cap (300 s; carry_lift adds ~40 s to the papers' run).
     assert metrics["ended_by"] == "done" and metrics["sim_time_s"] < 170.0
     assert metrics["real_time_factor"] > 0
 

@@ -6,9 +6,10 @@ ground's height or the object's position (the wiring is experiments/grasp_loop.p
 
 A run ends when its work is done: the arm is back at B after the release, or has halted
 for good (an emergency stop, a blocked carry, a too heavy object set down and let go, a
-lost grip), and the object lies still (`done_monitor`); `duration_s` is only a cap, long enough for the slowest
-transfer the shipped sweeps have seen succeed (two re-grasps, released at ~121 s, the
-arm back ~15 s later).
+lost grip), and the object lies still (`done_monitor`); `duration_s` is only a cap,
+long enough for the slowest transfer the shipped sweeps have seen succeed (up to five
+re-grasps of ~15 s each: a drawn 32 mm box, raised once and brought back down, ended at
+256 s).
 """
 
 import numpy as np
@@ -19,7 +20,7 @@ from tactile_drake.experiments.grasp_loop import run_grasp_diagram
 from tactile_drake.experiments.scenario import Scenario, check_grasped_object
 
 NAME = "transfer"
-DURATION_CAP_S = 240.0
+DURATION_CAP_S = 300.0
 STILL_SPEED = 0.5e-3  # m/s: the object counts as still below this speed
 # How long it must stay still: the last second of the run, which the metrics read to
 # judge it released on the ground (still, free of the fingers, carried by the surface).
