@@ -4,9 +4,9 @@
 # Run: tactile-drake sweep catalogue-transfer --out runs/sweep-catalogue
 experiment: transfer
 trials: 100
-# 4242: seed 2028's draws were looked at while the rules were tuned, these never before
-# the report (docs/sweeps/catalogue-transfer).
-seed: 4242
+# 7575: seeds 2028's and 4242's draws were looked at while the rules were tuned, these
+# never before the report (docs/sweeps/catalogue-transfer).
+seed: 7575
 trial_timeout_s: 900
 parameters:
   scene.object: !Grid {values: [aluminium_block, paper_cup, wood_block, paper_box], every: 1}

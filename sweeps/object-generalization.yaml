@@ -14,9 +14,9 @@
 # Run: tactile-drake sweep object-generalization --out runs/sweep-objects
 experiment: transfer
 trials: 200
-# 5151: the draws of seeds 28 and 2812 were looked at while the rules were tuned
+# 6464: the draws of seeds 28, 2812 and 5151 were looked at while the rules were tuned
 # (docs/sweeps/object-generalization), these never before the report.
-seed: 5151
+seed: 6464
 overrides:
   # 340 s: the fingers open 55 mm, each raise of the carry over a table costs ~20 s,
   # a re-grasp ~15 s (five at most).
