@@ -2,7 +2,7 @@ experiment: transfer
 scenario_file: ''
 overrides: []
 trials: 100
-seed: 4242
+seed: 7575
 trial_timeout_s: 900.0
 parameters:
   fingertip.friction: !Uniform

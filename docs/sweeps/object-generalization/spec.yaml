@@ -1,9 +1,9 @@
 experiment: transfer
 scenario_file: ''
-overrides: [duration_s=280, 'finger_controller.initial_fingertip_x_FG=[0.055, -0.055]', 'arm_trajectory.p_AG_initial=[0.15,
+overrides: [duration_s=340, 'finger_controller.initial_fingertip_x_FG=[0.055, -0.055]', 'arm_trajectory.p_AG_initial=[0.15,
     0.25, -0.1]']
 trials: 200
-seed: 5151
+seed: 6464
 trial_timeout_s: 1200.0
 parameters:
   random_seed: !IntegerRange
