@@ -314,3 +314,12 @@ def test_simulators_of_one_diagram_advanced_in_turn_each_give_what_they_give_alo
                 if signals[name].tobytes() != reference[name].tobytes()] == []
     assert not np.array_equal(alone[0]["finger_controller.mode"],
                               alone[1]["finger_controller.mode"])
+
+
+def test_metrics_read_the_arm_and_the_fingers_each_on_their_own_ticks(tmp_path):
+    # The arm planner at 1 ms, the finger controller at 25 ms: their logs differ in
+    # length (the property test's example: a broadcast error in the metrics).
+    main(["run", "transfer", "--out", str(tmp_path / "run"), "--quiet",
+          "--set", "arm_trajectory.period=0.001", "--set", "duration_s=0.5"])
+    metrics = json.loads((tmp_path / "run" / "metrics.json").read_text())
+    assert metrics["sim_time_s"] == pytest.approx(0.5) and not metrics["success"]

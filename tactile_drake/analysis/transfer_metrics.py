@@ -112,7 +112,10 @@ def compute(signals, scenario):
     tc = signals["finger_controller.status.t"]
     status = signals["finger_controller.status"][:, 0]
     mode = signals["finger_controller.mode"][:, 0]
-    phase = signals["arm_trajectory.phase"][:, 0]
+    # The arm's phase on the finger controller's ticks: the two update at their own
+    # periods (arm_trajectory.period, finger_controller.period).
+    phase = sample_at(signals["arm_trajectory.phase.t"], signals["arm_trajectory.phase"][:, 0],
+                      tc)
     # A re-grasp sets the object down and grasps it again: the transfer is the last
     # grasp's, from the grasp after the last time the fingers stood open beside it.
     reopened = np.flatnonzero(mode == FingerMode.REGRASP_OPENED)
