@@ -23,6 +23,11 @@ class RunDirectoryError(ValueError):
     message names the path."""
 
 
+class SimulationDivergedError(RuntimeError):
+    """The simulated state became non-finite (the contact solver threw a body); the
+    message names the time and the plant setting to change."""
+
+
 class RunDataError(RunDirectoryError):
     """A run directory cannot be read as asked; the message names the file or signal."""
 

@@ -19,7 +19,8 @@ import sys
 import traceback
 from pathlib import Path
 
-from tactile_drake.errors import RunDirectoryError, ScenarioError, SensorSetupError
+from tactile_drake.errors import (RunDirectoryError, ScenarioError, SensorSetupError,
+                                  SimulationDivergedError)
 from tactile_drake.experiments.scenario import load_scenario
 from tactile_drake.arm.kinematics import UnreachableError
 from tactile_drake.runs.registry import EXPERIMENTS, get_experiment, reanalyze, run_experiment
@@ -226,7 +227,7 @@ def main(argv=None):
     try:
         return args.func(args)
     except (ScenarioError, SensorSetupError, RunDirectoryError, UnreachableError,
-            FileNotFoundError) as e:
+            SimulationDivergedError, FileNotFoundError) as e:
         print(f"tactile-drake: error: {' '.join(str(e).split())}", file=sys.stderr)
         return 2
     except OSError as e:  # a file the command reads or writes, named by the OS

@@ -21,6 +21,7 @@ import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorStatus
 from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 
+from tactile_drake.errors import SimulationDivergedError
 from tactile_drake.experiments.scenario import dump_scenario
 from tactile_drake.experiments.run_directory import staged_run_directory, write_metrics, write_signals
 
@@ -56,7 +57,17 @@ def simulate_diagram(diagram, scenario, context_setup=None, progress=True, chunk
 
     def advance_to(time_s):
         """Whether the monitor ended the run on the way."""
-        return simulator.AdvanceTo(time_s).reason() == _TERMINATED
+        try:
+            return simulator.AdvanceTo(time_s).reason() == _TERMINATED
+        except RuntimeError as e:
+            if "non-finite" not in str(e):
+                raise
+            raise SimulationDivergedError(
+                f"the simulation diverged at t = {simulator.get_context().get_time():.3f} "
+                f"s (the plant's state became non-finite: at a coarse plant step the "
+                f"contact solver can throw a stiff, dense object); a smaller "
+                f"'plant_config.time_step' (this run's {scenario.plant_config.time_step} "
+                f"s; e.g. 0.01) may run it") from None
 
     t, end, done = simulator.get_context().get_time(), scenario.duration_s, False
     pending = sorted(events, key=lambda e: e[0])
