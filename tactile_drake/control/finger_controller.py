@@ -845,21 +845,31 @@ def _centring_shift(r):
     """centring regrasp, as the grasp ends: the move of the grasp point along z_AG (m)
     toward both contacts lying off the pinch on one side, 0 if they do not (or no
     re-grasp is left)."""
-    config, inputs = r.config, r.inputs
-    if config.centring != "regrasp" or r.state.regrasps >= config.max_regrasps:
+    config = r.config
+    if config.centring != "regrasp" or not _regrasp_left(r):
         return 0.0
     offsets = r.contact_offsets_AG[:, 2]
     if not rules.off_the_pinch(offsets, config.centring_offset):
         return 0.0
-    return float(np.clip(config.centring_gain * np.mean(offsets),
-                         -config.max_regrasp_shift, config.max_regrasp_shift))
+    return _grasp_shift(r, config.centring_gain * np.mean(offsets))
+
+
+def _grasp_shift(r, shift):
+    """A re-grasp's move of the grasp point along z_AG (m), at most max_regrasp_shift."""
+    limit = r.config.max_regrasp_shift
+    return float(np.clip(shift, -limit, limit))
+
+
+def _regrasp_left(r):
+    """A re-grasp of the max_regrasps is left."""
+    return r.state.regrasps < r.config.max_regrasps
 
 
 def _raised(r):
     """The turning rule raised this grasp (once: not undone) and a re-grasp is left."""
     state = r.state
     return bool(state.grasp_offset_x_AG < 0.0 and not state.turning_undone
-                and state.regrasps < r.config.max_regrasps)
+                and _regrasp_left(r))
 
 
 def _on_top_edges(r):
@@ -912,8 +922,7 @@ def _hold(r):
                     else FingerMode.CARRY_RAISE)
             return mode, _HELD, {**changes, "repush_remaining": 0.0, "contact_samples": 0}
     if rules.pivoting(offset, state.offset_before, config.pivot_offset):
-        shift = float(np.clip(config.regrasp_shift_gain * offset,
-                              -config.max_regrasp_shift, config.max_regrasp_shift))
+        shift = _grasp_shift(r, config.regrasp_shift_gain * offset)
         return _set_down(r), _HELD, {**changes, "repush_remaining": 0.0,
                                      "pending_shift": shift}
     if config.turning != "ignore" and r.still:
@@ -961,14 +970,13 @@ def _turning(r):
 def _reads_turning(r):
     """Whether the pivot and turning rules read this grasp: a re-grasp is left, or,
     out_of_regrasps set_down, none is (a read then sets the object down to let go)."""
-    return (r.state.regrasps < r.config.max_regrasps
-            or r.config.out_of_regrasps == "set_down")
+    return _regrasp_left(r) or r.config.out_of_regrasps == "set_down"
 
 
 def _set_down(r):
     """The mode a pivot or turning read sets the object down in: PIVOT_HOLD to grasp it
     again, or UNHOLDABLE with no re-grasp left (let go: no grasp point found holds it)."""
-    if r.state.regrasps < r.config.max_regrasps:
+    if _regrasp_left(r):
         return FingerMode.PIVOT_HOLD
     return FingerMode.UNHOLDABLE
 

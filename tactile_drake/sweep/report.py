@@ -49,6 +49,13 @@ def _true_peak(table):
     return table[cols].max(axis=1) if cols else pd.Series(np.nan, index=table.index)
 
 
+def _rates_by_bin(rows, values, edges):
+    """Success of `rows` in each bin (low, high] of `values` (a column of them) between
+    consecutive `edges`."""
+    return [{"low": low, "high": high, **_rate(rows[(values > low) & (values <= high)])}
+            for low, high in zip(edges[:-1], edges[1:])]
+
+
 def _feasibility(rows, max_force_N):
     """Transfer sweeps of drawn objects: success of the feasible trials (the object
     holdable within 0.8 F2 and its surface within the carry), the infeasible ones ending
@@ -71,13 +78,10 @@ def _feasibility(rows, max_force_N):
              "feasible_causes": {c: int((feasible["cause"] == c).sum())
                                  for c in FAILURE_CAUSES if (feasible["cause"] == c).any()},
              "dropped_from_above_5mm": int((drop > DROPPED_FROM_MM).sum()),
-             "largest_drop_mm": float(drop.max()) if drop.notna().any() else None,
-             "by_force_per_finger_N": []}
+             "largest_drop_mm": float(drop.max()) if drop.notna().any() else None}
     need = (feasible["metric.feasibility.weight_N"]
             / (2 * feasible["metric.feasibility.combined_friction"]))
-    for low, high in zip(NEED_BINS_N[:-1], NEED_BINS_N[1:]):
-        entry["by_force_per_finger_N"].append(
-            {"low": low, "high": high, **_rate(feasible[(need > low) & (need <= high)])})
+    entry["by_force_per_finger_N"] = _rates_by_bin(feasible, need, NEED_BINS_N)
     return entry
 
 
@@ -92,9 +96,7 @@ def _classification(rows):
                               | (rows["metric.stiffness_class"][known] == expected[known]))
     if MODULUS_COLUMN not in rows:
         return [{"low": None, "high": None, **_rate(rows)}]
-    modulus = rows[MODULUS_COLUMN]
-    return [{"low": low, "high": high, **_rate(rows[(modulus > low) & (modulus <= high)])}
-            for low, high in zip(MODULUS_BINS_PA[:-1], MODULUS_BINS_PA[1:])]
+    return _rates_by_bin(rows, rows[MODULUS_COLUMN], MODULUS_BINS_PA)
 
 
 def summarize(table, variants, max_force_N=1.8):
@@ -198,6 +200,13 @@ def _pct(entry):
             f"[{100 * low:.1f}, {100 * high:.1f}]")
 
 
+def _table_by_bin(labels, bins_by_variant):
+    """A markdown table: a row per variant, a column per bin (its success with interval)."""
+    return (["| variant | " + " | ".join(labels) + " |", "|---|" + "---|" * len(labels)]
+            + [f"| {name} | " + " | ".join(_pct(b) for b in bins) + " |"
+               for name, bins in bins_by_variant.items()])
+
+
 def _feasibility_markdown(summary):
     entries = {n: e["feasibility"] for n, e in summary["variants"].items()
                if "feasibility" in e}
@@ -217,13 +226,9 @@ def _feasibility_markdown(summary):
         lines.append(f"| {name} | {_pct(e['feasible'])} | {_pct(e['infeasible_safe'])} | "
                      f"{e['dropped_from_above_5mm']} ({largest}) | {causes} |")
     lines += ["", "Feasible trials by the normal force per finger the weight asks, "
-              "m g / (2 mu):", "",
-              "| variant | " + " | ".join(f"{b['low']:g}-{b['high']:g} N" for b in bins)
-              + " |", "|---|" + "---|" * len(bins)]
-    for name, e in entries.items():
-        lines.append(f"| {name} | " + " | ".join(_pct(b) for b in
-                                                 e["by_force_per_finger_N"]) + " |")
-    return lines
+              "m g / (2 mu):", ""]
+    return lines + _table_by_bin([f"{b['low']:g}-{b['high']:g} N" for b in bins],
+                                 {n: e["by_force_per_finger_N"] for n, e in entries.items()})
 
 
 def _classification_markdown(summary):
@@ -241,12 +246,8 @@ def _classification_markdown(summary):
     lines = ["", "## Stiffness class against the one that counts as correct", "",
              "The scene's `object_stiffness`, else its model's (the catalogue's, or "
              "derived from the hydroelastic modulus; between the thresholds either "
-             "class counts). By the drawn modulus:", "",
-             "| variant | " + " | ".join(label(b) for b in bins) + " |",
-             "|---|" + "---|" * len(bins)]
-    for name, per in entries.items():
-        lines.append(f"| {name} | " + " | ".join(_pct(b) for b in per) + " |")
-    return lines
+             "class counts). By the drawn modulus:", ""]
+    return lines + _table_by_bin([label(b) for b in bins], entries)
 
 
 def report_markdown(summary, spec_text, figures, command=""):
